@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(fleet LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Warnings for the project's own code only (generated IDL code gets its own flags).
+set(FLEET_WARNINGS -Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+# FLEET_BUILD_DDS=OFF builds only the DDS-free cores and their unit tests.
+option(FLEET_BUILD_DDS "Build the DDS layer, the processes and the multi-process tests" ON)
+if(FLEET_BUILD_DDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps REQUIRED)
+endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# fleet_warnings: an interface target every project target links for its flags.
+add_library(fleet_warnings INTERFACE)
+target_compile_options(fleet_warnings INTERFACE ${FLEET_WARNINGS})
+
+enable_testing()
+
+if(FLEET_BUILD_DDS)
+  add_subdirectory(idl)
+endif()
+add_subdirectory(planner)
+add_subdirectory(simulator)
+add_subdirectory(vehicle)
+option(FLEET_BUILD_TESTS "Build the unit tests, multi-process tests and benchmarks" ON)
+if(FLEET_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,45 @@
+#include "idl/dds/conversions.hpp"
+
+#include <stdexcept>
+
+namespace fleet::dds_edge {
+
+namespace {
+constexpr std::size_t kMaxSegments = 64;  // bound of the IDL sequence
+}
+
+fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id) {
+  if (plan.segments.size() > kMaxSegments) {
+    throw std::length_error("vehicle " + std::to_string(plan.id) + ": " + std::to_string(plan.segments.size()) +
+                            " segments (at most " + std::to_string(kMaxSegments) + " fit a trajectory message)");
+  }
+  fleet::Trajectory message;
+  message.vehicle_id(plan.id);
+  message.plan_id(plan_id);
+  message.v_d_max(plan.limits.v_d_max);
+  message.a_d_max(plan.limits.a_d_max);
+  message.segments().reserve(plan.segments.size());
+  for (const planner::Segment& segment : plan.segments) {
+    fleet::TrajectorySegment s;
+    s.duration(segment.duration);
+    for (std::size_t k = 0; k < 6; ++k) s.spatial()[k] = ToIdl(segment.spatial[k]);
+    for (std::size_t k = 0; k < 3; ++k) s.timing()[k] = segment.timing[k];
+    message.segments().push_back(s);
+  }
+  return message;
+}
+
+planner::Trajectory ToCore(const fleet::Trajectory& message) {
+  std::vector<planner::Segment> segments;
+  segments.reserve(message.segments().size());
+  for (const fleet::TrajectorySegment& s : message.segments()) {
+    planner::Segment segment;
+    segment.duration = s.duration();
+    for (std::size_t k = 0; k < 6; ++k) segment.spatial[k] = ToEigen(s.spatial()[k]);
+    for (std::size_t k = 0; k < 3; ++k) segment.timing[k] = s.timing()[k];
+    segments.push_back(segment);
+  }
+  return planner::Trajectory(std::move(segments));
+}
+
+}  // namespace fleet::dds_edge

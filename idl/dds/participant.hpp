@@ -1,0 +1,201 @@
+#pragma once
+/// One DomainParticipant per process, and typed writers and readers on it.
+///
+/// RAII throughout: a Writer or Reader deletes its entity when destroyed, the Participant deletes
+/// whatever is left and then itself, also after a partial initialisation failure. Declare the
+/// Participant before the Writers and Readers that use it so it is destroyed last.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/topics.hpp"
+
+namespace fleet::dds_edge {
+
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Participant {
+ public:
+  /// Creates the participant (named `name` in discovery) on `domain_id`. Throws DdsError.
+  Participant(int domain_id, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The topic `name` for type PubSubT, registering the type and creating the topic once.
+  template <class PubSubT>
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubT());
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError("cannot register type " + type.get_type_name() + " for topic " + name);
+    }
+    auto* topic = participant_->create_topic(name, type.get_type_name(),
+                                             eprosima::fastdds::dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr) throw DdsError("cannot create topic " + name);
+    topics_[name] = topic;
+    return topic;
+  }
+
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  int domain_id() const { return domain_id_; }
+
+ private:
+  void Destroy();
+
+  int domain_id_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// A typed writer. Write() logs a failure with the topic name and returns false.
+template <class T, class PubSubT>
+class Writer {
+ public:
+  Writer(Participant& participant, const TopicInfo& topic) : participant_(participant), name_(topic.name) {
+    writer_ = participant.publisher()->create_datawriter(participant.GetTopic<PubSubT>(topic.name),
+                                                         WriterQos(topic.qos));
+    if (writer_ == nullptr) throw DdsError(std::string("cannot create a writer on ") + topic.name);
+  }
+  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  bool Write(const T& sample) {
+    if (writer_->write(const_cast<T*>(&sample))) return true;
+    spdlog::warn("{}: write failed", name_);
+    return false;
+  }
+
+  /// Number of matched readers.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count;
+  }
+
+  /// Waits until at least `count` readers matched; false on timeout or when `stop` is set.
+  bool WaitForMatches(int count, std::chrono::milliseconds timeout, const std::atomic<bool>& stop) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (matched() < count) {
+      if (stop.load() || std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return true;
+  }
+
+  /// Waits until every matched reliable reader acknowledged what was written.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
+    const auto seconds = std::chrono::duration<double>(timeout).count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds)) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+
+  const std::string& topic_name() const { return name_; }
+
+ private:
+  Participant& participant_;
+  std::string name_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+/// Why a received sample is unusable, or nullopt. One overload per message type (validate.hpp).
+template <class T>
+using Validator = std::function<std::optional<std::string>(const T&)>;
+
+/// A typed reader whose listener is a firewall: it drains every available sample, validates it,
+/// hands valid ones to `on_sample` (which must be quick: store and return) and counts and logs
+/// invalid ones (the first few, then every 1000th). No exception escapes it.
+template <class T, class PubSubT>
+class Reader {
+ public:
+  using Handler = std::function<void(const T&)>;
+
+  Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample)
+      : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample)) {
+    reader_ = participant.subscriber()->create_datareader(participant.GetTopic<PubSubT>(topic.name),
+                                                          ReaderQos(topic.qos), &listener_);
+    if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + topic.name);
+  }
+  ~Reader() {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Number of matched writers.
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+  std::uint64_t rejected() const { return listener_.rejected.load(); }
+
+ private:
+  struct Listener : eprosima::fastdds::dds::DataReaderListener {
+    Listener(std::string topic_name, Validator<T> check, Handler handler)
+        : name(std::move(topic_name)), validate(std::move(check)), on_sample(std::move(handler)) {}
+
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+      try {
+        eprosima::fastdds::dds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          if (auto why = validate(sample)) {
+            const auto count = ++rejected;
+            if (count <= 5 || count % 1000 == 0) {
+              spdlog::warn("{}: rejected sample ({} so far): {}", name, count, *why);
+            }
+            continue;
+          }
+          on_sample(sample);
+        }
+      } catch (const std::exception& e) {
+        spdlog::error("{}: listener error: {}", name, e.what());
+      } catch (...) {
+        spdlog::error("{}: listener error", name);
+      }
+    }
+
+    std::string name;
+    Validator<T> validate;
+    Handler on_sample;
+    T sample;  // reused: no allocation per sample for bounded types
+    std::atomic<std::uint64_t> rejected{0};
+  };
+
+  Participant& participant_;
+  Listener listener_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace fleet::dds_edge

@@ -1,0 +1,42 @@
+#include "idl/dds/process.hpp"
+
+#include <sys/prctl.h>
+
+#include <csignal>
+#include <stdexcept>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+namespace fleet::dds_edge {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+}  // namespace
+
+std::atomic<bool>& StopRequested() { return g_stop; }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  // When the launcher dies (even by SIGKILL) this process is told to stop: no orphans.
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+}
+
+void InitLogging(const std::string& name, const std::string& level) {
+  const auto parsed = spdlog::level::from_str(level);
+  if (parsed == spdlog::level::off && level != "off") {
+    throw std::invalid_argument("--log-level = '" + level + "' (must be trace|debug|info|warn|error|off)");
+  }
+  auto logger = spdlog::stderr_color_mt(name);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(parsed);
+  spdlog::flush_every(std::chrono::seconds(1));
+}
+
+}  // namespace fleet::dds_edge

@@ -1,0 +1,38 @@
+#pragma once
+/// Topic names and their QoS, in one place.
+
+#include <string>
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace fleet::dds_edge {
+
+/// How a topic's samples travel.
+enum class QosKind {
+  kPlan,          ///< RELIABLE + TRANSIENT_LOCAL, last sample per key: late joiners get their plan
+  kLockstep,      ///< RELIABLE, VOLATILE, data-sharing off (a lost tick stalls lockstep)
+  kCoordination,  ///< BEST_EFFORT: the lossy vehicle-to-vehicle network
+  kRecord,        ///< RELIABLE, KEEP_ALL, blocking writer: the recorder loses nothing
+  kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands
+};
+
+struct TopicInfo {
+  const char* name;
+  QosKind qos;
+};
+
+inline constexpr TopicInfo kTrajectoryTopic{"fleet/trajectory", QosKind::kPlan};
+inline constexpr TopicInfo kSimTickTopic{"fleet/sim_tick", QosKind::kLockstep};
+inline constexpr TopicInfo kVehicleCommandTopic{"fleet/vehicle_command", QosKind::kLockstep};
+inline constexpr TopicInfo kSimTruthTopic{"fleet/sim_truth", QosKind::kRecord};
+inline constexpr TopicInfo kVehicleStatusTopic{"fleet/vehicle_status", QosKind::kRecord};
+inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kRecord};
+inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
+inline constexpr TopicInfo kObstacleTopic{"fleet/obstacle", QosKind::kLockstep};
+inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};
+
+eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind);
+eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind);
+
+}  // namespace fleet::dds_edge

@@ -1,0 +1,153 @@
+#include "idl/dds/validate.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "idl/dds/conversions.hpp"
+
+namespace fleet::dds_edge {
+
+namespace {
+
+constexpr double kQuaternionNormTolerance = 1e-3;  // sensors renormalise; larger means corrupt
+
+bool Finite(const fleet::Vector3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
+
+std::optional<std::string> CheckVector(const fleet::Vector3& v, const char* field) {
+  if (!Finite(v)) return std::string(field) + " is not finite";
+  return std::nullopt;
+}
+
+std::optional<std::string> CheckQuaternion(const fleet::Quaternion& q, const char* field) {
+  const double n2 = q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z();
+  if (!std::isfinite(n2)) return std::string(field) + " is not finite";
+  if (std::abs(std::sqrt(n2) - 1.0) > kQuaternionNormTolerance) {
+    std::ostringstream why;
+    why << field << " has norm " << std::sqrt(n2) << " (must be 1)";
+    return why.str();
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> CheckId(unsigned id, const char* field) {
+  if (id == 0) return std::string(field) + " = 0 (ids start at 1)";
+  return std::nullopt;
+}
+
+template <class State>
+std::optional<std::string> CheckStateCommon(const State& s) {
+  if (auto why = CheckId(s.vehicle_id(), "vehicle_id")) return why;
+  if (auto why = CheckVector(s.p_W(), "p_W")) return why;
+  if (auto why = CheckVector(s.v_W(), "v_W")) return why;
+  if (auto why = CheckQuaternion(s.q_WB(), "q_WB")) return why;
+  if (auto why = CheckVector(s.w_B(), "w_B")) return why;
+  return std::nullopt;
+}
+
+template <class Sequence>
+std::optional<std::string> CheckUniqueIds(const Sequence& states) {
+  std::set<unsigned> ids;
+  for (const auto& s : states) {
+    if (!ids.insert(s.vehicle_id()).second) {
+      return "vehicle " + std::to_string(s.vehicle_id()) + " appears twice";
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Prefixed(const std::string& prefix, std::optional<std::string> why) {
+  if (why) return prefix + ": " + *why;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<std::string> Validate(const fleet::Trajectory& sample) {
+  if (auto why = CheckId(sample.vehicle_id(), "vehicle_id")) return why;
+  if (!(sample.v_d_max() > 0.0) || !std::isfinite(sample.v_d_max()) || !(sample.a_d_max() > 0.0) ||
+      !std::isfinite(sample.a_d_max())) {
+    return std::string("limits v_d_max/a_d_max must be finite and > 0");
+  }
+  const planner::Trajectory trajectory = ToCore(sample);
+  return Prefixed("vehicle " + std::to_string(sample.vehicle_id()), trajectory.Check());
+}
+
+std::optional<std::string> Validate(const fleet::SimTick& sample) {
+  if (!std::isfinite(sample.t()) || !std::isfinite(sample.mission_start())) return std::string("t is not finite");
+  for (std::size_t i = 0; i < sample.states().size(); ++i) {
+    if (auto why = CheckStateCommon(sample.states()[i])) {
+      return "states[" + std::to_string(i) + "]: " + *why;
+    }
+  }
+  return CheckUniqueIds(sample.states());
+}
+
+std::optional<std::string> Validate(const fleet::SimTruth& sample) {
+  if (!std::isfinite(sample.t())) return std::string("t is not finite");
+  for (std::size_t i = 0; i < sample.states().size(); ++i) {
+    const auto& s = sample.states()[i];
+    auto why = CheckStateCommon(s);
+    if (!why) why = CheckVector(s.a_W(), "a_W");
+    if (why) return "states[" + std::to_string(i) + "]: " + *why;
+  }
+  return CheckUniqueIds(sample.states());
+}
+
+std::optional<std::string> Validate(const fleet::VehicleCommand& sample) {
+  if (auto why = CheckId(sample.vehicle_id(), "vehicle_id")) return why;
+  if (!std::isfinite(sample.thrust()) || sample.thrust() < 0.0) {
+    return "thrust = " + std::to_string(sample.thrust()) + " (must be finite and >= 0)";
+  }
+  return CheckVector(sample.w_B(), "w_B");
+}
+
+std::optional<std::string> Validate(const fleet::CoordinationState& sample) {
+  if (auto why = CheckId(sample.sender(), "sender")) return why;
+  if (!std::isfinite(sample.gamma()) || !std::isfinite(sample.gamma_dot()) ||
+      !std::isfinite(sample.gamma_d()) || !std::isfinite(sample.gamma_dot_d())) {
+    return std::string("gamma, gamma_dot, gamma_d or gamma_dot_d is not finite");
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Validate(const fleet::ObstacleTrack& sample) {
+  if (auto why = CheckId(sample.obstacle_id(), "obstacle_id")) return why;
+  if (!std::isfinite(sample.t())) return std::string("t is not finite");
+  if (auto why = CheckVector(sample.p_W(), "p_W")) return why;
+  if (auto why = CheckVector(sample.v_W(), "v_W")) return why;
+  if (!std::isfinite(sample.radius()) || sample.radius() <= 0.0) return std::string("radius must be finite and > 0");
+  return std::nullopt;
+}
+
+std::optional<std::string> Validate(const fleet::FaultCommand& sample) {
+  if (!std::isfinite(sample.apply_at())) return std::string("apply_at is not finite");
+  if (!std::isfinite(sample.loss()) || sample.loss() < 0.0 || sample.loss() > 1.0) {
+    return "loss = " + std::to_string(sample.loss()) + " (must be in [0, 1])";
+  }
+  if (sample.delay_ticks() < 0) return "delay_ticks = " + std::to_string(sample.delay_ticks()) + " (must be >= 0)";
+  for (const auto& link : sample.links()) {
+    if (link.from() == 0 || link.to() == 0 || link.from() == link.to()) {
+      return "link " + std::to_string(link.from()) + "->" + std::to_string(link.to()) + " is not a link between two vehicles";
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Validate(const fleet::VehicleStatus& sample) {
+  if (auto why = CheckId(sample.vehicle_id(), "vehicle_id")) return why;
+  if (!std::isfinite(sample.t())) return std::string("t is not finite");
+  if (!std::isfinite(sample.gamma()) || !std::isfinite(sample.gamma_dot()) || !std::isfinite(sample.gamma_dot_d())) {
+    return std::string("gamma, gamma_dot or gamma_dot_d is not finite");
+  }
+  if (auto why = CheckVector(sample.p_c(), "p_c")) return why;
+  return CheckVector(sample.v_c(), "v_c");
+}
+
+std::optional<std::string> Validate(const fleet::Event& sample) {
+  if (!std::isfinite(sample.t())) return std::string("t is not finite");
+  if (sample.event().size() == 0) return std::string("event name is empty");
+  return std::nullopt;
+}
+
+}  // namespace fleet::dds_edge

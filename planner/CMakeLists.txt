@@ -1,0 +1,24 @@
+# fleet_planner_core: Bézier / PH mathematics and the trajectory model. No DDS.
+add_library(fleet_planner_core
+  core/trajectory.cpp
+  core/bernstein_bounds.cpp
+  core/min_distance.cpp
+  core/ph_quintic.cpp
+  core/timing_law.cpp
+)
+target_include_directories(fleet_planner_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fleet_planner_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
+
+# fleet_mission: the mission-file loader and the fleet-plan/1 file, shared by every process. No DDS.
+add_library(fleet_mission
+  mission/mission.cpp
+  mission/plan_file.cpp
+)
+target_include_directories(fleet_mission PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fleet_mission PUBLIC fleet_planner_core Eigen3::Eigen
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json fleet_warnings)
+
+if(FLEET_BUILD_DDS)
+  add_executable(fleet_planner main.cpp plan_publisher.cpp)
+  target_link_libraries(fleet_planner PRIVATE fleet_planner_core fleet_mission fleet_dds CLI11::CLI11 fleet_warnings)
+endif()

@@ -1,0 +1,73 @@
+// fleet_planner: the ground planner — loads or solves the mission's plan, exports and publishes it.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/domain.hpp"
+#include "idl/dds/process.hpp"
+#include "planner/mission/mission.hpp"
+#include "planner/mission/plan_file.hpp"
+#include "planner/plan_publisher.hpp"
+
+namespace {
+
+/// The plan of the mission: mission.plan when given, checked against the mission.
+fleet::mission::FleetPlan ObtainPlan(const fleet::mission::Mission& mission) {
+  if (!mission.plan) {
+    throw fleet::mission::PlanError(mission.file.string() +
+                                    ": mission.plan is missing (trajectory generation needs the next release)");
+  }
+  fleet::mission::FleetPlan plan = fleet::mission::ReadPlan(*mission.plan);
+  const auto problems = fleet::mission::CheckPlanAgainstMission(plan, mission);
+  if (!problems.empty()) {
+    std::string all;
+    for (const auto& p : problems) all += "\n  - " + p;
+    throw fleet::mission::PlanError(mission.plan->string() + " does not fit " + mission.file.string() + ":" + all);
+  }
+  spdlog::info("loaded plan {} ({} vehicles, status {})", mission.plan->string(), plan.vehicles.size(),
+               fleet::mission::ToString(plan.status));
+  return plan;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fleet_planner: cooperative trajectory generation for a fleet"};
+  std::string mission_file;
+  std::optional<std::string> export_file;
+  std::optional<int> domain;
+  bool no_publish = false;
+  bool list_vehicles = false;
+  std::string log_level = "info";
+  app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--export", export_file, "write the plan (fleet-plan/1 JSON) to this file");
+  app.add_flag("--no-publish", no_publish, "do not publish over DDS; exit after the plan is made");
+  app.add_flag("--list-vehicles", list_vehicles, "validate the mission, print its vehicle ids and exit");
+  app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    fleet::dds_edge::InitLogging("planner", log_level);
+    fleet::dds_edge::InstallStopHandlers();
+    const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+    if (list_vehicles) {
+      for (const auto& v : mission.vehicles) std::cout << v.id << "\n";
+      return 0;
+    }
+    const fleet::mission::FleetPlan plan = ObtainPlan(mission);
+    if (export_file) {
+      fleet::mission::WritePlan(plan, *export_file);
+      spdlog::info("plan written to {}", *export_file);
+    }
+    if (no_publish) return 0;
+    fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain));
+    publisher.Publish(plan, 1);
+    publisher.Serve(fleet::dds_edge::StopRequested());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

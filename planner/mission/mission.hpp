@@ -1,0 +1,187 @@
+#pragma once
+/// The mission file (YAML): one loader shared by every process. See DESIGN.md, "Mission file".
+///
+/// LoadMission validates the whole file and throws MissionError whose message names the file,
+/// the key, the value and the allowed range, e.g.
+///   "m.yaml: vehicles[2].limits.v_d_max = -3 (must be > 0)".
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace fleet::mission {
+
+class MissionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A boundary condition of Eq. (7). Angles in degrees, as in the file.
+struct BoundaryState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m], world frame
+  double speed = 0.0;                                  ///< [m/s], ≥ 0
+  std::optional<double> course_deg;                    ///< heading in x–y, CCW from +x; absent: free
+  double flight_path_deg = 0.0;                        ///< angle above the x–y plane, (−90, 90)
+};
+
+/// Dynamic limits: planning (v_d_max, a_d_max) strictly below physical (v_max, a_max), Eq. (8).
+struct Limits {
+  double v_d_max = 6.76;  ///< [m/s]
+  double a_d_max = 4.28;  ///< [m/s²]
+  double v_max = 10.0;    ///< [m/s]
+  double a_max = 12.0;    ///< [m/s²]
+};
+
+struct VehicleSpec {
+  std::uint16_t id = 0;  ///< ≥ 1, unique
+  BoundaryState start;
+  BoundaryState goal;
+  Limits limits;
+  Eigen::Vector3d initial_position = Eigen::Vector3d::Zero();  ///< spawn point (default: start.position)
+  std::vector<Eigen::Vector3d> route;  ///< optional follow-on way points after the goal
+};
+
+enum class Deconfliction { kTemporal, kSpatial };
+enum class Cost { kLength, kTime };
+
+struct Topology {
+  enum class Kind { kAllToAll, kRing, kLine, kEdges };
+  Kind kind = Kind::kAllToAll;
+  std::vector<std::pair<std::uint16_t, std::uint16_t>> edges;  ///< only for kEdges; undirected
+};
+
+struct ScheduleEntry {
+  double at = 0.0;  ///< mission time the topology takes effect [s], ≥ 0, increasing
+  Topology topology;
+};
+
+struct NetworkSpec {
+  Topology topology;
+  std::vector<ScheduleEntry> schedule;  ///< optional switching topologies
+  double switch_period = 0.0;           ///< cycle the schedule every this many s (0: no cycle)
+  double loss = 0.0;                    ///< drop probability per message and link, [0, 1]
+  int delay_ticks = 0;                  ///< extra delivery delay in control ticks, ≥ 0
+  std::uint64_t seed = 1;
+  double neighbor_timeout = 0.5;        ///< a neighbour silent this long is dropped [s], > 0
+};
+
+struct ObstacleSpec {
+  std::uint16_t id = 0;
+  double radius = 0.0;                                  ///< [m], > 0
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< at appear_at [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   ///< constant [m/s]
+  double appear_at = 0.0;                               ///< [s], ≥ 0
+};
+
+struct AvoidanceSpec {
+  double detection_range = 15.0;  ///< d_s [m]
+  double d_safe = 1.0;            ///< [m]
+  double t_sep = 2.0;             ///< [s]
+};
+
+/// Standard deviations of the sensor noise.
+struct NoiseSpec {
+  double position = 0.0;      ///< [m]
+  double velocity = 0.0;      ///< [m/s]
+  double attitude_deg = 0.0;  ///< [deg], a random small rotation
+  double rate = 0.0;          ///< [rad/s]
+};
+
+enum class ClockMode { kLockstep, kRealtime };
+
+struct SimulationSpec {
+  ClockMode mode = ClockMode::kLockstep;
+  double dt_ctrl = 0.01;                 ///< control period [s]
+  double dt_phys = 0.001;                ///< physics step [s]; dt_ctrl must be a multiple
+  std::optional<double> duration;        ///< [s]; default: planned mission time + end_margin
+  double end_margin = 3.0;               ///< [s] flown after the plan's end when duration is absent
+  double start_time = 1.0;               ///< mission start (γ = 0) in simulation time [s]; hover before
+  std::uint64_t seed = 1;
+  NoiseSpec noise;
+  double delay = 0.0;                    ///< state transmission delay [s], ≥ 0
+  double vehicle_timeout = 2.0;          ///< lockstep: wall seconds of silence before "lost"
+  double startup_timeout = 30.0;         ///< wall seconds to wait for every vehicle to be ready
+  double record_period = 0.0;            ///< recorder row period [s]; 0: every control tick
+};
+
+/// Rigid-body quadrotor ("+"/"x" layout: x), defaults for a ~1.5 kg airframe.
+struct AirframeSpec {
+  double mass = 1.5;                                    ///< [kg]
+  Eigen::Vector3d inertia{0.029, 0.029, 0.055};         ///< principal moments [kg m²]
+  double arm_length = 0.23;                             ///< centre to rotor [m]
+  double thrust_coefficient = 8.5e-6;                   ///< k_f: rotor thrust = k_f ω² [N/(rad/s)²]
+  double drag_torque_coefficient = 1.36e-7;             ///< k_m: rotor torque = k_m ω² [N m/(rad/s)²]
+  double motor_time_constant = 0.02;                    ///< first-order rotor speed lag [s]
+  double rotor_speed_min = 100.0;                       ///< [rad/s]
+  double rotor_speed_max = 1100.0;                      ///< [rad/s]
+  Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};        ///< body-frame drag, F = −c ⊙ v_B [N s/m]
+};
+
+/// Inner-loop angular-rate PID (per body axis), running at physics rate.
+struct AutopilotSpec {
+  Eigen::Vector3d rate_kp{20.0, 20.0, 10.0};        ///< [1/s] on rate error → angular acceleration
+  Eigen::Vector3d rate_ki{5.0, 5.0, 2.0};           ///< [1/s²]
+  Eigen::Vector3d rate_kd{0.2, 0.2, 0.0};           ///< [-]
+  Eigen::Vector3d integral_limit{2.0, 2.0, 1.0};    ///< anti-windup clamp on ∫e [rad]
+};
+
+/// Outer-loop path-following controller gains (geometric controller on SO(3)).
+struct PathFollowingSpec {
+  double kp = 4.0;        ///< position gain [1/s²]
+  double kv = 3.5;        ///< velocity gain [1/s]
+  double k_R = 8.0;       ///< attitude gain → body-rate command [1/s]
+  double yaw_deg = 0.0;   ///< constant heading held by the vehicle
+  double max_tilt_deg = 45.0;   ///< thrust-vector tilt limit
+  double max_rate = 6.0;        ///< body-rate command limit [rad/s]
+};
+
+/// Time-coordination gains of Eq. (24).
+struct CoordinationSpec {
+  double a = 1.0;        ///< consensus gain
+  double b = 2.0;        ///< speed-tracking gain
+  double epsilon = 0.5;  ///< ε in ᾱ(e_p) [m/s]
+  double alpha_gain = 1.0;  ///< scale of the along-track correction ᾱ
+  bool enabled = true;
+};
+
+struct Mission {
+  std::filesystem::path file;  ///< the file loaded (absolute)
+  std::string name;
+  Deconfliction deconfliction = Deconfliction::kTemporal;
+  double E_d = 2.0;  ///< planning separation [m]
+  double E = 1.0;    ///< required separation [m]
+  Cost cost = Cost::kLength;
+  std::optional<std::filesystem::path> plan;  ///< mission.plan, resolved relative to the file
+
+  std::vector<VehicleSpec> vehicles;
+  NetworkSpec network;
+  std::vector<ObstacleSpec> obstacles;
+  AvoidanceSpec avoidance;
+  SimulationSpec simulation;
+  AirframeSpec airframe;
+  AutopilotSpec autopilot;
+  PathFollowingSpec path_following;
+  CoordinationSpec coordination;
+
+  /// The vehicle with this id, or nullptr.
+  const VehicleSpec* FindVehicle(std::uint16_t id) const;
+};
+
+/// The file spelling of each choice: "temporal"/"spatial", "length"/"time", "lockstep"/"realtime".
+std::string ToString(Deconfliction deconfliction);
+std::string ToString(Cost cost);
+std::string ToString(ClockMode mode);
+
+/// Loads and validates a mission file. Throws MissionError naming file, key, value and range.
+Mission LoadMission(const std::filesystem::path& file);
+
+/// Parses mission YAML text; `origin` names it in messages and anchors relative paths.
+Mission ParseMission(const std::string& yaml_text, const std::filesystem::path& origin);
+
+}  // namespace fleet::mission

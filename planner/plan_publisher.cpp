@@ -1,0 +1,46 @@
+#include "planner/plan_publisher.hpp"
+
+#include <chrono>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/conversions.hpp"
+
+namespace fleet::planner {
+
+PlanPublisher::PlanPublisher(int domain_id)
+    : participant_(domain_id, "planner"),
+      trajectory_writer_(participant_, dds_edge::kTrajectoryTopic),
+      event_writer_(participant_, dds_edge::kEventTopic) {}
+
+void PlanPublisher::Publish(const mission::FleetPlan& plan, std::uint32_t plan_id) {
+  for (const mission::VehiclePlan& vehicle : plan.vehicles) {
+    if (!trajectory_writer_.Write(dds_edge::ToIdl(vehicle, plan_id))) {
+      throw dds_edge::DdsError("cannot publish the trajectory of vehicle " + std::to_string(vehicle.id));
+    }
+  }
+  fleet::Event event;
+  event.t(-1.0);
+  event.source("planner");
+  event.event("plan_published");
+  event.detail("plan " + std::to_string(plan_id) + ", " + std::to_string(plan.vehicles.size()) +
+               " trajectories, status " + mission::ToString(plan.status));
+  event_writer_.Write(event);
+  spdlog::info("published plan {}: {} trajectories on {}", plan_id, plan.vehicles.size(),
+               trajectory_writer_.topic_name());
+}
+
+void PlanPublisher::Serve(const std::atomic<bool>& stop) {
+  int last_matched = -1;
+  while (!stop.load()) {
+    if (const int matched = trajectory_writer_.matched(); matched != last_matched) {
+      spdlog::info("serving the plan: {} reader(s) matched", matched);
+      last_matched = matched;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  event_writer_.WaitForAcknowledgments(std::chrono::seconds(1));
+}
+
+}  // namespace fleet::planner

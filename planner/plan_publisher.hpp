@@ -1,0 +1,33 @@
+#pragma once
+/// The planner's DDS edge: publishes one trajectory per vehicle (RELIABLE + TRANSIENT_LOCAL) and
+/// keeps the writer alive so late vehicles still receive their plan.
+
+#include <atomic>
+#include <cstdint>
+
+#include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
+#include "fleet/trajectory.h"
+#include "fleet/trajectoryPubSubTypes.h"
+#include "idl/dds/participant.hpp"
+#include "planner/mission/plan_file.hpp"
+
+namespace fleet::planner {
+
+class PlanPublisher {
+ public:
+  explicit PlanPublisher(int domain_id);
+
+  /// Publishes every vehicle's trajectory with this plan id. Throws on a message that cannot be built.
+  void Publish(const mission::FleetPlan& plan, std::uint32_t plan_id);
+
+  /// Serves the plan until `stop`, logging how many readers have matched.
+  void Serve(const std::atomic<bool>& stop);
+
+ private:
+  dds_edge::Participant participant_;
+  dds_edge::Writer<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_writer_;
+  dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
+};
+
+}  // namespace fleet::planner

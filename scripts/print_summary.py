@@ -1,0 +1,37 @@
+#!/usr/bin/python3
+"""Prints a run's summary.json for a person; exit 0 mission ok, 3 completed with a vehicle lost, 1 failed."""
+import json
+import sys
+
+
+def fmt(x, unit="", digits=3):
+    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
+
+
+def main(path):
+    with open(path) as f:
+        s = json.load(f)
+    v = s["verdicts"]
+    print(f"mission {s['mission']}: {'completed' if s['completed'] else 'NOT completed'}")
+    print(f"  min inter-vehicle distance {fmt(s['min_inter_vehicle_distance'], ' m')}"
+          f" (required {s['required_separation']} m)")
+    print(f"  max path-following error after {s['settle_time']} s: {fmt(s['max_path_error_after_settle'], ' m')}")
+    print(f"  coordination error max {fmt(s['max_coordination_error'])}, final {fmt(s['final_coordination_error'])};"
+          f" arrival spread {fmt(s['arrival_spread'], ' s')}")
+    print(f"  max speed {fmt(s['max_speed'], ' m/s', 2)}, max acceleration {fmt(s['max_acceleration'], ' m/s2', 2)}")
+    print("  vehicle  arrival[s]  delay[s]  max e_p[s>settle]  final e_p  lost")
+    for x in s["vehicles"]:
+        print(f"  {x['id']:>7}  {fmt(x['arrival_time'], '', 2):>10}  {fmt(x['arrival_delay'], '', 2):>8}"
+              f"  {fmt(x['max_path_error_after_settle']):>17}  {fmt(x['final_path_error']):>9}"
+              f"  {'at %.2f s' % x['lost_at'] if x['lost'] else '-'}")
+    print("  verdicts: " + ", ".join(f"{k}={'yes' if ok else 'NO'}" for k, ok in v.items()))
+    if v["mission_ok"]:
+        return 0
+    only_loss = v["completed"] and v["separation_ok"] and v["all_arrived"] and not v["no_vehicle_lost"]
+    return 3 if only_loss else 1
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: print_summary.py RUNDIR/summary.json")
+    sys.exit(main(sys.argv[1]))

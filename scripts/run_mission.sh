@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# Flies a mission: starts the recorder, the simulator, one process per vehicle and the planner
+# (all children of this script), shows progress, waits for the end, prints the summary and
+# draws the plots.
+#
+# Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
+#                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
+# Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
+#       3 completed, but a vehicle was lost; 130 interrupted.
+# Ctrl-C or SIGTERM stops every process this script started. RUNDIR/pids.txt lists them.
+set -uo pipefail
+
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+BIN="${FLEET_BIN:-$ROOT/build/bin}"
+PYTHON=/usr/bin/python3
+
+usage() { sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+die() { echo "run_mission: $*" >&2; exit 1; }
+
+MISSION="" OUT="" MODE_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+while (($#)); do
+  case "$1" in
+    --out) OUT="${2:-}"; shift 2 ;;
+    --realtime) MODE_ARGS=(--mode realtime); shift ;;
+    --lockstep) MODE_ARGS=(--mode lockstep); shift ;;
+    --no-plot) PLOT=0; shift ;;
+    --domain) DOMAIN="${2:-}"; shift 2 ;;
+    --log-level) LOG_LEVEL="${2:-}"; shift 2 ;;
+    --wall-timeout) WALL_TIMEOUT="${2:-}"; shift 2 ;;
+    -h|--help) usage ;;
+    -*) echo "run_mission: unknown option $1" >&2; usage ;;
+    *) [ -z "$MISSION" ] || die "one mission file only (got $MISSION and $1)"; MISSION="$1"; shift ;;
+  esac
+done
+[ -n "$MISSION" ] || usage
+[ -n "$OUT" ] || die "--out RUNDIR is required"
+[ -f "$MISSION" ] || die "mission file $MISSION does not exist"
+for exe in fleet_planner fleet_sim fleet_vehicle fleet_recorder; do
+  [ -x "$BIN/$exe" ] || die "$BIN/$exe is missing: build first (scripts/setup.sh)"
+done
+[[ "$DOMAIN" =~ ^[0-9]+$ ]] && ((DOMAIN <= 232)) || die "--domain / FLEET_DOMAIN = '$DOMAIN' (must be an integer in [0, 232])"
+export FLEET_DOMAIN="$DOMAIN"
+
+# Validate the mission before anything starts; the planner names the bad field.
+IDS="$("$BIN/fleet_planner" --mission "$MISSION" --list-vehicles --log-level error)" || die "invalid mission $MISSION"
+mkdir -p "$OUT/logs" || die "cannot create $OUT"
+rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/pids.txt
+
+PIDS=()
+start() {  # start NAME COMMAND... : a child process with its log in RUNDIR/logs/NAME.log
+  local name="$1"; shift
+  "$@" --log-level "$LOG_LEVEL" >"$OUT/logs/$name.log" 2>&1 &
+  PIDS+=("$!")
+  echo "$name $!" >>"$OUT/pids.txt"
+}
+alive() { kill -0 "$1" 2>/dev/null; }
+stop_all() {  # TERM every child still running, KILL after 5 s
+  local pid deadline=$((SECONDS + 5))
+  for pid in "${PIDS[@]}"; do alive "$pid" && kill -TERM "$pid" 2>/dev/null; done
+  for pid in "${PIDS[@]}"; do
+    while alive "$pid" && ((SECONDS < deadline)); do sleep 0.1; done
+    alive "$pid" && kill -KILL "$pid" 2>/dev/null
+    wait "$pid" 2>/dev/null
+  done
+  PIDS=()
+}
+trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; exit 130' INT TERM
+trap 'stop_all' EXIT
+
+echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))"
+start recorder "$BIN/fleet_recorder" --mission "$MISSION" --out "$OUT"
+RECORDER_PID="${PIDS[-1]}"
+for id in $IDS; do start "vehicle$id" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id"; done
+start planner "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
+PLANNER_PID="${PIDS[-1]}"
+start sim "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}"
+SIM_PID="${PIDS[-1]}"
+
+# Progress: the simulator's progress lines and warnings, as they come.
+shown=0
+show_new_sim_lines() {
+  local n
+  n=$(wc -l <"$OUT/logs/sim.log" 2>/dev/null || echo 0)
+  if ((n > shown)); then
+    sed -n "$((shown + 1)),${n}p" "$OUT/logs/sim.log" | grep -E "progress|lost|error|warn|run |waiting" | sed 's/^/  /'
+    shown=$n
+  fi
+}
+started_at=$SECONDS
+planner_failed=0
+while alive "$SIM_PID"; do
+  sleep 0.5
+  show_new_sim_lines
+  if ((planner_failed == 0)) && ! alive "$PLANNER_PID"; then
+    wait "$PLANNER_PID"; rc=$?
+    if ((rc != 0)); then
+      planner_failed=1
+      echo "run_mission: the planner failed (exit $rc):" >&2
+      grep -E "error|\[E\]" "$OUT/logs/planner.log" | tail -n 20 | sed 's/^/  /' >&2
+      break
+    fi
+  fi
+  if ((WALL_TIMEOUT > 0 && SECONDS - started_at > WALL_TIMEOUT)); then
+    echo "run_mission: wall-clock timeout of $WALL_TIMEOUT s, stopping" >&2
+    break
+  fi
+done
+if alive "$SIM_PID"; then kill -TERM "$SIM_PID" 2>/dev/null; fi
+wait "$SIM_PID"; SIM_RC=$?
+show_new_sim_lines
+
+# The recorder ends by itself after the simulator's run_end; the planner and vehicles are told.
+deadline=$((SECONDS + 20))
+while alive "$RECORDER_PID" && ((SECONDS < deadline)); do sleep 0.2; done
+alive "$RECORDER_PID" && kill -TERM "$RECORDER_PID" 2>/dev/null
+wait "$RECORDER_PID" 2>/dev/null
+stop_all
+
+if grep -qE "\] \[error\]" "$OUT"/logs/*.log 2>/dev/null; then
+  echo "run_mission: errors logged:"
+  grep -hE "\] \[error\]" "$OUT"/logs/*.log | head -n 20 | sed 's/^/  /'
+fi
+[ -f "$OUT/summary.json" ] || die "no summary.json was written (simulator exit $SIM_RC); see $OUT/logs/"
+"$PYTHON" "$ROOT/scripts/print_summary.py" "$OUT/summary.json"
+VERDICT=$?
+if ((PLOT)); then
+  "$PYTHON" "$ROOT/scripts/plot_run.py" "$OUT" || echo "run_mission: plotting failed" >&2
+fi
+((SIM_RC == 0 && planner_failed == 0)) || exit 1
+exit "$VERDICT"

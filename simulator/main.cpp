@@ -1,0 +1,39 @@
+// fleet_sim: the world and its clock — 6DOF multirotors, autopilots, sensors — over DDS.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/domain.hpp"
+#include "idl/dds/process.hpp"
+#include "planner/mission/mission.hpp"
+#include "simulator/sim_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fleet_sim: simulates the vehicles of a mission and owns its clock"};
+  std::string mission_file;
+  std::optional<int> domain;
+  std::string log_level = "info";
+  std::string mode;
+  fleet::sim::SimOptions options;
+  app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  app.add_option("--mode", mode, "override simulation.mode")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_flag("--wait-for-recorder", options.wait_for_recorder, "start only when a recorder listens");
+  app.add_option("--stats", options.stats_file, "write the measured real-time factor to this JSON file");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    fleet::dds_edge::InitLogging("sim", log_level);
+    fleet::dds_edge::InstallStopHandlers();
+    fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+    if (!mode.empty()) {
+      mission.simulation.mode =
+          mode == "realtime" ? fleet::mission::ClockMode::kRealtime : fleet::mission::ClockMode::kLockstep;
+    }
+    fleet::sim::SimNode node(mission, fleet::dds_edge::ResolveDomainId(domain), options);
+    return node.Run(fleet::dds_edge::StopRequested());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,32 @@
+// fleet_recorder: writes a mission's run directory from the DDS traffic.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/domain.hpp"
+#include "idl/dds/process.hpp"
+#include "planner/mission/mission.hpp"
+#include "simulator/recorder/recorder_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fleet_recorder: records a run into a run directory"};
+  std::string mission_file;
+  std::string out_dir;
+  std::optional<int> domain;
+  std::string log_level = "info";
+  app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", out_dir, "run directory")->required();
+  app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    fleet::dds_edge::InitLogging("recorder", log_level);
+    fleet::dds_edge::InstallStopHandlers();
+    const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+    fleet::sim::RecorderNode node(mission, out_dir, fleet::dds_edge::ResolveDomainId(domain));
+    return node.Run(fleet::dds_edge::StopRequested());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

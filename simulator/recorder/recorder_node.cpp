@@ -1,0 +1,192 @@
+#include "simulator/recorder/recorder_node.hpp"
+
+#include <chrono>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/conversions.hpp"
+#include "idl/dds/validate.hpp"
+
+namespace fleet::sim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr auto kDrainPeriod = std::chrono::milliseconds(20);
+constexpr auto kFlushPeriod = std::chrono::milliseconds(500);   // "flushed at least once a second"
+constexpr auto kGraceAfterEnd = std::chrono::milliseconds(1500);  // late rows from other writers
+
+const char* ModeName(fleet::VehicleMode mode) {
+  switch (mode) {
+    case fleet::MODE_WAITING: return "waiting";
+    case fleet::MODE_FOLLOWING: return "following";
+    case fleet::MODE_BRAKING: return "braking";
+    case fleet::MODE_HOLDING: return "holding";
+    case fleet::MODE_FAILSAFE: return "failsafe";
+  }
+  return "unknown";
+}
+
+/// A CSV field, quoted when it holds a comma, quote or newline.
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return quoted + "\"";
+}
+
+std::optional<std::uint16_t> LostVehicleId(const std::string& detail) {
+  // Sim detail: "vehicle <id>: <reason>".
+  unsigned id = 0;
+  if (std::sscanf(detail.c_str(), "vehicle %u", &id) == 1 && id > 0 && id <= 65535) return static_cast<std::uint16_t>(id);
+  return std::nullopt;
+}
+
+}  // namespace
+
+RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesystem::path& run_dir, int domain_id)
+    : mission_(mission),
+      run_dir_(run_dir),
+      summary_(mission),
+      states_(Open("states.csv", "t,id,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,ax,ay,az,alive")),
+      guidance_(Open("guidance.csv", "t,id,gamma,gamma_dot,gamma_dot_d,pcx,pcy,pcz,vcx,vcy,vcz,mode,path_error,plan_id")),
+      events_(Open("events.csv", "t,source,event,detail")),
+      obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius")),
+      participant_(domain_id, "recorder"),
+      truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::ValidateSample<fleet::SimTruth>,
+                    [this](const fleet::SimTruth& m) {
+                      std::lock_guard<std::mutex> lock(mutex_);
+                      truth_queue_.push_back(m);
+                    }),
+      status_reader_(participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
+                     [this](const fleet::VehicleStatus& m) {
+                       if (m.t() < 0.0) return;  // start-up handshake, not a row
+                       std::lock_guard<std::mutex> lock(mutex_);
+                       status_queue_.push_back(m);
+                     }),
+      event_reader_(participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+                    [this](const fleet::Event& m) {
+                      std::lock_guard<std::mutex> lock(mutex_);
+                      event_queue_.push_back(m);
+                      if (m.source() == "sim" && m.event() == "run_end") {
+                        run_end_ = m.t();
+                        run_completed_ = m.detail() == "completed";
+                      }
+                    }),
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+                         [this](const fleet::Trajectory& m) {
+                           double duration = 0.0;
+                           for (const auto& s : m.segments()) duration += s.duration();
+                           std::lock_guard<std::mutex> lock(mutex_);
+                           plan_queue_.emplace_back(m.vehicle_id(), duration);
+                         }) {}
+
+RecorderNode::~RecorderNode() {
+  for (File* f : {&states_, &guidance_, &events_, &obstacles_}) {
+    if (f->handle != nullptr) std::fclose(f->handle);
+  }
+}
+
+RecorderNode::File RecorderNode::Open(const char* name, const char* header) {
+  std::filesystem::create_directories(run_dir_);
+  File file{std::fopen((run_dir_ / name).c_str(), "w"), run_dir_ / name};
+  if (file.handle == nullptr) throw std::runtime_error("cannot write " + file.path.string());
+  std::fprintf(file.handle, "%s\n", header);
+  return file;
+}
+
+void RecorderNode::WriteEvent(double t, const std::string& source, const std::string& event, const std::string& detail) {
+  std::fprintf(events_.handle, "%.3f,%s,%s,%s\n", t, CsvField(source).c_str(), CsvField(event).c_str(),
+               CsvField(detail).c_str());
+}
+
+void RecorderNode::Drain() {
+  std::vector<fleet::SimTruth> truths;
+  std::vector<fleet::VehicleStatus> statuses;
+  std::vector<fleet::Event> events;
+  std::vector<std::pair<std::uint16_t, double>> plans;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    truths.swap(truth_queue_);
+    statuses.swap(status_queue_);
+    events.swap(event_queue_);
+    plans.swap(plan_queue_);
+  }
+  for (const auto& [id, duration] : plans) summary_.SetPlanDuration(id, duration);
+  for (const fleet::SimTruth& m : truths) {
+    for (const fleet::TrueState& s : m.states()) {
+      const auto& p = s.p_W(); const auto& v = s.v_W(); const auto& q = s.q_WB(); const auto& w = s.w_B(); const auto& a = s.a_W();
+      std::fprintf(states_.handle,
+                   "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%d\n",
+                   m.t(), s.vehicle_id(), p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), q.w(), q.x(), q.y(), q.z(), w.x(),
+                   w.y(), w.z(), a.x(), a.y(), a.z(), s.alive() ? 1 : 0);
+      summary_.AddTruth(TruthRow{m.tick(), m.t(), s.vehicle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
+                                 dds_edge::ToEigen(a), s.alive()});
+    }
+  }
+  for (const fleet::VehicleStatus& s : statuses) {
+    const auto& pc = s.p_c(); const auto& vc = s.v_c();
+    std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u\n", s.t(),
+                 s.vehicle_id(), s.gamma(), s.gamma_dot(), s.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(),
+                 vc.z(), ModeName(s.mode()), s.path_error(), s.plan_id());
+    const bool following = s.mode() == fleet::MODE_FOLLOWING || s.mode() == fleet::MODE_BRAKING ||
+                           s.mode() == fleet::MODE_HOLDING;
+    summary_.AddGuidance(GuidanceRow{s.tick(), s.t(), s.vehicle_id(), s.gamma(), s.gamma_dot(),
+                                     dds_edge::ToEigen(pc), following});
+  }
+  for (const fleet::Event& e : events) {
+    WriteEvent(e.t(), e.source().to_string(), e.event().to_string(), e.detail().to_string());
+    if (e.event() == "vehicle_lost") {
+      if (const auto id = LostVehicleId(e.detail().to_string())) summary_.AddLost(*id, e.t());
+    }
+  }
+}
+
+int RecorderNode::Run(const std::atomic<bool>& stop) {
+  spdlog::info("recording into {}", run_dir_.string());
+  auto next_flush = Clock::now() + kFlushPeriod;
+  std::optional<Clock::time_point> end_seen;
+  while (!stop.load()) {
+    std::this_thread::sleep_for(kDrainPeriod);
+    Drain();
+    const auto now = Clock::now();
+    if (now >= next_flush) {
+      for (File* f : {&states_, &guidance_, &events_, &obstacles_}) std::fflush(f->handle);
+      next_flush = now + kFlushPeriod;
+    }
+    bool ended = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ended = run_end_.has_value();
+    }
+    if (ended && !end_seen) end_seen = now;
+    if (end_seen && now - *end_seen >= kGraceAfterEnd) break;
+  }
+  Drain();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (run_end_) summary_.SetRunEnd(*run_end_, run_completed_);
+  }
+  if (stop.load()) WriteEvent(-1.0, "recorder", "recorder_stopped", "stopped by a signal before the run ended");
+  for (File* f : {&states_, &guidance_, &events_, &obstacles_}) std::fflush(f->handle);
+
+  const auto summary_path = run_dir_ / "summary.json";
+  const auto temp_path = run_dir_ / "summary.json.tmp";
+  {
+    std::ofstream out(temp_path);
+    out << summary_.ToJson().dump(2) << "\n";
+    if (!out) {
+      spdlog::error("cannot write {}", summary_path.string());
+      return 1;
+    }
+  }
+  std::filesystem::rename(temp_path, summary_path);
+  spdlog::info("summary written to {}", summary_path.string());
+  return 0;
+}
+
+}  // namespace fleet::sim

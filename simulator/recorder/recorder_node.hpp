@@ -1,0 +1,64 @@
+#pragma once
+/// The recorder: writes the run directory (states.csv, guidance.csv, events.csv, obstacles.csv,
+/// summary.json) from what it receives, row by row, flushed at least once a second.
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "fleet/lockstep.h"
+#include "fleet/lockstepPubSubTypes.h"
+#include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
+#include "fleet/trajectory.h"
+#include "fleet/trajectoryPubSubTypes.h"
+#include "idl/dds/participant.hpp"
+#include "planner/mission/mission.hpp"
+#include "simulator/recorder/run_summary.hpp"
+
+namespace fleet::sim {
+
+class RecorderNode {
+ public:
+  /// Creates the run directory and its files. Throws std::runtime_error naming a file that cannot be written.
+  RecorderNode(const mission::Mission& mission, const std::filesystem::path& run_dir, int domain_id);
+  ~RecorderNode();
+
+  /// Records until the simulator's run_end (plus a grace period for late rows) or `stop`;
+  /// writes summary.json. Returns 0, or 1 when the summary cannot be written.
+  int Run(const std::atomic<bool>& stop);
+
+ private:
+  struct File {
+    std::FILE* handle = nullptr;
+    std::filesystem::path path;
+  };
+  File Open(const char* name, const char* header);
+  void Drain();  // writes the queued rows
+  void WriteEvent(double t, const std::string& source, const std::string& event, const std::string& detail);
+
+  const mission::Mission& mission_;
+  std::filesystem::path run_dir_;
+  RunSummary summary_;
+  File states_, guidance_, events_, obstacles_;
+
+  std::mutex mutex_;
+  std::vector<fleet::SimTruth> truth_queue_;
+  std::vector<fleet::VehicleStatus> status_queue_;
+  std::vector<fleet::Event> event_queue_;
+  std::vector<std::pair<std::uint16_t, double>> plan_queue_;
+  std::optional<double> run_end_;
+  bool run_completed_ = false;
+
+  dds_edge::Participant participant_;
+  dds_edge::Reader<fleet::SimTruth, fleet::SimTruthPubSubType> truth_reader_;
+  dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_reader_;
+  dds_edge::Reader<fleet::Event, fleet::EventPubSubType> event_reader_;
+  dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+};
+
+}  // namespace fleet::sim

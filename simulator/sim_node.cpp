@@ -1,0 +1,358 @@
+#include "simulator/sim_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/conversions.hpp"
+#include "idl/dds/validate.hpp"
+
+namespace fleet::sim {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using dds_edge::ToIdl;
+
+constexpr auto kPollPeriod = std::chrono::milliseconds(20);
+constexpr double kSteadyAfter = 1.0;  // [s] of mission time: the real-time factor ignores start-up
+
+std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {
+  if (simulation.record_period <= 0.0) return 1;
+  return std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::llround(simulation.record_period / simulation.dt_ctrl)));
+}
+
+std::string Join(const std::vector<std::uint16_t>& ids) {
+  std::string out;
+  for (std::uint16_t id : ids) out += (out.empty() ? "" : ", ") + std::to_string(id);
+  return out;
+}
+
+}  // namespace
+
+SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions options)
+    : mission_(mission),
+      options_(std::move(options)),
+      record_every_(RecordEvery(mission.simulation)),
+      participant_(domain_id, "sim"),
+      tick_writer_(participant_, dds_edge::kSimTickTopic),
+      truth_writer_(participant_, dds_edge::kSimTruthTopic),
+      event_writer_(participant_, dds_edge::kEventTopic),
+      command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::ValidateSample<fleet::VehicleCommand>,
+                      [this](const fleet::VehicleCommand& c) { OnCommand(c); }),
+      status_reader_(participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
+                     [this](const fleet::VehicleStatus& s) { OnStatus(s); }),
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+                         [this](const fleet::Trajectory& t) { OnTrajectory(t); }) {
+  const auto& sim = mission.simulation;
+  vehicles_.reserve(mission.vehicles.size());
+  for (const mission::VehicleSpec& spec : mission.vehicles) {
+    index_of_[spec.id] = vehicles_.size();
+    vehicles_.push_back(Vehicle{spec.id, Quadrotor(mission.airframe, mission.autopilot, spec.initial_position),
+                                SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
+                                ThrustRateCommand{}, Eigen::Vector3d::Zero()});
+    vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
+  }
+  live_count_ = vehicles_.size();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    slots_.assign(vehicles_.size(), CommandSlot{});
+    ready_.assign(vehicles_.size(), false);
+  }
+  tick_message_.states().reserve(vehicles_.size());
+  tick_message_.live().reserve(vehicles_.size());
+  truth_message_.states().reserve(vehicles_.size());
+}
+
+void SimNode::OnCommand(const fleet::VehicleCommand& command) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = index_of_.find(command.vehicle_id());
+  if (it == index_of_.end()) {
+    if (++unknown_commands_ <= 5) {
+      spdlog::warn("command from unknown vehicle id {} ignored (the mission has no such vehicle)",
+                   command.vehicle_id());
+    }
+    return;
+  }
+  CommandSlot& slot = slots_[it->second];
+  if (slot.tick && *slot.tick >= command.tick()) return;  // stale or repeated
+  slot.tick = command.tick();
+  slot.command.thrust = command.thrust();
+  slot.command.w_B = dds_edge::ToEigen(command.w_B());
+  slot.received = Clock::now();
+  commands_arrived_.notify_one();
+}
+
+void SimNode::OnStatus(const fleet::VehicleStatus& status) {
+  if (!status.ready()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (const auto it = index_of_.find(status.vehicle_id()); it != index_of_.end()) ready_[it->second] = true;
+}
+
+void SimNode::OnTrajectory(const fleet::Trajectory& trajectory) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (index_of_.count(trajectory.vehicle_id()) == 0) {
+    spdlog::warn("trajectory for unknown vehicle id {} ignored", trajectory.vehicle_id());
+    return;
+  }
+  double duration = 0.0;
+  for (const auto& s : trajectory.segments()) duration += s.duration();
+  plan_durations_[trajectory.vehicle_id()] = duration;
+}
+
+bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(mission_.simulation.startup_timeout));
+  auto next_report = Clock::now() + std::chrono::seconds(2);
+  spdlog::info("waiting for {} vehicle(s) to be ready (startup_timeout {} s)", vehicles_.size(),
+               mission_.simulation.startup_timeout);
+  while (!stop.load()) {
+    std::vector<std::uint16_t> missing;
+    std::size_t with_plan = 0;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+        if (!ready_[i]) missing.push_back(vehicles_[i].id);
+        with_plan += plan_durations_.count(vehicles_[i].id);
+      }
+    }
+    const int ready = static_cast<int>(vehicles_.size() - missing.size());
+    const bool matched = tick_writer_.matched() >= ready && command_reader_.matched() >= ready &&
+                         (!options_.wait_for_recorder || truth_writer_.matched() >= 1);
+    if (missing.empty() && matched && with_plan == vehicles_.size()) return true;
+
+    const auto now = Clock::now();
+    if (now > deadline) {
+      if (ready == 0) {
+        spdlog::error("no vehicle became ready within {} s (startup_timeout): is the planner running and "
+                      "are the vehicles on domain {}?", mission_.simulation.startup_timeout, participant_.domain_id());
+        return false;
+      }
+      if (options_.wait_for_recorder && truth_writer_.matched() < 1) {
+        spdlog::error("no recorder within {} s (startup_timeout)", mission_.simulation.startup_timeout);
+        return false;
+      }
+      for (std::uint16_t id : missing) {
+        DeclareLost(vehicles_[index_of_[id]], -1.0,
+                    "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
+      }
+      if (tick_writer_.matched() >= ready && command_reader_.matched() >= ready) return true;
+    }
+    if (now > next_report) {
+      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}", ready, vehicles_.size(),
+                   missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
+                   options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "");
+      next_report = now + std::chrono::seconds(2);
+    }
+    std::this_thread::sleep_for(kPollPeriod);
+  }
+  return false;
+}
+
+void SimNode::DeclareLost(Vehicle& vehicle, double t, const std::string& reason) {
+  if (!vehicle.alive) return;
+  vehicle.alive = false;
+  --live_count_;
+  // A lost vehicle's autopilot falls back to hover thrust and zero rates (loss of offboard link).
+  vehicle.command = ThrustRateCommand{vehicle.body.HoverThrust(), Eigen::Vector3d::Zero()};
+  spdlog::warn("t = {:.2f} s: vehicle {} lost: {}", t, vehicle.id, reason);
+  PublishEvent(t, "vehicle_lost", "vehicle " + std::to_string(vehicle.id) + ": " + reason);
+}
+
+void SimNode::CollectCommands(std::uint64_t k, double t, const std::atomic<bool>& stop) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(mission_.simulation.vehicle_timeout));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (true) {
+    bool all = true;
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      if (vehicles_[i].alive && !(slots_[i].tick && *slots_[i].tick == k)) {
+        all = false;
+        break;
+      }
+    }
+    if (all || stop.load()) break;
+    if (commands_arrived_.wait_until(lock, std::min(deadline, Clock::now() + kPollPeriod)) ==
+            std::cv_status::timeout &&
+        Clock::now() >= deadline) {
+      std::vector<std::size_t> silent;
+      for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+        if (vehicles_[i].alive && !(slots_[i].tick && *slots_[i].tick == k)) silent.push_back(i);
+      }
+      lock.unlock();
+      for (std::size_t i : silent) {
+        DeclareLost(vehicles_[i], t,
+                    "no command for tick " + std::to_string(k) + " within vehicle_timeout = " +
+                        std::to_string(mission_.simulation.vehicle_timeout) + " s");
+      }
+      lock.lock();
+      break;
+    }
+  }
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (vehicles_[i].alive && slots_[i].tick && *slots_[i].tick == k) vehicles_[i].command = slots_[i].command;
+  }
+}
+
+void SimNode::TakeLatestCommands(double t) {
+  const auto now = Clock::now();
+  const auto timeout = std::chrono::duration<double>(mission_.simulation.vehicle_timeout);
+  std::vector<std::size_t> silent;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+      if (!vehicles_[i].alive) continue;
+      if (slots_[i].tick) {
+        vehicles_[i].command = slots_[i].command;
+        if (now - slots_[i].received > timeout) silent.push_back(i);
+      }
+    }
+  }
+  for (std::size_t i : silent) DeclareLost(vehicles_[i], t, "silent for more than vehicle_timeout");
+}
+
+void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
+  tick_message_.tick(k);
+  tick_message_.t(t);
+  tick_message_.mission_start(mission_.simulation.start_time);
+  tick_message_.final_tick(final_tick);
+  tick_message_.live().clear();
+  tick_message_.states().clear();
+  for (Vehicle& v : vehicles_) {
+    if (!v.alive) continue;
+    tick_message_.live().push_back(v.id);
+    const MeasuredState m = v.sensors.Measure(v.body.state());
+    fleet::MeasuredState s;
+    s.vehicle_id(v.id);
+    s.p_W(ToIdl(m.p_W));
+    s.v_W(ToIdl(m.v_W));
+    s.q_WB(ToIdl(m.q_WB));
+    s.w_B(ToIdl(m.w_B));
+    tick_message_.states().push_back(s);
+  }
+  tick_writer_.Write(tick_message_);
+}
+
+void SimNode::PublishTruth(std::uint64_t k, double t) {
+  truth_message_.tick(k);
+  truth_message_.t(t);
+  truth_message_.states().clear();
+  for (const Vehicle& v : vehicles_) {
+    const RigidBodyState& x = v.body.state();
+    fleet::TrueState s;
+    s.vehicle_id(v.id);
+    s.p_W(ToIdl(x.p_W));
+    s.v_W(ToIdl(x.v_W));
+    s.a_W(ToIdl(v.a_W));
+    s.q_WB(ToIdl(x.q_WB));
+    s.w_B(ToIdl(x.w_B));
+    for (int r = 0; r < 4; ++r) s.rotor_speed()[static_cast<std::size_t>(r)] = x.rotor_speeds(r);
+    s.alive(v.alive);
+    truth_message_.states().push_back(s);
+  }
+  truth_writer_.Write(truth_message_);
+}
+
+void SimNode::PublishEvent(double t, const std::string& event, const std::string& detail) {
+  fleet::Event message;
+  message.t(t);
+  message.source("sim");
+  message.event(event);
+  message.detail(detail.substr(0, 500));
+  event_writer_.Write(message);
+}
+
+int SimNode::Run(const std::atomic<bool>& stop) {
+  const auto& sim = mission_.simulation;
+  const bool lockstep = sim.mode == mission::ClockMode::kLockstep;
+  if (!WaitUntilReady(stop)) {
+    PublishEvent(-1.0, "run_end", stop.load() ? "interrupted before start" : "could not start");
+    event_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
+    return stop.load() ? 130 : 1;
+  }
+  double plan_duration = 0.0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, d] : plan_durations_) plan_duration = std::max(plan_duration, d);
+  }
+  const double duration = sim.duration.value_or(sim.start_time + plan_duration + sim.end_margin);
+  const auto ticks = static_cast<std::uint64_t>(std::llround(duration / sim.dt_ctrl));
+  spdlog::info("run starts: {} vehicle(s), {} mode, {:.2f} s ({} ticks of {} s, physics {} s)", live_count_,
+               lockstep ? "lockstep" : "realtime", duration, ticks, sim.dt_ctrl, sim.dt_phys);
+  PublishEvent(0.0, "run_start", std::to_string(live_count_) + " vehicles, " + (lockstep ? "lockstep" : "realtime") +
+                                     ", duration " + std::to_string(duration) + " s");
+
+  const auto wall_start = Clock::now();
+  auto next_progress = wall_start + std::chrono::seconds(1);
+  std::optional<Clock::time_point> steady_wall_start;
+  std::uint64_t steady_tick = 0;
+  std::uint64_t k = 0;
+  for (; k < ticks && !stop.load(); ++k) {
+    const double t = static_cast<double>(k) * sim.dt_ctrl;
+    if (!steady_wall_start && t >= sim.start_time + kSteadyAfter) {
+      steady_wall_start = Clock::now();
+      steady_tick = k;
+    }
+    if (k % record_every_ == 0) PublishTruth(k, t);
+    PublishTick(k, t, false);
+    if (lockstep) {
+      CollectCommands(k, t, stop);
+    } else {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                     std::chrono::duration<double>(t + sim.dt_ctrl)));
+      TakeLatestCommands(t);
+    }
+    for (Vehicle& v : vehicles_) {
+      const Eigen::Vector3d v_before = v.body.state().v_W;
+      v.body.Advance(v.command, sim.dt_ctrl, sim.dt_phys);
+      v.a_W = (v.body.state().v_W - v_before) / sim.dt_ctrl;
+    }
+    if (const auto now = Clock::now(); now >= next_progress) {
+      const double wall = std::chrono::duration<double>(now - wall_start).count();
+      spdlog::info("progress: t = {:.1f} / {:.1f} s, vehicles alive {}/{}, {:.1f}x real time", t, duration,
+                   live_count_, vehicles_.size(), t / wall);
+      next_progress = now + std::chrono::seconds(1);
+    }
+  }
+  const double t_end = static_cast<double>(k) * sim.dt_ctrl;
+  const auto wall_end = Clock::now();
+  PublishTruth(k, t_end);
+  PublishTick(k, t_end, true);
+  const bool interrupted = stop.load();
+  PublishEvent(t_end, "run_end", interrupted ? "interrupted" : "completed");
+
+  const double wall = std::chrono::duration<double>(wall_end - wall_start).count();
+  double rtf = t_end / std::max(wall, 1e-9);
+  double steady_sim = t_end, steady_wall = wall;
+  if (steady_wall_start && k > steady_tick) {
+    steady_sim = static_cast<double>(k - steady_tick) * sim.dt_ctrl;
+    steady_wall = std::chrono::duration<double>(wall_end - *steady_wall_start).count();
+    rtf = steady_sim / std::max(steady_wall, 1e-9);
+  }
+  spdlog::info("run {}: t = {:.2f} s in {:.2f} s wall; steady real-time factor {:.1f}x; vehicles alive {}/{}",
+               interrupted ? "interrupted" : "ends", t_end, wall, rtf, live_count_, vehicles_.size());
+  WriteStats(rtf, steady_sim, steady_wall);
+  truth_writer_.WaitForAcknowledgments(std::chrono::seconds(5));
+  event_writer_.WaitForAcknowledgments(std::chrono::seconds(5));
+  tick_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
+  return interrupted ? 130 : 0;
+}
+
+void SimNode::WriteStats(double rtf, double sim_seconds, double wall_seconds) const {
+  if (!options_.stats_file) return;
+  nlohmann::json stats = {{"vehicles", vehicles_.size()},
+                          {"vehicles_alive", live_count_},
+                          {"dt_ctrl", mission_.simulation.dt_ctrl},
+                          {"dt_phys", mission_.simulation.dt_phys},
+                          {"steady_sim_seconds", sim_seconds},
+                          {"steady_wall_seconds", wall_seconds},
+                          {"real_time_factor", rtf}};
+  std::ofstream(*options_.stats_file) << stats.dump(2) << "\n";
+}
+
+}  // namespace fleet::sim

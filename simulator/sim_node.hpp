@@ -1,0 +1,98 @@
+#pragma once
+/// The simulator's DDS edge: owns the clock (lockstep or realtime), publishes ticks with the
+/// measured states and the truth for the recorder, collects the vehicles' commands, integrates.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fleet/lockstep.h"
+#include "fleet/lockstepPubSubTypes.h"
+#include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
+#include "fleet/trajectory.h"
+#include "fleet/trajectoryPubSubTypes.h"
+#include "idl/dds/participant.hpp"
+#include "planner/mission/mission.hpp"
+#include "simulator/core/quadrotor.hpp"
+#include "simulator/core/sensor_model.hpp"
+
+namespace fleet::sim {
+
+struct SimOptions {
+  bool wait_for_recorder = false;   ///< do not tick before a recorder reads the truth topic
+  std::optional<std::string> stats_file;  ///< JSON with the measured real-time factor
+};
+
+class SimNode {
+ public:
+  SimNode(const mission::Mission& mission, int domain_id, SimOptions options);
+
+  /// Runs the whole simulation; 0 when it ran to its end, 1 when it could not start, 130 when
+  /// stopped by a signal.
+  int Run(const std::atomic<bool>& stop);
+
+ private:
+  struct Vehicle {
+    std::uint16_t id;
+    Quadrotor body;
+    SensorModel sensors;
+    bool alive = true;
+    ThrustRateCommand command;          ///< applied during the next period
+    Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< acceleration over the last period
+  };
+
+  // Listener side (guarded by mutex_).
+  void OnCommand(const fleet::VehicleCommand& command);
+  void OnStatus(const fleet::VehicleStatus& status);
+  void OnTrajectory(const fleet::Trajectory& trajectory);
+
+  bool WaitUntilReady(const std::atomic<bool>& stop);
+  /// Lockstep: waits until every live vehicle answered tick k; declares the silent ones lost.
+  void CollectCommands(std::uint64_t k, double t, const std::atomic<bool>& stop);
+  /// Realtime: takes the newest command of each vehicle; declares long-silent ones lost.
+  void TakeLatestCommands(double t);
+  void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
+  void PublishTick(std::uint64_t k, double t, bool final_tick);
+  void PublishTruth(std::uint64_t k, double t);
+  void PublishEvent(double t, const std::string& event, const std::string& detail);
+  void WriteStats(double rtf, double sim_seconds, double wall_seconds) const;
+
+  const mission::Mission& mission_;
+  SimOptions options_;
+  std::vector<Vehicle> vehicles_;
+  std::map<std::uint16_t, std::size_t> index_of_;
+  std::uint64_t record_every_ = 1;
+  std::size_t live_count_ = 0;
+
+  struct CommandSlot {
+    std::optional<std::uint64_t> tick;  ///< tick of the newest command received
+    ThrustRateCommand command;
+    std::chrono::steady_clock::time_point received;
+  };
+  std::mutex mutex_;
+  std::condition_variable commands_arrived_;
+  std::vector<CommandSlot> slots_;        ///< by vehicle index
+  std::vector<bool> ready_;               ///< by vehicle index
+  std::map<std::uint16_t, double> plan_durations_;
+  std::uint64_t unknown_commands_ = 0;
+
+  fleet::SimTick tick_message_;   ///< reused every tick
+  fleet::SimTruth truth_message_;
+
+  dds_edge::Participant participant_;
+  dds_edge::Writer<fleet::SimTick, fleet::SimTickPubSubType> tick_writer_;
+  dds_edge::Writer<fleet::SimTruth, fleet::SimTruthPubSubType> truth_writer_;
+  dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
+  dds_edge::Reader<fleet::VehicleCommand, fleet::VehicleCommandPubSubType> command_reader_;
+  dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_reader_;
+  dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+};
+
+}  // namespace fleet::sim

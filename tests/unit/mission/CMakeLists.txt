@@ -1,0 +1,4 @@
+# unit tests of the mission room
+fleet_unit_test(mission_test SOURCES mission_test.cpp LIBS fleet_mission)
+# nlohmann_json (header only) lets the test edit a written plan independently of ParsePlan.
+fleet_unit_test(plan_file_test SOURCES plan_file_test.cpp LIBS fleet_mission nlohmann_json::nlohmann_json)

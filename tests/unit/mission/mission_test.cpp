@@ -1,0 +1,586 @@
+#include "planner/mission/mission.hpp"
+
+#include <unistd.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace fleet::mission {
+namespace {
+
+// Every section and field the loader accepts, none at its default value.
+constexpr const char* kFullMission = R"(
+mission:
+  name: road_search
+  deconfliction: spatial
+  separation: {planning: 2.5, required: 1.25}
+  cost: time
+  plan: plans/road.json
+vehicles:
+  - id: 1
+    start: {position: [0, 2.5, 1], speed: 0.5, course: 45, flight_path: -10}
+    goal:  {position: [45, 60, 10], speed: 4, course: 0, flight_path: 5}
+    limits: {v_d_max: 6, a_d_max: 4, v_max: 9, a_max: 11}
+    initial_position: [0.5, 2.0, 0]
+    route: [[45, 60, 10], [80, 60, 10], [120, 75, 10]]
+  - id: 7
+    start: {position: [0, -2.5, 1]}
+    goal:
+      position: [45, 55, 10]
+      speed: 3
+      course: ~
+network:
+  topology: {edges: [[1, 7]]}
+  schedule:
+    - {at: 0.0, topology: line}
+    - {at: 4.0, topology: ring}
+    - {at: 4.0, topology: {edges: [[7, 1]]}}
+    - {at: 6.5, topology: all_to_all}
+  switch_period: 10
+  loss: 0.25
+  delay_ticks: 3
+  seed: 18446744073709551615
+  neighbor_timeout: 0.75
+obstacles:
+  - {id: 1, radius: 0.5, position: [30, 40, 6], velocity: [0, -1.5, 0], appear_at: 8.0}
+  - {id: 2, radius: 1.0, position: [100, 66, 10]}
+avoidance: {detection_range: 20.0, d_safe: 1.5, t_sep: 3.0}
+simulation:
+  mode: realtime
+  dt_ctrl: 0.02
+  dt_phys: 0.002
+  duration: 40
+  end_margin: 4
+  start_time: 2.5
+  seed: 42
+  noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}
+  delay: 0.03
+  vehicle_timeout: 5
+  startup_timeout: 60
+  record_period: 0.1
+airframe:
+  mass: 2.0
+  inertia: [0.03, 0.031, 0.06]
+  arm_length: 0.25
+  thrust_coefficient: 9.0e-6
+  drag_torque_coefficient: 1.4e-7
+  motor_time_constant: 0.03
+  rotor_speed_min: 0
+  rotor_speed_max: 1200
+  linear_drag: [0.2, 0.21, 0.0]
+autopilot:
+  rate_kp: [21, 22, 11]
+  rate_ki: [5.5, 5.6, 2.5]
+  rate_kd: [0.25, 0.26, 0.0]
+  integral_limit: [2.5, 2.6, 1.5]
+path_following: {kp: 4.5, kv: 3.6, k_R: 8.5, yaw_deg: 30, max_tilt_deg: 40, max_rate: 5}
+coordination: {a: 1.5, b: 2.5, epsilon: 0.6, alpha_gain: 0.0, enabled: false}
+)";
+
+// The smallest valid mission: only the required fields.
+constexpr const char* kTwoVehicles = R"(
+vehicles:
+  - id: 1
+    start: {position: [0, 0, 1]}
+    goal: {position: [10, 0, 1]}
+  - id: 2
+    start: {position: [0, 5, 1]}
+    goal: {position: [10, 5, 1]}
+)";
+
+Mission Parse(const std::string& text) { return ParseMission(text, "m.yaml"); }
+
+// The message of the MissionError `text` raises, or "" (a failed expectation) when it parses.
+std::string ErrorOf(const std::string& text) {
+  try {
+    Parse(text);
+  } catch (const MissionError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "parsed without error:\n" << text;
+  return "";
+}
+
+TEST(MissionTest, FullMissionParsesEveryField) {
+  const Mission m = ParseMission(kFullMission, "/missions/m.yaml");
+  EXPECT_EQ(m.file, std::filesystem::path("/missions/m.yaml"));
+  EXPECT_EQ(m.name, "road_search");
+  EXPECT_EQ(m.deconfliction, Deconfliction::kSpatial);
+  EXPECT_EQ(m.E_d, 2.5);
+  EXPECT_EQ(m.E, 1.25);
+  EXPECT_EQ(m.cost, Cost::kTime);
+  ASSERT_TRUE(m.plan.has_value());
+  EXPECT_EQ(*m.plan, std::filesystem::path("/missions/plans/road.json"));
+
+  ASSERT_EQ(m.vehicles.size(), 2u);
+  const VehicleSpec& v1 = m.vehicles[0];
+  EXPECT_EQ(v1.id, 1);
+  EXPECT_EQ(v1.start.position, Eigen::Vector3d(0, 2.5, 1));
+  EXPECT_EQ(v1.start.speed, 0.5);
+  ASSERT_TRUE(v1.start.course_deg.has_value());
+  EXPECT_EQ(*v1.start.course_deg, 45.0);
+  EXPECT_EQ(v1.start.flight_path_deg, -10.0);
+  EXPECT_EQ(v1.goal.position, Eigen::Vector3d(45, 60, 10));
+  EXPECT_EQ(v1.goal.speed, 4.0);
+  ASSERT_TRUE(v1.goal.course_deg.has_value());
+  EXPECT_EQ(*v1.goal.course_deg, 0.0);
+  EXPECT_EQ(v1.goal.flight_path_deg, 5.0);
+  EXPECT_EQ(v1.limits.v_d_max, 6.0);
+  EXPECT_EQ(v1.limits.a_d_max, 4.0);
+  EXPECT_EQ(v1.limits.v_max, 9.0);
+  EXPECT_EQ(v1.limits.a_max, 11.0);
+  EXPECT_EQ(v1.initial_position, Eigen::Vector3d(0.5, 2.0, 0));
+  ASSERT_EQ(v1.route.size(), 3u);
+  EXPECT_EQ(v1.route[2], Eigen::Vector3d(120, 75, 10));
+
+  const VehicleSpec& v7 = m.vehicles[1];
+  EXPECT_EQ(v7.id, 7);
+  EXPECT_EQ(v7.goal.speed, 3.0);
+  EXPECT_FALSE(v7.start.course_deg.has_value());
+  EXPECT_FALSE(v7.goal.course_deg.has_value()) << "an explicit null course is free";
+  EXPECT_EQ(v7.initial_position, v7.start.position);
+  EXPECT_TRUE(v7.route.empty());
+
+  EXPECT_EQ(m.network.topology.kind, Topology::Kind::kEdges);
+  ASSERT_EQ(m.network.topology.edges.size(), 1u);
+  EXPECT_EQ(m.network.topology.edges[0], std::make_pair(std::uint16_t{1}, std::uint16_t{7}));
+  ASSERT_EQ(m.network.schedule.size(), 4u);
+  EXPECT_EQ(m.network.schedule[0].at, 0.0);
+  EXPECT_EQ(m.network.schedule[0].topology.kind, Topology::Kind::kLine);
+  EXPECT_EQ(m.network.schedule[1].at, 4.0);
+  EXPECT_EQ(m.network.schedule[1].topology.kind, Topology::Kind::kRing);
+  EXPECT_EQ(m.network.schedule[2].topology.kind, Topology::Kind::kEdges);
+  EXPECT_EQ(m.network.schedule[2].topology.edges.at(0), std::make_pair(std::uint16_t{7}, std::uint16_t{1}));
+  EXPECT_EQ(m.network.schedule[3].at, 6.5);
+  EXPECT_EQ(m.network.schedule[3].topology.kind, Topology::Kind::kAllToAll);
+  EXPECT_EQ(m.network.switch_period, 10.0);
+  EXPECT_EQ(m.network.loss, 0.25);
+  EXPECT_EQ(m.network.delay_ticks, 3);
+  EXPECT_EQ(m.network.seed, 18446744073709551615ull) << "a 64-bit seed must not pass through a double";
+  EXPECT_EQ(m.network.neighbor_timeout, 0.75);
+
+  ASSERT_EQ(m.obstacles.size(), 2u);
+  EXPECT_EQ(m.obstacles[0].id, 1);
+  EXPECT_EQ(m.obstacles[0].radius, 0.5);
+  EXPECT_EQ(m.obstacles[0].position, Eigen::Vector3d(30, 40, 6));
+  EXPECT_EQ(m.obstacles[0].velocity, Eigen::Vector3d(0, -1.5, 0));
+  EXPECT_EQ(m.obstacles[0].appear_at, 8.0);
+  EXPECT_EQ(m.obstacles[1].id, 2);
+  EXPECT_EQ(m.obstacles[1].velocity, Eigen::Vector3d::Zero()) << "static when no velocity";
+  EXPECT_EQ(m.obstacles[1].appear_at, 0.0);
+
+  EXPECT_EQ(m.avoidance.detection_range, 20.0);
+  EXPECT_EQ(m.avoidance.d_safe, 1.5);
+  EXPECT_EQ(m.avoidance.t_sep, 3.0);
+
+  const SimulationSpec& s = m.simulation;
+  EXPECT_EQ(s.mode, ClockMode::kRealtime);
+  EXPECT_EQ(s.dt_ctrl, 0.02);
+  EXPECT_EQ(s.dt_phys, 0.002);
+  ASSERT_TRUE(s.duration.has_value());
+  EXPECT_EQ(*s.duration, 40.0);
+  EXPECT_EQ(s.end_margin, 4.0);
+  EXPECT_EQ(s.start_time, 2.5);
+  EXPECT_EQ(s.seed, 42u);
+  EXPECT_EQ(s.noise.position, 0.02);
+  EXPECT_EQ(s.noise.velocity, 0.05);
+  EXPECT_EQ(s.noise.attitude_deg, 0.5);
+  EXPECT_EQ(s.noise.rate, 0.01);
+  EXPECT_EQ(s.delay, 0.03);
+  EXPECT_EQ(s.vehicle_timeout, 5.0);
+  EXPECT_EQ(s.startup_timeout, 60.0);
+  EXPECT_EQ(s.record_period, 0.1);
+
+  const AirframeSpec& a = m.airframe;
+  EXPECT_EQ(a.mass, 2.0);
+  EXPECT_EQ(a.inertia, Eigen::Vector3d(0.03, 0.031, 0.06));
+  EXPECT_EQ(a.arm_length, 0.25);
+  EXPECT_EQ(a.thrust_coefficient, 9.0e-6);
+  EXPECT_EQ(a.drag_torque_coefficient, 1.4e-7);
+  EXPECT_EQ(a.motor_time_constant, 0.03);
+  EXPECT_EQ(a.rotor_speed_min, 0.0);
+  EXPECT_EQ(a.rotor_speed_max, 1200.0);
+  EXPECT_EQ(a.linear_drag, Eigen::Vector3d(0.2, 0.21, 0.0));
+
+  EXPECT_EQ(m.autopilot.rate_kp, Eigen::Vector3d(21, 22, 11));
+  EXPECT_EQ(m.autopilot.rate_ki, Eigen::Vector3d(5.5, 5.6, 2.5));
+  EXPECT_EQ(m.autopilot.rate_kd, Eigen::Vector3d(0.25, 0.26, 0.0));
+  EXPECT_EQ(m.autopilot.integral_limit, Eigen::Vector3d(2.5, 2.6, 1.5));
+
+  EXPECT_EQ(m.path_following.kp, 4.5);
+  EXPECT_EQ(m.path_following.kv, 3.6);
+  EXPECT_EQ(m.path_following.k_R, 8.5);
+  EXPECT_EQ(m.path_following.yaw_deg, 30.0);
+  EXPECT_EQ(m.path_following.max_tilt_deg, 40.0);
+  EXPECT_EQ(m.path_following.max_rate, 5.0);
+
+  EXPECT_EQ(m.coordination.a, 1.5);
+  EXPECT_EQ(m.coordination.b, 2.5);
+  EXPECT_EQ(m.coordination.epsilon, 0.6);
+  EXPECT_EQ(m.coordination.alpha_gain, 0.0);
+  EXPECT_FALSE(m.coordination.enabled);
+
+  EXPECT_EQ(m.FindVehicle(7), &m.vehicles[1]);
+  EXPECT_EQ(m.FindVehicle(1), &m.vehicles[0]);
+  EXPECT_EQ(m.FindVehicle(2), nullptr);
+}
+
+TEST(MissionTest, DefaultsApplyToAbsentFields) {
+  const Mission m = Parse(kTwoVehicles);
+  // The expected values are the header's defaults, read from default-constructed structs.
+  const Mission d;
+  EXPECT_EQ(m.name, "");
+  EXPECT_EQ(m.deconfliction, d.deconfliction);
+  EXPECT_EQ(m.E_d, d.E_d);
+  EXPECT_EQ(m.E, d.E);
+  EXPECT_EQ(m.cost, d.cost);
+  EXPECT_FALSE(m.plan.has_value());
+
+  ASSERT_EQ(m.vehicles.size(), 2u);
+  const VehicleSpec& v = m.vehicles[1];
+  const VehicleSpec dv;
+  EXPECT_EQ(v.id, 2);
+  EXPECT_EQ(v.start.speed, dv.start.speed);
+  EXPECT_FALSE(v.start.course_deg.has_value());
+  EXPECT_EQ(v.start.flight_path_deg, dv.start.flight_path_deg);
+  EXPECT_EQ(v.limits.v_d_max, dv.limits.v_d_max);
+  EXPECT_EQ(v.limits.a_d_max, dv.limits.a_d_max);
+  EXPECT_EQ(v.limits.v_max, dv.limits.v_max);
+  EXPECT_EQ(v.limits.a_max, dv.limits.a_max);
+  EXPECT_EQ(v.initial_position, Eigen::Vector3d(0, 5, 1)) << "defaults to start.position";
+  EXPECT_TRUE(v.route.empty());
+
+  EXPECT_EQ(m.network.topology.kind, Topology::Kind::kAllToAll);
+  EXPECT_TRUE(m.network.schedule.empty());
+  EXPECT_EQ(m.network.switch_period, d.network.switch_period);
+  EXPECT_EQ(m.network.loss, d.network.loss);
+  EXPECT_EQ(m.network.delay_ticks, d.network.delay_ticks);
+  EXPECT_EQ(m.network.seed, d.network.seed);
+  EXPECT_EQ(m.network.neighbor_timeout, d.network.neighbor_timeout);
+  EXPECT_TRUE(m.obstacles.empty());
+  EXPECT_EQ(m.avoidance.detection_range, d.avoidance.detection_range);
+  EXPECT_EQ(m.avoidance.d_safe, d.avoidance.d_safe);
+  EXPECT_EQ(m.avoidance.t_sep, d.avoidance.t_sep);
+
+  EXPECT_EQ(m.simulation.mode, d.simulation.mode);
+  EXPECT_EQ(m.simulation.dt_ctrl, d.simulation.dt_ctrl);
+  EXPECT_EQ(m.simulation.dt_phys, d.simulation.dt_phys);
+  EXPECT_FALSE(m.simulation.duration.has_value());
+  EXPECT_EQ(m.simulation.end_margin, d.simulation.end_margin);
+  EXPECT_EQ(m.simulation.start_time, d.simulation.start_time);
+  EXPECT_EQ(m.simulation.seed, d.simulation.seed);
+  EXPECT_EQ(m.simulation.noise.position, d.simulation.noise.position);
+  EXPECT_EQ(m.simulation.delay, d.simulation.delay);
+  EXPECT_EQ(m.simulation.vehicle_timeout, d.simulation.vehicle_timeout);
+  EXPECT_EQ(m.simulation.startup_timeout, d.simulation.startup_timeout);
+  EXPECT_EQ(m.simulation.record_period, d.simulation.record_period);
+
+  EXPECT_EQ(m.airframe.mass, d.airframe.mass);
+  EXPECT_EQ(m.airframe.inertia, d.airframe.inertia);
+  EXPECT_EQ(m.airframe.rotor_speed_max, d.airframe.rotor_speed_max);
+  EXPECT_EQ(m.airframe.linear_drag, d.airframe.linear_drag);
+  EXPECT_EQ(m.autopilot.rate_kp, d.autopilot.rate_kp);
+  EXPECT_EQ(m.autopilot.rate_kd, d.autopilot.rate_kd);
+  EXPECT_EQ(m.path_following.kp, d.path_following.kp);
+  EXPECT_EQ(m.path_following.max_tilt_deg, d.path_following.max_tilt_deg);
+  EXPECT_EQ(m.coordination.a, d.coordination.a);
+  EXPECT_EQ(m.coordination.epsilon, d.coordination.epsilon);
+  EXPECT_EQ(m.coordination.enabled, d.coordination.enabled);
+}
+
+TEST(MissionTest, EmptySectionsReadAsDefaults) {
+  const Mission m = Parse(std::string(kTwoVehicles) + "network:\nobstacles:\nsimulation:\n  noise:\n");
+  EXPECT_EQ(m.network.topology.kind, Topology::Kind::kAllToAll);
+  EXPECT_TRUE(m.obstacles.empty());
+  EXPECT_EQ(m.simulation.dt_ctrl, SimulationSpec{}.dt_ctrl);
+}
+
+TEST(MissionTest, ControlPeriodMayBeAnyIntegerMultipleOfThePhysicsStep) {
+  // 0.01 / 0.001 and 0.03 / 0.001 are not exact in binary; they must still pass.
+  for (const char* periods : {"{dt_ctrl: 0.01, dt_phys: 0.001}", "{dt_ctrl: 0.03, dt_phys: 0.001}",
+                              "{dt_ctrl: 0.001, dt_phys: 0.001}", "{dt_ctrl: 0.1, dt_phys: 0.0001}"}) {
+    EXPECT_NO_THROW(Parse(std::string(kTwoVehicles) + "simulation: " + periods)) << periods;
+  }
+}
+
+TEST(MissionTest, PlanPathIsResolvedRelativeToTheMissionFile) {
+  const std::string text = std::string(kTwoVehicles) + "mission: {plan: ../plans/p.json}\n";
+  EXPECT_EQ(*ParseMission(text, "/a/b/m.yaml").plan, std::filesystem::path("/a/plans/p.json"));
+  const std::string absolute = std::string(kTwoVehicles) + "mission: {plan: /data/p.json}\n";
+  EXPECT_EQ(*ParseMission(absolute, "/a/b/m.yaml").plan, std::filesystem::path("/data/p.json"));
+  // A relative origin is anchored at the working directory.
+  const Mission m = ParseMission(text, "m.yaml");
+  EXPECT_TRUE(m.file.is_absolute());
+  EXPECT_EQ(*m.plan, (std::filesystem::current_path().parent_path() / "plans/p.json").lexically_normal());
+}
+
+struct BadCase {
+  const char* name;
+  std::string yaml;
+  std::string expected;  // a substring of the message, after "m.yaml: "
+};
+
+std::ostream& operator<<(std::ostream& os, const BadCase& c) { return os << c.name; }
+
+// One vehicle whose fields the bad cases vary; `limits` and `goal` can be overridden.
+std::string OneVehicle(const std::string& start = "{position: [0, 0, 1]}",
+                       const std::string& goal = "{position: [10, 0, 1]}", const std::string& extra = "") {
+  return "vehicles:\n  - id: 1\n    start: " + start + "\n    goal: " + goal + "\n" + extra;
+}
+
+const std::string kBase = kTwoVehicles;
+
+std::vector<BadCase> BadCases() {
+  return {
+      {"NegativePlanningSpeed",
+       kBase + "  - id: 3\n    start: {position: [0, 9, 1]}\n    goal: {position: [9, 9, 1]}\n"
+               "    limits: {v_d_max: -3}\n",
+       "vehicles[2].limits.v_d_max = -3 (must be > 0)"},
+      {"PlanningSpeedNotBelowPhysical", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}",
+                                                   "    limits: {v_d_max: 12}\n"),
+       "vehicles[0].limits.v_d_max = 12 (must be < v_max = 10)"},
+      {"PlanningAccelerationNotBelowPhysical",
+       OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limits: {a_d_max: 5, a_max: 5}\n"),
+       "vehicles[0].limits.a_d_max = 5 (must be < a_max = 5)"},
+      {"NegativeStartSpeed", OneVehicle("{position: [0, 0, 1], speed: -1}"),
+       "vehicles[0].start.speed = -1 (must be >= 0)"},
+      {"GoalSpeedAbovePlanningLimit", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0], speed: 7}"),
+       "vehicles[0].goal.speed = 7 (must be <= limits.v_d_max = 6.76)"},
+      {"FlightPathVertical", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0], flight_path: 90}"),
+       "vehicles[0].goal.flight_path = 90 (must be in (-90, 90))"},
+      {"StringForNumber", OneVehicle("{position: [0, 0, 1], speed: fast}"),
+       "vehicles[0].start.speed = fast (expected a number)"},
+      {"QuotedNumber", OneVehicle("{position: [0, 0, 1], speed: \"2\"}"),
+       "vehicles[0].start.speed = \"2\" (expected a number, got a quoted string)"},
+      {"ListForNumber", OneVehicle("{position: [0, 0, 1], course: [1, 2]}"),
+       "vehicles[0].start.course: expected a number, got a list"},
+      {"NullForNumber", OneVehicle("{position: [0, 0, 1], speed: }"),
+       "vehicles[0].start.speed: expected a number, got nothing (null)"},
+      {"VectorOfTwo", OneVehicle("{position: [0, 0]}"), "vehicles[0].start.position: expected 3 numbers, got 2"},
+      {"VectorNotAList", OneVehicle("{position: 5}"),
+       "vehicles[0].start.position: expected 3 numbers, got \"5\""},
+      {"VectorNotFinite", OneVehicle("{position: [0, 0, .nan]}"),
+       "vehicles[0].start.position[2] = .nan (must be finite)"},
+      {"InfiniteNumber", OneVehicle("{position: [0, 0, 1], course: .inf}"),
+       "vehicles[0].start.course = .inf (must be finite)"},
+      {"RouteItemShort", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    route: [[1, 0, 0], [2, 0]]\n"),
+       "vehicles[0].route[1]: expected 3 numbers, got 2"},
+      {"MissingId", "vehicles:\n  - start: {position: [0, 0, 1]}\n    goal: {position: [1, 0, 0]}\n",
+       "vehicles[0].id: missing (required)"},
+      {"MissingGoalPosition", OneVehicle("{position: [0, 0, 1]}", "{speed: 1}"),
+       "vehicles[0].goal.position: missing (required)"},
+      {"MissingStart", "vehicles:\n  - {id: 1, goal: {position: [1, 0, 0]}}\n", "vehicles[0].start: missing (required)"},
+      {"IdZero", "vehicles:\n  - {id: 0, start: {position: [0, 0, 1]}, goal: {position: [1, 0, 0]}}\n",
+       "vehicles[0].id = 0 (must be an integer in [1, 65535])"},
+      {"IdTooLarge", "vehicles:\n  - {id: 65536, start: {position: [0, 0, 1]}, goal: {position: [1, 0, 0]}}\n",
+       "vehicles[0].id = 65536 (must be an integer in [1, 65535])"},
+      {"IdFraction", "vehicles:\n  - {id: 1.5, start: {position: [0, 0, 1]}, goal: {position: [1, 0, 0]}}\n",
+       "vehicles[0].id = 1.5 (must be an integer in [1, 65535])"},
+      {"IdDuplicate",
+       "vehicles:\n  - {id: 4, start: {position: [0, 0, 1]}, goal: {position: [1, 0, 0]}}\n"
+       "  - {id: 4, start: {position: [0, 1, 1]}, goal: {position: [1, 1, 0]}}\n",
+       "vehicles[1].id = 4 (must be unique: vehicles[0] has it too)"},
+      {"VehiclesEmpty", "vehicles: []\n", "vehicles: must list at least one vehicle"},
+      {"VehiclesMissing", "mission: {name: x}\n", "vehicles: missing (required)"},
+      {"VehiclesNotAList", "vehicles: {id: 1}\n", "vehicles: expected a list, got a map"},
+      {"LimitsNotAMap", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limits: [1, 2]\n"),
+       "vehicles[0].limits: expected a map, got a list"},
+      {"DuplicateKey", OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    id: 2\n"),
+       "vehicles[0].id: duplicate key"},
+      {"SeparationPlanningBelowRequired", kBase + "mission: {separation: {planning: 0.5, required: 1}}\n",
+       "mission.separation.planning = 0.5 (must be >= required = 1)"},
+      {"SeparationRequiredZero", kBase + "mission: {separation: {required: 0}}\n",
+       "mission.separation.required = 0 (must be > 0)"},
+      {"DeconflictionUnknown", kBase + "mission: {deconfliction: tempral}\n",
+       "mission.deconfliction = tempral (must be one of: temporal, spatial)"},
+      {"CostUnknown", kBase + "mission: {cost: energy}\n", "mission.cost = energy (must be one of: length, time)"},
+      {"PlanEmpty", kBase + "mission: {plan: ''}\n", "mission.plan: expected a file name, got an empty string"},
+      {"LossAboveOne", kBase + "network: {loss: 1.5}\n", "network.loss = 1.5 (must be in [0, 1])"},
+      {"DelayTicksNegative", kBase + "network: {delay_ticks: -1}\n",
+       "network.delay_ticks = -1 (must be an integer >= 0)"},
+      {"DelayTicksFraction", kBase + "network: {delay_ticks: 0.5}\n",
+       "network.delay_ticks = 0.5 (must be an integer >= 0)"},
+      {"SeedNegative", kBase + "network: {seed: -4}\n", "network.seed = -4 (must be an integer >= 0)"},
+      {"NeighborTimeoutZero", kBase + "network: {neighbor_timeout: 0}\n",
+       "network.neighbor_timeout = 0 (must be > 0)"},
+      {"TopologyUnknown", kBase + "network: {topology: star}\n",
+       "network.topology = star (must be one of: all_to_all, ring, line, {edges: [[i, j], ...]})"},
+      {"TopologyMapWithoutEdges", kBase + "network: {topology: {}}\n", "network.topology.edges: missing (required)"},
+      {"EdgeUnknownVehicle", kBase + "network: {topology: {edges: [[1, 7]]}}\n",
+       "network.topology.edges[0][1] = 7 (no vehicle has this id)"},
+      {"EdgeSelfLoop", kBase + "network: {topology: {edges: [[1, 2], [2, 2]]}}\n",
+       "network.topology.edges[1] = [2, 2] (a link must join two different vehicles)"},
+      {"EdgeOfThree", kBase + "network: {topology: {edges: [[1, 2, 1]]}}\n",
+       "network.topology.edges[0]: expected a pair of vehicle ids [i, j], got 3 values"},
+      {"ScheduleDecreasing",
+       kBase + "network:\n  schedule:\n    - {at: 4, topology: line}\n    - {at: 2, topology: ring}\n",
+       "network.schedule[1].at = 2 (must be >= schedule[0].at = 4)"},
+      {"ScheduleNegative", kBase + "network: {schedule: [{at: -1, topology: line}]}\n",
+       "network.schedule[0].at = -1 (must be >= 0)"},
+      {"ScheduleWithoutTopology", kBase + "network: {schedule: [{at: 1}]}\n",
+       "network.schedule[0].topology: missing (required)"},
+      {"ScheduleEdgeUnknownVehicle", kBase + "network: {schedule: [{at: 0, topology: {edges: [[9, 1]]}}]}\n",
+       "network.schedule[0].topology.edges[0][0] = 9 (no vehicle has this id)"},
+      {"SwitchPeriodNegative", kBase + "network: {switch_period: -1}\n",
+       "network.switch_period = -1 (must be >= 0)"},
+      {"ObstacleRadiusZero",
+       kBase + "obstacles:\n  - {id: 1, radius: 1, position: [0, 0, 0]}\n  - {id: 2, radius: 0, position: [0, 0, 0]}\n",
+       "obstacles[1].radius = 0 (must be > 0)"},
+      {"ObstacleIdDuplicate",
+       kBase + "obstacles:\n  - {id: 3, radius: 1, position: [0, 0, 0]}\n  - {id: 3, radius: 1, position: [1, 0, 0]}\n",
+       "obstacles[1].id = 3 (must be unique: obstacles[0] has it too)"},
+      {"ObstacleAppearNegative", kBase + "obstacles: [{id: 1, radius: 1, position: [0, 0, 0], appear_at: -2}]\n",
+       "obstacles[0].appear_at = -2 (must be >= 0)"},
+      {"ObstacleWithoutPosition", kBase + "obstacles: [{id: 1, radius: 1}]\n",
+       "obstacles[0].position: missing (required)"},
+      {"AvoidanceRangeZero", kBase + "avoidance: {detection_range: 0}\n",
+       "avoidance.detection_range = 0 (must be > 0)"},
+      {"ControlNotMultipleOfPhysics", kBase + "simulation: {dt_ctrl: 0.0105, dt_phys: 0.001}\n",
+       "simulation.dt_ctrl = 0.0105 (must be an integer multiple of dt_phys = 0.001)"},
+      {"ControlShorterThanPhysics", kBase + "simulation: {dt_ctrl: 0.001, dt_phys: 0.002}\n",
+       "simulation.dt_ctrl = 0.001 (must be an integer multiple of dt_phys = 0.002)"},
+      {"PhysicsStepZero", kBase + "simulation: {dt_phys: 0}\n", "simulation.dt_phys = 0 (must be > 0)"},
+      {"DurationZero", kBase + "simulation: {duration: 0}\n", "simulation.duration = 0 (must be > 0)"},
+      {"NoiseNegative", kBase + "simulation: {noise: {rate: -0.1}}\n", "simulation.noise.rate = -0.1 (must be >= 0)"},
+      {"DelayNegative", kBase + "simulation: {delay: -0.01}\n", "simulation.delay = -0.01 (must be >= 0)"},
+      {"VehicleTimeoutZero", kBase + "simulation: {vehicle_timeout: 0}\n",
+       "simulation.vehicle_timeout = 0 (must be > 0)"},
+      {"StartupTimeoutNegative", kBase + "simulation: {startup_timeout: -5}\n",
+       "simulation.startup_timeout = -5 (must be > 0)"},
+      {"ModeUnknown", kBase + "simulation: {mode: fast}\n", "simulation.mode = fast (must be one of: lockstep, realtime)"},
+      {"MassZero", kBase + "airframe: {mass: 0}\n", "airframe.mass = 0 (must be > 0)"},
+      {"InertiaComponentZero", kBase + "airframe: {inertia: [0.03, 0, 0.05]}\n",
+       "airframe.inertia[1] = 0 (must be > 0)"},
+      {"RotorSpeedRangeEmpty", kBase + "airframe: {rotor_speed_min: 900, rotor_speed_max: 900}\n",
+       "airframe.rotor_speed_min = 900 (must be < rotor_speed_max = 900)"},
+      {"AutopilotGainNegative", kBase + "autopilot: {rate_kd: [0.1, -0.1, 0]}\n",
+       "autopilot.rate_kd[1] = -0.1 (must be >= 0)"},
+      {"TiltLimitNinety", kBase + "path_following: {max_tilt_deg: 90}\n",
+       "path_following.max_tilt_deg = 90 (must be in (0, 90))"},
+      {"CoordinationEnabledNotBool", kBase + "coordination: {enabled: maybe}\n",
+       "coordination.enabled = maybe (expected true or false)"},
+      {"CoordinationGainZero", kBase + "coordination: {b: 0}\n", "coordination.b = 0 (must be > 0)"},
+  };
+}
+
+class BadMissionTest : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadMissionTest, MessageNamesTheKeyPath) {
+  const BadCase& c = GetParam();
+  const std::string message = ErrorOf(c.yaml);
+  EXPECT_EQ(message.rfind("m.yaml: ", 0), 0u) << message;
+  EXPECT_NE(message.find("m.yaml: " + c.expected), std::string::npos)
+      << "message:  " << message << "\nexpected: m.yaml: " << c.expected;
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadMissionTest, ::testing::ValuesIn(BadCases()),
+                         [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(MissionTest, MessageFormatIsExact) {
+  const std::string text = kBase + "  - id: 3\n    start: {position: [0, 9, 1]}\n    goal: {position: [9, 9, 1]}\n"
+                                   "    limits: {v_d_max: -3}\n";
+  EXPECT_EQ(ErrorOf(text), "m.yaml: vehicles[2].limits.v_d_max = -3 (must be > 0)");
+}
+
+TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
+  EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limts: {v_d_max: 5}\n")),
+            "m.yaml: vehicles[0].limts: unknown key (expected one of: id, start, goal, limits, initial_position, "
+            "route)");
+  EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
+            "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, obstacles, avoidance, "
+            "simulation, airframe, autopilot, path_following, coordination)");
+  EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
+            "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
+  EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),
+            "m.yaml: vehicles[0].start.sped: unknown key (expected one of: position, speed, course, flight_path)");
+  EXPECT_EQ(ErrorOf(kBase + "network: {topology: {edge: [[1, 2]]}}\n"),
+            "m.yaml: network.topology.edge: unknown key (expected one of: edges)");
+  EXPECT_EQ(ErrorOf(kBase + "network: {schedule: [{at: 0, topology: ring, period: 3}]}\n"),
+            "m.yaml: network.schedule[0].period: unknown key (expected one of: at, topology)");
+  EXPECT_EQ(ErrorOf(kBase + "obstacles: [{id: 1, radius: 1, position: [0, 0, 0], speed: 1}]\n"),
+            "m.yaml: obstacles[0].speed: unknown key (expected one of: id, radius, position, velocity, appear_at)");
+  EXPECT_EQ(ErrorOf(kBase + "mission: {separations: {planning: 2}}\n"),
+            "m.yaml: mission.separations: unknown key (expected one of: name, deconfliction, separation, cost, plan)");
+}
+
+TEST(MissionTest, SyntaxErrorNamesLineAndColumn) {
+  // Line 5 is indented one column too deep.
+  const std::string text = "mission:\n  name: x\nvehicles:\n  - id: 1\n     start: {position: [0, 0, 1]}\n";
+  const std::string message = ErrorOf(text);
+  EXPECT_EQ(message.rfind("m.yaml: YAML syntax error at line 5, column ", 0), 0u) << message;
+  // An unclosed flow map is reported where the parser gives up: the next line.
+  EXPECT_NE(ErrorOf("vehicles:\n  - id: 1\n    start: {position: [0, 0, 1]\n    goal: {position: [1, 0, 0]}\n")
+                .find("m.yaml: YAML syntax error at line 4"),
+            std::string::npos);
+}
+
+TEST(MissionTest, EmptyOrNonMapDocumentIsRejected) {
+  EXPECT_NE(ErrorOf("").find("m.yaml: the file is empty"), std::string::npos);
+  EXPECT_NE(ErrorOf("# only a comment\n").find("m.yaml: the file is empty"), std::string::npos);
+  EXPECT_EQ(ErrorOf("- 1\n- 2\n"), "m.yaml: document: expected a map, got a list");
+}
+
+TEST(MissionTest, ToStringGivesTheFileSpelling) {
+  EXPECT_EQ(ToString(Deconfliction::kTemporal), "temporal");
+  EXPECT_EQ(ToString(Deconfliction::kSpatial), "spatial");
+  EXPECT_EQ(ToString(Cost::kLength), "length");
+  EXPECT_EQ(ToString(Cost::kTime), "time");
+  EXPECT_EQ(ToString(ClockMode::kLockstep), "lockstep");
+  EXPECT_EQ(ToString(ClockMode::kRealtime), "realtime");
+}
+
+class MissionFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("fleet_mission_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  std::filesystem::path Write(const std::string& name, const std::string& text) {
+    const std::filesystem::path file = dir_ / name;
+    std::ofstream(file) << text;
+    return file;
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(MissionFileTest, LoadsAFileAndResolvesThePlanBesideIt) {
+  const auto file = Write("m.yaml", std::string(kTwoVehicles) + "mission: {name: from_file, plan: p.json}\n");
+  const Mission m = LoadMission(file);
+  EXPECT_EQ(m.name, "from_file");
+  EXPECT_EQ(m.file, file);
+  EXPECT_EQ(*m.plan, dir_ / "p.json");
+  EXPECT_EQ(m.vehicles.size(), 2u);
+}
+
+TEST_F(MissionFileTest, ErrorsNameTheFile) {
+  const auto file = Write("bad.yaml", std::string(kTwoVehicles) + "network: {loss: -0.5}\n");
+  try {
+    LoadMission(file);
+    FAIL() << "loaded a bad mission";
+  } catch (const MissionError& e) {
+    EXPECT_EQ(std::string(e.what()), file.string() + ": network.loss = -0.5 (must be in [0, 1])");
+  }
+}
+
+TEST_F(MissionFileTest, MissingFileCannotOpen) {
+  const auto file = dir_ / "absent.yaml";
+  try {
+    LoadMission(file);
+    FAIL() << "loaded a missing file";
+  } catch (const MissionError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": cannot open", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(LoadMission(dir_), MissionError);
+}
+
+}  // namespace
+}  // namespace fleet::mission

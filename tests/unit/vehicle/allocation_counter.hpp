@@ -1,0 +1,13 @@
+#pragma once
+/// Counts heap allocations so tests can check that a per-tick path does not allocate.
+/// allocation_counter.cpp interposes malloc (glibc), which catches both operator new and
+/// Eigen's dynamic matrices (Eigen calls malloc directly).
+
+#include <cstddef>
+
+namespace fleet::vehicle::test {
+
+/// Number of calls to malloc since the program started.
+std::size_t AllocationCount();
+
+}  // namespace fleet::vehicle::test

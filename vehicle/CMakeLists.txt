@@ -1,0 +1,12 @@
+# fleet_vehicle_core: virtual target, path following, (later) coordination and avoidance. No DDS.
+add_library(fleet_vehicle_core
+  core/virtual_target.cpp
+  core/path_following_controller.cpp
+)
+target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)
+
+if(FLEET_BUILD_DDS)
+  add_executable(fleet_vehicle main.cpp vehicle_node.cpp)
+  target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_core fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
+endif()

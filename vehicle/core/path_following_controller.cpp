@@ -1,0 +1,162 @@
+#include "vehicle/core/path_following_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace fleet::vehicle {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+// A measured quaternion shorter than this cannot be normalised meaningfully.
+constexpr double kMinQuaternionNorm = 1e-6;
+
+void RequirePositive(const char* name, double value) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string("PathFollowingController: ") + name + " = " +
+                                std::to_string(value) + " (must be finite and > 0)");
+  }
+}
+
+Eigen::Vector3d Vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
+
+bool AllFinite(const VehicleState& state) {
+  return state.p_W.allFinite() && state.v_W.allFinite() && state.q_WB.coeffs().allFinite() &&
+         state.w_B.allFinite();
+}
+
+bool AllFinite(const TargetCommand& target) {
+  return target.p_W.allFinite() && target.v_W.allFinite() && target.a_W.allFinite();
+}
+
+}  // namespace
+
+PathFollowingParams PathFollowingParams::FromSpecs(const mission::PathFollowingSpec& spec,
+                                                   const mission::AirframeSpec& airframe) {
+  PathFollowingParams params;
+  params.mass = airframe.mass;
+  params.kp = spec.kp;
+  params.kv = spec.kv;
+  params.k_R = spec.k_R;
+  params.yaw_deg = spec.yaw_deg;
+  params.max_tilt_deg = spec.max_tilt_deg;
+  params.max_rate = spec.max_rate;
+  params.thrust_max =
+      4.0 * airframe.thrust_coefficient * airframe.rotor_speed_max * airframe.rotor_speed_max;
+  return params;
+}
+
+PathFollowingController::PathFollowingController(const PathFollowingParams& params)
+    : params_(params) {
+  RequirePositive("mass", params_.mass);
+  RequirePositive("kp", params_.kp);
+  RequirePositive("kv", params_.kv);
+  RequirePositive("k_R", params_.k_R);
+  RequirePositive("max_rate", params_.max_rate);
+  RequirePositive("min_vertical_fraction", params_.min_vertical_fraction);
+  if (params_.min_vertical_fraction > 1.0) {
+    throw std::invalid_argument("PathFollowingController: min_vertical_fraction = " +
+                                std::to_string(params_.min_vertical_fraction) +
+                                " (must be in (0, 1])");
+  }
+  // Below 90° the heading construction b3_c × b1_d never degenerates.
+  if (!std::isfinite(params_.max_tilt_deg) || params_.max_tilt_deg <= 0.0 ||
+      params_.max_tilt_deg >= 90.0) {
+    throw std::invalid_argument("PathFollowingController: max_tilt_deg = " +
+                                std::to_string(params_.max_tilt_deg) + " (must be in (0, 90))");
+  }
+  if (!std::isfinite(params_.yaw_deg)) {
+    throw std::invalid_argument("PathFollowingController: yaw_deg is not finite");
+  }
+  const double hover_thrust = params_.mass * kGravity;
+  if (!std::isfinite(params_.thrust_max) || params_.thrust_max <= hover_thrust) {
+    throw std::invalid_argument("PathFollowingController: thrust_max = " +
+                                std::to_string(params_.thrust_max) + " N (must exceed m g = " +
+                                std::to_string(hover_thrust) + " N)");
+  }
+  tan_max_tilt_ = std::tan(params_.max_tilt_deg * kDegToRad);
+  const double yaw = params_.yaw_deg * kDegToRad;
+  b1_d_W_ = Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+}
+
+ThrustRateCommand PathFollowingController::HoverCommand() const {
+  ThrustRateCommand command;
+  command.thrust = params_.mass * kGravity;
+  command.w_B.setZero();
+  return command;
+}
+
+PathFollowingOutput PathFollowingController::Compute(const VehicleState& state,
+                                                     const TargetCommand& target) const {
+  PathFollowingOutput out;
+  out.command = HoverCommand();
+  const double q_norm = state.q_WB.coeffs().norm();
+  if (!AllFinite(state) || !AllFinite(target) || !(q_norm > kMinQuaternionNorm)) {
+    out.status = ControllerStatus::kNotFinite;
+    return out;
+  }
+  const Eigen::Matrix3d R_WB = Eigen::Quaterniond(state.q_WB.coeffs() / q_norm).toRotationMatrix();
+  const double m = params_.mass;
+
+  const Eigen::Vector3d e_p_W = target.p_W - state.p_W;  // Eq. (20)
+  const Eigen::Vector3d e_v_W = target.v_W - state.v_W;  // Eq. (20)
+  Eigen::Vector3d F_W =
+      m * (target.a_W + params_.kp * e_p_W + params_.kv * e_v_W + kGravity * Eigen::Vector3d::UnitZ());
+
+  const double F_z_min = params_.min_vertical_fraction * m * kGravity;
+  if (!(F_W.z() >= F_z_min)) {
+    F_W.z() = F_z_min;
+    out.vertical_limited = true;
+  }
+  // Keeping F_z and shortening the horizontal part protects altitude when the tilt saturates.
+  const double F_xy = F_W.head<2>().norm();
+  const double F_xy_max = F_W.z() * tan_max_tilt_;
+  if (F_xy > F_xy_max) {
+    F_W.head<2>() *= F_xy_max / F_xy;
+    out.tilt_limited = true;
+  }
+
+  const Eigen::Vector3d b3_c = F_W.normalized();
+  const Eigen::Vector3d b2_c = b3_c.cross(b1_d_W_).normalized();
+  const Eigen::Vector3d b1_c = b2_c.cross(b3_c);
+  Eigen::Matrix3d R_WC;
+  R_WC.col(0) = b1_c;
+  R_WC.col(1) = b2_c;
+  R_WC.col(2) = b3_c;
+
+  const Eigen::Vector3d e_R =
+      0.5 * Vee(R_WC.transpose() * R_WB - R_WB.transpose() * R_WC);
+  Eigen::Vector3d w_B = -params_.k_R * e_R;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(w_B(i)) > params_.max_rate) {
+      w_B(i) = std::copysign(params_.max_rate, w_B(i));
+      out.rate_limited = true;
+    }
+  }
+
+  double thrust = F_W.dot(R_WB.col(2));
+  if (thrust < 0.0 || thrust > params_.thrust_max) {
+    thrust = std::clamp(thrust, 0.0, params_.thrust_max);
+    out.thrust_limited = true;
+  }
+
+  // Huge but finite inputs can still overflow on the way.
+  if (!std::isfinite(thrust) || !w_B.allFinite()) {
+    PathFollowingOutput safe;
+    safe.command = HoverCommand();
+    safe.status = ControllerStatus::kNotFinite;
+    return safe;
+  }
+  out.command.thrust = thrust;
+  out.command.w_B = w_B;
+  out.e_p_W = e_p_W;
+  out.e_v_W = e_v_W;
+  out.F_W = F_W;
+  out.e_R = e_R;
+  return out;
+}
+
+}  // namespace fleet::vehicle

@@ -1,0 +1,33 @@
+// fleet_vehicle: one vehicle's onboard guidance process.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/domain.hpp"
+#include "idl/dds/process.hpp"
+#include "planner/mission/mission.hpp"
+#include "vehicle/vehicle_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fleet_vehicle: path following of a virtual target for one vehicle"};
+  std::string mission_file;
+  int id = 0;
+  std::optional<int> domain;
+  std::string log_level = "info";
+  app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--id", id, "this vehicle's id in the mission")->required()->check(CLI::Range(1, 65535));
+  app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    fleet::dds_edge::InitLogging("vehicle" + std::to_string(id), log_level);
+    fleet::dds_edge::InstallStopHandlers();
+    const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+    fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id),
+                                     fleet::dds_edge::ResolveDomainId(domain));
+    return node.Run(fleet::dds_edge::StopRequested());
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

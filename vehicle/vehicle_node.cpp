@@ -1,0 +1,238 @@
+#include "vehicle/vehicle_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/conversions.hpp"
+#include "idl/dds/validate.hpp"
+
+namespace fleet::vehicle {
+
+namespace {
+
+constexpr auto kHandshakePeriod = std::chrono::milliseconds(100);  // status while waiting for ticks
+constexpr std::size_t kMaxQueuedTicks = 256;
+
+const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint16_t id) {
+  const mission::VehicleSpec* spec = mission.FindVehicle(id);
+  if (spec == nullptr) {
+    throw mission::MissionError(mission.file.string() + ": no vehicle with id " + std::to_string(id));
+  }
+  return *spec;
+}
+
+std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {
+  if (simulation.record_period <= 0.0) return 1;
+  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(simulation.record_period / simulation.dt_ctrl)));
+}
+
+fleet::VehicleMode ToIdl(TargetMode mode) {
+  switch (mode) {
+    case TargetMode::kHover: return fleet::MODE_WAITING;
+    case TargetMode::kFollowing: return fleet::MODE_FOLLOWING;
+    case TargetMode::kBraking: return fleet::MODE_BRAKING;
+    case TargetMode::kHolding: return fleet::MODE_HOLDING;
+  }
+  return fleet::MODE_FAILSAFE;
+}
+
+VehicleState ToCore(const fleet::MeasuredState& s) {
+  VehicleState state;
+  state.p_W = dds_edge::ToEigen(s.p_W());
+  state.v_W = dds_edge::ToEigen(s.v_W());
+  state.q_WB = dds_edge::ToEigen(s.q_WB());
+  state.w_B = dds_edge::ToEigen(s.w_B());
+  return state;
+}
+
+}  // namespace
+
+VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id)
+    : mission_(mission),
+      spec_(FindSpec(mission, id)),
+      id_(id),
+      name_("vehicle" + std::to_string(id)),
+      record_every_(RecordEvery(mission.simulation)),
+      target_(VirtualTargetParams::FromLimits(spec_.limits)),
+      controller_(PathFollowingParams::FromSpecs(mission.path_following, mission.airframe)),
+      participant_(domain_id, name_),
+      command_writer_(participant_, dds_edge::kVehicleCommandTopic),
+      status_writer_(participant_, dds_edge::kVehicleStatusTopic),
+      event_writer_(participant_, dds_edge::kEventTopic),
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+                         [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
+      tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
+                   [this](const fleet::SimTick& t) { OnTick(t); }) {}
+
+void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
+  if (message.vehicle_id() != id_) return;  // another vehicle's plan
+  PendingTrajectory pending{dds_edge::ToCore(message), message.plan_id()};
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (pending_trajectory_ && pending_trajectory_->plan_id >= pending.plan_id) return;
+    pending_trajectory_ = std::move(pending);
+  }
+  has_trajectory_.store(true);
+  wake_.notify_one();
+}
+
+void VehicleNode::OnTick(const fleet::SimTick& tick) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (ticks_.size() >= kMaxQueuedTicks) ticks_.pop_front();  // realtime overload: newest wins
+    ticks_.push_back(tick);
+  }
+  wake_.notify_one();
+}
+
+void VehicleNode::ApplyPendingTrajectory(double t) {
+  std::optional<PendingTrajectory> pending;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending.swap(pending_trajectory_);
+  }
+  if (!pending || pending->plan_id <= plan_id_) return;
+  const double duration = pending->trajectory.duration();
+  if (auto why = target_.SetTrajectory(std::move(pending->trajectory))) {
+    spdlog::error("trajectory {} rejected, keeping the previous one: {}", pending->plan_id, *why);
+    PublishEvent(t, "trajectory_rejected", *why);
+    return;
+  }
+  plan_id_ = pending->plan_id;
+  spdlog::info("trajectory {} received: {} s", plan_id_, duration);
+  PublishEvent(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
+}
+
+int VehicleNode::Run(const std::atomic<bool>& stop) {
+  spdlog::info("vehicle {} up on domain {}, waiting for its trajectory and the simulator",
+               id_, participant_.domain_id());
+  int exit_code = 0;
+  auto next_handshake = std::chrono::steady_clock::now();
+  bool ticking = false;
+  while (!stop.load()) {
+    std::optional<fleet::SimTick> tick;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait_for(lock, kHandshakePeriod, [&] { return !ticks_.empty() || stop.load(); });
+      if (!ticks_.empty()) {
+        tick = std::move(ticks_.front());
+        ticks_.pop_front();
+      }
+    }
+    if (tick) {
+      ticking = true;
+      if (!Step(*tick, exit_code)) break;
+      continue;
+    }
+    // Before the clock runs: tell the simulator whether this vehicle is ready.
+    if (!ticking && std::chrono::steady_clock::now() >= next_handshake) {
+      ApplyPendingTrajectory(-1.0);
+      PublishStatus(0, -1.0, fleet::MODE_WAITING, 0.0);
+      next_handshake += kHandshakePeriod;
+    }
+  }
+  command_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
+  status_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
+  event_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
+  spdlog::info("vehicle {} stops", id_);
+  return exit_code;
+}
+
+bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
+  const double t = tick.t();
+  if (tick.final_tick()) {
+    spdlog::info("final tick at t = {:.2f} s", t);
+    return false;
+  }
+  const auto& live = tick.live();
+  if (std::find(live.begin(), live.end(), id_) == live.end()) {
+    spdlog::error("the simulator declared vehicle {} lost at t = {:.2f} s; stopping", id_, t);
+    exit_code = 2;
+    return false;
+  }
+  ApplyPendingTrajectory(t);
+
+  const auto& states = tick.states();
+  const auto it = std::find_if(states.begin(), states.end(),
+                               [&](const fleet::MeasuredState& s) { return s.vehicle_id() == id_; });
+  fleet::VehicleCommand command;
+  command.vehicle_id(id_);
+  command.tick(tick.tick());
+  fleet::VehicleMode mode = fleet::MODE_FAILSAFE;
+  double path_error = 0.0;
+
+  if (it == states.end()) {
+    // No measurement this tick: hover thrust, level rates, until the state comes back.
+    const ThrustRateCommand hover = controller_.HoverCommand();
+    command.thrust(hover.thrust);
+    command.w_B(dds_edge::ToIdl(hover.w_B));
+    spdlog::warn("t = {:.2f} s: no measured state for vehicle {}, hovering", t, id_);
+  } else {
+    const VehicleState state = ToCore(*it);
+    if (!has_hold_point_) has_hold_point_ = target_.SetHoldPoint(state.p_W);
+
+    const bool started = t >= tick.mission_start() - 1e-9;
+    if (started && !target_.has_trajectory() && !warned_no_trajectory_) {
+      spdlog::error("t = {:.2f} s: mission started but no valid trajectory: holding position", t);
+      PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
+      warned_no_trajectory_ = true;
+    }
+    // No coordination yet: virtual time runs with the clock (γ̇ = 1, Eq. 25).
+    virtual_time_.gamma = started ? t - tick.mission_start() : 0.0;
+    virtual_time_.gamma_dot = 1.0;
+    virtual_time_.gamma_ddot = 0.0;
+    const TargetCommand target = target_.Evaluate(virtual_time_, started && target_.has_trajectory());
+    const PathFollowingOutput out = controller_.Compute(state, target);
+    if (out.status == ControllerStatus::kOk && target.status == TargetStatus::kOk) {
+      mode = ToIdl(target.mode);
+      last_target_ = target;
+    }
+    command.thrust(out.command.thrust);
+    command.w_B(dds_edge::ToIdl(out.command.w_B));
+    path_error = out.e_p_W.norm();
+    if (!std::isfinite(path_error)) path_error = 0.0;
+    if (!arrived_ && (target.mode == TargetMode::kBraking || target.mode == TargetMode::kHolding)) {
+      arrived_ = true;
+      PublishEvent(t, "arrived", "gamma = " + std::to_string(virtual_time_.gamma));
+    }
+  }
+  command_writer_.Write(command);
+
+  if (mode != last_mode_ && mode == fleet::MODE_FAILSAFE) {
+    spdlog::warn("t = {:.2f} s: invalid guidance input, failsafe hover", t);
+  }
+  last_mode_ = mode;
+  if (tick.tick() % record_every_ == 0) PublishStatus(tick.tick(), t, mode, path_error);
+  return true;
+}
+
+void VehicleNode::PublishStatus(std::uint64_t tick, double t, fleet::VehicleMode mode, double path_error) {
+  fleet::VehicleStatus status;
+  status.vehicle_id(id_);
+  status.tick(tick);
+  status.t(t);
+  status.mode(mode);
+  status.ready(target_.has_trajectory());
+  status.plan_id(plan_id_);
+  status.gamma(virtual_time_.gamma);
+  status.gamma_dot(virtual_time_.gamma_dot);
+  status.gamma_dot_d(1.0);
+  status.p_c(dds_edge::ToIdl(last_target_.p_W));
+  status.v_c(dds_edge::ToIdl(last_target_.v_W));
+  status.path_error(path_error);
+  status_writer_.Write(status);
+}
+
+void VehicleNode::PublishEvent(double t, const std::string& event, const std::string& detail) {
+  fleet::Event message;
+  message.t(t);
+  message.source(name_);
+  message.event(event);
+  message.detail(detail.substr(0, 500));
+  event_writer_.Write(message);
+}
+
+}  // namespace fleet::vehicle

@@ -1,0 +1,85 @@
+#pragma once
+/// The vehicle's DDS edge: receives its trajectory and the simulator's ticks, runs the guidance
+/// core once per tick and answers with a thrust + body-rate command and a status.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "fleet/lockstep.h"
+#include "fleet/lockstepPubSubTypes.h"
+#include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
+#include "fleet/trajectory.h"
+#include "fleet/trajectoryPubSubTypes.h"
+#include "idl/dds/participant.hpp"
+#include "planner/mission/mission.hpp"
+#include "vehicle/core/path_following_controller.hpp"
+#include "vehicle/core/virtual_target.hpp"
+
+namespace fleet::vehicle {
+
+class VehicleNode {
+ public:
+  /// Throws mission::MissionError for an id the mission does not name, dds_edge::DdsError when
+  /// DDS entities cannot be made.
+  VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id);
+
+  /// Runs until the simulator's final tick (0), until `stop` (0), or until the simulator
+  /// declares this vehicle lost (2).
+  int Run(const std::atomic<bool>& stop);
+
+ private:
+  struct PendingTrajectory {
+    planner::Trajectory trajectory;
+    std::uint32_t plan_id = 0;
+  };
+
+  void OnTrajectory(const fleet::Trajectory& message);
+  void OnTick(const fleet::SimTick& tick);
+  void ApplyPendingTrajectory(double t);
+  /// Handles one tick; returns false when the run is over for this vehicle.
+  bool Step(const fleet::SimTick& tick, int& exit_code);
+  void PublishStatus(std::uint64_t tick, double t, fleet::VehicleMode mode, double path_error);
+  void PublishEvent(double t, const std::string& event, const std::string& detail);
+
+  const mission::Mission& mission_;
+  const mission::VehicleSpec& spec_;
+  const std::uint16_t id_;
+  const std::string name_;
+  const std::uint64_t record_every_;  // status rows every this many ticks
+
+  VirtualTarget target_;
+  PathFollowingController controller_;
+
+  // Guidance state, owned by the Run thread.
+  bool has_hold_point_ = false;
+  bool warned_no_trajectory_ = false;
+  bool arrived_ = false;
+  std::uint32_t plan_id_ = 0;
+  fleet::VehicleMode last_mode_ = fleet::MODE_WAITING;
+  VirtualTime virtual_time_;
+  TargetCommand last_target_;
+
+  // Filled by the listeners.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<fleet::SimTick> ticks_;
+  std::optional<PendingTrajectory> pending_trajectory_;
+  std::atomic<bool> has_trajectory_{false};
+
+  // DDS entities are declared last so they are destroyed first (readers before the data their
+  // listeners touch; the participant after its readers and writers).
+  dds_edge::Participant participant_;
+  dds_edge::Writer<fleet::VehicleCommand, fleet::VehicleCommandPubSubType> command_writer_;
+  dds_edge::Writer<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_writer_;
+  dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
+  dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+  dds_edge::Reader<fleet::SimTick, fleet::SimTickPubSubType> tick_reader_;
+};
+
+}  // namespace fleet::vehicle
