@@ -65,7 +65,10 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
-                   [this](const fleet::SimTick& t) { OnTick(t); }) {}
+                   [this](const fleet::SimTick& t) { OnTick(t); }) {
+  // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
+  target_.SetHoldPoint(spec_.initial_position);
+}
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
   if (message.vehicle_id() != id_) return;  // another vehicle's plan
@@ -172,7 +175,6 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     spdlog::warn("t = {:.2f} s: no measured state for vehicle {}, hovering", t, id_);
   } else {
     const VehicleState state = ToCore(*it);
-    if (!has_hold_point_) has_hold_point_ = target_.SetHoldPoint(state.p_W);
 
     const bool started = t >= tick.mission_start() - 1e-9;
     if (started && !target_.has_trajectory() && !warned_no_trajectory_) {

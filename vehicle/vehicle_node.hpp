@@ -57,7 +57,6 @@ class VehicleNode {
   PathFollowingController controller_;
 
   // Guidance state, owned by the Run thread.
-  bool has_hold_point_ = false;
   bool warned_no_trajectory_ = false;
   bool arrived_ = false;
   std::uint32_t plan_id_ = 0;

@@ -1,1 +1,16 @@
-# multi-process tests
+# Multi-process tests: whole missions through scripts/run_mission.sh, each on its own DDS domain
+# id (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
+# catches hangs.
+set(FLEET_MP_DOMAIN_BASE 100)
+set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle)
+
+set(index 0)
+foreach(case ${FLEET_MP_CASES})
+  math(EXPR domain "${FLEET_MP_DOMAIN_BASE} + ${index}")
+  add_test(NAME mp_${case}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_case.py ${case}
+            --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_BINARY_DIR}/mp_runs --domain ${domain})
+  set_tests_properties(mp_${case} PROPERTIES TIMEOUT 400 LABELS multiprocess
+    ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+  math(EXPR index "${index} + 1")
+endforeach()

@@ -169,7 +169,7 @@ TEST(RateAutopilot, LongSaturationThenReleaseDoesNotOvershoot) {
     flight.Step(Eigen::Vector3d::Zero());
     overshoot = std::max(overshoot, flight.w_B().z());
   }
-  // A wound-up integral (1 rad at ki = 2) would push ~ki·I/kp = 0.2 rad/s past zero.
+  // A wound-up integral would push ~ki · limit / kp past zero (0.2 rad/s at the defaults).
   EXPECT_LT(overshoot, 0.02 * std::abs(runaway)) << "runaway " << runaway;
   EXPECT_LT(std::abs(flight.w_B().z()), 0.01);
 }

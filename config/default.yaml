@@ -1,0 +1,1 @@
+given_plan_three.yaml

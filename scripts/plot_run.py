@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""Draws a run directory's plots as PNG files in RUNDIR/plots/.
+
+Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR
+
+  paths_3d.png         planned paths (plan.json) and flown paths (states.csv), 3D and top view
+  path_error.png       path-following error |p_c - p| per vehicle over time
+  speeds.png           commanded (virtual target) and actual speed per vehicle
+  coordination.png     gamma_dot per vehicle and the coordination error (Eq. 26)
+  separation.png       minimum inter-vehicle distance over time against the required E
+"""
+import json
+import os
+import sys
+from math import comb
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_csv(path):
+    """Columns of a CSV file with a header row as a dict of numpy arrays (text columns kept as str)."""
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        rows = [line.rstrip("\n").split(",") for line in f if line.strip()]
+    columns = {}
+    for i, name in enumerate(header):
+        values = [r[i] if i < len(r) else "" for r in rows]
+        try:
+            columns[name] = np.array([float(v) for v in values])
+        except ValueError:
+            columns[name] = np.array(values)
+    return columns
+
+
+def by_vehicle(columns):
+    ids = sorted(set(columns["id"].astype(int))) if len(columns.get("id", [])) else []
+    return {i: {k: v[columns["id"].astype(int) == i] for k, v in columns.items()} for i in ids}
+
+
+def bezier(points, s):
+    points = np.asarray(points, dtype=float)
+    n = len(points) - 1
+    basis = np.array([comb(n, k) * (1 - s) ** (n - k) * s ** k for k in range(n + 1)])
+    return basis.T @ points
+
+
+def planned_paths(plan_path):
+    if not os.path.exists(plan_path):
+        return {}
+    with open(plan_path) as f:
+        plan = json.load(f)
+    s = np.linspace(0.0, 1.0, 200)
+    return {v["id"]: np.vstack([bezier(seg["spatial"], s) for seg in v["segments"]]) for v in plan.get("vehicles", [])}
+
+
+def save(fig, out_dir, name):
+    fig.tight_layout()
+    path = os.path.join(out_dir, name)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    print(f"plot_run: wrote {path}")
+
+
+def main(run_dir):
+    out_dir = os.path.join(run_dir, "plots")
+    os.makedirs(out_dir, exist_ok=True)
+    states = by_vehicle(read_csv(os.path.join(run_dir, "states.csv")))
+    guidance = by_vehicle(read_csv(os.path.join(run_dir, "guidance.csv")))
+    summary = {}
+    if os.path.exists(os.path.join(run_dir, "summary.json")):
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            summary = json.load(f)
+    start = summary.get("mission_start", 0.0)
+    planned = planned_paths(os.path.join(run_dir, "plan.json"))
+    colors = {vid: f"C{k % 10}" for k, vid in enumerate(sorted(set(states) | set(planned)))}
+
+    # Paths: 3D and top view.
+    fig = plt.figure(figsize=(13, 6))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    for vid, path in planned.items():
+        ax3.plot(path[:, 0], path[:, 1], path[:, 2], "--", color=colors[vid], lw=1, alpha=0.7)
+        ax2.plot(path[:, 0], path[:, 1], "--", color=colors[vid], lw=1, alpha=0.7)
+    for vid, s in states.items():
+        ax3.plot(s["px"], s["py"], s["pz"], color=colors[vid], lw=1.5, label=f"UAV {vid}")
+        ax2.plot(s["px"], s["py"], color=colors[vid], lw=1.5, label=f"UAV {vid}")
+        ax2.plot(s["px"][0], s["py"][0], "o", color=colors[vid])
+    ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
+    ax3.set_title("flown (solid) and planned (dashed) paths")
+    ax2.set_xlabel("x [m]"), ax2.set_ylabel("y [m]"), ax2.set_aspect("equal", adjustable="datalim")
+    ax2.set_title("top view (o: spawn point)"), ax2.grid(True, alpha=0.3), ax2.legend()
+    save(fig, out_dir, "paths_3d.png")
+
+    # Path-following error from the truth joined with the virtual target at the same time.
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    for vid, g in guidance.items():
+        s = states.get(vid)
+        if s is None or not len(g["t"]):
+            continue
+        following = g["mode"] != "waiting"
+        index = {round(t, 3): k for k, t in enumerate(s["t"])}
+        rows = [(t, index.get(round(t, 3))) for t in g["t"][following]]
+        keep = [k for k, (_, j) in enumerate(rows) if j is not None]
+        if not keep:
+            continue
+        t = np.array([rows[k][0] for k in keep])
+        j = np.array([rows[k][1] for k in keep])
+        pc = np.column_stack([g["pcx"][following], g["pcy"][following], g["pcz"][following]])[keep]
+        p = np.column_stack([s["px"][j], s["py"][j], s["pz"][j]])
+        ax.plot(t - start, np.linalg.norm(pc - p, axis=1), color=colors[vid], label=f"UAV {vid}")
+    ax.set_xlabel("mission time [s]"), ax.set_ylabel("|p_c - p| [m]")
+    ax.set_title("path-following error"), ax.grid(True, alpha=0.3), ax.legend()
+    save(fig, out_dir, "path_error.png")
+
+    # Speeds: commanded (virtual target) and actual.
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    for vid, s in states.items():
+        ax.plot(s["t"] - start, np.linalg.norm(np.column_stack([s["vx"], s["vy"], s["vz"]]), axis=1),
+                color=colors[vid], label=f"UAV {vid} actual")
+    for vid, g in guidance.items():
+        ax.plot(g["t"] - start, np.linalg.norm(np.column_stack([g["vcx"], g["vcy"], g["vcz"]]), axis=1), "--",
+                color=colors.get(vid, "k"), lw=1, label=f"UAV {vid} virtual target")
+    limits = [v["limits"]["v_d_max"] for v in json.load(open(os.path.join(run_dir, "plan.json")))["vehicles"]] \
+        if os.path.exists(os.path.join(run_dir, "plan.json")) else []
+    if limits:
+        ax.axhline(min(limits), color="r", ls=":", label="v_d,max")
+    ax.set_xlabel("mission time [s]"), ax.set_ylabel("speed [m/s]")
+    ax.set_title("speed profiles"), ax.grid(True, alpha=0.3), ax.legend(fontsize=8, ncol=2)
+    save(fig, out_dir, "speeds.png")
+
+    # Coordination: gamma_dot per vehicle and the error of Eq. 26 over common times.
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
+    gammas = {}
+    for vid, g in guidance.items():
+        a1.plot(g["t"] - start, g["gamma_dot"], color=colors.get(vid, "k"), label=f"UAV {vid}")
+        gammas[vid] = dict(zip(np.round(g["t"], 3), g["gamma"]))
+    if guidance:
+        first = next(iter(guidance.values()))
+        a1.plot(first["t"] - start, first["gamma_dot_d"], "k--", lw=1, label="gamma_dot_d")
+    common = sorted(set.intersection(*[set(v) for v in gammas.values()])) if len(gammas) > 1 else []
+    if common:
+        ids = list(gammas)
+        err = [np.sqrt(sum((gammas[a][t] - gammas[b][t]) ** 2 for i, a in enumerate(ids) for b in ids[i + 1:]))
+               for t in common]
+        a2.plot(np.array(common) - start, err, "k")
+    a1.set_ylabel("gamma_dot [-]"), a1.grid(True, alpha=0.3), a1.legend(fontsize=8)
+    a2.set_ylabel("coordination error (Eq. 26) [s]"), a2.set_xlabel("mission time [s]"), a2.grid(True, alpha=0.3)
+    a1.set_title("time coordination")
+    save(fig, out_dir, "coordination.png")
+
+    # Separation: minimum distance over all pairs at each time.
+    if len(states) > 1:
+        fig, ax = plt.subplots(figsize=(10, 4))
+        positions = {vid: dict(zip(np.round(s["t"], 3), np.column_stack([s["px"], s["py"], s["pz"]])))
+                     for vid, s in states.items()}
+        times = sorted(set.intersection(*[set(v) for v in positions.values()]))
+        ids = list(positions)
+        dmin = [min(np.linalg.norm(positions[a][t] - positions[b][t]) for i, a in enumerate(ids) for b in ids[i + 1:])
+                for t in times]
+        ax.plot(np.array(times) - start, dmin, "k", label="min over pairs")
+        if "required_separation" in summary:
+            ax.axhline(summary["required_separation"], color="r", ls=":", label="required E")
+        ax.set_xlabel("mission time [s]"), ax.set_ylabel("distance [m]")
+        ax.set_title("inter-vehicle separation"), ax.grid(True, alpha=0.3), ax.legend()
+        save(fig, out_dir, "separation.png")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])

@@ -1,0 +1,124 @@
+#!/usr/bin/python3
+"""Multi-process test cases: fly a mission with scripts/run_mission.sh and check its run directory.
+
+Usage: mission_case.py CASE --root SRC --work DIR --domain N
+Cases: fly_one, fly_three, determinism, kill_vehicle. Exit 0 on pass; on failure print why.
+"""
+import argparse
+import csv
+import filecmp
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+WALL_TIMEOUT_S = 240          # catches hangs only; a run takes seconds
+PATH_ERROR_LIMIT_M = 0.3      # issue 2: path-following error below 0.3 m after 4 s
+
+
+def fly(args, mission, name, expect_rc=(0,), on_running=None):
+    out = os.path.join(args.work, name)
+    cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
+           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S)]
+    print("+", " ".join(cmd), flush=True)
+    proc = subprocess.Popen(cmd)
+    try:
+        if on_running:
+            on_running(out, proc)
+        rc = proc.wait(timeout=WALL_TIMEOUT_S + 60)
+    except BaseException:
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+        raise
+    check(rc in expect_rc, f"run_mission.sh exited {rc}, expected {expect_rc}")
+    with open(os.path.join(out, "summary.json")) as f:
+        return out, json.load(f)
+
+
+def check(condition, message):
+    if not condition:
+        print("FAIL:", message, flush=True)
+        sys.exit(1)
+
+
+def check_flew_well(summary, vehicles):
+    v = summary["verdicts"]
+    check(summary["completed"], "the run did not complete")
+    check(v["all_arrived"], "not every vehicle arrived")
+    check(v["separation_ok"], f"separation violated: {summary['min_inter_vehicle_distance']}")
+    flown = [x for x in summary["vehicles"] if not x["lost"]]
+    check(len(flown) == vehicles, f"expected {vehicles} vehicles flying, got {len(flown)}")
+    for x in flown:
+        e = x["max_path_error_after_settle"]
+        print(f"vehicle {x['id']}: max path-following error after settle {e:.3f} m, arrival {x['arrival_time']}")
+        check(e < PATH_ERROR_LIMIT_M, f"vehicle {x['id']}: path-following error {e:.3f} m >= {PATH_ERROR_LIMIT_M} m")
+
+
+def last_time(states_csv):
+    try:
+        with open(states_csv) as f:
+            lines = f.readlines()
+        return float(lines[-1].split(",")[0]) if len(lines) > 1 else -1.0
+    except (OSError, ValueError, IndexError):
+        return -1.0
+
+
+def case_kill_vehicle(args):
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "kill_vehicle.yaml")
+    killed = {}
+
+    def kill_vehicle_2(out, proc):
+        deadline = time.time() + WALL_TIMEOUT_S
+        while time.time() < deadline and proc.poll() is None:
+            if last_time(os.path.join(out, "states.csv")) >= 3.0:
+                with open(os.path.join(out, "pids.txt")) as f:
+                    pids = dict(line.split() for line in f if line.strip())
+                os.kill(int(pids["vehicle2"]), signal.SIGKILL)
+                killed["at"] = time.time()
+                print("killed vehicle 2 (pid %s)" % pids["vehicle2"], flush=True)
+                return
+            time.sleep(0.02)
+
+    out, summary = fly(args, mission, "kill_vehicle", expect_rc=(3,), on_running=kill_vehicle_2)
+    check("at" in killed, "the run ended before vehicle 2 could be killed")
+    with open(os.path.join(out, "events.csv")) as f:
+        events = list(csv.DictReader(f))
+    lost = [e for e in events if e["event"] == "vehicle_lost"]
+    check(len(lost) == 1 and lost[0]["detail"].startswith("vehicle 2"), f"vehicle_lost events: {lost}")
+    check([x["id"] for x in summary["vehicles_lost"]] == [2], f"summary vehicles_lost: {summary['vehicles_lost']}")
+    check_flew_well(summary, vehicles=2)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("case")
+    parser.add_argument("--root", required=True)
+    parser.add_argument("--work", required=True)
+    parser.add_argument("--domain", type=int, required=True)
+    args = parser.parse_args()
+    os.makedirs(args.work, exist_ok=True)
+    config = os.path.join(args.root, "config")
+    if args.case == "fly_one":
+        _, summary = fly(args, os.path.join(config, "given_plan_one.yaml"), "fly_one")
+        check_flew_well(summary, vehicles=1)
+    elif args.case == "fly_three":
+        _, summary = fly(args, os.path.join(config, "given_plan_three.yaml"), "fly_three")
+        check_flew_well(summary, vehicles=3)
+    elif args.case == "determinism":
+        mission = os.path.join(config, "given_plan_three.yaml")
+        a, _ = fly(args, mission, "determinism_a")
+        b, _ = fly(args, mission, "determinism_b")
+        same = filecmp.cmp(os.path.join(a, "states.csv"), os.path.join(b, "states.csv"), shallow=False)
+        check(same, "two lockstep runs of the same seed gave different states.csv")
+        print("states.csv byte-identical across two runs")
+    elif args.case == "kill_vehicle":
+        case_kill_vehicle(args)
+    else:
+        sys.exit(f"unknown case {args.case}")
+    print("PASS", args.case)
+
+
+if __name__ == "__main__":
+    main()
