@@ -45,8 +45,9 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
       event_writer_(participant_, dds_edge::kEventTopic),
       command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::ValidateSample<fleet::VehicleCommand>,
                       [this](const fleet::VehicleCommand& c) { OnCommand(c); }),
-      status_reader_(participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
-                     [this](const fleet::VehicleStatus& s) { OnStatus(s); }),
+      status_reader_(std::make_unique<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>>(
+          participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
+          [this](const fleet::VehicleStatus& s) { OnStatus(s); })),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& t) { OnTrajectory(t); }) {
   const auto& sim = mission.simulation;
@@ -275,6 +276,7 @@ int SimNode::Run(const std::atomic<bool>& stop) {
     event_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
     return stop.load() ? 130 : 1;
   }
+  status_reader_.reset();
   double plan_duration = 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -91,7 +92,8 @@ class SimNode {
   dds_edge::Writer<fleet::SimTruth, fleet::SimTruthPubSubType> truth_writer_;
   dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
   dds_edge::Reader<fleet::VehicleCommand, fleet::VehicleCommandPubSubType> command_reader_;
-  dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_reader_;
+  // Read only during the start-up handshake, then deleted: per-tick statuses are for the recorder.
+  std::unique_ptr<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>> status_reader_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
 };
 

@@ -2,6 +2,11 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <cstdlib>
+#include <memory>
 
 namespace fleet::dds_edge {
 
@@ -10,6 +15,15 @@ namespace eds = eprosima::fastdds::dds;
 Participant::Participant(int domain_id, const std::string& name) : domain_id_(domain_id) {
   eds::DomainParticipantQos qos = eds::PARTICIPANT_QOS_DEFAULT;
   qos.name(name);
+  if (const char* transport = std::getenv("FLEET_TRANSPORT"); transport != nullptr) {
+    qos.transport().use_builtin_transports = false;
+    if (std::string(transport) == "udp") {
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    } else {
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    }
+  }
   participant_ = eds::DomainParticipantFactory::get_instance()->create_participant(domain_id, qos);
   if (participant_ == nullptr) {
     throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain_id));

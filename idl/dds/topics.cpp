@@ -1,4 +1,5 @@
 #include "idl/dds/topics.hpp"
+#include <cstdlib>
 
 namespace fleet::dds_edge {
 
@@ -48,7 +49,7 @@ void Apply(QosKind kind, Qos& qos) {
       break;
   }
   // Data-sharing bypasses the transport and lost first samples in trials (TOOLCHAIN.md).
-  qos.data_sharing().off();
+  if (getenv("FLEET_DS") == nullptr) qos.data_sharing().off();
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 /// subdivision points, a Newton polish of the best one), the upper bound the largest coefficient
 /// of any interval not yet excluded; the interval with the largest upper bound is split at its
 /// middle until upper − lower ≤ tolerance. This is how the speed (Eq. 9) and squared
-/// acceleration (Eq. 11) limits are checked exactly rather than by sampling.
+/// acceleration (Eq. 11) limits are checked exactly rather than by sampling. Upper bounds are
+/// raised by 1024 ulps of the largest coefficient to cover subdivision rounding, so the
+/// tolerance must exceed ~2e-13 × max |b_k|.
 
 #include <cstddef>
 #include <utility>

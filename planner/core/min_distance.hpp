@@ -18,7 +18,9 @@
 /// with the larger extent) until upper − lower ≤ tolerance. Nodes whose lower bound is within
 /// tolerance of the best upper bound are dropped, and the smallest dropped bound is kept, so the
 /// returned bracket stays valid. Lower bounds are reduced by 1024 ulps of the largest coordinate
-/// to cover the rounding of repeated subdivision.
+/// to cover the rounding of repeated subdivision, so a tolerance below ~1e-12 × the largest
+/// coordinate cannot converge (the call then spends its budget and reports converged = false).
+/// For the relative trajectory of Eq. 12 the returned parameter s is τ = t_d / T.
 ///
 /// Degenerate inputs are exact cases of the same bounds: a degree-0 curve or a sub-curve that
 /// has collapsed to a point gives an exact bound; straight lines (collinear control points)

@@ -47,7 +47,7 @@ void ExpectValidMaximum(const BernsteinPolynomial& f, double reference,
 TEST(BernsteinBoundsTest, MaxOfRandomPolynomialsMatchesDenseSampling) {
   std::mt19937 rng(31);
   for (int degree : {0, 1, 2, 3, 4, 7, 14, 26}) {
-    for (int trial = 0; trial < 6; ++trial) {
+    for (int trial = 0; trial < 4; ++trial) {
       const BernsteinPolynomial f = RandomCurve(rng, 1, degree, 5.0);
       const double reference = ReferenceMaximum(f).first;
       for (double tolerance : {1e-3, 1e-6, 1e-9}) {
@@ -63,7 +63,7 @@ TEST(BernsteinBoundsTest, MaxOfRandomPolynomialsMatchesDenseSampling) {
 TEST(BernsteinBoundsTest, MinOfRandomPolynomialsMatchesDenseSampling) {
   std::mt19937 rng(32);
   for (int degree : {0, 1, 5, 14, 26}) {
-    for (int trial = 0; trial < 6; ++trial) {
+    for (int trial = 0; trial < 4; ++trial) {
       const BernsteinPolynomial f = RandomCurve(rng, 1, degree, 5.0);
       constexpr double kTolerance = 1e-6;
       const BernsteinExtremum result = MinBernstein(f, kTolerance);

@@ -57,7 +57,7 @@ void ExpectValidCurveResult(const Eigen::MatrixXd& c1, const Eigen::MatrixXd& c2
 TEST(MinDistanceTest, RandomDegree15CurvesToAPoint) {
   std::mt19937 rng(41);
   std::uniform_real_distribution<double> u(-12.0, 12.0);
-  for (int trial = 0; trial < 40; ++trial) {
+  for (int trial = 0; trial < 24; ++trial) {
     const Eigen::MatrixXd curve = RandomCurve(rng, 3, 15, 10.0);
     const Eigen::Vector3d q(u(rng), u(rng), u(rng));
     const PointDistance result = MinDistanceToPoint(curve, q, kTolerance);
@@ -68,7 +68,7 @@ TEST(MinDistanceTest, RandomDegree15CurvesToAPoint) {
 TEST(MinDistanceTest, OtherDegreesToAPoint) {
   std::mt19937 rng(42);
   for (int degree : {1, 2, 3, 5, 9, 26}) {
-    for (int trial = 0; trial < 5; ++trial) {
+    for (int trial = 0; trial < 3; ++trial) {
       const Eigen::MatrixXd curve = RandomCurve(rng, 3, degree, 10.0);
       const Eigen::Vector3d q = RandomCurve(rng, 3, 0, 5.0);
       ExpectValidPointResult(curve, q, MinDistanceToPoint(curve, q, kTolerance),

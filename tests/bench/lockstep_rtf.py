@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+"""Lockstep real-time factor for N vehicles: flies a generated mission (N copies of the given
+curved plan, 6 m apart) through scripts/run_mission.sh with the recorder on, and reads the
+simulator's steady-state real-time factor (sim_stats.json: start-up and the first second of the
+mission excluded).
+
+Usage: lockstep_rtf.py [--vehicles 1,3,10,25] [--duration 20] [--repeat 3] [--work DIR]
+"""
+import argparse
+import copy
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SPACING_M = 6.0
+
+
+def make_mission(directory, n, duration):
+    with open(os.path.join(ROOT, "config", "plans", "given_plan_three.json")) as f:
+        template = json.load(f)
+    base = template["vehicles"][0]
+    plan = copy.deepcopy(template)
+    plan["vehicles"] = []
+    lines = ["mission: {name: bench_%d, plan: plan.json}" % n, "vehicles:"]
+    for i in range(n):
+        vehicle = copy.deepcopy(base)
+        vehicle["id"] = i + 1
+        for segment in vehicle["segments"]:
+            segment["spatial"] = [[x, y + SPACING_M * i, z] for x, y, z in segment["spatial"]]
+        plan["vehicles"].append(vehicle)
+        start = vehicle["segments"][0]["spatial"][0]
+        goal = vehicle["segments"][-1]["spatial"][-1]
+        lines.append(f"  - {{id: {i + 1}, start: {{position: {start}}}, goal: {{position: {goal}, speed: 2}}}}")
+    lines += ["simulation:", "  mode: lockstep", "  dt_ctrl: 0.01", "  dt_phys: 0.001", f"  duration: {duration}",
+              "  startup_timeout: 60", "  vehicle_timeout: 10",
+              "  noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}"]
+    with open(os.path.join(directory, "plan.json"), "w") as f:
+        json.dump(plan, f)
+    path = os.path.join(directory, "mission.yaml")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return path
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--vehicles", default="1,3,10,25")
+    parser.add_argument("--duration", type=float, default=20.0)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--work", default=None)
+    args = parser.parse_args()
+    work = args.work or tempfile.mkdtemp(prefix="fleet_bench_")
+    print(f"lockstep real-time factor, dt_ctrl 10 ms, dt_phys 1 ms, recorder on, {args.duration:.0f} s missions, "
+          f"median of {args.repeat}")
+    print(f"{'vehicles':>8}  {'RTF median':>10}  {'runs':>20}")
+    for n in [int(x) for x in args.vehicles.split(",")]:
+        directory = os.path.join(work, f"n{n}")
+        os.makedirs(directory, exist_ok=True)
+        mission = make_mission(directory, n, args.duration)
+        factors = []
+        for r in range(args.repeat):
+            out = os.path.join(directory, f"run{r}")
+            rc = subprocess.run([os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
+                                 "--domain", str(200 + n % 30), "--log-level", "warn"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+            stats_path = os.path.join(out, "sim_stats.json")
+            if rc != 0 or not os.path.exists(stats_path):
+                print(f"{n:>8}  run {r} failed (exit {rc}); see {out}/logs", file=sys.stderr)
+                continue
+            with open(stats_path) as f:
+                factors.append(json.load(f)["real_time_factor"])
+        if factors:
+            runs = " ".join(f"{x:.1f}" for x in factors)
+            print(f"{n:>8}  {statistics.median(factors):>9.1f}x  {runs:>20}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
