@@ -20,6 +20,8 @@ using dds_edge::ToIdl;
 
 constexpr auto kPollPeriod = std::chrono::milliseconds(20);
 constexpr double kSteadyAfter = 1.0;  // [s] of mission time: the real-time factor ignores start-up
+constexpr std::size_t kTruthBatchCapacity = 256;  // the IDL bound of SimTruth.states
+constexpr int kTruthBatchTicks = 10;              // at most 0.1 s of a default run per batch: stays live
 
 std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {
   if (simulation.record_period <= 0.0) return 1;
@@ -56,7 +58,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     index_of_[spec.id] = vehicles_.size();
     vehicles_.push_back(Vehicle{spec.id, Quadrotor(mission.airframe, mission.autopilot, spec.initial_position),
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
-                                ThrustRateCommand{}, Eigen::Vector3d::Zero()});
+                                ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero()});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
   }
   live_count_ = vehicles_.size();
@@ -64,10 +66,11 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     std::lock_guard<std::mutex> lock(mutex_);
     slots_.assign(vehicles_.size(), CommandSlot{});
     ready_.assign(vehicles_.size(), false);
+    awaiting_.assign(vehicles_.size(), false);
   }
   tick_message_.states().reserve(vehicles_.size());
   tick_message_.live().reserve(vehicles_.size());
-  truth_message_.states().reserve(vehicles_.size());
+  truth_message_.states().reserve(kTruthBatchCapacity);
 }
 
 void SimNode::OnCommand(const fleet::VehicleCommand& command) {
@@ -80,13 +83,20 @@ void SimNode::OnCommand(const fleet::VehicleCommand& command) {
     }
     return;
   }
-  CommandSlot& slot = slots_[it->second];
+  const std::size_t index = it->second;
+  CommandSlot& slot = slots_[index];
   if (slot.tick && *slot.tick >= command.tick()) return;  // stale or repeated
   slot.tick = command.tick();
   slot.command.thrust = command.thrust();
   slot.command.w_B = dds_edge::ToEigen(command.w_B());
+  slot.guidance = command.guidance();
   slot.received = Clock::now();
-  commands_arrived_.notify_one();
+  // The last awaited answer completes the tick right here, on the DDS delivery thread: a hand-off
+  // to the main thread would put one more thread wake-up on the lockstep critical path.
+  if (!clock_.finished && awaited_count_ > 0 && command.tick() == clock_.k && awaiting_[index]) {
+    awaiting_[index] = false;
+    if (--awaited_count_ == 0) EndTick();
+  }
 }
 
 void SimNode::OnStatus(const fleet::VehicleStatus& status) {
@@ -158,6 +168,7 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
 void SimNode::DeclareLost(Vehicle& vehicle, double t, const std::string& reason) {
   if (!vehicle.alive) return;
   vehicle.alive = false;
+  vehicle.guidance.reset();
   --live_count_;
   // A lost vehicle's autopilot falls back to hover thrust and zero rates (loss of offboard link).
   vehicle.command = ThrustRateCommand{vehicle.body.HoverThrust(), Eigen::Vector3d::Zero()};
@@ -165,56 +176,76 @@ void SimNode::DeclareLost(Vehicle& vehicle, double t, const std::string& reason)
   PublishEvent(t, "vehicle_lost", "vehicle " + std::to_string(vehicle.id) + ": " + reason);
 }
 
-void SimNode::CollectCommands(std::uint64_t k, double t, const std::atomic<bool>& stop) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(mission_.simulation.vehicle_timeout));
-  std::unique_lock<std::mutex> lock(mutex_);
-  while (true) {
-    bool all = true;
+void SimNode::BeginTick() {
+  const auto& sim = mission_.simulation;
+  const double t = static_cast<double>(clock_.k) * sim.dt_ctrl;
+  if (!clock_.steady_wall_start && t >= sim.start_time + kSteadyAfter) {
+    clock_.steady_wall_start = Clock::now();
+    clock_.steady_tick = clock_.k;
+  }
+  if (sim.mode == mission::ClockMode::kLockstep) {
+    awaited_count_ = 0;
     for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-      if (vehicles_[i].alive && !(slots_[i].tick && *slots_[i].tick == k)) {
-        all = false;
-        break;
-      }
+      awaiting_[i] = vehicles_[i].alive;
+      awaited_count_ += awaiting_[i] ? 1 : 0;
     }
-    if (all || stop.load()) break;
-    if (commands_arrived_.wait_until(lock, std::min(deadline, Clock::now() + kPollPeriod)) ==
-            std::cv_status::timeout &&
-        Clock::now() >= deadline) {
-      std::vector<std::size_t> silent;
-      for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-        if (vehicles_[i].alive && !(slots_[i].tick && *slots_[i].tick == k)) silent.push_back(i);
-      }
-      lock.unlock();
-      for (std::size_t i : silent) {
-        DeclareLost(vehicles_[i], t,
-                    "no command for tick " + std::to_string(k) + " within vehicle_timeout = " +
-                        std::to_string(mission_.simulation.vehicle_timeout) + " s");
-      }
-      lock.lock();
-      break;
+    clock_.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(sim.vehicle_timeout));
+  }
+  PublishTick(clock_.k, t, false);
+}
+
+void SimNode::EndTick() {
+  const auto& sim = mission_.simulation;
+  const double t = static_cast<double>(clock_.k) * sim.dt_ctrl;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    awaiting_[i] = false;
+    const CommandSlot& slot = slots_[i];
+    if (vehicles_[i].alive && slot.tick && (*slot.tick == clock_.k || sim.mode == mission::ClockMode::kRealtime)) {
+      vehicles_[i].command = slot.command;
+      vehicles_[i].guidance = slot.guidance;
     }
   }
-  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-    if (vehicles_[i].alive && slots_[i].tick && *slots_[i].tick == k) vehicles_[i].command = slots_[i].command;
+  awaited_count_ = 0;
+  // The state at t_k with the guidance that answered tick k.
+  if (clock_.k % record_every_ == 0) RecordTruth(clock_.k, t);
+  for (Vehicle& v : vehicles_) {
+    const Eigen::Vector3d v_before = v.body.state().v_W;
+    v.body.Advance(v.command, sim.dt_ctrl, sim.dt_phys);
+    v.a_W = (v.body.state().v_W - v_before) / sim.dt_ctrl;
+  }
+  if (const auto now = Clock::now(); now >= clock_.next_progress) {
+    const double wall = std::chrono::duration<double>(now - clock_.wall_start).count();
+    spdlog::info("progress: t = {:.1f} / {:.1f} s, vehicles alive {}/{}, {:.1f}x real time", t, clock_.duration,
+                 live_count_, vehicles_.size(), t / wall);
+    clock_.next_progress = now + std::chrono::seconds(1);
+  }
+  ++clock_.k;
+  if (clock_.k >= clock_.ticks) {
+    clock_.finished = true;
+    clock_done_.notify_one();
+  } else if (sim.mode == mission::ClockMode::kLockstep) {
+    BeginTick();
   }
 }
 
-void SimNode::TakeLatestCommands(double t) {
+void SimNode::DeclareSilentLost() {
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (!awaiting_[i]) continue;
+    DeclareLost(vehicles_[i], static_cast<double>(clock_.k) * mission_.simulation.dt_ctrl,
+                "no command for tick " + std::to_string(clock_.k) + " within vehicle_timeout = " +
+                    std::to_string(mission_.simulation.vehicle_timeout) + " s");
+  }
+}
+
+void SimNode::DeclareLongSilentLost(double t) {
   const auto now = Clock::now();
   const auto timeout = std::chrono::duration<double>(mission_.simulation.vehicle_timeout);
-  std::vector<std::size_t> silent;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-      if (!vehicles_[i].alive) continue;
-      if (slots_[i].tick) {
-        vehicles_[i].command = slots_[i].command;
-        if (now - slots_[i].received > timeout) silent.push_back(i);
-      }
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    if (vehicles_[i].alive && slots_[i].tick && now - slots_[i].received > timeout) {
+      DeclareLost(vehicles_[i], t, "silent for more than vehicle_timeout");
     }
   }
-  for (std::size_t i : silent) DeclareLost(vehicles_[i], t, "silent for more than vehicle_timeout");
 }
 
 void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
@@ -239,13 +270,12 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
   tick_writer_.Write(tick_message_);
 }
 
-void SimNode::PublishTruth(std::uint64_t k, double t) {
-  truth_message_.tick(k);
-  truth_message_.t(t);
-  truth_message_.states().clear();
+void SimNode::RecordTruth(std::uint64_t k, double t) {
   for (const Vehicle& v : vehicles_) {
     const RigidBodyState& x = v.body.state();
     fleet::TrueState s;
+    s.tick(k);
+    s.t(t);
     s.vehicle_id(v.id);
     s.p_W(ToIdl(x.p_W));
     s.v_W(ToIdl(x.v_W));
@@ -254,9 +284,21 @@ void SimNode::PublishTruth(std::uint64_t k, double t) {
     s.w_B(ToIdl(x.w_B));
     for (int r = 0; r < 4; ++r) s.rotor_speed()[static_cast<std::size_t>(r)] = x.rotor_speeds(r);
     s.alive(v.alive);
+    s.has_guidance(v.alive && v.guidance.has_value());
+    if (s.has_guidance()) s.guidance(*v.guidance);
     truth_message_.states().push_back(s);
   }
+  if (++truth_batch_ticks_ >= kTruthBatchTicks ||
+      truth_message_.states().size() + vehicles_.size() > kTruthBatchCapacity) {
+    FlushTruth();
+  }
+}
+
+void SimNode::FlushTruth() {
+  if (truth_message_.states().empty()) return;
   truth_writer_.Write(truth_message_);
+  truth_message_.states().clear();
+  truth_batch_ticks_ = 0;
 }
 
 void SimNode::PublishEvent(double t, const std::string& event, const std::string& detail) {
@@ -289,42 +331,53 @@ int SimNode::Run(const std::atomic<bool>& stop) {
   PublishEvent(0.0, "run_start", std::to_string(live_count_) + " vehicles, " + (lockstep ? "lockstep" : "realtime") +
                                      ", duration " + std::to_string(duration) + " s");
 
-  const auto wall_start = Clock::now();
-  auto next_progress = wall_start + std::chrono::seconds(1);
-  std::optional<Clock::time_point> steady_wall_start;
-  std::uint64_t steady_tick = 0;
   std::uint64_t k = 0;
-  for (; k < ticks && !stop.load(); ++k) {
-    const double t = static_cast<double>(k) * sim.dt_ctrl;
-    if (!steady_wall_start && t >= sim.start_time + kSteadyAfter) {
-      steady_wall_start = Clock::now();
-      steady_tick = k;
-    }
-    if (k % record_every_ == 0) PublishTruth(k, t);
-    PublishTick(k, t, false);
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    clock_.ticks = ticks;
+    clock_.duration = duration;
+    clock_.wall_start = Clock::now();
+    clock_.next_progress = clock_.wall_start + std::chrono::seconds(1);
     if (lockstep) {
-      CollectCommands(k, t, stop);
+      // Event-driven: the last command of a tick ends it (OnCommand); this thread only watches
+      // for silent vehicles.
+      BeginTick();
+      while (!clock_.finished && !stop.load()) {
+        const auto now = Clock::now();
+        if (awaited_count_ > 0 && now >= clock_.deadline) {
+          DeclareSilentLost();
+          EndTick();
+          continue;
+        }
+        clock_done_.wait_until(lock, std::min(clock_.deadline, now + kPollPeriod));
+      }
     } else {
-      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(
-                                                     std::chrono::duration<double>(t + sim.dt_ctrl)));
-      TakeLatestCommands(t);
+      while (!clock_.finished && !stop.load()) {
+        BeginTick();
+        const double t = static_cast<double>(clock_.k) * sim.dt_ctrl;
+        lock.unlock();
+        std::this_thread::sleep_until(clock_.wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                               std::chrono::duration<double>(t + sim.dt_ctrl)));
+        lock.lock();
+        DeclareLongSilentLost(t);
+        EndTick();
+      }
     }
-    for (Vehicle& v : vehicles_) {
-      const Eigen::Vector3d v_before = v.body.state().v_W;
-      v.body.Advance(v.command, sim.dt_ctrl, sim.dt_phys);
-      v.a_W = (v.body.state().v_W - v_before) / sim.dt_ctrl;
-    }
-    if (const auto now = Clock::now(); now >= next_progress) {
-      const double wall = std::chrono::duration<double>(now - wall_start).count();
-      spdlog::info("progress: t = {:.1f} / {:.1f} s, vehicles alive {}/{}, {:.1f}x real time", t, duration,
-                   live_count_, vehicles_.size(), t / wall);
-      next_progress = now + std::chrono::seconds(1);
-    }
+    clock_.finished = true;  // also when stopped: a late command must not end a tick now
+    k = clock_.k;
   }
-  const double t_end = static_cast<double>(k) * sim.dt_ctrl;
   const auto wall_end = Clock::now();
-  PublishTruth(k, t_end);
-  PublishTick(k, t_end, true);
+  const auto wall_start = clock_.wall_start;
+  const auto steady_wall_start = clock_.steady_wall_start;
+  const std::uint64_t steady_tick = clock_.steady_tick;
+  const double t_end = static_cast<double>(k) * sim.dt_ctrl;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (Vehicle& v : vehicles_) v.guidance.reset();  // nobody answers the final tick
+    RecordTruth(k, t_end);
+    FlushTruth();
+    PublishTick(k, t_end, true);
+  }
   const bool interrupted = stop.load();
   PublishEvent(t_end, "run_end", interrupted ? "interrupted" : "completed");
 

@@ -46,6 +46,7 @@ class SimNode {
     SensorModel sensors;
     bool alive = true;
     ThrustRateCommand command;          ///< applied during the next period
+    std::optional<fleet::GuidanceRecord> guidance;  ///< sent with the command, forwarded to the recorder
     Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< acceleration over the last period
   };
 
@@ -55,13 +56,20 @@ class SimNode {
   void OnTrajectory(const fleet::Trajectory& trajectory);
 
   bool WaitUntilReady(const std::atomic<bool>& stop);
-  /// Lockstep: waits until every live vehicle answered tick k; declares the silent ones lost.
-  void CollectCommands(std::uint64_t k, double t, const std::atomic<bool>& stop);
-  /// Realtime: takes the newest command of each vehicle; declares long-silent ones lost.
-  void TakeLatestCommands(double t);
+  // The clock, all with mutex_ held. BeginTick publishes tick k (lockstep: and awaits every live
+  // vehicle's answer); EndTick applies the commands, records, integrates one period and, in
+  // lockstep, begins the next tick.
+  void BeginTick();
+  void EndTick();
+  /// Lockstep: the vehicles that did not answer the current tick within vehicle_timeout.
+  void DeclareSilentLost();
+  /// Realtime: the vehicles whose newest command is older than vehicle_timeout.
+  void DeclareLongSilentLost(double t);
   void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
   void PublishTick(std::uint64_t k, double t, bool final_tick);
-  void PublishTruth(std::uint64_t k, double t);
+  /// Appends every vehicle's state at tick k to the truth batch; writes the batch when full.
+  void RecordTruth(std::uint64_t k, double t);
+  void FlushTruth();
   void PublishEvent(double t, const std::string& event, const std::string& detail);
   void WriteStats(double rtf, double sim_seconds, double wall_seconds) const;
 
@@ -75,17 +83,32 @@ class SimNode {
   struct CommandSlot {
     std::optional<std::uint64_t> tick;  ///< tick of the newest command received
     ThrustRateCommand command;
+    fleet::GuidanceRecord guidance;
     std::chrono::steady_clock::time_point received;
   };
-  std::mutex mutex_;
-  std::condition_variable commands_arrived_;
+  struct ClockState {
+    std::uint64_t k = 0;             ///< current tick
+    std::uint64_t ticks = 0;         ///< ticks in the run
+    double duration = 0.0;           ///< [s]
+    bool finished = false;
+    std::chrono::steady_clock::time_point wall_start, next_progress, deadline;
+    std::optional<std::chrono::steady_clock::time_point> steady_wall_start;  ///< real-time factor from here
+    std::uint64_t steady_tick = 0;
+  };
+
+  std::mutex mutex_;                      ///< guards the clock, the vehicles and the slots
+  std::condition_variable clock_done_;
+  ClockState clock_;
   std::vector<CommandSlot> slots_;        ///< by vehicle index
+  std::size_t awaited_count_ = 0;         ///< live vehicles that have not answered it yet
+  std::vector<bool> awaiting_;            ///< by vehicle index: still to answer awaited_tick_
   std::vector<bool> ready_;               ///< by vehicle index
   std::map<std::uint16_t, double> plan_durations_;
   std::uint64_t unknown_commands_ = 0;
 
   fleet::SimTick tick_message_;   ///< reused every tick
-  fleet::SimTruth truth_message_;
+  fleet::SimTruth truth_message_;  ///< the batch being filled
+  int truth_batch_ticks_ = 0;
 
   dds_edge::Participant participant_;
   dds_edge::Writer<fleet::SimTick, fleet::SimTickPubSubType> tick_writer_;

@@ -14,7 +14,6 @@ namespace fleet::vehicle {
 namespace {
 
 constexpr auto kHandshakePeriod = std::chrono::milliseconds(100);  // status while waiting for ticks
-constexpr std::size_t kMaxQueuedTicks = 256;
 
 const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint16_t id) {
   const mission::VehicleSpec* spec = mission.FindVehicle(id);
@@ -22,11 +21,6 @@ const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint1
     throw mission::MissionError(mission.file.string() + ": no vehicle with id " + std::to_string(id));
   }
   return *spec;
-}
-
-std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {
-  if (simulation.record_period <= 0.0) return 1;
-  return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(simulation.record_period / simulation.dt_ctrl)));
 }
 
 fleet::VehicleMode ToIdl(TargetMode mode) {
@@ -55,8 +49,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       spec_(FindSpec(mission, id)),
       id_(id),
       name_("vehicle" + std::to_string(id)),
-      record_every_(RecordEvery(mission.simulation)),
-      target_(VirtualTargetParams::FromLimits(spec_.limits)),
+          target_(VirtualTargetParams::FromLimits(spec_.limits)),
       controller_(PathFollowingParams::FromSpecs(mission.path_following, mission.airframe)),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
@@ -83,12 +76,18 @@ void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
 }
 
 void VehicleNode::OnTick(const fleet::SimTick& tick) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (ticks_.size() >= kMaxQueuedTicks) ticks_.pop_front();  // realtime overload: newest wins
-    ticks_.push_back(tick);
+  // Runs on the DDS delivery thread: in lockstep the tick → command round trip is the clock's
+  // critical path, and handing the tick to another thread added a wake-up that cut the
+  // real-time factor by about 40 % (scripts/bench.sh). Step is short, never blocks, never throws.
+  std::lock_guard<std::mutex> lock(guidance_mutex_);
+  if (finished_.load()) return;
+  ticking_.store(true);
+  int exit_code = 0;
+  if (!Step(tick, exit_code)) {
+    exit_code_.store(exit_code);
+    finished_.store(true);
+    wake_.notify_one();
   }
-  wake_.notify_one();
 }
 
 void VehicleNode::ApplyPendingTrajectory(double t) {
@@ -112,36 +111,23 @@ void VehicleNode::ApplyPendingTrajectory(double t) {
 int VehicleNode::Run(const std::atomic<bool>& stop) {
   spdlog::info("vehicle {} up on domain {}, waiting for its trajectory and the simulator",
                id_, participant_.domain_id());
-  int exit_code = 0;
-  auto next_handshake = std::chrono::steady_clock::now();
-  bool ticking = false;
-  while (!stop.load()) {
-    std::optional<fleet::SimTick> tick;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait_for(lock, kHandshakePeriod, [&] { return !ticks_.empty() || stop.load(); });
-      if (!ticks_.empty()) {
-        tick = std::move(ticks_.front());
-        ticks_.pop_front();
+  while (!stop.load() && !finished_.load()) {
+    if (!ticking_.load()) {
+      // Before the clock runs: tell the simulator whether this vehicle is ready.
+      std::lock_guard<std::mutex> lock(guidance_mutex_);
+      if (!ticking_.load()) {
+        ApplyPendingTrajectory(-1.0);
+        PublishReadiness();
       }
     }
-    if (tick) {
-      ticking = true;
-      if (!Step(*tick, exit_code)) break;
-      continue;
-    }
-    // Before the clock runs: tell the simulator whether this vehicle is ready.
-    if (!ticking && std::chrono::steady_clock::now() >= next_handshake) {
-      ApplyPendingTrajectory(-1.0);
-      PublishStatus(0, -1.0, fleet::MODE_WAITING, 0.0);
-      next_handshake += kHandshakePeriod;
-    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_for(lock, kHandshakePeriod, [&] { return stop.load() || finished_.load(); });
   }
   command_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   status_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   event_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   spdlog::info("vehicle {} stops", id_);
-  return exit_code;
+  return exit_code_.load();
 }
 
 bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
@@ -201,30 +187,35 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
       PublishEvent(t, "arrived", "gamma = " + std::to_string(virtual_time_.gamma));
     }
   }
+  FillGuidance(command.guidance(), tick.tick(), t, mode, path_error);
   command_writer_.Write(command);
 
   if (mode != last_mode_ && mode == fleet::MODE_FAILSAFE) {
     spdlog::warn("t = {:.2f} s: invalid guidance input, failsafe hover", t);
   }
   last_mode_ = mode;
-  if (tick.tick() % record_every_ == 0) PublishStatus(tick.tick(), t, mode, path_error);
   return true;
 }
 
-void VehicleNode::PublishStatus(std::uint64_t tick, double t, fleet::VehicleMode mode, double path_error) {
+void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, double t, fleet::VehicleMode mode,
+                               double path_error) const {
+  g.tick(tick);
+  g.t(t);
+  g.mode(mode);
+  g.plan_id(plan_id_);
+  g.gamma(virtual_time_.gamma);
+  g.gamma_dot(virtual_time_.gamma_dot);
+  g.gamma_dot_d(1.0);
+  g.p_c(dds_edge::ToIdl(last_target_.p_W));
+  g.v_c(dds_edge::ToIdl(last_target_.v_W));
+  g.path_error(path_error);
+}
+
+void VehicleNode::PublishReadiness() {
   fleet::VehicleStatus status;
   status.vehicle_id(id_);
-  status.tick(tick);
-  status.t(t);
-  status.mode(mode);
   status.ready(target_.has_trajectory());
-  status.plan_id(plan_id_);
-  status.gamma(virtual_time_.gamma);
-  status.gamma_dot(virtual_time_.gamma_dot);
-  status.gamma_dot_d(1.0);
-  status.p_c(dds_edge::ToIdl(last_target_.p_W));
-  status.v_c(dds_edge::ToIdl(last_target_.v_W));
-  status.path_error(path_error);
+  FillGuidance(status.guidance(), 0, -1.0, fleet::MODE_WAITING, 0.0);
   status_writer_.Write(status);
 }
 

@@ -5,7 +5,6 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -42,21 +41,25 @@ class VehicleNode {
   void OnTrajectory(const fleet::Trajectory& message);
   void OnTick(const fleet::SimTick& tick);
   void ApplyPendingTrajectory(double t);
-  /// Handles one tick; returns false when the run is over for this vehicle.
+  /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
-  void PublishStatus(std::uint64_t tick, double t, fleet::VehicleMode mode, double path_error);
+  /// The guidance record sent with every command (the simulator forwards it to the recorder).
+  void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, fleet::VehicleMode mode,
+                    double path_error) const;
+  /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
+  void PublishReadiness();
   void PublishEvent(double t, const std::string& event, const std::string& detail);
 
   const mission::Mission& mission_;
   const mission::VehicleSpec& spec_;
   const std::uint16_t id_;
   const std::string name_;
-  const std::uint64_t record_every_;  // status rows every this many ticks
 
   VirtualTarget target_;
   PathFollowingController controller_;
 
-  // Guidance state, owned by the Run thread.
+  // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
+  std::mutex guidance_mutex_;
   bool warned_no_trajectory_ = false;
   bool arrived_ = false;
   std::uint32_t plan_id_ = 0;
@@ -64,12 +67,14 @@ class VehicleNode {
   VirtualTime virtual_time_;
   TargetCommand last_target_;
 
-  // Filled by the listeners.
+  // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<fleet::SimTick> ticks_;
   std::optional<PendingTrajectory> pending_trajectory_;
   std::atomic<bool> has_trajectory_{false};
+  std::atomic<bool> ticking_{false};   // the first tick has arrived
+  std::atomic<bool> finished_{false};  // final tick, or this vehicle was declared lost
+  std::atomic<int> exit_code_{0};
 
   // DDS entities are declared last so they are destroyed first (readers before the data their
   // listeners touch; the participant after its readers and writers).

@@ -1,4 +1,5 @@
 #include "idl/dds/topics.hpp"
+#include <cstdint>
 #include <cstdlib>
 
 namespace fleet::dds_edge {
@@ -7,7 +8,8 @@ namespace eds = eprosima::fastdds::dds;
 
 namespace {
 
-constexpr int kLockstepDepth = 64;       // samples per key kept for a slow reader
+constexpr int kLockstepDepth = 16;       // samples per key kept for a slow reader
+constexpr int kMaxKeys = 300;            // instances per keyed topic (vehicles, obstacles); default is 10
 constexpr int kCoordinationDepth = 16;   // per sender
 constexpr int kRecordMaxInstances = 512;            // keys (vehicles) per recorded topic
 constexpr int kRecordMaxSamplesPerInstance = 20000;  // backlog a slow recorder may build per key
@@ -22,8 +24,11 @@ void Apply(QosKind kind, Qos& qos) {
       qos.history().depth = 1;
       break;
     case QosKind::kLockstep:
+      // Data-sharing (the fastest path between processes on one host) once lost the first
+      // sample written right after matching with VOLATILE (TOOLCHAIN.md); TRANSIENT_LOCAL
+      // redelivers it, and a lost tick would stall lockstep.
       qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
-      qos.durability().kind = eds::VOLATILE_DURABILITY_QOS;
+      qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
       qos.history().depth = kLockstepDepth;
       break;
@@ -48,8 +53,14 @@ void Apply(QosKind kind, Qos& qos) {
       qos.history().kind = eds::KEEP_ALL_HISTORY_QOS;
       break;
   }
-  // Data-sharing bypasses the transport and lost first samples in trials (TOOLCHAIN.md).
-  if (getenv("FLEET_DS") == nullptr) qos.data_sharing().off();
+  if (qos.history().kind == eds::KEEP_LAST_HISTORY_QOS) {
+    qos.resource_limits().max_instances = kMaxKeys;
+    qos.resource_limits().max_samples_per_instance = qos.history().depth;
+    qos.resource_limits().max_samples = kMaxKeys * qos.history().depth;
+  }
+  // Data-sharing preallocates its pool from the history limits (huge for KEEP_ALL) and bypasses
+  // the transport; only the lockstep topics use it.
+  if (kind != QosKind::kLockstep) qos.data_sharing().off();
 }
 
 }  // namespace

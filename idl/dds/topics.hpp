@@ -11,7 +11,7 @@ namespace fleet::dds_edge {
 /// How a topic's samples travel.
 enum class QosKind {
   kPlan,          ///< RELIABLE + TRANSIENT_LOCAL, last sample per key: late joiners get their plan
-  kLockstep,      ///< RELIABLE, VOLATILE, data-sharing off (a lost tick stalls lockstep)
+  kLockstep,      ///< RELIABLE + TRANSIENT_LOCAL, data-sharing on (a lost tick stalls lockstep)
   kCoordination,  ///< BEST_EFFORT: the lossy vehicle-to-vehicle network
   kRecord,        ///< RELIABLE, KEEP_ALL, blocking writer: the recorder loses nothing
   kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands

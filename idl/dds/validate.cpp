@@ -56,6 +56,17 @@ std::optional<std::string> CheckUniqueIds(const Sequence& states) {
   return std::nullopt;
 }
 
+std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
+  if (!std::isfinite(g.t())) return std::string("t is not finite");
+  if (!std::isfinite(g.gamma()) || !std::isfinite(g.gamma_dot()) || !std::isfinite(g.gamma_dot_d()) ||
+      !std::isfinite(g.path_error())) {
+    return std::string("gamma, gamma_dot, gamma_dot_d or path_error is not finite");
+  }
+  if (g.mode() < fleet::MODE_WAITING || g.mode() > fleet::MODE_FAILSAFE) return std::string("mode out of range");
+  if (auto why = CheckVector(g.p_c(), "p_c")) return why;
+  return CheckVector(g.v_c(), "v_c");
+}
+
 std::optional<std::string> Prefixed(const std::string& prefix, std::optional<std::string> why) {
   if (why) return prefix + ": " + *why;
   return std::nullopt;
@@ -84,14 +95,15 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
 }
 
 std::optional<std::string> Validate(const fleet::SimTruth& sample) {
-  if (!std::isfinite(sample.t())) return std::string("t is not finite");
   for (std::size_t i = 0; i < sample.states().size(); ++i) {
     const auto& s = sample.states()[i];
     auto why = CheckStateCommon(s);
+    if (!why && !std::isfinite(s.t())) why = std::string("t is not finite");
     if (!why) why = CheckVector(s.a_W(), "a_W");
+    if (!why && s.has_guidance()) why = Prefixed("guidance", CheckGuidance(s.guidance()));
     if (why) return "states[" + std::to_string(i) + "]: " + *why;
   }
-  return CheckUniqueIds(sample.states());
+  return std::nullopt;
 }
 
 std::optional<std::string> Validate(const fleet::VehicleCommand& sample) {
@@ -99,7 +111,8 @@ std::optional<std::string> Validate(const fleet::VehicleCommand& sample) {
   if (!std::isfinite(sample.thrust()) || sample.thrust() < 0.0) {
     return "thrust = " + std::to_string(sample.thrust()) + " (must be finite and >= 0)";
   }
-  return CheckVector(sample.w_B(), "w_B");
+  if (auto why = CheckVector(sample.w_B(), "w_B")) return why;
+  return Prefixed("guidance", CheckGuidance(sample.guidance()));
 }
 
 std::optional<std::string> Validate(const fleet::CoordinationState& sample) {
@@ -136,12 +149,7 @@ std::optional<std::string> Validate(const fleet::FaultCommand& sample) {
 
 std::optional<std::string> Validate(const fleet::VehicleStatus& sample) {
   if (auto why = CheckId(sample.vehicle_id(), "vehicle_id")) return why;
-  if (!std::isfinite(sample.t())) return std::string("t is not finite");
-  if (!std::isfinite(sample.gamma()) || !std::isfinite(sample.gamma_dot()) || !std::isfinite(sample.gamma_dot_d())) {
-    return std::string("gamma, gamma_dot or gamma_dot_d is not finite");
-  }
-  if (auto why = CheckVector(sample.p_c(), "p_c")) return why;
-  return CheckVector(sample.v_c(), "v_c");
+  return Prefixed("guidance", CheckGuidance(sample.guidance()));
 }
 
 std::optional<std::string> Validate(const fleet::Event& sample) {

@@ -62,12 +62,6 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                       std::lock_guard<std::mutex> lock(mutex_);
                       truth_queue_.push_back(m);
                     }),
-      status_reader_(participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
-                     [this](const fleet::VehicleStatus& m) {
-                       if (m.t() < 0.0) return;  // start-up handshake, not a row
-                       std::lock_guard<std::mutex> lock(mutex_);
-                       status_queue_.push_back(m);
-                     }),
       event_reader_(participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
                     [this](const fleet::Event& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
@@ -104,15 +98,24 @@ void RecorderNode::WriteEvent(double t, const std::string& source, const std::st
                CsvField(detail).c_str());
 }
 
+void RecorderNode::WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& g) {
+  const auto& pc = g.p_c();
+  const auto& vc = g.v_c();
+  std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u\n", g.t(), id,
+               g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
+               ModeName(g.mode()), g.path_error(), g.plan_id());
+  const bool following =
+      g.mode() == fleet::MODE_FOLLOWING || g.mode() == fleet::MODE_BRAKING || g.mode() == fleet::MODE_HOLDING;
+  summary_.AddGuidance(GuidanceRow{g.tick(), g.t(), id, g.gamma(), g.gamma_dot(), dds_edge::ToEigen(pc), following});
+}
+
 void RecorderNode::Drain() {
   std::vector<fleet::SimTruth> truths;
-  std::vector<fleet::VehicleStatus> statuses;
   std::vector<fleet::Event> events;
   std::vector<std::pair<std::uint16_t, double>> plans;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     truths.swap(truth_queue_);
-    statuses.swap(status_queue_);
     events.swap(event_queue_);
     plans.swap(plan_queue_);
   }
@@ -122,21 +125,12 @@ void RecorderNode::Drain() {
       const auto& p = s.p_W(); const auto& v = s.v_W(); const auto& q = s.q_WB(); const auto& w = s.w_B(); const auto& a = s.a_W();
       std::fprintf(states_.handle,
                    "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%d\n",
-                   m.t(), s.vehicle_id(), p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), q.w(), q.x(), q.y(), q.z(), w.x(),
+                   s.t(), s.vehicle_id(), p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), q.w(), q.x(), q.y(), q.z(), w.x(),
                    w.y(), w.z(), a.x(), a.y(), a.z(), s.alive() ? 1 : 0);
-      summary_.AddTruth(TruthRow{m.tick(), m.t(), s.vehicle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
+      summary_.AddTruth(TruthRow{s.tick(), s.t(), s.vehicle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
                                  dds_edge::ToEigen(a), s.alive()});
+      if (s.has_guidance()) WriteGuidance(s.vehicle_id(), s.guidance());
     }
-  }
-  for (const fleet::VehicleStatus& s : statuses) {
-    const auto& pc = s.p_c(); const auto& vc = s.v_c();
-    std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u\n", s.t(),
-                 s.vehicle_id(), s.gamma(), s.gamma_dot(), s.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(),
-                 vc.z(), ModeName(s.mode()), s.path_error(), s.plan_id());
-    const bool following = s.mode() == fleet::MODE_FOLLOWING || s.mode() == fleet::MODE_BRAKING ||
-                           s.mode() == fleet::MODE_HOLDING;
-    summary_.AddGuidance(GuidanceRow{s.tick(), s.t(), s.vehicle_id(), s.gamma(), s.gamma_dot(),
-                                     dds_edge::ToEigen(pc), following});
   }
   for (const fleet::Event& e : events) {
     WriteEvent(e.t(), e.source().to_string(), e.event().to_string(), e.detail().to_string());

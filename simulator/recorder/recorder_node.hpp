@@ -39,6 +39,7 @@ class RecorderNode {
   };
   File Open(const char* name, const char* header);
   void Drain();  // writes the queued rows
+  void WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& guidance);
   void WriteEvent(double t, const std::string& source, const std::string& event, const std::string& detail);
 
   const mission::Mission& mission_;
@@ -48,7 +49,6 @@ class RecorderNode {
 
   std::mutex mutex_;
   std::vector<fleet::SimTruth> truth_queue_;
-  std::vector<fleet::VehicleStatus> status_queue_;
   std::vector<fleet::Event> event_queue_;
   std::vector<std::pair<std::uint16_t, double>> plan_queue_;
   std::optional<double> run_end_;
@@ -56,7 +56,6 @@ class RecorderNode {
 
   dds_edge::Participant participant_;
   dds_edge::Reader<fleet::SimTruth, fleet::SimTruthPubSubType> truth_reader_;
-  dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_reader_;
   dds_edge::Reader<fleet::Event, fleet::EventPubSubType> event_reader_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
 };

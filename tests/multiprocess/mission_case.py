@@ -9,6 +9,7 @@ import csv
 import filecmp
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -20,6 +21,7 @@ PATH_ERROR_LIMIT_M = 0.3      # issue 2: path-following error below 0.3 m after 
 
 def fly(args, mission, name, expect_rc=(0,), on_running=None):
     out = os.path.join(args.work, name)
+    shutil.rmtree(out, ignore_errors=True)  # no stale states.csv / pids.txt from an earlier run
     cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
            "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S)]
     print("+", " ".join(cmd), flush=True)
