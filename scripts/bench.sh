@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Prints the benchmark figures (never part of ctest). Builds first when needed.
+# Usage: scripts/bench.sh [rtf|planner|min_distance|all]   (default: all)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+what="${1:-all}"
+[ -x build/bin/fleet_sim ] || scripts/setup.sh
+cmake --build build -j "${FLEET_JOBS:-2}" >/dev/null
+
+if [[ "$what" == all || "$what" == rtf ]]; then
+  echo "== lockstep real-time factor (tests/bench/lockstep_rtf.py)"
+  /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10,25 --repeat 3
+fi
+if [[ "$what" == all || "$what" == planner ]] && [ -x build/bench/planner_bench ]; then
+  echo "== planner solve times and success rates (tests/bench/planner_bench.cpp)"
+  build/bench/planner_bench
+fi
+if [[ "$what" == all || "$what" == min_distance ]]; then
+  echo "== certified minimum distance vs dense sampling (tests/bench/min_distance_bench.cpp)"
+  build/bench/min_distance_bench --benchmark_min_time=0.2
+fi
