@@ -9,7 +9,8 @@ cmake --build build -j "${FLEET_JOBS:-2}" >/dev/null
 
 if [[ "$what" == all || "$what" == rtf ]]; then
   echo "== lockstep real-time factor (tests/bench/lockstep_rtf.py)"
-  /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10,25 --repeat 3
+  /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10,25 --repeat 3 --coordination off
+  /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 3,10,25 --repeat 3 --coordination on
 fi
 if [[ "$what" == all || "$what" == planner ]] && [ -x build/bench/planner_bench ]; then
   echo "== planner solve times and success rates (tests/bench/planner_bench.cpp)"

@@ -18,6 +18,11 @@ def main(path):
     print(f"  max path-following error after {s['settle_time']} s: {fmt(s['max_path_error_after_settle'], ' m')}")
     print(f"  coordination error max {fmt(s['max_coordination_error'])}, final {fmt(s['final_coordination_error'])};"
           f" arrival spread {fmt(s['arrival_spread'], ' s')}")
+    n = s.get("network", {})
+    if "pe_mu" in n:
+        print(f"  network: loss {n['loss']}, delay {n['delay_ticks']} ticks; PE-like mu {fmt(n['pe_mu'], '', 4)} over"
+              f" T = {fmt(n['pe_window_T'], ' s')}; coordination rate guaranteed {fmt(n['guaranteed_rate'], ' 1/s', 4)},"
+              f" measured {fmt(n['measured_rate'], ' 1/s', 4)}")
     print(f"  max speed {fmt(s['max_speed'], ' m/s', 2)}, max acceleration {fmt(s['max_acceleration'], ' m/s2', 2)}")
     print("  vehicle  arrival[s]  delay[s]  max e_p[s>settle]  final e_p  lost")
     for x in s["vehicles"]:

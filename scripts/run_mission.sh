@@ -76,6 +76,13 @@ PLANNER_PID="${PIDS[-1]}"
 start sim "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}"
 SIM_PID="${PIDS[-1]}"
 
+# The network's connectivity report (Eq. 23), from the recorder, as soon as it is logged.
+for _ in $(seq 1 40); do
+  line="$(grep -m1 "network: PE-like" "$OUT/logs/recorder.log" 2>/dev/null || true)"
+  [ -n "$line" ] && { echo "  ${line#*\] \[info\] }"; break; }
+  sleep 0.05
+done
+
 # Progress: the simulator's progress lines and warnings, as they come.
 shown=0
 show_new_sim_lines() {

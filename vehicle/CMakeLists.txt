@@ -2,11 +2,18 @@
 add_library(fleet_vehicle_core
   core/virtual_target.cpp
   core/path_following_controller.cpp
+  core/coordination_law.cpp
+  core/neighbour_table.cpp
+  core/network_fault_model.cpp
+  core/connectivity.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)
 
 if(FLEET_BUILD_DDS)
-  add_executable(fleet_vehicle main.cpp vehicle_node.cpp)
+  add_executable(fleet_vehicle main.cpp vehicle_node.cpp coordination_link.cpp)
   target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_core fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
+
+  add_executable(fleet_fault tools/fault_main.cpp)
+  target_link_libraries(fleet_fault PRIVATE fleet_dds CLI11::CLI11 fleet_warnings)
 endif()

@@ -51,12 +51,15 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       name_("vehicle" + std::to_string(id)),
           target_(VirtualTargetParams::FromLimits(spec_.limits)),
       controller_(PathFollowingParams::FromSpecs(mission.path_following, mission.airframe)),
+      law_(CoordinationParams::FromSpecs(mission.coordination, spec_.limits)),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
+      coordination_(domain_id, mission, id,
+                    [this](double t, const std::string& e, const std::string& d) { PublishEvent(t, e, d); }),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
@@ -168,15 +171,25 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
       PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
       warned_no_trajectory_ = true;
     }
-    // No coordination yet: virtual time runs with the clock (γ̇ = 1, Eq. 25).
-    virtual_time_.gamma = started ? t - tick.mission_start() : 0.0;
-    virtual_time_.gamma_dot = 1.0;
-    virtual_time_.gamma_ddot = 0.0;
+    const bool lockstep = mission_.simulation.mode == mission::ClockMode::kLockstep;
+    live_.assign(live.begin(), live.end());
+    CoordinationInput input;
+    const bool coordinated = mission_.coordination.enabled;
+    if (started && coordinated) input.gamma_neighbours = coordination_.Gather(tick.tick(), t, live_, lockstep);
+    if (!started) virtual_time_ = CoordinationLaw::InitialTime();  // Eq. (25) until the start
     const TargetCommand target = target_.Evaluate(virtual_time_, started && target_.has_trajectory());
     const PathFollowingOutput out = controller_.Compute(state, target);
     if (out.status == ControllerStatus::kOk && target.status == TargetStatus::kOk) {
       mode = ToIdl(target.mode);
       last_target_ = target;
+    }
+    last_gamma_ = virtual_time_;
+    if (started) {
+      // Own state of tick k to the neighbours, then the law (Eq. 24) for tick k + 1.
+      if (coordinated) coordination_.Publish(tick.tick(), virtual_time_);
+      input.e_p_W = out.e_p_W;
+      input.v_c_W = target.v_W;
+      virtual_time_ = law_.Step(virtual_time_, input, mission_.simulation.dt_ctrl).time;
     }
     command.thrust(out.command.thrust);
     command.w_B(dds_edge::ToIdl(out.command.w_B));
@@ -184,7 +197,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     if (!std::isfinite(path_error)) path_error = 0.0;
     if (!arrived_ && (target.mode == TargetMode::kBraking || target.mode == TargetMode::kHolding)) {
       arrived_ = true;
-      PublishEvent(t, "arrived", "gamma = " + std::to_string(virtual_time_.gamma));
+      PublishEvent(t, "arrived", "gamma = " + std::to_string(last_gamma_.gamma));
     }
   }
   FillGuidance(command.guidance(), tick.tick(), t, mode, path_error);
@@ -203,8 +216,8 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   g.t(t);
   g.mode(mode);
   g.plan_id(plan_id_);
-  g.gamma(virtual_time_.gamma);
-  g.gamma_dot(virtual_time_.gamma_dot);
+  g.gamma(last_gamma_.gamma);
+  g.gamma_dot(last_gamma_.gamma_dot);
   g.gamma_dot_d(1.0);
   g.p_c(dds_edge::ToIdl(last_target_.p_W));
   g.v_c(dds_edge::ToIdl(last_target_.v_W));

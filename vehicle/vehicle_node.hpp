@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 #include "fleet/lockstep.h"
 #include "fleet/lockstepPubSubTypes.h"
@@ -17,6 +18,8 @@
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
+#include "vehicle/coordination_link.hpp"
+#include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/path_following_controller.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
@@ -57,6 +60,7 @@ class VehicleNode {
 
   VirtualTarget target_;
   PathFollowingController controller_;
+  CoordinationLaw law_;
 
   // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
   std::mutex guidance_mutex_;
@@ -64,7 +68,9 @@ class VehicleNode {
   bool arrived_ = false;
   std::uint32_t plan_id_ = 0;
   fleet::VehicleMode last_mode_ = fleet::MODE_WAITING;
-  VirtualTime virtual_time_;
+  VirtualTime virtual_time_;          // for the next tick
+  VirtualTime last_gamma_;            // the one the last command was computed with
+  std::vector<std::uint16_t> live_;   // live vehicles of the current tick
   TargetCommand last_target_;
 
   // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
@@ -83,6 +89,7 @@ class VehicleNode {
   dds_edge::Writer<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_writer_;
   dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+  CoordinationLink coordination_;
   dds_edge::Reader<fleet::SimTick, fleet::SimTickPubSubType> tick_reader_;
 };
 

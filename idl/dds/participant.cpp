@@ -3,7 +3,6 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <cstdlib>
 #include <memory>
@@ -12,17 +11,14 @@ namespace fleet::dds_edge {
 
 namespace eds = eprosima::fastdds::dds;
 
-Participant::Participant(int domain_id, const std::string& name) : domain_id_(domain_id) {
+Participant::Participant(int domain_id, const std::string& name, Transport transport) : domain_id_(domain_id) {
   eds::DomainParticipantQos qos = eds::PARTICIPANT_QOS_DEFAULT;
   qos.name(name);
-  if (const char* transport = std::getenv("FLEET_TRANSPORT"); transport != nullptr) {
+  // FLEET_TRANSPORT=udp: real network traffic only (e.g. vehicles in network namespaces).
+  const char* forced = std::getenv("FLEET_TRANSPORT");
+  if (transport == Transport::kUdp || (forced != nullptr && std::string(forced) == "udp")) {
     qos.transport().use_builtin_transports = false;
-    if (std::string(transport) == "udp") {
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-    } else {
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-    }
+    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
   participant_ = eds::DomainParticipantFactory::get_instance()->create_participant(domain_id, qos);
   if (participant_ == nullptr) {

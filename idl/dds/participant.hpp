@@ -37,10 +37,16 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// kDefault: Fast DDS's built-in transports (shared memory between local processes, UDPv4).
+/// kUdp: UDPv4 only — the vehicle-to-vehicle radio link. A process killed while it held the
+/// lock of its shared-memory port blocked its peers' sends to it for seconds; a link that must
+/// survive a dead peer uses UDP.
+enum class Transport { kDefault, kUdp };
+
 class Participant {
  public:
   /// Creates the participant (named `name` in discovery) on `domain_id`. Throws DdsError.
-  Participant(int domain_id, const std::string& name);
+  Participant(int domain_id, const std::string& name, Transport transport = Transport::kDefault);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

@@ -1,6 +1,8 @@
 #include "idl/dds/topics.hpp"
+
 #include <cstdint>
 #include <cstdlib>
+#include <string>
 
 namespace fleet::dds_edge {
 
@@ -13,6 +15,15 @@ constexpr int kMaxKeys = 300;            // instances per keyed topic (vehicles,
 constexpr int kCoordinationDepth = 16;   // per sender
 constexpr int kRecordMaxInstances = 512;            // keys (vehicles) per recorded topic
 constexpr int kRecordMaxSamplesPerInstance = 20000;  // backlog a slow recorder may build per key
+
+/// FLEET_TRANSPORT=udp asks for real network traffic only: data-sharing would bypass it.
+bool DataSharingAllowed() {
+  static const bool allowed = [] {
+    const char* transport = std::getenv("FLEET_TRANSPORT");
+    return transport == nullptr || std::string(transport) != "udp";
+  }();
+  return allowed;
+}
 
 template <class Qos>
 void Apply(QosKind kind, Qos& qos) {
@@ -60,7 +71,7 @@ void Apply(QosKind kind, Qos& qos) {
   }
   // Data-sharing preallocates its pool from the history limits (huge for KEEP_ALL) and bypasses
   // the transport; only the lockstep topics use it.
-  if (kind != QosKind::kLockstep) qos.data_sharing().off();
+  if (kind != QosKind::kLockstep || !DataSharingAllowed()) qos.data_sharing().off();
 }
 
 }  // namespace

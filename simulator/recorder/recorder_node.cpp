@@ -142,6 +142,13 @@ void RecorderNode::Drain() {
 
 int RecorderNode::Run(const std::atomic<bool>& stop) {
   spdlog::info("recording into {}", run_dir_.string());
+  const nlohmann::json network = summary_.NetworkReport();
+  if (network.contains("pe_mu")) {
+    spdlog::info("network: PE-like connectivity (Eq. 23) mu = {:.4f} over T = {:.3f} s, loss {}, delay {} ticks; "
+                 "guaranteed coordination rate {:.4f} 1/s", network["pe_mu"].get<double>(),
+                 network["pe_window_T"].get<double>(), mission_.network.loss, mission_.network.delay_ticks,
+                 network["guaranteed_rate"].get<double>());
+  }
   auto next_flush = Clock::now() + kFlushPeriod;
   std::optional<Clock::time_point> end_seen;
   while (!stop.load()) {

@@ -5,6 +5,8 @@
 #include <limits>
 #include <unordered_map>
 
+#include "vehicle/core/connectivity.hpp"
+
 namespace fleet::sim {
 
 namespace {
@@ -28,6 +30,22 @@ RunSummary::RunSummary(const mission::Mission& mission) : mission_(mission) {}
 
 void RunSummary::AddTruth(const TruthRow& row) { truth_.push_back(row); }
 void RunSummary::AddGuidance(const GuidanceRow& row) { guidance_.push_back(row); }
+
+nlohmann::json RunSummary::NetworkReport() const {
+  std::vector<std::uint16_t> ids;
+  for (const auto& v : mission_.vehicles) ids.push_back(v.id);
+  nlohmann::json report = {{"loss", mission_.network.loss}, {"delay_ticks", mission_.network.delay_ticks}};
+  try {
+    const auto schedule = vehicle::GraphScheduleFromNetwork(mission_.network, ids);
+    const auto window = vehicle::ChooseWindow(schedule, mission_.coordination.a, mission_.coordination.b);
+    report["pe_window_T"] = window.T;
+    report["pe_mu"] = window.mu;
+    report["guaranteed_rate"] = window.rate;
+  } catch (const std::exception& e) {
+    report["error"] = e.what();
+  }
+  return report;
+}
 
 nlohmann::json RunSummary::ToJson() const {
   const double start = mission_.simulation.start_time;
@@ -92,6 +110,7 @@ nlohmann::json RunSummary::ToJson() const {
   // at the end reported.
   const std::size_t expected = mission_.vehicles.size() - lost_.size();
   double max_coordination_error = 0.0, final_coordination_error = 0.0;
+  std::vector<std::pair<double, double>> coordination_series;  // (mission time, error)
   for (const auto& [tick, gammas] : gamma_by_tick) {
     if (gammas.size() < expected || expected < 2) continue;
     double sum = 0.0;
@@ -101,6 +120,20 @@ nlohmann::json RunSummary::ToJson() const {
     const double e = std::sqrt(sum);
     max_coordination_error = std::max(max_coordination_error, e);
     final_coordination_error = e;
+    coordination_series.emplace_back(t_of_tick[tick] - start, e);
+  }
+  // Measured convergence rate: 1 / (time from the peak of the error to 1/e of it).
+  std::optional<double> measured_rate;
+  if (!coordination_series.empty()) {
+    const auto peak = std::max_element(coordination_series.begin(), coordination_series.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (peak->second > 1e-6) {
+      const auto below = std::find_if(peak, coordination_series.end(),
+                                      [&](const auto& p) { return p.second <= peak->second / std::exp(1.0); });
+      if (below != coordination_series.end() && below->first > peak->first) {
+        measured_rate = 1.0 / (below->first - peak->first);
+      }
+    }
   }
 
   nlohmann::json vehicles = nlohmann::json::array();
@@ -155,6 +188,8 @@ nlohmann::json RunSummary::ToJson() const {
       {"vehicles_lost", lost},
       {"vehicles", vehicles},
   };
+  summary["network"] = NetworkReport();
+  summary["network"]["measured_rate"] = measured_rate ? nlohmann::json(*measured_rate) : nlohmann::json(nullptr);
   summary["verdicts"] = {{"separation_ok", separation_ok},
                          {"all_arrived", all_arrived},
                          {"no_vehicle_lost", lost_.empty()},

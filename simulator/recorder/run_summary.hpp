@@ -51,6 +51,10 @@ class RunSummary {
   /// The summary.json document.
   nlohmann::json ToJson() const;
 
+  /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's
+  /// guaranteed convergence rate ("Convergence properties"), for the start-up log and the summary.
+  nlohmann::json NetworkReport() const;
+
  private:
   const mission::Mission& mission_;
   std::vector<TruthRow> truth_;

@@ -4,7 +4,7 @@ curved plan, 6 m apart) through scripts/run_mission.sh with the recorder on, and
 simulator's steady-state real-time factor (sim_stats.json: start-up and the first second of the
 mission excluded).
 
-Usage: lockstep_rtf.py [--vehicles 1,3,10,25] [--duration 20] [--repeat 3] [--work DIR]
+Usage: lockstep_rtf.py [--vehicles 1,3,10,25] [--duration 20] [--repeat 3] [--work DIR] [--coordination off|on]
 """
 import argparse
 import copy
@@ -19,7 +19,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SPACING_M = 6.0
 
 
-def make_mission(directory, n, duration):
+def make_mission(directory, n, duration, coordination):
     with open(os.path.join(ROOT, "config", "plans", "given_plan_three.json")) as f:
         template = json.load(f)
     base = template["vehicles"][0]
@@ -35,7 +35,7 @@ def make_mission(directory, n, duration):
         start = vehicle["segments"][0]["spatial"][0]
         goal = vehicle["segments"][-1]["spatial"][-1]
         lines.append(f"  - {{id: {i + 1}, start: {{position: {start}}}, goal: {{position: {goal}, speed: 2}}}}")
-    lines += ["simulation:", "  mode: lockstep", "  dt_ctrl: 0.01", "  dt_phys: 0.001", f"  duration: {duration}",
+    lines += [f"coordination: {{enabled: {'true' if coordination else 'false'}}}", "simulation:", "  mode: lockstep", "  dt_ctrl: 0.01", "  dt_phys: 0.001", f"  duration: {duration}",
               "  startup_timeout: 60", "  vehicle_timeout: 10",
               "  noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}"]
     with open(os.path.join(directory, "plan.json"), "w") as f:
@@ -52,15 +52,17 @@ def main():
     parser.add_argument("--duration", type=float, default=20.0)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--work", default=None)
+    parser.add_argument("--coordination", choices=["on", "off"], default="off",
+                        help="time coordination (Eq. 24) and its vehicle-to-vehicle traffic")
     args = parser.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="fleet_bench_")
-    print(f"lockstep real-time factor, dt_ctrl 10 ms, dt_phys 1 ms, recorder on, {args.duration:.0f} s missions, "
-          f"median of {args.repeat}")
+    print(f"lockstep real-time factor, dt_ctrl 10 ms, dt_phys 1 ms, recorder on, coordination {args.coordination}, "
+          f"{args.duration:.0f} s missions, median of {args.repeat}")
     print(f"{'vehicles':>8}  {'RTF median':>10}  {'runs':>20}")
     for n in [int(x) for x in args.vehicles.split(",")]:
-        directory = os.path.join(work, f"n{n}")
+        directory = os.path.join(work, f"n{n}_{args.coordination}")
         os.makedirs(directory, exist_ok=True)
-        mission = make_mission(directory, n, args.duration)
+        mission = make_mission(directory, n, args.duration, args.coordination == "on")
         factors = []
         for r in range(args.repeat):
             out = os.path.join(directory, f"run{r}")

@@ -17,6 +17,8 @@ import time
 
 WALL_TIMEOUT_S = 240          # catches hangs only; a run takes seconds
 PATH_ERROR_LIMIT_M = 0.3      # issue 2: path-following error below 0.3 m after 4 s
+COORDINATION_ERROR_LIMIT = 0.05   # issue 4: final coordination error (Eq. 26) [s]
+ARRIVAL_SPREAD_LIMIT_S = 0.2      # issue 4: all arrive together
 
 
 def fly(args, mission, name, expect_rc=(0,), on_running=None):
@@ -58,6 +60,31 @@ def check_flew_well(summary, vehicles):
         check(e < PATH_ERROR_LIMIT_M, f"vehicle {x['id']}: path-following error {e:.3f} m >= {PATH_ERROR_LIMIT_M} m")
 
 
+def check_coordinated(summary):
+    e, spread = summary["final_coordination_error"], summary["arrival_spread"]
+    print(f"coordination error max {summary['max_coordination_error']:.4f}, final {e:.4f}; arrival spread {spread}")
+    check(e < COORDINATION_ERROR_LIMIT, f"final coordination error {e} >= {COORDINATION_ERROR_LIMIT}")
+    check(spread is not None and spread < ARRIVAL_SPREAD_LIMIT_S, f"arrival spread {spread} s")
+
+
+def case_coordination(args, name, expect_slowdown):
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", f"coord_{name}.yaml")
+    out, summary = fly(args, mission, f"coord_{name}")
+    check_flew_well(summary, vehicles=3)
+    check_coordinated(summary)
+    if expect_slowdown:
+        # Vehicle 3 started behind: every target waited for it (Fig. 5), so all arrive late.
+        delays = [x["arrival_delay"] for x in summary["vehicles"]]
+        print("arrival delays", delays)
+        check(all(d is not None and d > 0.05 for d in delays), f"no vehicle waited: delays {delays}")
+        with open(os.path.join(out, "guidance.csv")) as f:
+            slowest = {}
+            for row in csv.DictReader(f):
+                slowest[row["id"]] = min(slowest.get(row["id"], 9.0), float(row["gamma_dot"]))
+        print("min gamma_dot per vehicle", slowest)
+        check(all(v < 0.98 for v in slowest.values()), f"not every virtual target slowed: {slowest}")
+
+
 def last_time(states_csv):
     try:
         with open(states_csv) as f:
@@ -91,6 +118,7 @@ def case_kill_vehicle(args):
     check(len(lost) == 1 and lost[0]["detail"].startswith("vehicle 2"), f"vehicle_lost events: {lost}")
     check([x["id"] for x in summary["vehicles_lost"]] == [2], f"summary vehicles_lost: {summary['vehicles_lost']}")
     check_flew_well(summary, vehicles=2)
+    check_coordinated(summary)
 
 
 def main():
@@ -117,6 +145,8 @@ def main():
         print("states.csv byte-identical across two runs")
     elif args.case == "kill_vehicle":
         case_kill_vehicle(args)
+    elif args.case.startswith("coord_"):
+        case_coordination(args, args.case[len("coord_"):], expect_slowdown=True)
     else:
         sys.exit(f"unknown case {args.case}")
     print("PASS", args.case)

@@ -3,3 +3,13 @@ fleet_unit_test(virtual_target_test
   SOURCES virtual_target_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(path_following_controller_test
   SOURCES path_following_controller_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(coordination_law_test
+  SOURCES coordination_law_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(neighbour_table_test
+  SOURCES neighbour_table_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(network_fault_model_test
+  SOURCES network_fault_model_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(connectivity_test
+  SOURCES connectivity_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(time_coordination_test
+  SOURCES time_coordination_test.cpp LIBS fleet_vehicle_core)
