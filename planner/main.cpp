@@ -9,14 +9,25 @@
 #include "planner/mission/mission.hpp"
 #include "planner/mission/plan_file.hpp"
 #include "planner/plan_publisher.hpp"
+#include "planner/solver/mission_solver.hpp"
 
 namespace {
 
-/// The plan of the mission: mission.plan when given, checked against the mission.
+/// Exit status of a mission that has no feasible plan (a malformed file or a crash is 1).
+constexpr int kExitInfeasible = 2;
+
+/// The plan of the mission: mission.plan when given (checked against the mission), else solved.
 fleet::mission::FleetPlan ObtainPlan(const fleet::mission::Mission& mission) {
   if (!mission.plan) {
-    throw fleet::mission::PlanError(mission.file.string() +
-                                    ": mission.plan is missing (trajectory generation needs the next release)");
+    fleet::planner::SolverOptions options;
+    options.progress = [](const std::string& line) { spdlog::info("{}", line); };
+    spdlog::info("solving {} ({} vehicles, {} deconfliction, cost {})", mission.file.string(), mission.vehicles.size(),
+                 fleet::mission::ToString(mission.deconfliction), fleet::mission::ToString(mission.cost));
+    fleet::mission::FleetPlan plan = fleet::planner::SolveMission(mission, options);
+    spdlog::info("solve: status {} in {:.3f} s; min separation {:.3f} m (E_d {} m){}",
+                 fleet::mission::ToString(plan.status), plan.solve_time_s, plan.min_separation, mission.E_d,
+                 plan.message.empty() ? "" : "; " + plan.message);
+    return plan;
   }
   fleet::mission::FleetPlan plan = fleet::mission::ReadPlan(*mission.plan);
   const auto problems = fleet::mission::CheckPlanAgainstMission(plan, mission);
@@ -28,6 +39,10 @@ fleet::mission::FleetPlan ObtainPlan(const fleet::mission::Mission& mission) {
   spdlog::info("loaded plan {} ({} vehicles, status {})", mission.plan->string(), plan.vehicles.size(),
                fleet::mission::ToString(plan.status));
   return plan;
+}
+
+bool Flyable(fleet::mission::PlanStatus status) {
+  return status == fleet::mission::PlanStatus::kOptimal || status == fleet::mission::PlanStatus::kFeasible;
 }
 
 }  // namespace
@@ -43,6 +58,7 @@ int main(int argc, char** argv) {
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--export", export_file, "write the plan (fleet-plan/1 JSON) to this file");
   app.add_flag("--no-publish", no_publish, "do not publish over DDS; exit after the plan is made");
+  app.footer("Exit status: 0 plan made (and served until SIGINT/SIGTERM), 1 bad input or error, 2 infeasible.");
   app.add_flag("--list-vehicles", list_vehicles, "validate the mission, print its vehicle ids and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
@@ -60,6 +76,11 @@ int main(int argc, char** argv) {
     if (export_file) {
       fleet::mission::WritePlan(plan, *export_file);
       spdlog::info("plan written to {}", *export_file);
+    }
+    if (!Flyable(plan.status)) {
+      // Never publish a plan that did not pass the exact re-check: vehicles keep hovering.
+      spdlog::error("no plan to fly: status {}: {}", fleet::mission::ToString(plan.status), plan.message);
+      return plan.status == fleet::mission::PlanStatus::kInfeasible ? kExitInfeasible : 1;
     }
     if (no_publish) return 0;
     fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain));

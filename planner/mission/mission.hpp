@@ -143,8 +143,8 @@ struct PathFollowingSpec {
 
 /// Time-coordination gains of Eq. (24).
 struct CoordinationSpec {
-  double a = 1.0;        ///< consensus gain
-  double b = 2.0;        ///< speed-tracking gain
+  double a = 2.0;        ///< consensus gain [1/s²]: every mode of a connected 3-vehicle graph decays at ≥ b/2
+  double b = 3.0;        ///< speed-tracking gain [1/s]
   double epsilon = 0.5;  ///< ε in ᾱ(e_p) [m/s]
   double alpha_gain = 1.0;  ///< scale of the along-track correction ᾱ
   bool enabled = true;

@@ -2,3 +2,7 @@
 add_executable(min_distance_bench min_distance_bench.cpp)
 target_link_libraries(min_distance_bench PRIVATE fleet_planner_core benchmark::benchmark fleet_warnings)
 set_target_properties(min_distance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+# cooperative trajectory generation: Table I and scaling figures (prints tables)
+add_executable(planner_bench planner_bench.cpp)
+target_link_libraries(planner_bench PRIVATE fleet_planner_solver fleet_warnings)
+set_target_properties(planner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

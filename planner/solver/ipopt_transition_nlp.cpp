@@ -1,0 +1,197 @@
+#include "planner/solver/ipopt_transition_nlp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+namespace fleet::planner {
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+/// The TNLP view of a TransitionProblem. Constraint values and their maximisers are cached per
+/// x, so the Jacobian (Danskin) uses the maximisers of the same point.
+class IpoptTransitionNlp : public Ipopt::TNLP {
+ public:
+  IpoptTransitionNlp(const TransitionProblem& problem, const std::vector<double>& x0, bool exact_hessian)
+      : problem_(problem), x0_(x0), final_x_(x0), exact_hessian_(exact_hessian) {}
+
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index, Index* i_row, Index* j_col, Number* values) override {
+    if (!exact_hessian_) return false;
+    if (values == nullptr) {
+      const auto& structure = problem_.hessian_structure();
+      for (std::size_t e = 0; e < structure.size(); ++e) {
+        i_row[e] = structure[e].first;
+        j_col[e] = structure[e].second;
+      }
+      return true;
+    }
+    Update(n, x);
+    problem_.LagrangianHessian(x, points_, obj_factor, lambda, values);
+    return true;
+  }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = problem_.num_variables();
+    m = problem_.num_constraints();
+    nnz_jac_g = static_cast<Index>(problem_.jacobian_structure().size());
+    nnz_h_lag = exact_hessian_ ? static_cast<Index>(problem_.hessian_structure().size()) : 0;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    problem_.VariableBounds(x_l, x_u);
+    problem_.ConstraintBounds(g_l, g_u);
+    lower_.assign(g_l, g_l + problem_.num_constraints());
+    upper_.assign(g_u, g_u + problem_.num_constraints());
+    return true;
+  }
+
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
+                          bool init_lambda, Number*) override {
+    if (!init_x || init_z || init_lambda) return false;
+    std::copy(x0_.begin(), x0_.begin() + n, x);
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& obj_value) override {
+    obj_value = problem_.Cost(x);
+    return std::isfinite(obj_value);
+  }
+
+  bool eval_grad_f(Index, const Number* x, bool, Number* grad_f) override {
+    problem_.CostGradient(x, grad_f);
+    return true;
+  }
+
+  bool eval_g(Index n, const Number* x, bool, Index m, Number* g) override {
+    Update(n, x);
+    for (Index r = 0; r < m; ++r) g[r] = points_[static_cast<std::size_t>(r)].value;
+    return true;
+  }
+
+  bool eval_jac_g(Index n, const Number* x, bool, Index, Index, Index* i_row, Index* j_col,
+                  Number* values) override {
+    if (values == nullptr) {
+      const auto& structure = problem_.jacobian_structure();
+      for (std::size_t e = 0; e < structure.size(); ++e) {
+        i_row[e] = structure[e].first;
+        j_col[e] = structure[e].second;
+      }
+      return true;
+    }
+    Update(n, x);
+    problem_.Jacobian(x, points_, values);
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*,
+                         Index m, const Number* g, const Number*, Number obj_value,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    final_x_.assign(x, x + n);
+    final_cost_ = obj_value;
+    max_violation_ = 0.0;
+    for (Index r = 0; r < m && r < static_cast<Index>(lower_.size()); ++r) {
+      max_violation_ = std::max({max_violation_, lower_[static_cast<std::size_t>(r)] - g[r],
+                                 g[r] - upper_[static_cast<std::size_t>(r)]});
+    }
+  }
+
+  const std::vector<double>& final_x() const { return final_x_; }
+  double final_cost() const { return final_cost_; }
+  double max_violation() const { return max_violation_; }
+
+ private:
+  void Update(Index n, const Number* x) {
+    const auto count = static_cast<std::size_t>(n);
+    if (cached_x_.size() == count && std::memcmp(cached_x_.data(), x, count * sizeof(double)) == 0) return;
+    cached_x_.assign(x, x + n);
+    points_ = problem_.Constraints(x);
+  }
+
+  const TransitionProblem& problem_;
+  std::vector<double> x0_;
+  std::vector<double> cached_x_;
+  std::vector<ConstraintPoint> points_;
+  std::vector<double> lower_;
+  std::vector<double> upper_;
+  std::vector<double> final_x_;
+  double final_cost_ = 0.0;
+  double max_violation_ = 0.0;
+  bool exact_hessian_ = true;
+};
+
+}  // namespace
+
+IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x0,
+                  const IpoptSettings& settings) {
+  IpoptRun run;
+  run.x = x0;
+  try {
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    auto options = app->Options();
+    options->SetIntegerValue("print_level", settings.print_level);
+    options->SetStringValue("sb", "yes");
+    options->SetStringValue("hessian_approximation", settings.exact_hessian ? "exact" : "limited-memory");
+    options->SetStringValue("nlp_scaling_method", "none");  // the problem is scaled to O(1)
+    options->SetStringValue("mu_strategy", "adaptive");
+    // MUMPS' default work space (1000 % of its estimate) is re-allocated at every factorisation
+    // and its page faults dominated the solve time of these small systems; Ipopt enlarges it
+    // by itself if MUMPS ever reports too little.
+    options->SetIntegerValue("mumps_mem_percent", 10);
+    options->SetNumericValue("tol", settings.tolerance);
+    options->SetNumericValue("acceptable_tol", settings.acceptable_tolerance);
+    options->SetIntegerValue("acceptable_iter", settings.acceptable_iterations);
+    options->SetNumericValue("acceptable_constr_viol_tol", settings.acceptable_constraint_violation);
+    options->SetNumericValue("acceptable_obj_change_tol", settings.acceptable_cost_change);
+    options->SetIntegerValue("max_iter", settings.max_iterations);
+    options->SetNumericValue("max_cpu_time", settings.max_cpu_time_s);
+    for (const auto& [name, value] : settings.extra_options) {
+      char* end = nullptr;
+      const long integer = std::strtol(value.c_str(), &end, 10);
+      bool ok = false;
+      if (!value.empty() && *end == '\0') {
+        ok = options->SetIntegerValue(name, static_cast<Index>(integer));
+        if (!ok) ok = options->SetNumericValue(name, static_cast<double>(integer));
+      } else {
+        const double number = std::strtod(value.c_str(), &end);
+        ok = !value.empty() && *end == '\0' ? options->SetNumericValue(name, number)
+                                            : options->SetStringValue(name, value);
+      }
+      if (!ok) {
+        run.status = IpoptStatus::kInvalidOption;
+        return run;
+      }
+    }
+    // An empty name: do not read a stray ipopt.opt from the working directory.
+    if (app->Initialize("") != Ipopt::Solve_Succeeded) {
+      run.status = IpoptStatus::kInvalidOption;
+      return run;
+    }
+    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings.exact_hessian);
+    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+    run.status = IpoptStatusFromCode(static_cast<int>(status));
+    run.x = nlp->final_x();
+    run.cost = nlp->final_cost();
+    run.max_violation = nlp->max_violation();
+    if (IsValid(app->Statistics())) run.iterations = app->Statistics()->IterationCount();
+  } catch (const std::exception&) {
+    run.status = IpoptStatus::kException;
+  } catch (...) {
+    run.status = IpoptStatus::kException;
+  }
+  return run;
+}
+
+}  // namespace fleet::planner

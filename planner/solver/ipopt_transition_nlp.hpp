@@ -1,0 +1,50 @@
+#pragma once
+/// One Ipopt solve of a TransitionProblem from a given starting point. The Ipopt TNLP adapter
+/// lives in the .cpp so that no Ipopt header leaks into the solver's interface.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "planner/solver/ipopt_status.hpp"
+#include "planner/solver/transition_problem.hpp"
+
+namespace fleet::planner {
+
+struct IpoptSettings {
+  double tolerance = 1e-6;             ///< Ipopt `tol` on the scaled problem (cost and rows are O(1))
+  /// "Acceptable" stop (Solved_To_Acceptable_Level): for `acceptable_iterations` consecutive
+  /// iterations the constraints hold to `acceptable_constraint_violation` (absolute, scaled rows:
+  /// far inside the solve margin, so the exact re-check still passes), the relative cost change
+  /// stays below `acceptable_cost_change` and the overall error below `acceptable_tolerance`.
+  /// At a minimax optimum where several extrema are active in one row the dual infeasibility can
+  /// stall well above `tolerance`; this ends such runs at a usable point instead of max_iter.
+  double acceptable_tolerance = 1e-1;               ///< Ipopt `acceptable_tol`
+  double acceptable_constraint_violation = 1e-6;    ///< Ipopt `acceptable_constr_viol_tol`
+  double acceptable_cost_change = 1e-7;             ///< Ipopt `acceptable_obj_change_tol`
+  int acceptable_iterations = 15;                   ///< Ipopt `acceptable_iter`
+  int max_iterations = 200;            ///< Ipopt `max_iter`
+  double max_cpu_time_s = 30.0;        ///< Ipopt `max_cpu_time` [s]
+  /// true: the finite-difference Lagrangian Hessian of TransitionProblem::LagrangianHessian;
+  /// false: Ipopt's limited-memory quasi-Newton approximation.
+  bool exact_hessian = true;
+  /// Further Ipopt options (name, value), applied last; a value that reads as an integer or a
+  /// number is set as one. An unknown name or a bad value makes the run end kInvalidOption.
+  std::vector<std::pair<std::string, std::string>> extra_options;
+  int print_level = 0;                 ///< Ipopt `print_level` (0: silent; 5: per-iteration table)
+};
+
+struct IpoptRun {
+  IpoptStatus status = IpoptStatus::kInternalError;
+  std::vector<double> x;  ///< the final iterate (the start point if Ipopt never evaluated)
+  double cost = 0.0;      ///< scaled cost at x
+  int iterations = 0;
+  double max_violation = 0.0;  ///< largest constraint violation at x (scaled rows)
+};
+
+/// Solves the problem from x0 (size problem.num_variables()) with a limited-memory Hessian,
+/// silently (print_level 0, no banner). Never throws: Ipopt errors come back as the status.
+IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x0,
+                  const IpoptSettings& settings = {});
+
+}  // namespace fleet::planner

@@ -1,0 +1,639 @@
+#include "planner/solver/mission_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <optional>
+#include <random>
+#include <set>
+#include <vector>
+
+#include "planner/core/trajectory.hpp"
+#include "planner/solver/ipopt_transition_nlp.hpp"
+#include "planner/solver/plan_check.hpp"
+#include "planner/solver/route_planner.hpp"
+#include "planner/solver/transition_problem.hpp"
+
+namespace fleet::planner {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kAngleGrid = 8;         // φ_0, φ_2 ∈ {−π + kπ/4}: 64 shapes per vehicle
+constexpr int kAngleSeeds = 4;        // distinct shapes kept per vehicle, shortest first
+constexpr double kEndTurnShare = 0.8;  // a start shape's end turns (κ v²) may use this much of a_d_max
+constexpr int kDurationBisections = 8;  // shortest feasible T_d of a start shape, to ~0.5 %
+constexpr double kMaxDurationScale = 50.0;  // T_d / T_ref when θ_1 ≥ 0 sets no bound (both speeds 0)
+// |d| / L grids of the start shapes: the optimum often has a long start tangent (a vehicle
+// starting at rest turns early) and a short goal tangent.
+constexpr double kStartMagnitudes[] = {0.6, 1.2, 2.4};
+constexpr double kGoalMagnitudes[] = {0.35, 0.7, 1.4};
+constexpr double kRouteJoinTolerance = 1e-3;  // [m] a route's first point "is" the goal
+constexpr int kMaxStartsAfterFeasible = 1;   // extra starts hunting an optimal plan
+// Pairs closer than this many E_d (certified, at a start or a solution) get separation rows;
+// farther pairs cannot conflict without first coming this near, which the re-solve catches.
+constexpr double kPairActivation = 3.0;
+constexpr int kMaxPairRounds = 4;  // re-solves of one start after newly near pairs joined
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+std::string Pair(const mission::VehicleSpec& a, const mission::VehicleSpec& b) {
+  return "vehicles " + std::to_string(a.id) + "-" + std::to_string(b.id);
+}
+
+bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// Bad input that no optimiser can fix (a mission built in code skips the loader's checks).
+std::optional<std::string> Validate(const mission::Mission& m) {
+  if (m.vehicles.empty()) return "the mission has no vehicles";
+  if (!(std::isfinite(m.E_d) && m.E_d > 0.0)) return "separation.planning E_d = " + Num(m.E_d) + " (must be > 0)";
+  std::set<std::uint16_t> ids;
+  for (const mission::VehicleSpec& v : m.vehicles) {
+    const std::string name = "vehicle " + std::to_string(v.id);
+    if (!ids.insert(v.id).second) return name + ": duplicate id";
+    const mission::Limits& l = v.limits;
+    for (double x : {l.v_d_max, l.a_d_max}) {
+      if (!(std::isfinite(x) && x > 0.0)) return name + ": limits v_d_max/a_d_max must be finite and > 0";
+    }
+    for (const mission::BoundaryState* s : {&v.start, &v.goal}) {
+      const char* which = s == &v.start ? "start" : "goal";
+      if (!Finite(s->position)) return name + ": " + which + ".position is not finite";
+      if (!(std::isfinite(s->speed) && s->speed >= 0.0 && s->speed <= l.v_d_max)) {
+        return name + ": " + which + ".speed = " + Num(s->speed) + " (must be in [0, v_d_max = " + Num(l.v_d_max) + "])";
+      }
+      if (!(std::abs(s->flight_path_deg) < 90.0)) {
+        return name + ": " + which + ".flight_path = " + Num(s->flight_path_deg) + " deg (must be in (-90, 90))";
+      }
+      if (s->course_deg && !std::isfinite(*s->course_deg)) return name + ": " + which + ".course is not finite";
+    }
+    for (const Eigen::Vector3d& p : v.route) {
+      if (!Finite(p)) return name + ": a route point is not finite";
+    }
+  }
+  return std::nullopt;
+}
+
+// Each vehicle's route as "goal, then the points after it"; a route may or may not repeat the
+// goal as its first point. Empty when no vehicle has a route. Error text for inconsistent routes.
+std::optional<std::string> NormaliseRoutes(const mission::Mission& m, std::vector<std::vector<Eigen::Vector3d>>* out) {
+  out->assign(m.vehicles.size(), {});
+  std::size_t with_route = 0;
+  for (std::size_t i = 0; i < m.vehicles.size(); ++i) {
+    const mission::VehicleSpec& v = m.vehicles[i];
+    if (v.route.empty()) continue;
+    ++with_route;
+    std::vector<Eigen::Vector3d>& points = (*out)[i];
+    points.push_back(v.goal.position);
+    for (std::size_t k = 0; k < v.route.size(); ++k) {
+      if (k == 0 && (v.route[0] - v.goal.position).norm() <= kRouteJoinTolerance) continue;
+      if ((v.route[k] - points.back()).norm() <= kRouteJoinTolerance) {
+        return "vehicle " + std::to_string(v.id) + ": route point " + std::to_string(k) +
+               " repeats the previous point (a route needs distinct consecutive points)";
+      }
+      points.push_back(v.route[k]);
+    }
+  }
+  if (with_route == 0) {
+    out->clear();
+    return std::nullopt;
+  }
+  if (with_route != m.vehicles.size()) {
+    std::string without;
+    for (const mission::VehicleSpec& v : m.vehicles) {
+      if (v.route.empty()) without += (without.empty() ? "" : ", ") + std::to_string(v.id);
+    }
+    return "routes: " + std::to_string(with_route) + " of " + std::to_string(m.vehicles.size()) +
+           " vehicles have a route; vehicles " + without +
+           " have none (all vehicles need routes with the same number of points, to share the mission time)";
+  }
+  const std::size_t legs = (*out)[0].size();
+  for (std::size_t i = 0; i < out->size(); ++i) {
+    if ((*out)[i].size() != legs) {
+      return "routes: vehicle " + std::to_string(m.vehicles[0].id) + " has " + std::to_string(legs - 1) +
+             " route legs after its goal, vehicle " + std::to_string(m.vehicles[i].id) + " has " +
+             std::to_string((*out)[i].size() - 1) + " (all routes need the same number of points)";
+    }
+  }
+  if (legs < 2) return "routes: a route needs at least one point after the goal";
+  return std::nullopt;
+}
+
+// Separations the boundary conditions alone already violate (no trajectory can fix them).
+std::vector<std::string> BoundaryConflicts(const mission::Mission& m,
+                                           const std::vector<std::vector<Eigen::Vector3d>>& routes) {
+  std::vector<std::string> out;
+  const bool temporal = m.deconfliction == mission::Deconfliction::kTemporal;
+  for (std::size_t i = 0; i < m.vehicles.size(); ++i) {
+    for (std::size_t j = i + 1; j < m.vehicles.size(); ++j) {
+      const mission::VehicleSpec& a = m.vehicles[i];
+      const mission::VehicleSpec& b = m.vehicles[j];
+      const auto check = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const std::string& what) {
+        const double d = (p - q).norm();
+        if (d < m.E_d) out.push_back(Pair(a, b) + ": " + what + " " + Num(d) + " m apart < E_d " + Num(m.E_d) + " m");
+      };
+      check(a.start.position, b.start.position, "starts");
+      check(a.goal.position, b.goal.position, "goals");
+      if (!routes.empty()) {
+        for (std::size_t k = 1; k < routes[i].size(); ++k) {
+          check(routes[i][k], routes[j][k], "route points " + std::to_string(k));
+        }
+      }
+      if (!temporal) {
+        check(a.start.position, b.goal.position, "start of " + std::to_string(a.id) + " and goal of " + std::to_string(b.id));
+        check(a.goal.position, b.start.position, "goal of " + std::to_string(a.id) + " and start of " + std::to_string(b.id));
+      }
+    }
+  }
+  return out;
+}
+
+// Distinct shapes (φ_0, φ_2) of vehicle i from the angle grid at the magnitudes in x, best first:
+// those whose end turns fit well inside a_d_max by arc length, then the rest by their end turn.
+std::vector<std::pair<double, double>> AngleSeeds(const TransitionProblem& problem, const mission::VehicleSpec& spec,
+                                                  int i, std::vector<double> x, int count) {
+  const VehicleVariables& idx = problem.variables(i);
+  struct Shape {
+    bool turn_ok;
+    double score;
+    double phi_0;
+    double phi_2;
+  };
+  std::vector<Shape> shapes;
+  for (int a = 0; a < kAngleGrid; ++a) {
+    for (int b = 0; b < kAngleGrid; ++b) {
+      const double phi_0 = -kPi + a * 2.0 * kPi / kAngleGrid;
+      const double phi_2 = -kPi + b * 2.0 * kPi / kAngleGrid;
+      x[static_cast<std::size_t>(idx.phi_0)] = phi_0;
+      x[static_cast<std::size_t>(idx.phi_2)] = phi_2;
+      const PhQuintic path = problem.Flight(i, x.data()).path;
+      const double turn = EndTurnAcceleration(path, spec.start.speed, spec.goal.speed);
+      const bool ok = turn <= kEndTurnShare * spec.limits.a_d_max;
+      shapes.push_back({ok, ok ? path.arc_length : turn, phi_0, phi_2});
+    }
+  }
+  std::sort(shapes.begin(), shapes.end(), [](const Shape& p, const Shape& q) {
+    if (p.turn_ok != q.turn_ok) return p.turn_ok;
+    return p.score < q.score;
+  });
+  std::vector<std::pair<double, double>> seeds;
+  double last = -1.0;
+  for (const Shape& s : shapes) {
+    if (std::abs(s.score - last) > 1e-9 * std::abs(s.score)) seeds.emplace_back(s.phi_0, s.phi_2);
+    last = s.score;
+    if (static_cast<int>(seeds.size()) == count) break;
+  }
+  return seeds;
+}
+
+// A start shape of one vehicle: its variables, arc length and the range of T_d in which it
+// meets its (tightened) limits; low = +inf when it meets them at no T_d.
+struct Candidate {
+  double phi_0 = 0.0;
+  double phi_2 = 0.0;
+  double d_i = 1.0;  // |d_i| / L
+  double d_f = 1.0;
+  double arc = 0.0;
+  double low = std::numeric_limits<double>::infinity();
+  double high = 0.0;
+};
+
+Candidate Evaluate(const TransitionProblem& problem, const mission::VehicleSpec& spec, int i, std::vector<double> x,
+                   double margin) {
+  const VehicleVariables& idx = problem.variables(i);
+  Candidate c;
+  c.phi_0 = x[static_cast<std::size_t>(idx.phi_0)];
+  c.phi_2 = x[static_cast<std::size_t>(idx.phi_2)];
+  c.d_i = x[static_cast<std::size_t>(idx.d_i)];
+  c.d_f = x[static_cast<std::size_t>(idx.d_f)];
+  const std::size_t t_index = static_cast<std::size_t>(problem.duration_index());
+  const double t_ref = problem.reference_duration();
+  x[t_index] = 1.0;
+  const TransitionFlight probe = problem.Flight(i, x.data());
+  c.arc = probe.path.arc_length;
+  const double theta_ends = probe.theta[0] + probe.theta[2];
+  c.high = (theta_ends > 0.0 ? 3.0 / theta_ends : kMaxDurationScale * t_ref) * (1.0 - 1e-3);
+  const double boundary_speed = std::max(spec.start.speed, spec.goal.speed);
+  const auto feasible = [&](double t) {
+    x[t_index] = t / t_ref;
+    const TransitionFlight f = problem.Flight(i, x.data());
+    return FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, margin, boundary_speed);
+  };
+  // Bisect between the arc at v_d_max (too fast, unless feasible already) and the slowest
+  // feasible duration among a few probes below the θ_1 ≥ 0 bound.
+  double lo = c.arc / spec.limits.v_d_max;
+  double hi = 0.0;
+  for (double f : {1.0, 0.7, 0.5, 0.35}) {
+    if (f * c.high > lo && feasible(f * c.high)) {
+      hi = f * c.high;
+      break;
+    }
+  }
+  if (!(hi > 0.0)) return c;
+  if (feasible(lo)) {
+    c.low = lo;
+    return c;
+  }
+  for (int k = 0; k < kDurationBisections; ++k) {
+    const double mid = std::sqrt(lo * hi);
+    (feasible(mid) ? hi : lo) = mid;
+  }
+  c.low = hi;
+  return c;
+}
+
+// Start shapes of vehicle i, best first: for each magnitude pair of a small grid the best angle
+// seed, then the next angle seeds with the best magnitudes. Best: the shortest feasible T_d (time
+// cost) or the shortest arc among those feasible at some T_d (length cost).
+std::vector<Candidate> VehicleCandidates(const TransitionProblem& problem, const mission::VehicleSpec& spec, int i,
+                                         const std::vector<double>& base, double margin, bool time_cost) {
+  const VehicleVariables& idx = problem.variables(i);
+  const auto better = [time_cost](const Candidate& a, const Candidate& b) {
+    const bool fa = std::isfinite(a.low);
+    const bool fb = std::isfinite(b.low);
+    if (fa != fb) return fa;
+    if (time_cost && fa) return a.low < b.low;
+    return a.arc < b.arc;
+  };
+  std::vector<Candidate> out;
+  std::vector<double> x = base;
+  for (double a : kStartMagnitudes) {
+    for (double b : kGoalMagnitudes) {
+      x[static_cast<std::size_t>(idx.d_i)] = a;
+      x[static_cast<std::size_t>(idx.d_f)] = b;
+      const auto angles = AngleSeeds(problem, spec, i, x, 1);
+      x[static_cast<std::size_t>(idx.phi_0)] = angles.front().first;
+      x[static_cast<std::size_t>(idx.phi_2)] = angles.front().second;
+      out.push_back(Evaluate(problem, spec, i, x, margin));
+    }
+  }
+  std::sort(out.begin(), out.end(), better);
+  const Candidate best = out.front();
+  x[static_cast<std::size_t>(idx.d_i)] = best.d_i;
+  x[static_cast<std::size_t>(idx.d_f)] = best.d_f;
+  const auto angles = AngleSeeds(problem, spec, i, x, kAngleSeeds);
+  for (std::size_t k = 1; k < angles.size(); ++k) {
+    x[static_cast<std::size_t>(idx.phi_0)] = angles[k].first;
+    x[static_cast<std::size_t>(idx.phi_2)] = angles[k].second;
+    out.push_back(Evaluate(problem, spec, i, x, margin));
+  }
+  std::stable_sort(out.begin(), out.end(), better);
+  return out;
+}
+
+struct Attempt {
+  mission::FleetPlan plan;
+  std::vector<std::string> violations;
+  IpoptRun run;
+  int start = 0;
+};
+
+}  // namespace
+
+mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOptions& options) {
+  const Clock::time_point begin = Clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - begin).count(); };
+  const auto progress = [&](const std::string& line) {
+    if (options.progress) options.progress(line);
+  };
+  mission::FleetPlan result;
+  result.deconfliction = mission.deconfliction;
+  const auto finish = [&](mission::PlanStatus status, const std::string& message) {
+    result.status = status;
+    result.message = message;
+    result.solve_time_s = elapsed();
+    return result;
+  };
+
+  try {
+    if (auto error = Validate(mission)) return finish(mission::PlanStatus::kError, *error);
+    std::vector<std::vector<Eigen::Vector3d>> routes;
+    if (auto error = NormaliseRoutes(mission, &routes)) return finish(mission::PlanStatus::kError, *error);
+    const std::vector<std::string> conflicts = BoundaryConflicts(mission, routes);
+    if (!conflicts.empty()) {
+      std::string message = "the boundary conditions violate the separation:";
+      for (const std::string& c : conflicts) message += " " + c + ";";
+      message.pop_back();
+      return finish(mission::PlanStatus::kInfeasible, message);
+    }
+
+    TransitionProblemOptions problem_options;
+    problem_options.margin = options.margin;
+    problem_options.pieces = options.pieces;
+    problem_options.separation_pieces = options.separation_pieces;
+    const TransitionProblem problem(mission, problem_options);  // all pairs: seeds and progress
+    const int n = problem.num_vehicles();
+    bool free_goal_course = false;
+    for (const mission::VehicleSpec& v : mission.vehicles) free_goal_course |= !v.goal.course_deg.has_value();
+
+    // The base point: |d| = chord, free courses along the chord, T_d = T_ref.
+    std::vector<double> base(static_cast<std::size_t>(problem.num_variables()), 0.0);
+    for (int i = 0; i < n; ++i) {
+      const VehicleVariables& idx = problem.variables(i);
+      base[static_cast<std::size_t>(idx.d_i)] = 1.0;
+      base[static_cast<std::size_t>(idx.d_f)] = 1.0;
+      if (idx.course_start >= 0) base[static_cast<std::size_t>(idx.course_start)] = problem.ChordCourse(i);
+      if (idx.course_goal >= 0) base[static_cast<std::size_t>(idx.course_goal)] = problem.ChordCourse(i);
+    }
+    base[static_cast<std::size_t>(problem.duration_index())] = 1.0;
+    const bool time_cost = mission.cost == mission::Cost::kTime;
+    std::vector<std::vector<Candidate>> candidates;
+    for (int i = 0; i < n; ++i) {
+      candidates.push_back(VehicleCandidates(problem, mission.vehicles[static_cast<std::size_t>(i)], i, base,
+                                             options.margin, time_cost));
+    }
+
+    std::vector<double> lower(base.size());
+    std::vector<double> upper(base.size());
+    problem.VariableBounds(lower.data(), upper.data());
+
+    std::mt19937_64 rng(options.seed);
+    std::normal_distribution<double> angle_noise(0.0, 0.3);
+    std::uniform_real_distribution<double> magnitude_factor(0.8, 1.25);
+    std::uniform_real_distribution<double> duration_scale(1.02, 1.8);
+
+    // The common T_d of the first start: the shortest at which every vehicle has a start shape
+    // within its limits (θ_1 ≥ 0 included), scanning the shapes' own shortest durations.
+    const auto covers = [](const Candidate& c, double t) { return t >= c.low && t <= c.high; };
+    double common = 0.0;
+    {
+      std::vector<double> trial;
+      for (const auto& list : candidates) {
+        for (const Candidate& c : list) {
+          if (std::isfinite(c.low)) trial.push_back(c.low);
+        }
+      }
+      std::sort(trial.begin(), trial.end());
+      int best_coverage = -1;
+      for (double t : trial) {
+        int coverage = 0;
+        for (const auto& list : candidates) {
+          coverage += std::any_of(list.begin(), list.end(), [&](const Candidate& c) { return covers(c, t); }) ? 1 : 0;
+        }
+        if (coverage > best_coverage) {
+          best_coverage = coverage;
+          common = t;
+        }
+        if (coverage == n) break;
+      }
+      if (!(common > 0.0)) {  // no shape meets the limits at any T_d: the brief's rule of thumb
+        for (int i = 0; i < n; ++i) {
+          common = std::max(common, problem.reference_length(i) /
+                                        (0.6 * mission.vehicles[static_cast<std::size_t>(i)].limits.v_d_max));
+        }
+      }
+    }
+
+    // Start k: the T_d scale, which covering shape each vehicle takes (best, second, ...), and
+    // whether to perturb it.
+    const auto make_start = [&](int k) {
+      std::vector<double> x = base;
+      double scale = time_cost ? 1.0 : 1.05;
+      if (k == 1) scale = 1.4;
+      if (k == 3) scale = 1.2;
+      if (k >= 5) scale = duration_scale(rng);
+      const double duration = common * scale;
+      for (int i = 0; i < n; ++i) {
+        const auto& list = candidates[static_cast<std::size_t>(i)];
+        std::vector<const Candidate*> fit;
+        for (const Candidate& c : list) {
+          if (covers(c, duration)) fit.push_back(&c);
+        }
+        int rank = 0;
+        if (k == 2) rank = 1;
+        if (k == 4) rank = 2;
+        if (k >= 5) rank = std::uniform_int_distribution<int>(0, 3)(rng);
+        Candidate c = fit.empty() ? list.front() : *fit[static_cast<std::size_t>(std::min<int>(rank, static_cast<int>(fit.size()) - 1))];
+        const VehicleVariables& idx = problem.variables(i);
+        if (k == 3 || k >= 5) {
+          c.phi_0 += angle_noise(rng);
+          c.phi_2 += angle_noise(rng);
+          c.d_i *= magnitude_factor(rng);
+          c.d_f *= magnitude_factor(rng);
+        }
+        // Never start with θ_1 < 0 (ζ would run backwards): lengthen the end tangents instead.
+        const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
+        const double ends = duration * (spec.start.speed / c.d_i + spec.goal.speed / c.d_f) /
+                            (3.0 * problem.reference_length(i));
+        constexpr double kMaxEnds = 0.999;
+        if (ends > kMaxEnds) {
+          c.d_i *= ends / kMaxEnds;
+          c.d_f *= ends / kMaxEnds;
+        }
+        x[static_cast<std::size_t>(idx.phi_0)] = c.phi_0;
+        x[static_cast<std::size_t>(idx.phi_2)] = c.phi_2;
+        x[static_cast<std::size_t>(idx.d_i)] = c.d_i;
+        x[static_cast<std::size_t>(idx.d_f)] = c.d_f;
+      }
+      x[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
+      for (std::size_t v = 0; v < x.size(); ++v) x[v] = std::clamp(x[v], lower[v], upper[v]);
+      return x;
+    };
+
+    // The plan a variable vector makes: transition segments, then the route legs.
+    const auto assemble = [&](const std::vector<double>& x, std::string* route_error) {
+      mission::FleetPlan plan;
+      plan.deconfliction = mission.deconfliction;
+      std::vector<RouteVehicle> route_vehicles;
+      for (int i = 0; i < n; ++i) {
+        const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
+        mission::VehiclePlan v;
+        v.id = spec.id;
+        v.limits = spec.limits;
+        v.segments.push_back(problem.MakeTransitionSegment(i, x.data()));
+        plan.vehicles.push_back(v);
+        if (!routes.empty()) {
+          RouteVehicle r;
+          r.id = spec.id;
+          r.points = routes[static_cast<std::size_t>(i)];
+          r.t_goal = problem.Flight(i, x.data()).t_goal;
+          r.speed = spec.goal.speed;
+          r.limits = spec.limits;
+          route_vehicles.push_back(r);
+        }
+      }
+      if (!routes.empty()) {
+        const RoutePlan legs = PlanRoutes(route_vehicles, options.margin);
+        if (legs.error) {
+          *route_error = *legs.error;
+        } else {
+          for (int i = 0; i < n; ++i) {
+            auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
+            const auto& more = legs.segments[static_cast<std::size_t>(i)];
+            segments.insert(segments.end(), more.begin(), more.end());
+          }
+        }
+      }
+      return plan;
+    };
+
+    IpoptSettings settings;
+    settings.tolerance = options.tolerance;
+    settings.max_iterations = options.max_iterations;
+    settings.max_cpu_time_s = options.max_time_per_start_s;
+    settings.print_level = options.ipopt_print_level;
+    settings.exact_hessian = options.exact_hessian;
+    settings.extra_options = options.ipopt_options;
+
+    // Certified separations of the transition segments of x, for every pair (i < j order).
+    const auto separations = [&](const std::vector<double>& x) {
+      std::vector<std::vector<Segment>> segments;
+      for (int i = 0; i < n; ++i) segments.push_back({problem.MakeTransitionSegment(i, x.data())});
+      std::vector<double> out;
+      for (int i = 0; i < n; ++i) {
+        for (int j = i + 1; j < n; ++j) {
+          out.push_back(CertifiedSeparation(segments[static_cast<std::size_t>(i)], segments[static_cast<std::size_t>(j)],
+                                            mission.deconfliction, 1e-6 * mission.E_d));
+        }
+      }
+      return out;
+    };
+    const double activation = kPairActivation * mission.E_d;
+
+    progress("start shapes for " + std::to_string(n) + " vehicle(s) in " + Num(1e3 * elapsed()) + " ms, first T_d " +
+             Num(common) + " s");
+
+    std::optional<Attempt> feasible;  // best plan that passed the re-check, not optimal
+    std::optional<Attempt> best_failure;
+    int since_feasible = 0;
+    const int starts = std::max(1, options.max_starts);
+    for (int k = 0; k < starts; ++k) {
+      const double t_start = elapsed();
+      Attempt attempt;
+      attempt.start = k + 1;
+      const std::vector<double> x0 = make_start(k);
+      // Separation rows only for the pairs that come near each other; a pair left out that
+      // comes near in the solution joins and the solve continues from there (its re-check
+      // always covers every pair).
+      std::vector<std::pair<int, int>> active;
+      std::vector<char> is_active(static_cast<std::size_t>(n * n), 0);
+      const auto activate = [&](const std::vector<double>& x) {
+        const std::vector<double> d = separations(x);
+        int added = 0;
+        std::size_t p = 0;
+        for (int i = 0; i < n; ++i) {
+          for (int j = i + 1; j < n; ++j, ++p) {
+            char& flag = is_active[static_cast<std::size_t>(i * n + j)];
+            if (!flag && d[p] < activation) {
+              flag = 1;
+              active.emplace_back(i, j);
+              ++added;
+            }
+          }
+        }
+        std::sort(active.begin(), active.end());
+        return added;
+      };
+      activate(x0);
+      std::vector<double> x = x0;
+      int iterations = 0;
+      int rounds = 0;
+      for (;; ++rounds) {
+        const TransitionProblem active_problem(mission, problem_options, active);
+        attempt.run = RunIpopt(active_problem, x, settings);
+        iterations += attempt.run.iterations;
+        x = attempt.run.x;
+        if (rounds >= kMaxPairRounds || activate(x) == 0) break;
+      }
+      attempt.run.iterations = iterations;
+      std::string route_error;
+      attempt.plan = assemble(attempt.run.x, &route_error);
+      if (!route_error.empty()) {
+        attempt.violations.push_back(route_error);
+      } else {
+        attempt.violations = CheckPlanConstraints(attempt.plan, mission);
+      }
+      std::string line = "start " + std::to_string(k + 1) + "/" + std::to_string(starts) + " (T_d0 " +
+                         Num(x0[static_cast<std::size_t>(problem.duration_index())] * problem.reference_duration()) +
+                         " s, " + std::to_string(active.size()) + " of " + std::to_string(n * (n - 1) / 2) +
+                         " pairs, " + std::to_string(rounds + 1) + " round(s)): Ipopt " +
+                         ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
+                         " iterations, " + Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
+                         Num(attempt.run.cost) + ", re-check ";
+      line += attempt.violations.empty() ? std::string("ok")
+                                         : std::to_string(attempt.violations.size()) + " violation(s): " +
+                                               attempt.violations.front();
+      progress(line);
+
+      if (attempt.violations.empty()) {
+        const double cost = attempt.run.cost;
+        if (attempt.run.status == IpoptStatus::kSolveSucceeded) {
+          feasible = attempt;
+          feasible->plan.status = mission::PlanStatus::kOptimal;
+          break;
+        }
+        if (!feasible || cost < feasible->run.cost) feasible = attempt;
+        feasible->plan.status = mission::PlanStatus::kFeasible;
+        if (++since_feasible > kMaxStartsAfterFeasible) break;
+        continue;
+      }
+      if (feasible) {
+        if (++since_feasible > kMaxStartsAfterFeasible) break;
+      }
+      if (!best_failure || attempt.violations.size() < best_failure->violations.size() ||
+          (attempt.violations.size() == best_failure->violations.size() &&
+           attempt.run.max_violation < best_failure->run.max_violation)) {
+        best_failure = attempt;
+      }
+      // Route legs depend on the transition only through the goal directions: with every goal
+      // course given, another start cannot change a route failure or a conflict between legs.
+      if (!routes.empty() && !free_goal_course) {
+        if (!route_error.empty()) break;
+        bool legs_conflict = false;
+        for (int i = 0; i < n && !legs_conflict; ++i) {
+          for (int j = i + 1; j < n && !legs_conflict; ++j) {
+            const auto& a = attempt.plan.vehicles[static_cast<std::size_t>(i)].segments;
+            const auto& b = attempt.plan.vehicles[static_cast<std::size_t>(j)].segments;
+            const std::vector<Segment> legs_a(a.begin() + 1, a.end());
+            const std::vector<Segment> legs_b(b.begin() + 1, b.end());
+            legs_conflict = CertifiedSeparation(legs_a, legs_b, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d;
+          }
+        }
+        if (legs_conflict) {
+          best_failure->violations.insert(best_failure->violations.begin(),
+                                          "the route legs conflict (no start of the transition can change them)");
+          break;
+        }
+      }
+    }
+
+    if (feasible) {
+      result = feasible->plan;
+      const PlanMeasures measures = MeasurePlan(result, mission.deconfliction);
+      result.min_separation = std::isfinite(measures.min_separation) ? measures.min_separation : 0.0;
+      const std::string cost = time_cost ? "T_d " + Num(result.vehicles.front().segments.front().duration) + " s"
+                                         : [&] {
+                                             double length = 0.0;
+                                             for (int i = 0; i < n; ++i) {
+                                               length += problem.Flight(i, feasible->run.x.data()).path.arc_length;
+                                             }
+                                             return "total length " + Num(length) + " m";
+                                           }();
+      return finish(result.status, "Ipopt " + ToString(feasible->run.status) + " at start " +
+                                       std::to_string(feasible->start) + " (" +
+                                       std::to_string(feasible->run.iterations) + " iterations); " + cost +
+                                       ", min separation " + Num(result.min_separation) + " m; re-check passed");
+    }
+    // Never hand out a plan that violates its constraints: the attempt stays inside.
+    result.vehicles.clear();
+    result.min_separation = 0.0;
+    std::string message = "no start gave a plan passing the re-check; best attempt (start " +
+                          std::to_string(best_failure->start) + ", Ipopt " + ToString(best_failure->run.status) + "):";
+    for (const std::string& v : best_failure->violations) message += " " + v + ";";
+    message.pop_back();
+    return finish(mission::PlanStatus::kInfeasible, message);
+  } catch (const std::exception& e) {
+    result.vehicles.clear();
+    return finish(mission::PlanStatus::kError, std::string("solver error: ") + e.what());
+  }
+}
+
+}  // namespace fleet::planner

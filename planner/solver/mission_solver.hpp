@@ -1,0 +1,67 @@
+#pragma once
+/// Cooperative trajectory generation (Eq. 6): solves a mission's transition with Ipopt (see
+/// transition_problem.hpp for the formulation), appends the route segments (route_planner.hpp)
+/// and re-checks the result exactly (plan_check.hpp) before calling it feasible.
+///
+/// Reliability, not luck:
+///   * Start shapes: per vehicle, end-derivative magnitudes |d|/L from a small grid, each with the
+///     free angles (φ_0, φ_2) from an 8 × 8 grid whose end turns (κ v² at the boundary speeds)
+///     fit inside a_d_max, shortest arc first; for each shape the shortest T_d that meets v_d_max,
+///     a_d_max and θ_1 ≥ 0 (certified, bisection). The first start takes the shortest T_d at which
+///     every vehicle has such a shape, and each vehicle its best shape there.
+///   * Multi-start: a start that fails (Ipopt does not converge, or the re-check finds a
+///     violation) is followed by others with second/third-best shapes, perturbed angles and
+///     magnitudes and other T_d scales (fixed pseudo-random seed: the same mission gives the
+///     same plan). A start that converges only to Ipopt's acceptable level gets one more start
+///     to find an optimal plan; the better of the two is kept.
+///   * Pairs: only pairs closer than 3 E_d at the start get separation rows (the rest cannot
+///     conflict without first coming that near); a pair that comes that near in the solution
+///     joins and the solve continues from there (up to 4 rounds). The re-check covers all pairs.
+///   * Constraints are solved tightened by `margin`, so a converged plan passes the exact
+///     re-check (CheckPlanConstraints) against the true limits; no plan is called feasible
+///     without it.
+///
+/// Status of the returned plan:
+///   kOptimal    Ipopt Solve_Succeeded and the re-check passed;
+///   kFeasible   Ipopt stopped otherwise (e.g. acceptable level) but the re-check passed;
+///   kInfeasible no start passed the re-check; `message` names the unmet constraints with numbers
+///               (of the best attempt) and the plan has no vehicles;
+///   kError      the mission cannot be planned as given (bad input); `message` says why; no vehicles.
+/// solve_time_s is the wall time of the call; min_separation the certified lower bound of the
+/// plan's separation (0 when there is no pair or no plan); limits are copied from the mission.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "planner/mission/mission.hpp"
+#include "planner/mission/plan_file.hpp"
+
+namespace fleet::planner {
+
+struct SolverOptions {
+  int max_starts = 8;             ///< Ipopt runs at most (multi-start)
+  double tolerance = 1e-6;        ///< Ipopt `tol` on the scaled problem
+  int max_iterations = 200;       ///< Ipopt `max_iter` per start (and per pair round)
+  double max_time_per_start_s = 30.0;  ///< Ipopt `max_cpu_time` per start [s]
+  double margin = 1e-3;           ///< relative tightening of v_d_max, a_d_max, E_d while solving
+  int pieces = 4;                 ///< sub-intervals of τ of the speed/acceleration rows (TransitionProblem)
+  int separation_pieces = 2;      ///< sub-intervals of τ of the temporal separation rows
+  std::uint64_t seed = 1;         ///< seed of the start perturbations
+  /// true: Newton steps with the finite-difference envelope Hessian of the Lagrangian
+  /// (TransitionProblem::LagrangianHessian); false: Ipopt's limited-memory quasi-Newton Hessian,
+  /// which on these minimax constraints often stalls far from convergence (kept for comparison).
+  bool exact_hessian = true;
+  int ipopt_print_level = 0;      ///< Ipopt `print_level` (debugging: 5 prints every iteration)
+  /// Expert: further Ipopt options (name, value), e.g. {"mu_strategy", "monotone"}.
+  std::vector<std::pair<std::string, std::string>> ipopt_options;
+  /// Called with one line per start (and per notable event); may be empty.
+  std::function<void(const std::string&)> progress;
+};
+
+/// Plans the mission (its `plan` field is ignored: this always solves). Never throws.
+mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOptions& options = {});
+
+}  // namespace fleet::planner

@@ -1,0 +1,281 @@
+// The NLP of Eq. (6): the flights the variables make (boundary conditions of Eq. 7, ζ(1) = 1),
+// the certified constraint values against dense sampling, and the Danskin Jacobian and the
+// envelope Hessian against finite differences of the certified values.
+
+#include "planner/solver/transition_problem.hpp"
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "planner/core/bezier.hpp"
+#include "planner/core/trajectory.hpp"
+
+namespace fleet::planner {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+mission::VehicleSpec Vehicle(std::uint16_t id, const Eigen::Vector3d& start, const Eigen::Vector3d& goal) {
+  mission::VehicleSpec v;
+  v.id = id;
+  v.start.position = start;
+  v.start.speed = 0.0;  // free course
+  v.goal.position = goal;
+  v.goal.speed = 4.0;
+  v.goal.course_deg = 0.0;
+  v.limits = {6.76, 4.28, 10.0, 12.0};
+  return v;
+}
+
+// The article's Table I transition.
+mission::Mission TableOne(mission::Deconfliction deconfliction) {
+  mission::Mission m;
+  m.deconfliction = deconfliction;
+  m.E_d = 2.0;
+  m.vehicles = {Vehicle(1, {0, 2.5, 1}, {45, 60, 10}), Vehicle(2, {5, 5, 1}, {45, 63, 10}),
+                Vehicle(3, {3, 1, 1}, {45, 66, 10})};
+  return m;
+}
+
+// A generic (not optimal, not symmetric) point: curved paths, T_d near the reference.
+std::vector<double> GenericPoint(const TransitionProblem& problem, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x(static_cast<std::size_t>(problem.num_variables()));
+  for (int i = 0; i < problem.num_vehicles(); ++i) {
+    const VehicleVariables& v = problem.variables(i);
+    x[static_cast<std::size_t>(v.d_i)] = 1.2 + 0.3 * u(rng);
+    x[static_cast<std::size_t>(v.d_f)] = 0.9 + 0.2 * u(rng);
+    x[static_cast<std::size_t>(v.phi_0)] = 0.5 * u(rng);
+    x[static_cast<std::size_t>(v.phi_2)] = 0.5 * u(rng);
+    if (v.course_start >= 0) x[static_cast<std::size_t>(v.course_start)] = problem.ChordCourse(i) + 0.2 * u(rng);
+  }
+  x[static_cast<std::size_t>(problem.duration_index())] = 1.3;
+  return x;
+}
+
+TEST(SolverTransitionProblemTest, LayoutIsFourPerVehiclePlusFreeCoursesPlusOne) {
+  const TransitionProblem problem(TableOne(mission::Deconfliction::kTemporal));
+  // 4 per vehicle, one free start course each, one common T_d.
+  EXPECT_EQ(problem.num_variables(), 3 * 5 + 1);
+  mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  for (auto& v : m.vehicles) v.start.course_deg = 45.0;
+  EXPECT_EQ(TransitionProblem(m).num_variables(), 4 * 3 + 1);  // the article's 4N + 1
+  // Rows: per vehicle θ_1 ≥ 0 and K speed and K acceleration pieces; per pair K' pieces.
+  TransitionProblemOptions options;
+  EXPECT_EQ(problem.num_constraints(), 3 * (1 + 2 * options.pieces) + 3 * options.separation_pieces);
+}
+
+TEST(SolverTransitionProblemTest, FlightsMeetTheBoundaryConditionsAndEndAtZetaOne) {
+  const mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  const TransitionProblem problem(m);
+  std::mt19937 rng(5);
+  constexpr double kExact = 1e-9;  // constructions are exact to rounding on 100 m scales
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<double> x = GenericPoint(problem, rng);
+    for (int i = 0; i < problem.num_vehicles(); ++i) {
+      const mission::VehicleSpec& spec = m.vehicles[static_cast<std::size_t>(i)];
+      const Segment s = problem.MakeTransitionSegment(i, x.data());
+      ASSERT_FALSE(CheckSegment(s).has_value()) << *CheckSegment(s);
+      const TrajectoryPoint start = EvaluateSegment(s, 0.0);
+      const TrajectoryPoint goal = EvaluateSegment(s, s.duration);
+      EXPECT_LT((start.p_W - spec.start.position).norm(), kExact);
+      EXPECT_LT((goal.p_W - spec.goal.position).norm(), kExact);
+      EXPECT_NEAR(start.v_W.norm(), spec.start.speed, kExact);
+      EXPECT_NEAR(goal.v_W.norm(), spec.goal.speed, kExact);
+      EXPECT_NEAR(goal.zeta, 1.0, kExact);
+      // Goal course 0, flight path 0: the velocity at the goal points along +x.
+      EXPECT_NEAR(goal.v_W.normalized().x(), 1.0, kExact);
+      // Free start course: the tangent is horizontal (flight_path 0) at the variable's heading.
+      const Eigen::Vector3d t0 = (s.spatial[1] - s.spatial[0]).normalized();
+      const double course = x[static_cast<std::size_t>(problem.variables(i).course_start)];
+      EXPECT_NEAR(t0.x(), std::cos(course), kExact);
+      EXPECT_NEAR(t0.y(), std::sin(course), kExact);
+      EXPECT_NEAR(t0.z(), 0.0, kExact);
+    }
+  }
+}
+
+TEST(SolverTransitionProblemTest, FrameRotationKeepsThePythagoreanHodograph) {
+  // |p'(ζ)| must equal σ(ζ) after the rotation back to the world frame, for chords in every
+  // direction (including −x, the quaternion square root's branch cut in the world frame).
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector3d a(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d chord = trial == 0 ? Eigen::Vector3d(-30, 0, 0) : Eigen::Vector3d(30 * u(rng), 30 * u(rng), 10 * u(rng));
+    const Eigen::Vector3d d_i = 25.0 * (chord.normalized() + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
+    const Eigen::Vector3d d_f = 25.0 * (chord.normalized() + 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
+    const PhQuintic p = PhQuinticHermiteInFrame(FrameAlong(chord), a, a + chord, d_i, d_f, u(rng), u(rng));
+    EXPECT_LT((p.control_points.col(0) - a).norm(), 1e-12);
+    EXPECT_LT((p.control_points.col(5) - (a + chord)).norm(), 1e-12);
+    EXPECT_LT((5.0 * (p.control_points.col(1) - p.control_points.col(0)) - d_i).norm(), 1e-9);
+    EXPECT_LT((5.0 * (p.control_points.col(5) - p.control_points.col(4)) - d_f).norm(), 1e-9);
+    const auto hodograph = DerivativeBezier(p.control_points);
+    for (int k = 0; k <= 20; ++k) {
+      const double zeta = k / 20.0;
+      EXPECT_NEAR(EvaluateBezier(hodograph, zeta).norm(), EvaluateBezier(p.sigma, zeta)(0), 1e-9 * 30.0);
+    }
+  }
+}
+
+TEST(SolverTransitionProblemTest, ConstraintValuesMatchDenseSampling) {
+  const mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  const TransitionProblem problem(m);
+  std::mt19937 rng(21);
+  const std::vector<double> x = GenericPoint(problem, rng);
+  const std::vector<ConstraintPoint> points = problem.Constraints(x.data());
+  TransitionProblemOptions options;
+  const int K = options.pieces;
+  const int Ks = options.separation_pieces;
+  std::vector<Trajectory> flights;
+  for (int i = 0; i < 3; ++i) flights.emplace_back(std::vector<Segment>{problem.MakeTransitionSegment(i, x.data())});
+  const double T = flights[0].duration();
+  // Each row is the extremum over its own piece of τ: compare with a dense sample of that piece.
+  constexpr int kSamplesPerPiece = 4000;
+  constexpr double kSampling = 1e-5;  // relative: extrema are quadratic, samples 6e-5 apart in τ
+  for (int i = 0; i < 3; ++i) {
+    const auto& limits = m.vehicles[static_cast<std::size_t>(i)].limits;
+    for (int k = 0; k < K; ++k) {
+      double v_max = 0.0;
+      double a_max = 0.0;
+      for (int s = 0; s <= kSamplesPerPiece; ++s) {
+        const double tau = (k + static_cast<double>(s) / kSamplesPerPiece) / K;
+        const TrajectoryPoint p = flights[static_cast<std::size_t>(i)].Evaluate(tau * T);
+        v_max = std::max(v_max, p.v_W.norm());
+        a_max = std::max(a_max, p.a_W.squaredNorm());
+      }
+      const int speed_row = i * (1 + 2 * K) + 1 + k;
+      const int accel_row = i * (1 + 2 * K) + 1 + K + k;
+      EXPECT_GE(points[static_cast<std::size_t>(speed_row)].value, v_max / limits.v_d_max * (1 - 1e-8));
+      EXPECT_NEAR(points[static_cast<std::size_t>(speed_row)].value, v_max / limits.v_d_max, kSampling);
+      EXPECT_GE(points[static_cast<std::size_t>(accel_row)].value,
+                a_max / (limits.a_d_max * limits.a_d_max) * (1 - 1e-8));
+      EXPECT_NEAR(points[static_cast<std::size_t>(accel_row)].value, a_max / (limits.a_d_max * limits.a_d_max),
+                  kSampling * std::max(1.0, points[static_cast<std::size_t>(accel_row)].value));
+    }
+  }
+  int row = 3 * (1 + 2 * K);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i + 1; j < 3; ++j) {
+      for (int k = 0; k < Ks; ++k, ++row) {
+        double d_min = 1e9;
+        for (int s = 0; s <= kSamplesPerPiece; ++s) {
+          const double t = (k + static_cast<double>(s) / kSamplesPerPiece) / Ks * T;
+          d_min = std::min(d_min, (flights[static_cast<std::size_t>(i)].Evaluate(t).p_W -
+                                   flights[static_cast<std::size_t>(j)].Evaluate(t).p_W).norm());
+        }
+        EXPECT_LE(points[static_cast<std::size_t>(row)].value, d_min / m.E_d * (1 + 1e-8)) << problem.DescribeRow(row);
+        EXPECT_NEAR(points[static_cast<std::size_t>(row)].value, d_min / m.E_d, kSampling) << problem.DescribeRow(row);
+      }
+    }
+  }
+}
+
+// Jacobian (Danskin) and Hessian (envelope) against central differences of the certified values
+// with the extremisers found anew at every perturbed point.
+void CheckDerivatives(mission::Deconfliction deconfliction, unsigned seed) {
+  const mission::Mission m = TableOne(deconfliction);
+  const TransitionProblem problem(m);
+  std::mt19937 rng(seed);
+  const std::vector<double> x = GenericPoint(problem, rng);
+  const int n = problem.num_variables();
+  const auto points = problem.Constraints(x.data());
+  const int vehicle_rows = problem.num_vehicles() * (1 + 2 * TransitionProblemOptions{}.pieces);
+
+  std::vector<double> jacobian(problem.jacobian_structure().size());
+  problem.Jacobian(x.data(), points, jacobian.data());
+  constexpr double kStep = 1e-5;
+  // Central differences of certified extrema: O(h²) truncation plus the extremum's resolution
+  // (1e-9 relative) over h, ~1e-4 relative in the worst case.
+  constexpr double kJacobianTolerance = 2e-4;
+  for (std::size_t e = 0; e < jacobian.size(); ++e) {
+    const auto [row, col] = problem.jacobian_structure()[e];
+    if (row >= vehicle_rows && points[static_cast<std::size_t>(row)].value * m.E_d < 1e-3) continue;  // |Δ| kink at 0
+    std::vector<double> plus = x;
+    std::vector<double> minus = x;
+    plus[static_cast<std::size_t>(col)] += kStep;
+    minus[static_cast<std::size_t>(col)] -= kStep;
+    const double fd = (problem.Constraints(plus.data())[static_cast<std::size_t>(row)].value -
+                       problem.Constraints(minus.data())[static_cast<std::size_t>(row)].value) /
+                      (2.0 * kStep);
+    EXPECT_NEAR(jacobian[e], fd, kJacobianTolerance * (1.0 + std::abs(fd))) << problem.DescribeRow(row) << ", column " << col;
+  }
+
+  std::vector<double> gradient(static_cast<std::size_t>(n));
+  problem.CostGradient(x.data(), gradient.data());
+  for (int c = 0; c < n; ++c) {
+    std::vector<double> plus = x;
+    std::vector<double> minus = x;
+    plus[static_cast<std::size_t>(c)] += kStep;
+    minus[static_cast<std::size_t>(c)] -= kStep;
+    const double fd = (problem.Cost(plus.data()) - problem.Cost(minus.data())) / (2.0 * kStep);
+    EXPECT_NEAR(gradient[static_cast<std::size_t>(c)], fd, 1e-7) << "cost, column " << c;
+  }
+
+  // Lagrangian with random multipliers on the rows whose extremum is well away from zero distance.
+  std::uniform_real_distribution<double> u(0.1, 1.0);
+  std::vector<double> lambda(static_cast<std::size_t>(problem.num_constraints()));
+  for (std::size_t r = 0; r < lambda.size(); ++r) lambda[r] = points[r].value > 0.25 ? u(rng) : 0.0;
+  constexpr double kObjFactor = 0.7;
+  std::vector<double> hessian(problem.hessian_structure().size());
+  problem.LagrangianHessian(x.data(), points, kObjFactor, lambda.data(), hessian.data());
+  const auto lagrangian_gradient = [&](const std::vector<double>& at) {
+    std::vector<double> g(static_cast<std::size_t>(n));
+    problem.CostGradient(at.data(), g.data());
+    for (double& v : g) v *= kObjFactor;
+    const auto p = problem.Constraints(at.data());
+    std::vector<double> J(problem.jacobian_structure().size());
+    problem.Jacobian(at.data(), p, J.data());
+    for (std::size_t e = 0; e < J.size(); ++e) {
+      const auto [row, col] = problem.jacobian_structure()[e];
+      g[static_cast<std::size_t>(col)] += lambda[static_cast<std::size_t>(row)] * J[e];
+    }
+    return g;
+  };
+  double largest = 0.0;
+  for (double h : hessian) largest = std::max(largest, std::abs(h));
+  // Second derivatives from differences of differences: agreement to ~1 % of the largest entry
+  // is what a Newton step needs and what the two step sizes allow.
+  const double kHessianTolerance = 1e-2 * largest;
+  for (std::size_t e = 0; e < hessian.size(); ++e) {
+    const auto [r, c] = problem.hessian_structure()[e];
+    std::vector<double> plus = x;
+    std::vector<double> minus = x;
+    plus[static_cast<std::size_t>(c)] += kStep;
+    minus[static_cast<std::size_t>(c)] -= kStep;
+    const double fd = (lagrangian_gradient(plus)[static_cast<std::size_t>(r)] -
+                       lagrangian_gradient(minus)[static_cast<std::size_t>(r)]) /
+                      (2.0 * kStep);
+    EXPECT_NEAR(hessian[e], fd, kHessianTolerance) << "Hessian (" << r << ", " << c << ")";
+  }
+  EXPECT_GT(largest, 1.0);  // the check compared something
+}
+
+TEST(SolverTransitionProblemTest, TemporalDerivativesMatchFiniteDifferences) {
+  CheckDerivatives(mission::Deconfliction::kTemporal, 3);
+  CheckDerivatives(mission::Deconfliction::kTemporal, 4);
+}
+
+TEST(SolverTransitionProblemTest, SpatialDerivativesMatchFiniteDifferences) {
+  CheckDerivatives(mission::Deconfliction::kSpatial, 3);
+}
+
+TEST(SolverTransitionProblemTest, BoundsKeepTheBoundaryConditionsAttainable) {
+  // Goals 2.001 m apart with E_d = 2: the tightened separation bound may not exceed what the
+  // boundary conditions allow.
+  mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  m.vehicles[1].goal.position = m.vehicles[0].goal.position + Eigen::Vector3d(0, 2.001, 0);
+  const TransitionProblem problem(m);
+  std::vector<double> lower(static_cast<std::size_t>(problem.num_constraints()));
+  std::vector<double> upper(lower.size());
+  problem.ConstraintBounds(lower.data(), upper.data());
+  const int first_pair_row = 3 * (1 + 2 * TransitionProblemOptions{}.pieces);
+  EXPECT_NEAR(lower[static_cast<std::size_t>(first_pair_row)], 2.001 / 2.0, 1e-12);
+  EXPECT_NEAR(lower[static_cast<std::size_t>(first_pair_row) + 2], 1.0 + TransitionProblemOptions{}.margin, 1e-12);
+}
+
+}  // namespace
+}  // namespace fleet::planner
