@@ -2,7 +2,8 @@
 # id (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
 # catches hangs.
 set(FLEET_MP_DOMAIN_BASE 100)
-set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching)
+set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
+  table1 fig5 infeasible)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})

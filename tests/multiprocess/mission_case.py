@@ -85,6 +85,62 @@ def case_coordination(args, name, expect_slowdown):
         check(all(v < 0.98 for v in slowest.values()), f"not every virtual target slowed: {slowest}")
 
 
+def case_table1(args):
+    """The planner solves the article's Table I mission, and the fleet flies it."""
+    out, summary = fly(args, os.path.join(args.root, "config", "table1_transition.yaml"), "table1")
+    with open(os.path.join(out, "plan.json")) as f:
+        plan = json.load(f)
+    print(f"plan: {plan['status']} in {plan['solve_time_s']:.3f} s, min separation {plan['min_separation']:.3f} m")
+    check(plan["status"] in ("optimal", "feasible"), f"plan status {plan['status']}: {plan['message']}")
+    check(plan["min_separation"] >= 2.0 - 1e-9, f"plan separation {plan['min_separation']} < E_d")
+    check_flew_well(summary, vehicles=3)
+    check_coordinated(summary)
+
+
+def case_fig5(args):
+    """Fig. 5: UAV 3 spawned far from its path; everybody waits; all-to-all against line (Fig. 5d)."""
+    mission = os.path.join(args.root, "config", "fig5_coordination.yaml")
+    out_all, summary_all = fly(args, mission, "fig5_all_to_all")
+    line_mission = os.path.join(args.work, "fig5_line.yaml")
+    with open(mission) as f:
+        text = f.read().replace("topology: all_to_all", "topology: line")
+    check("topology: line" in text, "could not make the line-topology variant of fig5_coordination.yaml")
+    with open(line_mission, "w") as f:
+        f.write(text.replace("name: fig5_coordination", "name: fig5_coordination_line"))
+    out_line, summary_line = fly(args, line_mission, "fig5_line")
+    for summary in (summary_all, summary_line):
+        check_flew_well(summary, vehicles=3)
+        check_coordinated(summary)
+        delays = [x["arrival_delay"] for x in summary["vehicles"]]
+        print(f"{summary['mission']}: arrival delays {delays} s (the article: about 0.4 s)")
+        check(all(d is not None and d > 0.0 for d in delays), f"no delay against the plan: {delays}")
+    # Fig. 5d: the line topology coordinates worse than all-to-all.
+    e_all, e_line = summary_all["max_coordination_error"], summary_line["max_coordination_error"]
+    print(f"max coordination error: all-to-all {e_all:.4f}, line {e_line:.4f}")
+    check(e_line > e_all, "the line topology did not coordinate worse than all-to-all")
+    subprocess.run(["/usr/bin/python3", os.path.join(args.root, "scripts", "compare_coordination.py"),
+                    f"{out_all}=all-to-all", f"{out_line}=line", "--out", os.path.join(args.work, "fig5d.png")],
+                   check=True)
+
+
+def case_infeasible(args):
+    """Goals 1 m apart with E_d = 2 m: the planner says infeasible, names the pair, nothing flies."""
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "infeasible.yaml")
+    out = os.path.join(args.work, "infeasible")
+    shutil.rmtree(out, ignore_errors=True)
+    rc = subprocess.run([os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
+                         "--domain", str(args.domain), "--wall-timeout", "120"], timeout=300).returncode
+    check(rc == 1, f"run_mission.sh exited {rc} for an infeasible mission (expected 1)")
+    with open(os.path.join(out, "logs", "planner.log")) as f:
+        log = f.read()
+    check("infeasible" in log and "vehicles 1-2" in log, "the planner log does not name the infeasible pair")
+    with open(os.path.join(out, "plan.json")) as f:
+        plan = json.load(f)
+    check(plan["status"] == "infeasible" and not plan["vehicles"], f"plan.json: {plan['status']}")
+    check(not os.path.exists(os.path.join(out, "summary.json")) or
+          json.load(open(os.path.join(out, "summary.json")))["completed"] is False, "a run completed")
+
+
 def last_time(states_csv):
     try:
         with open(states_csv) as f:
@@ -145,6 +201,12 @@ def main():
         print("states.csv byte-identical across two runs")
     elif args.case == "kill_vehicle":
         case_kill_vehicle(args)
+    elif args.case == "table1":
+        case_table1(args)
+    elif args.case == "fig5":
+        case_fig5(args)
+    elif args.case == "infeasible":
+        case_infeasible(args)
     elif args.case.startswith("coord_"):
         case_coordination(args, args.case[len("coord_"):], expect_slowdown=True)
     else:

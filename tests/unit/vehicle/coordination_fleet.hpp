@@ -17,10 +17,19 @@
 
 namespace fleet::vehicle::test {
 
+/// The gains the fleet tests' closed forms and thresholds were derived with (a = 1, b = 2),
+/// independent of the mission-file defaults.
+inline CoordinationParams TestGains() {
+  CoordinationParams params;
+  params.a = 1.0;
+  params.b = 2.0;
+  return params;
+}
+
 struct FleetConfig {
   std::vector<std::uint16_t> ids{1, 2, 3};
   mission::NetworkSpec network;
-  CoordinationParams params;
+  CoordinationParams params = TestGains();
   double dt = 0.01;  // [s]
   AgeCompensation compensation = AgeCompensation::kExtrapolate;
 };
