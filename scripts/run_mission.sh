@@ -5,6 +5,9 @@
 #
 # Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
+#                               [--ground-netns NAME] [--vehicle-netns PREFIX]
+# --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
+# planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
 #       3 completed, but a vehicle was lost; 130 interrupted.
 # Ctrl-C or SIGTERM stops every process this script started. RUNDIR/pids.txt lists them.
@@ -14,10 +17,11 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
 PYTHON=/usr/bin/python3
 
-usage() { sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
 MISSION="" OUT="" MODE_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+GROUND_NS="" VEHICLE_NS=""
 while (($#)); do
   case "$1" in
     --out) OUT="${2:-}"; shift 2 ;;
@@ -27,6 +31,8 @@ while (($#)); do
     --domain) DOMAIN="${2:-}"; shift 2 ;;
     --log-level) LOG_LEVEL="${2:-}"; shift 2 ;;
     --wall-timeout) WALL_TIMEOUT="${2:-}"; shift 2 ;;
+    --ground-netns) GROUND_NS="${2:-}"; shift 2 ;;
+    --vehicle-netns) VEHICLE_NS="${2:-}"; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "run_mission: unknown option $1" >&2; usage ;;
     *) [ -z "$MISSION" ] || die "one mission file only (got $MISSION and $1)"; MISSION="$1"; shift ;;
@@ -68,12 +74,18 @@ trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; exi
 trap 'stop_all' EXIT
 
 echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))"
-start recorder "$BIN/fleet_recorder" --mission "$MISSION" --out "$OUT"
+# `ip netns exec` execs the program, so the pid stays the program's (a child of this script).
+GROUND=() VEHICLE_PREFIX=()
+[ -z "$GROUND_NS" ] || GROUND=(ip netns exec "$GROUND_NS")
+start recorder "${GROUND[@]}" "$BIN/fleet_recorder" --mission "$MISSION" --out "$OUT"
 RECORDER_PID="${PIDS[-1]}"
-for id in $IDS; do start "vehicle$id" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id"; done
-start planner "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
+for id in $IDS; do
+  [ -z "$VEHICLE_NS" ] || VEHICLE_PREFIX=(ip netns exec "$VEHICLE_NS$id")
+  start "vehicle$id" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id"
+done
+start planner "${GROUND[@]}" "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
 PLANNER_PID="${PIDS[-1]}"
-start sim "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}"
+start sim "${GROUND[@]}" "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}"
 SIM_PID="${PIDS[-1]}"
 
 # The network's connectivity report (Eq. 23), from the recorder, as soon as it is logged.

@@ -253,6 +253,7 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
   tick_message_.t(t);
   tick_message_.mission_start(mission_.simulation.start_time);
   tick_message_.final_tick(final_tick);
+  tick_message_.lockstep(mission_.simulation.mode == mission::ClockMode::kLockstep);
   tick_message_.live().clear();
   tick_message_.states().clear();
   for (Vehicle& v : vehicles_) {

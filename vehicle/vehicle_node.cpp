@@ -61,7 +61,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       coordination_(domain_id, mission, id,
                     [this](double t, const std::string& e, const std::string& d) { PublishEvent(t, e, d); }),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
-                   [this](const fleet::SimTick& t) { OnTick(t); }) {
+                   [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   target_.SetHoldPoint(spec_.initial_position);
 }
@@ -171,7 +171,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
       PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
       warned_no_trajectory_ = true;
     }
-    const bool lockstep = mission_.simulation.mode == mission::ClockMode::kLockstep;
+    const bool lockstep = tick.lockstep();  // the simulator's clock decides (--realtime overrides the file)
     live_.assign(live.begin(), live.end());
     CoordinationInput input;
     const bool coordinated = mission_.coordination.enabled;

@@ -137,16 +137,21 @@ class Writer {
 template <class T>
 using Validator = std::function<std::optional<std::string>(const T&)>;
 
+/// kEvery: the handler sees every valid sample. kNewest: of the samples available at once only
+/// the newest valid one (a clock tick: when a reader falls behind in realtime, old ticks are stale).
+enum class Delivery { kEvery, kNewest };
+
 /// A typed reader whose listener is a firewall: it drains every available sample, validates it,
-/// hands valid ones to `on_sample` (which must be quick: store and return) and counts and logs
+/// hands valid ones to `on_sample` (which must be quick and must not block) and counts and logs
 /// invalid ones (the first few, then every 1000th). No exception escapes it.
 template <class T, class PubSubT>
 class Reader {
  public:
   using Handler = std::function<void(const T&)>;
 
-  Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample)
-      : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample)) {
+  Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample,
+         Delivery delivery = Delivery::kEvery)
+      : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample), delivery) {
     reader_ = participant.subscriber()->create_datareader(participant.GetTopic<PubSubT>(topic.name),
                                                           ReaderQos(topic.qos), &listener_);
     if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + topic.name);
@@ -168,12 +173,13 @@ class Reader {
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
-    Listener(std::string topic_name, Validator<T> check, Handler handler)
-        : name(std::move(topic_name)), validate(std::move(check)), on_sample(std::move(handler)) {}
+    Listener(std::string topic_name, Validator<T> check, Handler handler, Delivery mode)
+        : name(std::move(topic_name)), validate(std::move(check)), on_sample(std::move(handler)), delivery(mode) {}
 
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
       try {
         eprosima::fastdds::dds::SampleInfo info;
+        bool have_newest = false;
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
           if (auto why = validate(sample)) {
@@ -183,8 +189,14 @@ class Reader {
             }
             continue;
           }
-          on_sample(sample);
+          if (delivery == Delivery::kNewest) {
+            newest = sample;
+            have_newest = true;
+          } else {
+            on_sample(sample);
+          }
         }
+        if (have_newest) on_sample(newest);
       } catch (const std::exception& e) {
         spdlog::error("{}: listener error: {}", name, e.what());
       } catch (...) {
@@ -195,7 +207,9 @@ class Reader {
     std::string name;
     Validator<T> validate;
     Handler on_sample;
+    Delivery delivery;
     T sample;  // reused: no allocation per sample for bounded types
+    T newest;
     std::atomic<std::uint64_t> rejected{0};
   };
 

@@ -15,3 +15,11 @@ foreach(case ${FLEET_MP_CASES})
     ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
   math(EXPR index "${index} + 1")
 endforeach()
+
+# Real network faults: vehicles in their own network namespaces, nftables dropping packets.
+# Skips (exit 77) where namespaces are unavailable.
+add_test(NAME mp_netns_coordination
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/netns_coordination.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/mp_runs 140)
+set_tests_properties(mp_netns_coordination PROPERTIES TIMEOUT 400 LABELS multiprocess SKIP_RETURN_CODE 77
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
