@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|planner|min_distance|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|latency|planner|min_distance|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -11,6 +11,12 @@ if [[ "$what" == all || "$what" == rtf ]]; then
   echo "== lockstep real-time factor (tests/bench/lockstep_rtf.py)"
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10,25 --repeat 3 --coordination off
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 3,10,25 --repeat 3 --coordination on
+fi
+if [[ "$what" == all || "$what" == latency ]]; then
+  echo "== coordination-message latency, realtime mode, 3 vehicles (one-way, per receiving vehicle)"
+  out="$(mktemp -d)"
+  scripts/run_mission.sh config/given_plan_three.yaml --out "$out" --realtime --no-plot --domain 231 >/dev/null || true
+  grep -h "coordination latency" "$out"/logs/vehicle*.log | sed 's/.*\] \[\(vehicle[0-9]*\)\] \[info\] /  \1: /'
 fi
 if [[ "$what" == all || "$what" == planner ]] && [ -x build/bench/planner_bench ]; then
   echo "== planner solve times and success rates (tests/bench/planner_bench.cpp)"

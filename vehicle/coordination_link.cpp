@@ -16,6 +16,12 @@ namespace {
 // Lockstep: how long to wait for a neighbour's message the fault model delivers. It only runs
 // out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
 constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
+constexpr std::size_t kMaxLatencySamples = 1 << 20;
+
+std::uint64_t MonotonicNs() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
 
 std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
   std::vector<std::uint16_t> ids;
@@ -65,6 +71,9 @@ void CoordinationLink::OnCoordination(const fleet::CoordinationState& message) {
     return;
   }
   inbox_.push_back(Message{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
+  if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
+    latencies_us_.push_back(static_cast<double>(MonotonicNs() - message.sent_ns()) * 1e-3);
+  }
   auto& newest = newest_tick_[message.sender()];
   newest = std::max(newest, message.tick());
   arrived_.notify_one();
@@ -193,7 +202,20 @@ void CoordinationLink::Publish(std::uint64_t k, const VirtualTime& time) {
   // γ_d: the mission's planned pace (γ̇_d = 1) since the start.
   message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, MissionTick(k))) * mission_.simulation.dt_ctrl);
   message.gamma_dot_d(1.0);
+  message.sent_ns(MonotonicNs());
   writer_.Write(message);
+}
+
+std::string CoordinationLink::LatencyReport() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (latencies_us_.empty()) return "no messages";
+  std::vector<double> sorted = latencies_us_;
+  std::sort(sorted.begin(), sorted.end());
+  const auto at = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << "n = " << sorted.size() << ", p50 = " << at(0.5) << " us, p99 = " << at(0.99) << " us";
+  return out.str();
 }
 
 }  // namespace fleet::vehicle

@@ -44,6 +44,10 @@ class CoordinationLink {
 
   std::uint64_t late_messages() const { return late_messages_; }
 
+  /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency of the neighbours' messages
+  /// (sender and receiver share the host's monotonic clock), or "no messages".
+  std::string LatencyReport();
+
  private:
   struct Message {
     std::uint16_t sender = 0;
@@ -71,6 +75,7 @@ class CoordinationLink {
   std::condition_variable arrived_;
   std::vector<Message> inbox_;
   std::map<std::uint16_t, std::uint64_t> newest_tick_;  // newest tick received per sender
+  std::vector<double> latencies_us_;                    // bounded: kMaxLatencySamples
   std::vector<fleet::FaultCommand> pending_faults_;
 
   dds_edge::Participant participant_;

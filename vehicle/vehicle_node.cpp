@@ -58,8 +58,12 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       event_writer_(participant_, dds_edge::kEventTopic),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
-      coordination_(domain_id, mission, id,
-                    [this](double t, const std::string& e, const std::string& d) { PublishEvent(t, e, d); }),
+      // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
+      coordination_(mission.coordination.enabled
+                        ? std::make_unique<CoordinationLink>(domain_id, mission, id,
+                                                             [this](double t, const std::string& e,
+                                                                    const std::string& d) { PublishEvent(t, e, d); })
+                        : nullptr),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
@@ -129,6 +133,7 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
   command_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   status_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   event_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
+  if (coordination_) spdlog::info("coordination latency: {}", coordination_->LatencyReport());
   spdlog::info("vehicle {} stops", id_);
   return exit_code_.load();
 }
@@ -174,8 +179,8 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     const bool lockstep = tick.lockstep();  // the simulator's clock decides (--realtime overrides the file)
     live_.assign(live.begin(), live.end());
     CoordinationInput input;
-    const bool coordinated = mission_.coordination.enabled;
-    if (started && coordinated) input.gamma_neighbours = coordination_.Gather(tick.tick(), t, live_, lockstep);
+    const bool coordinated = coordination_ != nullptr;
+    if (started && coordinated) input.gamma_neighbours = coordination_->Gather(tick.tick(), t, live_, lockstep);
     if (!started) virtual_time_ = CoordinationLaw::InitialTime();  // Eq. (25) until the start
     const TargetCommand target = target_.Evaluate(virtual_time_, started && target_.has_trajectory());
     const PathFollowingOutput out = controller_.Compute(state, target);
@@ -186,7 +191,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     last_gamma_ = virtual_time_;
     if (started) {
       // Own state of tick k to the neighbours, then the law (Eq. 24) for tick k + 1.
-      if (coordinated) coordination_.Publish(tick.tick(), virtual_time_);
+      if (coordinated) coordination_->Publish(tick.tick(), virtual_time_);
       input.e_p_W = out.e_p_W;
       input.v_c_W = target.v_W;
       virtual_time_ = law_.Step(virtual_time_, input, mission_.simulation.dt_ctrl).time;

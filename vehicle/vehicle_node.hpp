@@ -89,7 +89,7 @@ class VehicleNode {
   dds_edge::Writer<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_writer_;
   dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
-  CoordinationLink coordination_;
+  std::unique_ptr<CoordinationLink> coordination_;  // null when coordination is off
   dds_edge::Reader<fleet::SimTick, fleet::SimTickPubSubType> tick_reader_;
 };
 

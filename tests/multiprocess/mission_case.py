@@ -141,6 +141,43 @@ def case_infeasible(args):
           json.load(open(os.path.join(out, "summary.json")))["completed"] is False, "a run completed")
 
 
+FAULTS = [  # (inject_fault.sh arguments, when [s of simulation time])
+    (["topology", "line"], 6.0),
+    (["cut", "1-2"], 8.0),
+    (["loss", "0.5"], 10.0),
+    (["restore", "1-2"], 12.0),
+]
+
+
+def case_inject_faults(args):
+    """Faults changed while the mission flies (scripts/inject_fault.sh): applied by every vehicle
+    at their tick, logged in events.csv; the fleet still coordinates."""
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "inject_faults.yaml")
+    env = dict(os.environ, FLEET_DOMAIN=str(args.domain))
+
+    def inject(out, proc):
+        # All at once: each waits for the three vehicles and names its tick (--at).
+        tools = []
+        for fault, at in FAULTS:
+            cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), *fault, "--at", str(at), "--expect", "3"]
+            print("+", " ".join(cmd), flush=True)
+            tools.append(subprocess.Popen(cmd, env=env))
+        for tool in tools:
+            check(tool.wait(timeout=120) == 0, f"inject_fault.sh exited {tool.returncode}")
+
+    out, summary = fly(args, mission, "inject_faults", on_running=inject)
+    with open(os.path.join(out, "events.csv")) as f:
+        applied = [e for e in csv.DictReader(f) if e["event"] == "fault_applied"]
+    for e in applied:
+        print(f"  {e['t']:>7} {e['source']:<9} {e['detail']}")
+    check(len(applied) == 3 * len(FAULTS), f"{len(applied)} fault_applied events, expected {3 * len(FAULTS)}")
+    for (fault, at), source in [(f, s) for f in FAULTS for s in ("vehicle1", "vehicle2", "vehicle3")]:
+        times = [float(e["t"]) for e in applied if e["source"] == source and fault[0] in e["detail"]]
+        check(times and min(times) >= at - 1e-6, f"{source}: {fault} applied at {times}, due at {at}")
+    check_flew_well(summary, vehicles=3)
+    check_coordinated(summary)
+
+
 def last_time(states_csv):
     try:
         with open(states_csv) as f:
@@ -205,6 +242,8 @@ def main():
         case_table1(args)
     elif args.case == "fig5":
         case_fig5(args)
+    elif args.case == "inject_faults":
+        case_inject_faults(args)
     elif args.case == "infeasible":
         case_infeasible(args)
     elif args.case.startswith("coord_"):
