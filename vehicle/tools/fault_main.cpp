@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
     fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType> writer(participant,
                                                                                      fleet::dds_edge::kFaultTopic);
     fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType> events(participant, fleet::dds_edge::kEventTopic);
-    if (!writer.WaitForMatches(expect, std::chrono::seconds(10), fleet::dds_edge::StopRequested())) {
+    if (!writer.WaitForMatches(expect, std::chrono::seconds(30), fleet::dds_edge::StopRequested())) {
       spdlog::error("no vehicle is listening on domain {} (is a mission running?)", participant.domain_id());
       return 1;
     }

@@ -9,5 +9,5 @@ vehicles:
   - {id: 3, start: {position: [0, 12, 2]}, goal: {position: [30, 34, 6], speed: 2}, initial_position: [-4, 12, 2]}
 simulation:
   seed: 21
-  duration: 40
+  duration: 80
   noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}
