@@ -11,12 +11,19 @@ namespace fleet::dds_edge {
 
 namespace eds = eprosima::fastdds::dds;
 
+bool SharedMemoryAllowed() {
+  static const bool allowed = [] {
+    const char* transport = std::getenv("FLEET_TRANSPORT");
+    return transport != nullptr && std::string(transport) == "shm";
+  }();
+  return allowed;
+}
+
 Participant::Participant(int domain_id, const std::string& name, Transport transport) : domain_id_(domain_id) {
   eds::DomainParticipantQos qos = eds::PARTICIPANT_QOS_DEFAULT;
   qos.name(name);
-  // FLEET_TRANSPORT=udp: real network traffic only (e.g. vehicles in network namespaces).
-  const char* forced = std::getenv("FLEET_TRANSPORT");
-  if (transport == Transport::kUdp || (forced != nullptr && std::string(forced) == "udp")) {
+  // UDPv4 only unless FLEET_TRANSPORT=shm (see participant.hpp).
+  if (transport == Transport::kUdp || !SharedMemoryAllowed()) {
     qos.transport().use_builtin_transports = false;
     qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }

@@ -37,11 +37,16 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// kDefault: Fast DDS's built-in transports (shared memory between local processes, UDPv4).
-/// kUdp: UDPv4 only — the vehicle-to-vehicle radio link. A process killed while it held the
-/// lock of its shared-memory port blocked its peers' sends to it for seconds; a link that must
-/// survive a dead peer uses UDP.
+/// Every process uses UDPv4 only by default. Fast DDS's shared-memory transport and data-sharing
+/// lock interprocess mutexes in shared memory: a vehicle killed (SIGKILL) inside such a section
+/// stalled the simulator ("Interprocess mutex timeout ... owner died without unlocking?") and
+/// its peers for seconds, and a dead process must never take others down. FLEET_TRANSPORT=shm
+/// opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for runs
+/// where no process is killed. kUdp forces UDP even then (the vehicles' radio link).
 enum class Transport { kDefault, kUdp };
+
+/// True when FLEET_TRANSPORT=shm.
+bool SharedMemoryAllowed();
 
 class Participant {
  public:

@@ -1,8 +1,8 @@
 #include "idl/dds/topics.hpp"
 
+#include "idl/dds/participant.hpp"
+
 #include <cstdint>
-#include <cstdlib>
-#include <string>
 
 namespace fleet::dds_edge {
 
@@ -16,15 +16,6 @@ constexpr int kCoordinationDepth = 16;   // per sender
 constexpr int kRecordMaxInstances = 512;            // keys (vehicles) per recorded topic
 constexpr int kRecordMaxSamplesPerInstance = 20000;  // backlog a slow recorder may build per key
 
-/// FLEET_TRANSPORT=udp asks for real network traffic only: data-sharing would bypass it.
-bool DataSharingAllowed() {
-  static const bool allowed = [] {
-    const char* transport = std::getenv("FLEET_TRANSPORT");
-    return transport == nullptr || std::string(transport) != "udp";
-  }();
-  return allowed;
-}
-
 template <class Qos>
 void Apply(QosKind kind, Qos& qos) {
   switch (kind) {
@@ -35,9 +26,8 @@ void Apply(QosKind kind, Qos& qos) {
       qos.history().depth = 1;
       break;
     case QosKind::kLockstep:
-      // Data-sharing (the fastest path between processes on one host) once lost the first
-      // sample written right after matching with VOLATILE (TOOLCHAIN.md); TRANSIENT_LOCAL
-      // redelivers it, and a lost tick would stall lockstep.
+      // TRANSIENT_LOCAL: with data-sharing (opt-in) the first sample written right after
+      // matching was once lost with VOLATILE (TOOLCHAIN.md); a lost tick would stall lockstep.
       qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
       qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
@@ -69,9 +59,9 @@ void Apply(QosKind kind, Qos& qos) {
     qos.resource_limits().max_samples_per_instance = qos.history().depth;
     qos.resource_limits().max_samples = kMaxKeys * qos.history().depth;
   }
-  // Data-sharing preallocates its pool from the history limits (huge for KEEP_ALL) and bypasses
-  // the transport; only the lockstep topics use it.
-  if (kind != QosKind::kLockstep || !DataSharingAllowed()) qos.data_sharing().off();
+  // Data-sharing (opt-in, FLEET_TRANSPORT=shm) preallocates its pool from the history limits
+  // (huge for KEEP_ALL) and bypasses the transport; only the lockstep topics may use it.
+  if (kind != QosKind::kLockstep || !SharedMemoryAllowed()) qos.data_sharing().off();
 }
 
 }  // namespace
