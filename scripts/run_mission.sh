@@ -144,6 +144,8 @@ fi
 VERDICT=$?
 if ((PLOT)); then
   "$PYTHON" "$ROOT/scripts/plot_run.py" "$OUT" || echo "run_mission: plotting failed" >&2
+  [ -f "$OUT/plan.json" ] && { "$PYTHON" "$ROOT/scripts/plot_plan.py" "$OUT/plan.json" --out "$OUT/plots" ||
+                               echo "run_mission: plan plotting failed" >&2; }
 fi
 ((SIM_RC == 0 && planner_failed == 0)) || exit 1
 exit "$VERDICT"
