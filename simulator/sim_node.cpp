@@ -111,9 +111,7 @@ void SimNode::OnTrajectory(const fleet::Trajectory& trajectory) {
     spdlog::warn("trajectory for unknown vehicle id {} ignored", trajectory.vehicle_id());
     return;
   }
-  double duration = 0.0;
-  for (const auto& s : trajectory.segments()) duration += s.duration();
-  plan_durations_[trajectory.vehicle_id()] = duration;
+  plan_durations_[trajectory.vehicle_id()] = dds_edge::TrajectoryDuration(trajectory);
 }
 
 bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {

@@ -67,7 +67,7 @@ void CoordinationLink::OnCoordination(const fleet::CoordinationState& message) {
   if (message.sender() == id_) return;  // our own sample
   std::lock_guard<std::mutex> lock(mutex_);
   if (mission_.FindVehicle(message.sender()) == nullptr) {
-    if (++late_messages_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
+    if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
     return;
   }
   inbox_.push_back(Message{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});

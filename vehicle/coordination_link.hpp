@@ -42,7 +42,6 @@ class CoordinationLink {
   /// Mission tick of simulation tick k (negative before the mission starts).
   std::int64_t MissionTick(std::uint64_t k) const { return static_cast<std::int64_t>(k) - start_tick_; }
 
-  std::uint64_t late_messages() const { return late_messages_; }
 
   /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency of the neighbours' messages
   /// (sender and receiver share the host's monotonic clock), or "no messages".
@@ -69,7 +68,8 @@ class CoordinationLink {
   NeighbourTable neighbours_;
   std::vector<std::uint16_t> fresh_live_ids_;
   std::vector<double> fresh_live_gammas_;
-  std::uint64_t late_messages_ = 0;
+  std::uint64_t late_messages_ = 0;    // awaited messages the real network lost (lockstep)
+  std::uint64_t unknown_senders_ = 0;  // messages from ids the mission does not name
 
   std::mutex mutex_;  // guards everything the listeners fill
   std::condition_variable arrived_;

@@ -78,7 +78,6 @@ void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
     if (pending_trajectory_ && pending_trajectory_->plan_id >= pending.plan_id) return;
     pending_trajectory_ = std::move(pending);
   }
-  has_trajectory_.store(true);
   wake_.notify_one();
 }
 

@@ -77,7 +77,6 @@ class VehicleNode {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::optional<PendingTrajectory> pending_trajectory_;
-  std::atomic<bool> has_trajectory_{false};
   std::atomic<bool> ticking_{false};   // the first tick has arrived
   std::atomic<bool> finished_{false};  // final tick, or this vehicle was declared lost
   std::atomic<int> exit_code_{0};

@@ -29,6 +29,12 @@ fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id)
   return message;
 }
 
+double TrajectoryDuration(const fleet::Trajectory& message) {
+  double duration = 0.0;
+  for (const fleet::TrajectorySegment& s : message.segments()) duration += s.duration();
+  return duration;
+}
+
 planner::Trajectory ToCore(const fleet::Trajectory& message) {
   std::vector<planner::Segment> segments;
   segments.reserve(message.segments().size());

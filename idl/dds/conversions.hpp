@@ -34,6 +34,9 @@ inline fleet::Quaternion ToIdl(const Eigen::Quaterniond& q) {
 /// The trajectory message for one vehicle's plan. Throws std::length_error past 64 segments.
 fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id);
 
+/// Total duration of a trajectory message [s]: the sum of its segments' durations.
+double TrajectoryDuration(const fleet::Trajectory& message);
+
 /// The core trajectory of a message (no validation: see Validate).
 planner::Trajectory ToCore(const fleet::Trajectory& message);
 

@@ -2,7 +2,6 @@
 
 #include "idl/dds/participant.hpp"
 
-#include <cstdint>
 
 namespace fleet::dds_edge {
 

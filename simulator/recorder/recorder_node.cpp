@@ -73,8 +73,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                     }),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) {
-                           double duration = 0.0;
-                           for (const auto& s : m.segments()) duration += s.duration();
+                           const double duration = dds_edge::TrajectoryDuration(m);
                            std::lock_guard<std::mutex> lock(mutex_);
                            plan_queue_.emplace_back(m.vehicle_id(), duration);
                          }) {}
