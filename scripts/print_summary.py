@@ -16,17 +16,27 @@ def main(path):
     print(f"  min inter-vehicle distance {fmt(s['min_inter_vehicle_distance'], ' m')}"
           f" (required {s['required_separation']} m)")
     print(f"  max path-following error after {s['settle_time']} s: {fmt(s['max_path_error_after_settle'], ' m')}")
-    print(f"  coordination error max {fmt(s['max_coordination_error'])}, final {fmt(s['final_coordination_error'])};"
-          f" arrival spread {fmt(s['arrival_spread'], ' s')}")
+    w = s.get("figures_window", {})
+    print(f"  coordination error (Eq. 26, gamma) max {fmt(s['max_coordination_error'])},"
+          f" final {fmt(s['final_coordination_error'])} over {s.get('coordination_ticks_used', 'n/a')} ticks")
+    print(f"  progress error (true states) max {fmt(s.get('max_progress_error'))},"
+          f" final {fmt(s.get('final_progress_error'))} over {s.get('progress_ticks_used', 'n/a')} ticks")
+    print(f"  arrival spread {fmt(s['arrival_spread'], ' s')} (vehicles within {fmt(s.get('arrival_radius'), ' m', 2)}"
+          f" of their final point), gamma arrival spread {fmt(s.get('gamma_arrival_spread'), ' s')}")
     n = s.get("network", {})
     if "pe_mu" in n:
-        print(f"  network: loss {n['loss']}, delay {n['delay_ticks']} ticks; PE-like mu {fmt(n['pe_mu'], '', 4)} over"
-              f" T = {fmt(n['pe_window_T'], ' s')}; coordination rate guaranteed {fmt(n['guaranteed_rate'], ' 1/s', 4)},"
+        print(f"  network: loss {n['loss']}, delay {n['delay_ticks']} ticks; PE-like mu over"
+              f" T = {fmt(n['pe_window_T'], ' s')}: configured {fmt(n['pe_mu'], '', 4)},"
+              f" measured {fmt(n.get('measured_mu'), '', 4)} (over {fmt(n.get('measured_interval'), ' s', 2)});"
+              f" coordination rate guaranteed {fmt(n['guaranteed_rate'], ' 1/s', 4)},"
               f" measured {fmt(n['measured_rate'], ' 1/s', 4)}")
-    print(f"  max speed {fmt(s['max_speed'], ' m/s', 2)}, max acceleration {fmt(s['max_acceleration'], ' m/s2', 2)}")
-    print("  vehicle  arrival[s]  delay[s]  max e_p[s>settle]  final e_p  lost")
+    print(f"  max speed {fmt(s['max_speed'], ' m/s', 2)}, max acceleration {fmt(s['max_acceleration'], ' m/s2', 2)}"
+          f" (simulation time {fmt(w.get('from'), '', 2)} to {fmt(w.get('to'), ' s', 2)})")
+    print("  vehicle  arrival[s]  delay[s]  gamma arrival[s]  gamma delay[s]  closest[m]  max e_p[s>settle]  final e_p  lost")
     for x in s["vehicles"]:
         print(f"  {x['id']:>7}  {fmt(x['arrival_time'], '', 2):>10}  {fmt(x['arrival_delay'], '', 2):>8}"
+              f"  {fmt(x.get('gamma_arrival_time'), '', 2):>16}  {fmt(x.get('gamma_arrival_delay'), '', 2):>14}"
+              f"  {fmt(x.get('closest_to_final_point'), '', 2):>10}"
               f"  {fmt(x['max_path_error_after_settle']):>17}  {fmt(x['final_path_error']):>9}"
               f"  {'at %.2f s' % x['lost_at'] if x['lost'] else '-'}")
     print("  verdicts: " + ", ".join(f"{k}={'yes' if ok else 'NO'}" for k, ok in v.items()))

@@ -12,8 +12,8 @@ target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen fleet_mission PRIVATE 
 # fleet_recorder_core: the mission's figures (summary.json). No DDS.
 add_library(fleet_recorder_core recorder/run_summary.cpp)
 target_include_directories(fleet_recorder_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fleet_recorder_core PUBLIC Eigen3::Eigen fleet_mission nlohmann_json::nlohmann_json
-  PRIVATE fleet_vehicle_core fleet_warnings)
+target_link_libraries(fleet_recorder_core PUBLIC Eigen3::Eigen fleet_planner_core fleet_mission
+  nlohmann_json::nlohmann_json PRIVATE fleet_vehicle_core fleet_warnings)
 
 if(FLEET_BUILD_DDS)
   add_executable(fleet_sim main.cpp sim_node.cpp)

@@ -264,6 +264,7 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     s.v_W(ToIdl(m.v_W));
     s.q_WB(ToIdl(m.q_WB));
     s.w_B(ToIdl(m.w_B));
+    s.t_measured(t - static_cast<double>(m.age_ticks) * mission_.simulation.dt_ctrl);
     tick_message_.states().push_back(s);
   }
   tick_writer_.Write(tick_message_);

@@ -1,18 +1,25 @@
-# fleet_vehicle_core: virtual target, path following, (later) coordination and avoidance. No DDS.
+# fleet_vehicle_core: the guidance core (virtual target, path following, coordination law),
+# the coordination receiver (fault model, neighbour table), connectivity. No DDS, no mission file.
 add_library(fleet_vehicle_core
   core/virtual_target.cpp
   core/path_following_controller.cpp
   core/coordination_law.cpp
   core/neighbour_table.cpp
   core/network_fault_model.cpp
+  core/coordination_receiver.cpp
+  core/guidance_core.cpp
   core/connectivity.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)
 
+# fleet_vehicle_config: the cores' parameters from the mission file. No DDS.
+add_library(fleet_vehicle_config guidance_config.cpp)
+target_link_libraries(fleet_vehicle_config PUBLIC fleet_vehicle_core fleet_mission PRIVATE fleet_warnings)
+
 if(FLEET_BUILD_DDS)
   add_executable(fleet_vehicle main.cpp vehicle_node.cpp coordination_link.cpp)
-  target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_core fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
+  target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_config fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
 
   add_executable(fleet_fault tools/fault_main.cpp)
   target_link_libraries(fleet_fault PRIVATE fleet_dds CLI11::CLI11 fleet_warnings)

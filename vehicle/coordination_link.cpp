@@ -29,12 +29,6 @@ std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
   return ids;
 }
 
-std::vector<std::uint16_t> Others(const mission::Mission& mission, std::uint16_t id) {
-  std::vector<std::uint16_t> ids = VehicleIds(mission);
-  ids.erase(std::remove(ids.begin(), ids.end(), id), ids.end());
-  return ids;
-}
-
 std::string LinksText(const fleet::FaultCommand& command) {
   if (command.links().empty()) return "all links";
   std::string text;
@@ -50,16 +44,13 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       id_(id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
       publish_event_(std::move(publish_event)),
-      network_(mission.network, VehicleIds(mission), mission.simulation.dt_ctrl),
-      neighbours_(Others(mission, id), mission.simulation.dt_ctrl, mission.network.neighbor_timeout),
+      receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::Transport::kUdp),
       writer_(participant_, dds_edge::kCoordinationTopic),
       reader_(participant_, dds_edge::kCoordinationTopic, dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }),
       fault_reader_(participant_, dds_edge::kFaultTopic, dds_edge::ValidateSample<fleet::FaultCommand>,
                     [this](const fleet::FaultCommand& c) { OnFault(c); }) {
-  fresh_live_ids_.reserve(mission.vehicles.size());
-  fresh_live_gammas_.reserve(mission.vehicles.size());
   inbox_.reserve(4 * mission.vehicles.size());
 }
 
@@ -90,18 +81,18 @@ std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t 
   switch (c.kind()) {
     case fleet::FAULT_LOSS:
       if (c.links().empty()) {
-        ok = network_.SetLoss(c.loss(), m);
+        ok = receiver_.network().SetLoss(c.loss(), m);
       } else {
-        for (const auto& l : c.links()) ok = network_.SetLinkLoss(l.from(), l.to(), c.loss(), m) && ok;
+        for (const auto& l : c.links()) ok = receiver_.network().SetLinkLoss(l.from(), l.to(), c.loss(), m) && ok;
       }
       what << "loss " << c.loss() << " on " << LinksText(c);
       break;
     case fleet::FAULT_CUT:
-      for (const auto& l : c.links()) ok = network_.CutLink(l.from(), l.to(), m) && ok;
+      for (const auto& l : c.links()) ok = receiver_.network().CutLink(l.from(), l.to(), m) && ok;
       what << "cut " << LinksText(c);
       break;
     case fleet::FAULT_RESTORE:
-      for (const auto& l : c.links()) ok = network_.RestoreLink(l.from(), l.to(), m) && ok;
+      for (const auto& l : c.links()) ok = receiver_.network().RestoreLink(l.from(), l.to(), m) && ok;
       what << "restored " << LinksText(c);
       break;
     case fleet::FAULT_TOPOLOGY: {
@@ -115,13 +106,13 @@ std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t 
       } else {
         topology.kind = mission::Topology::Kind::kAllToAll;
       }
-      ok = network_.SetTopology(topology, m);
+      ok = receiver_.network().SetTopology(topology, m);
       what << "topology " << name << (name == "edges" ? " " + LinksText(c) : "");
       break;
     }
     case fleet::FAULT_DELAY:
       ok = c.delay_ticks() + 1 <= static_cast<long>(NeighbourTable::kDefaultMaxPending) &&
-           network_.SetDelay(static_cast<int>(c.delay_ticks()), m);
+           receiver_.network().SetDelay(static_cast<int>(c.delay_ticks()), m);
       what << "delay " << c.delay_ticks() << " ticks";
       break;
   }
@@ -141,7 +132,7 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
       // Wait for the message of tick k − 1 of every live neighbour whose link delivers it.
       const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
       for (std::uint16_t j : live) {
-        if (j == id_ || m_signed < 1 || !network_.Delivered(j, id_, m - 1)) continue;
+        if (j == id_ || m_signed < 1 || !receiver_.Delivers(j, m - 1)) continue;
         const bool got = arrived_.wait_until(lock, deadline, [&] {
           const auto it = newest_tick_.find(j);
           return it != newest_tick_.end() && it->second + 1 >= k;
@@ -176,21 +167,9 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
   for (const Message& msg : delivered) {
     const std::int64_t sent = MissionTick(msg.tick);
     if (sent < 0) continue;  // before the mission: γ is 0 anyway
-    const auto s = static_cast<std::uint64_t>(sent);
-    if (!network_.Delivered(msg.sender, id_, s)) continue;  // dropped by the fault model
-    neighbours_.Record(msg.sender, msg.gamma, msg.gamma_dot, s, network_.UsableTick(s));
+    receiver_.Offer(msg.sender, msg.gamma, msg.gamma_dot, static_cast<std::uint64_t>(sent));
   }
-  // Lost vehicles are out of the sum at once.
-  const GammaSpan fresh = neighbours_.Fresh(m);
-  fresh_live_ids_.clear();
-  fresh_live_gammas_.clear();
-  for (std::size_t i = 0; i < fresh.size(); ++i) {
-    const std::uint16_t j = neighbours_.fresh_ids()[i];
-    if (std::find(live.begin(), live.end(), j) == live.end()) continue;
-    fresh_live_ids_.push_back(j);
-    fresh_live_gammas_.push_back(fresh[i]);
-  }
-  return GammaSpan(fresh_live_gammas_);
+  return receiver_.Usable(m, live);
 }
 
 void CoordinationLink::Publish(std::uint64_t k, const VirtualTime& time) {

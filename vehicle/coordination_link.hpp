@@ -16,8 +16,7 @@
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/core/coordination_law.hpp"
-#include "vehicle/core/neighbour_table.hpp"
-#include "vehicle/core/network_fault_model.hpp"
+#include "vehicle/core/coordination_receiver.hpp"
 
 namespace fleet::vehicle {
 
@@ -33,15 +32,15 @@ class CoordinationLink {
   /// Before the law runs at simulation tick k (mission tick m = k − k_start ≥ 0): applies the
   /// fault commands due, waits in lockstep for the messages of tick k − 1 that the fault model
   /// delivers from the live neighbours (DESIGN.md, "Time"), files what was delivered and returns
-  /// the fresh neighbour γ_j at m. The view is valid until the next call.
+  /// the fresh neighbour γ_j at m (their ids: used_ids()). The view is valid until the next call.
   GammaSpan Gather(std::uint64_t k, double t, const std::vector<std::uint16_t>& live, bool lockstep);
+  const std::vector<std::uint16_t>& used_ids() const { return receiver_.used_ids(); }
 
   /// Sends this vehicle's virtual time for tick k.
   void Publish(std::uint64_t k, const VirtualTime& time);
 
   /// Mission tick of simulation tick k (negative before the mission starts).
   std::int64_t MissionTick(std::uint64_t k) const { return static_cast<std::int64_t>(k) - start_tick_; }
-
 
   /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency of the neighbours' messages
   /// (sender and receiver share the host's monotonic clock), or "no messages".
@@ -64,10 +63,7 @@ class CoordinationLink {
   const std::uint16_t id_;
   const std::int64_t start_tick_;
   EventSink publish_event_;
-  NetworkFaultModel network_;
-  NeighbourTable neighbours_;
-  std::vector<std::uint16_t> fresh_live_ids_;
-  std::vector<double> fresh_live_gammas_;
+  CoordinationReceiver receiver_;
   std::uint64_t late_messages_ = 0;    // awaited messages the real network lost (lockstep)
   std::uint64_t unknown_senders_ = 0;  // messages from ids the mission does not name
 

@@ -8,6 +8,7 @@
 
 #include "idl/dds/conversions.hpp"
 #include "idl/dds/validate.hpp"
+#include "vehicle/guidance_config.hpp"
 
 namespace fleet::vehicle {
 
@@ -23,12 +24,13 @@ const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint1
   return *spec;
 }
 
-fleet::VehicleMode ToIdl(TargetMode mode) {
+fleet::VehicleMode ToIdl(GuidanceMode mode) {
   switch (mode) {
-    case TargetMode::kHover: return fleet::MODE_WAITING;
-    case TargetMode::kFollowing: return fleet::MODE_FOLLOWING;
-    case TargetMode::kBraking: return fleet::MODE_BRAKING;
-    case TargetMode::kHolding: return fleet::MODE_HOLDING;
+    case GuidanceMode::kWaiting: return fleet::MODE_WAITING;
+    case GuidanceMode::kFollowing: return fleet::MODE_FOLLOWING;
+    case GuidanceMode::kBraking: return fleet::MODE_BRAKING;
+    case GuidanceMode::kHolding: return fleet::MODE_HOLDING;
+    case GuidanceMode::kFailsafe: break;
   }
   return fleet::MODE_FAILSAFE;
 }
@@ -49,9 +51,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       spec_(FindSpec(mission, id)),
       id_(id),
       name_("vehicle" + std::to_string(id)),
-          target_(VirtualTargetParams::FromLimits(spec_.limits)),
-      controller_(PathFollowingParams::FromSpecs(mission.path_following, mission.airframe)),
-      law_(CoordinationParams::FromSpecs(mission.coordination, spec_.limits)),
+      core_(GuidanceParamsFor(mission, id)),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
@@ -67,7 +67,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
-  target_.SetHoldPoint(spec_.initial_position);
+  core_.SetHoldPoint(spec_.initial_position);
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
@@ -104,7 +104,7 @@ void VehicleNode::ApplyPendingTrajectory(double t) {
   }
   if (!pending || pending->plan_id <= plan_id_) return;
   const double duration = pending->trajectory.duration();
-  if (auto why = target_.SetTrajectory(std::move(pending->trajectory))) {
+  if (auto why = core_.SetTrajectory(std::move(pending->trajectory))) {
     spdlog::error("trajectory {} rejected, keeping the previous one: {}", pending->plan_id, *why);
     PublishEvent(t, "trajectory_rejected", *why);
     return;
@@ -151,88 +151,84 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   }
   ApplyPendingTrajectory(t);
 
+  GuidanceInput input;
+  input.t = t;
+  input.mission_start = tick.mission_start();
   const auto& states = tick.states();
   const auto it = std::find_if(states.begin(), states.end(),
                                [&](const fleet::MeasuredState& s) { return s.vehicle_id() == id_; });
+  VehicleState state;
+  if (it != states.end()) {
+    state = ToCore(*it);
+    input.state = &state;
+    input.state_age = std::max(0.0, t - it->t_measured());
+  }
+  const bool started = GuidanceCore::MissionStarted(t, tick.mission_start());
+  live_.assign(live.begin(), live.end());
+  // The simulator's clock decides lockstep or not (--realtime overrides the file).
+  if (started && coordination_) input.neighbours = coordination_->Gather(tick.tick(), t, live_, tick.lockstep());
+
+  const GuidanceOutput out = core_.Step(input);
+  // Own state of tick k to the neighbours: they use it at tick k + 1.
+  if (started && coordination_) coordination_->Publish(tick.tick(), out.time);
+  ReportTransitions(t, out);
+
   fleet::VehicleCommand command;
   command.vehicle_id(id_);
   command.tick(tick.tick());
-  fleet::VehicleMode mode = fleet::MODE_FAILSAFE;
-  double path_error = 0.0;
-
-  if (it == states.end()) {
-    // No measurement this tick: hover thrust, level rates, until the state comes back.
-    const ThrustRateCommand hover = controller_.HoverCommand();
-    command.thrust(hover.thrust);
-    command.w_B(dds_edge::ToIdl(hover.w_B));
-    spdlog::warn("t = {:.2f} s: no measured state for vehicle {}, hovering", t, id_);
-  } else {
-    const VehicleState state = ToCore(*it);
-
-    const bool started = t >= tick.mission_start() - 1e-9;
-    if (started && !target_.has_trajectory() && !warned_no_trajectory_) {
-      spdlog::error("t = {:.2f} s: mission started but no valid trajectory: holding position", t);
-      PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
-      warned_no_trajectory_ = true;
-    }
-    const bool lockstep = tick.lockstep();  // the simulator's clock decides (--realtime overrides the file)
-    live_.assign(live.begin(), live.end());
-    CoordinationInput input;
-    const bool coordinated = coordination_ != nullptr;
-    if (started && coordinated) input.gamma_neighbours = coordination_->Gather(tick.tick(), t, live_, lockstep);
-    if (!started) virtual_time_ = CoordinationLaw::InitialTime();  // Eq. (25) until the start
-    const TargetCommand target = target_.Evaluate(virtual_time_, started && target_.has_trajectory());
-    const PathFollowingOutput out = controller_.Compute(state, target);
-    if (out.status == ControllerStatus::kOk && target.status == TargetStatus::kOk) {
-      mode = ToIdl(target.mode);
-      last_target_ = target;
-    }
-    last_gamma_ = virtual_time_;
-    if (started) {
-      // Own state of tick k to the neighbours, then the law (Eq. 24) for tick k + 1.
-      if (coordinated) coordination_->Publish(tick.tick(), virtual_time_);
-      input.e_p_W = out.e_p_W;
-      input.v_c_W = target.v_W;
-      virtual_time_ = law_.Step(virtual_time_, input, mission_.simulation.dt_ctrl).time;
-    }
-    command.thrust(out.command.thrust);
-    command.w_B(dds_edge::ToIdl(out.command.w_B));
-    path_error = out.e_p_W.norm();
-    if (!std::isfinite(path_error)) path_error = 0.0;
-    if (!arrived_ && (target.mode == TargetMode::kBraking || target.mode == TargetMode::kHolding)) {
-      arrived_ = true;
-      PublishEvent(t, "arrived", "gamma = " + std::to_string(last_gamma_.gamma));
-    }
-  }
-  FillGuidance(command.guidance(), tick.tick(), t, mode, path_error);
+  command.thrust(out.command.thrust);
+  command.w_B(dds_edge::ToIdl(out.command.w_B));
+  FillGuidance(command.guidance(), tick.tick(), t, &out);
   command_writer_.Write(command);
-
-  if (mode != last_mode_ && mode == fleet::MODE_FAILSAFE) {
-    spdlog::warn("t = {:.2f} s: invalid guidance input, failsafe hover", t);
-  }
-  last_mode_ = mode;
   return true;
 }
 
-void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, double t, fleet::VehicleMode mode,
-                               double path_error) const {
+void VehicleNode::ReportTransitions(double t, const GuidanceOutput& out) {
+  if (out.missing_trajectory && !warned_no_trajectory_) {
+    spdlog::error("t = {:.2f} s: mission started but no valid trajectory: holding position", t);
+    PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
+    warned_no_trajectory_ = true;
+  }
+  if (out.missing_state != warned_no_state_) {
+    if (out.missing_state) spdlog::warn("t = {:.2f} s: no measured state for vehicle {}, hovering", t, id_);
+    else spdlog::info("t = {:.2f} s: measured state back", t);
+    warned_no_state_ = out.missing_state;
+  }
+  if (out.arrived_now) PublishEvent(t, "arrived", "target at the plan's end, gamma = " + std::to_string(out.time.gamma));
+  if (out.mode == GuidanceMode::kFailsafe && last_mode_ != GuidanceMode::kFailsafe && !out.missing_state) {
+    spdlog::warn("t = {:.2f} s: invalid guidance input, failsafe hover", t);
+  }
+  last_mode_ = out.mode;
+}
+
+void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, double t, const GuidanceOutput* out) const {
   g.tick(tick);
   g.t(t);
-  g.mode(mode);
   g.plan_id(plan_id_);
-  g.gamma(last_gamma_.gamma);
-  g.gamma_dot(last_gamma_.gamma_dot);
   g.gamma_dot_d(1.0);
-  g.p_c(dds_edge::ToIdl(last_target_.p_W));
-  g.v_c(dds_edge::ToIdl(last_target_.v_W));
-  g.path_error(path_error);
+  if (out == nullptr) {
+    g.mode(fleet::MODE_WAITING);
+    g.gamma(0.0);
+    g.gamma_dot(1.0);
+    g.gamma_ddot(0.0);
+    g.path_error(0.0);
+    return;
+  }
+  g.mode(ToIdl(out->mode));
+  g.gamma(out->time.gamma);
+  g.gamma_dot(out->time.gamma_dot);
+  g.gamma_ddot(out->time.gamma_ddot);
+  g.p_c(dds_edge::ToIdl(out->target.p_W));
+  g.v_c(dds_edge::ToIdl(out->target.v_W));
+  g.path_error(out->path_error);
+  if (out->started && coordination_) g.neighbours_used(coordination_->used_ids());
 }
 
 void VehicleNode::PublishReadiness() {
   fleet::VehicleStatus status;
   status.vehicle_id(id_);
-  status.ready(target_.has_trajectory());
-  FillGuidance(status.guidance(), 0, -1.0, fleet::MODE_WAITING, 0.0);
+  status.ready(core_.has_trajectory());
+  FillGuidance(status.guidance(), 0, -1.0, nullptr);
   status_writer_.Write(status);
 }
 

@@ -19,9 +19,7 @@
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/coordination_link.hpp"
-#include "vehicle/core/coordination_law.hpp"
-#include "vehicle/core/path_following_controller.hpp"
-#include "vehicle/core/virtual_target.hpp"
+#include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle {
 
@@ -46,9 +44,11 @@ class VehicleNode {
   void ApplyPendingTrajectory(double t);
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
-  /// The guidance record sent with every command (the simulator forwards it to the recorder).
-  void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, fleet::VehicleMode mode,
-                    double path_error) const;
+  /// The guidance record sent with every command (the simulator forwards it to the recorder);
+  /// `out` null: the waiting record of the start-up handshake.
+  void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, const GuidanceOutput* out) const;
+  /// Logs and events on the edges of the core's flags (once each, not every tick).
+  void ReportTransitions(double t, const GuidanceOutput& out);
   /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
   void PublishReadiness();
   void PublishEvent(double t, const std::string& event, const std::string& detail);
@@ -58,20 +58,14 @@ class VehicleNode {
   const std::uint16_t id_;
   const std::string name_;
 
-  VirtualTarget target_;
-  PathFollowingController controller_;
-  CoordinationLaw law_;
-
   // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
   std::mutex guidance_mutex_;
+  GuidanceCore core_;
   bool warned_no_trajectory_ = false;
-  bool arrived_ = false;
+  bool warned_no_state_ = false;
   std::uint32_t plan_id_ = 0;
-  fleet::VehicleMode last_mode_ = fleet::MODE_WAITING;
-  VirtualTime virtual_time_;          // for the next tick
-  VirtualTime last_gamma_;            // the one the last command was computed with
+  GuidanceMode last_mode_ = GuidanceMode::kWaiting;
   std::vector<std::uint16_t> live_;   // live vehicles of the current tick
-  TargetCommand last_target_;
 
   // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
   std::mutex mutex_;

@@ -59,8 +59,8 @@ std::optional<std::string> CheckUniqueIds(const Sequence& states) {
 std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
   if (!std::isfinite(g.t())) return std::string("t is not finite");
   if (!std::isfinite(g.gamma()) || !std::isfinite(g.gamma_dot()) || !std::isfinite(g.gamma_dot_d()) ||
-      !std::isfinite(g.path_error())) {
-    return std::string("gamma, gamma_dot, gamma_dot_d or path_error is not finite");
+      !std::isfinite(g.path_error()) || !std::isfinite(g.gamma_ddot())) {
+    return std::string("gamma, gamma_dot, gamma_ddot, gamma_dot_d or path_error is not finite");
   }
   if (g.mode() < fleet::MODE_WAITING || g.mode() > fleet::MODE_FAILSAFE) return std::string("mode out of range");
   if (auto why = CheckVector(g.p_c(), "p_c")) return why;
@@ -89,6 +89,10 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
   for (std::size_t i = 0; i < sample.states().size(); ++i) {
     if (auto why = CheckStateCommon(sample.states()[i])) {
       return "states[" + std::to_string(i) + "]: " + *why;
+    }
+    // A measurement from the future, or of no time at all, cannot be aged.
+    if (!std::isfinite(sample.states()[i].t_measured()) || sample.states()[i].t_measured() > sample.t()) {
+      return "states[" + std::to_string(i) + "]: t_measured is not finite or after t";
     }
   }
   return CheckUniqueIds(sample.states());

@@ -127,16 +127,23 @@ Eigen::Matrix<double, Derived::RowsAtCompileTime, 1> EvaluateBezier(
   return result;
 }
 
+namespace detail {
+/// The hodograph's type: one column fewer, fixed-size when the curve's is (so that evaluating
+/// a fixed-degree curve's derivatives never touches the heap), at least one column.
+template <typename Derived>
+using HodographOf =
+    Eigen::Matrix<double, Derived::RowsAtCompileTime,
+                  Derived::ColsAtCompileTime == Eigen::Dynamic
+                      ? Eigen::Dynamic
+                      : (Derived::ColsAtCompileTime > 1 ? Derived::ColsAtCompileTime - 1 : 1)>;
+}  // namespace detail
+
 /// Control points of the hodograph d/ds: n (P_{k+1} − P_k), degree n−1.
 /// A degree-0 curve has the zero polynomial (one zero control point) as derivative.
 template <typename Derived>
-Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic> DerivativeBezier(
-    const Eigen::MatrixBase<Derived>& control_points) {
+detail::HodographOf<Derived> DerivativeBezier(const Eigen::MatrixBase<Derived>& control_points) {
   const Eigen::Index n = control_points.cols() - 1;
-  if (n <= 0) {
-    return Eigen::Matrix<double, Derived::RowsAtCompileTime, Eigen::Dynamic>::Zero(
-        control_points.rows(), 1);
-  }
+  if (n <= 0) return detail::HodographOf<Derived>::Zero(control_points.rows(), 1);
   return static_cast<double>(n) *
          (control_points.rightCols(n) - control_points.leftCols(n));
 }

@@ -436,8 +436,29 @@ AutopilotSpec ParseAutopilot(const Reader& r, const YAML::Node& node) {
   return a;
 }
 
+VehicleModelSpec ParseVehicleModel(const Reader& r, const YAML::Node& node, const AirframeSpec& airframe) {
+  const MapView m(r, node, "vehicle_model", {"mass", "thrust_coefficient", "rotor_speed_max", "linear_drag"});
+  VehicleModelSpec v;
+  v.mass = airframe.mass;
+  v.thrust_coefficient = airframe.thrust_coefficient;
+  v.rotor_speed_max = airframe.rotor_speed_max;
+  v.linear_drag = airframe.linear_drag;
+  m.Number("mass", v.mass, kPositive);
+  m.Number("thrust_coefficient", v.thrust_coefficient, kPositive);
+  m.Number("rotor_speed_max", v.rotor_speed_max, kPositive);
+  m.Vector3("linear_drag", v.linear_drag, kNonNegative);
+  // The believed thrust limit must lift the believed mass, else the controller has no margin.
+  const double thrust_max = 4.0 * v.thrust_coefficient * v.rotor_speed_max * v.rotor_speed_max;
+  if (!(thrust_max > v.mass * 9.81)) {
+    r.Fail("vehicle_model", ": 4 thrust_coefficient rotor_speed_max^2 = " + FormatNumber(thrust_max) +
+                                " N (must exceed mass g = " + FormatNumber(v.mass * 9.81) + " N)");
+  }
+  return v;
+}
+
 PathFollowingSpec ParsePathFollowing(const Reader& r, const YAML::Node& node) {
-  const MapView m(r, node, "path_following", {"kp", "kv", "k_R", "yaw_deg", "max_tilt_deg", "max_rate"});
+  const MapView m(r, node, "path_following",
+                  {"kp", "kv", "k_R", "yaw_deg", "max_tilt_deg", "max_rate", "ki", "integral_limit", "integral_zone"});
   PathFollowingSpec p;
   m.Number("kp", p.kp, kPositive);
   m.Number("kv", p.kv, kPositive);
@@ -445,6 +466,13 @@ PathFollowingSpec ParsePathFollowing(const Reader& r, const YAML::Node& node) {
   m.Number("yaw_deg", p.yaw_deg);
   m.Number("max_tilt_deg", p.max_tilt_deg, kTilt);
   m.Number("max_rate", p.max_rate, kPositive);
+  m.Number("ki", p.ki, kNonNegative);
+  m.Number("integral_limit", p.integral_limit, kNonNegative);
+  m.Number("integral_zone", p.integral_zone, kNonNegative);
+  // Routh–Hurwitz of s³ + kv s² + kp s + ki: the loop with integral action is stable iff ki < kp kv.
+  if (!(p.ki < p.kp * p.kv)) {
+    r.Fail(m.Path("ki"), " = " + FormatNumber(p.ki) + " (must be < kp kv = " + FormatNumber(p.kp * p.kv) + ")");
+  }
   return p;
 }
 
@@ -463,7 +491,7 @@ CoordinationSpec ParseCoordination(const Reader& r, const YAML::Node& node) {
 Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::path& origin) {
   const MapView top(r, root, "",
                     {"mission", "vehicles", "network", "obstacles", "avoidance", "simulation", "airframe",
-                     "autopilot", "path_following", "coordination"});
+                     "vehicle_model", "autopilot", "path_following", "coordination"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
 
@@ -516,6 +544,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
 
   mission.simulation = ParseSimulation(r, top.Get("simulation"));
   mission.airframe = ParseAirframe(r, top.Get("airframe"));
+  mission.vehicle_model = ParseVehicleModel(r, top.Get("vehicle_model"), mission.airframe);
   mission.autopilot = ParseAutopilot(r, top.Get("autopilot"));
   mission.path_following = ParsePathFollowing(r, top.Get("path_following"));
   mission.coordination = ParseCoordination(r, top.Get("coordination"));

@@ -15,6 +15,9 @@
 
 #include <Eigen/Core>
 
+#include "planner/core/limits.hpp"
+#include "vehicle/core/network_spec.hpp"
+
 namespace fleet::mission {
 
 class MissionError : public std::runtime_error {
@@ -30,13 +33,8 @@ struct BoundaryState {
   double flight_path_deg = 0.0;                        ///< angle above the x–y plane, (−90, 90)
 };
 
-/// Dynamic limits: planning (v_d_max, a_d_max) strictly below physical (v_max, a_max), Eq. (8).
-struct Limits {
-  double v_d_max = 6.76;  ///< [m/s]
-  double a_d_max = 4.28;  ///< [m/s²]
-  double v_max = 10.0;    ///< [m/s]
-  double a_max = 12.0;    ///< [m/s²]
-};
+/// Dynamic limits (Eq. 8): the planner's and the guidance's own type.
+using Limits = planner::Limits;
 
 struct VehicleSpec {
   std::uint16_t id = 0;  ///< ≥ 1, unique
@@ -50,26 +48,10 @@ struct VehicleSpec {
 enum class Deconfliction { kTemporal, kSpatial };
 enum class Cost { kLength, kTime };
 
-struct Topology {
-  enum class Kind { kAllToAll, kRing, kLine, kEdges };
-  Kind kind = Kind::kAllToAll;
-  std::vector<std::pair<std::uint16_t, std::uint16_t>> edges;  ///< only for kEdges; undirected
-};
-
-struct ScheduleEntry {
-  double at = 0.0;  ///< mission time the topology takes effect [s], ≥ 0, increasing
-  Topology topology;
-};
-
-struct NetworkSpec {
-  Topology topology;
-  std::vector<ScheduleEntry> schedule;  ///< optional switching topologies
-  double switch_period = 0.0;           ///< cycle the schedule every this many s (0: no cycle)
-  double loss = 0.0;                    ///< drop probability per message and link, [0, 1]
-  int delay_ticks = 0;                  ///< extra delivery delay in control ticks, ≥ 0
-  std::uint64_t seed = 1;
-  double neighbor_timeout = 0.5;        ///< a neighbour silent this long is dropped [s], > 0
-};
+// The network section fills the fault model's own types.
+using Topology = vehicle::Topology;
+using ScheduleEntry = vehicle::ScheduleEntry;
+using NetworkSpec = vehicle::NetworkSpec;
 
 struct ObstacleSpec {
   std::uint16_t id = 0;
@@ -123,6 +105,16 @@ struct AirframeSpec {
   Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};        ///< body-frame drag, F = −c ⊙ v_B [N s/m]
 };
 
+/// The vehicle's own belief of its airframe, used by its guidance (mass, thrust limit, drag
+/// feed-forward). The file's `vehicle_model:` section; every key it leaves out takes the
+/// `airframe:` value, so by default the vehicle knows the simulated airframe exactly.
+struct VehicleModelSpec {
+  double mass = AirframeSpec{}.mass;                                ///< [kg]
+  double thrust_coefficient = AirframeSpec{}.thrust_coefficient;    ///< k_f [N/(rad/s)²]
+  double rotor_speed_max = AirframeSpec{}.rotor_speed_max;          ///< [rad/s]
+  Eigen::Vector3d linear_drag = AirframeSpec{}.linear_drag;         ///< body frame [N s/m]
+};
+
 /// Inner-loop angular-rate PID (per body axis), running at physics rate.
 struct AutopilotSpec {
   Eigen::Vector3d rate_kp{20.0, 20.0, 10.0};        ///< [1/s] on rate error → angular acceleration
@@ -138,12 +130,18 @@ struct PathFollowingSpec {
   double k_R = 8.0;       ///< attitude gain → body-rate command [1/s]
   double yaw_deg = 0.0;   ///< constant heading held by the vehicle
   double max_tilt_deg = 45.0;   ///< thrust-vector tilt limit
-  double max_rate = 6.0;        ///< body-rate command limit [rad/s]
+  double max_rate = 6.0;        ///< body-rate command limit, on the vector's magnitude [rad/s]
+  double ki = 2.0;              ///< integral gain on e_p [1/s³]; < kp kv for stability
+  double integral_limit = 5.0;  ///< |ki ∫e_p| at most this [m/s²] (anti-windup)
+  double integral_zone = 1.0;   ///< integrate only while |e_p| is below this [m] (anti-windup)
 };
 
 /// Time-coordination gains of Eq. (24).
 struct CoordinationSpec {
-  double a = 2.0;        ///< consensus gain [1/s²]: every mode of a connected 3-vehicle graph decays at ≥ b/2
+  /// Consensus gain [1/s²]. A mode of Laplacian eigenvalue λ decays like the roots of
+  /// s² + b s + a λ: with a = 2, b = 3 the line of 3 (λ = 1, 3) has its slowest mode at −1/s
+  /// (roots −1, −2), all-to-all (λ = 3) decays at b/2 = 1.5/s.
+  double a = 2.0;
   double b = 3.0;        ///< speed-tracking gain [1/s]
   double epsilon = 0.5;  ///< ε in ᾱ(e_p) [m/s]
   double alpha_gain = 1.0;  ///< scale of the along-track correction ᾱ
@@ -165,6 +163,7 @@ struct Mission {
   AvoidanceSpec avoidance;
   SimulationSpec simulation;
   AirframeSpec airframe;
+  VehicleModelSpec vehicle_model;  ///< defaults to the airframe's values
   AutopilotSpec autopilot;
   PathFollowingSpec path_following;
   CoordinationSpec coordination;

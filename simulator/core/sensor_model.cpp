@@ -58,6 +58,7 @@ MeasuredState SensorModel::Measure(const RigidBodyState& truth) {
     return n;
   };
   MeasuredState& m = buffer_[next_];
+  m.age_ticks = 0;
   m.p_W = truth.p_W + draw(noise_.position);
   m.v_W = truth.v_W + draw(noise_.velocity);
   const Eigen::Vector3d delta_theta_B = draw(attitude_std_rad_);
@@ -72,7 +73,9 @@ MeasuredState SensorModel::Measure(const RigidBodyState& truth) {
   if (filled_ < buffer_.size()) ++filled_;
   // Until the ring is full, slot 0 holds the first (oldest) measurement; afterwards the slot
   // to be overwritten next is exactly k ticks old.
-  return filled_ < buffer_.size() ? buffer_[0] : buffer_[next_];
+  MeasuredState& out = filled_ < buffer_.size() ? buffer_[0] : buffer_[next_];
+  out.age_ticks = filled_ - 1;  // 0 for the newest slot, k once the ring is full
+  return out;
 }
 
 }  // namespace fleet::sim

@@ -20,6 +20,7 @@ struct MeasuredState {
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();             ///< [m/s], world frame
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< unit, body → world
   Eigen::Vector3d w_B = Eigen::Vector3d::Zero();             ///< [rad/s], body frame
+  std::size_t age_ticks = 0;  ///< how many control ticks ago it was taken (the sensor delay)
 };
 
 /// Per control tick: m = truth + noise, where p, v, w_B get independent N(0, σ²) per

@@ -53,7 +53,8 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
       run_dir_(run_dir),
       summary_(mission),
       states_(Open("states.csv", "t,id,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,ax,ay,az,alive")),
-      guidance_(Open("guidance.csv", "t,id,gamma,gamma_dot,gamma_dot_d,pcx,pcy,pcz,vcx,vcy,vcz,mode,path_error,plan_id")),
+      guidance_(Open("guidance.csv", "t,id,gamma,gamma_dot,gamma_dot_d,pcx,pcy,pcz,vcx,vcy,vcz,mode,path_error,plan_id,"
+                          "gamma_ddot,neighbours")),
       events_(Open("events.csv", "t,source,event,detail")),
       obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius")),
       participant_(domain_id, "recorder"),
@@ -73,9 +74,9 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                     }),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) {
-                           const double duration = dds_edge::TrajectoryDuration(m);
+                           ReceivedPlan plan{m.vehicle_id(), m.plan_id(), dds_edge::ToCore(m)};
                            std::lock_guard<std::mutex> lock(mutex_);
-                           plan_queue_.emplace_back(m.vehicle_id(), duration);
+                           plan_queue_.push_back(std::move(plan));
                          }) {}
 
 RecorderNode::~RecorderNode() {
@@ -100,25 +101,43 @@ void RecorderNode::WriteEvent(double t, const std::string& source, const std::st
 void RecorderNode::WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& g) {
   const auto& pc = g.p_c();
   const auto& vc = g.v_c();
-  std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u\n", g.t(), id,
-               g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
-               ModeName(g.mode()), g.path_error(), g.plan_id());
-  const bool following =
+  // neighbours: the ids whose γ_j entered this tick's law, joined by ';' (a CSV field).
+  std::string neighbours;
+  for (const std::uint16_t j : g.neighbours_used()) neighbours += (neighbours.empty() ? "" : ";") + std::to_string(j);
+  std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u,%.6f,%s\n", g.t(),
+               id, g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
+               ModeName(g.mode()), g.path_error(), g.plan_id(), g.gamma_ddot(), neighbours.c_str());
+  GuidanceRow row;
+  row.tick = g.tick();
+  row.t = g.t();
+  row.id = id;
+  row.gamma = g.gamma();
+  row.gamma_dot = g.gamma_dot();
+  row.gamma_ddot = g.gamma_ddot();
+  row.p_c_W = dds_edge::ToEigen(pc);
+  row.following =
       g.mode() == fleet::MODE_FOLLOWING || g.mode() == fleet::MODE_BRAKING || g.mode() == fleet::MODE_HOLDING;
-  summary_.AddGuidance(GuidanceRow{g.tick(), g.t(), id, g.gamma(), g.gamma_dot(), dds_edge::ToEigen(pc), following});
+  row.neighbours_used.assign(g.neighbours_used().begin(), g.neighbours_used().end());
+  summary_.AddGuidance(row);
 }
 
 void RecorderNode::Drain() {
   std::vector<fleet::SimTruth> truths;
   std::vector<fleet::Event> events;
-  std::vector<std::pair<std::uint16_t, double>> plans;
+  std::vector<ReceivedPlan> plans;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     truths.swap(truth_queue_);
     events.swap(event_queue_);
     plans.swap(plan_queue_);
   }
-  for (const auto& [id, duration] : plans) summary_.SetPlanDuration(id, duration);
+  for (ReceivedPlan& plan : plans) {
+    // Keep the newest plan per vehicle (TRANSIENT_LOCAL may deliver an older one late).
+    const auto known = plan_ids_.find(plan.id);
+    if (known != plan_ids_.end() && known->second >= plan.plan_id) continue;
+    plan_ids_[plan.id] = plan.plan_id;
+    summary_.SetTrajectory(plan.id, std::move(plan.trajectory));
+  }
   for (const fleet::SimTruth& m : truths) {
     for (const fleet::TrueState& s : m.states()) {
       const auto& p = s.p_W(); const auto& v = s.v_W(); const auto& q = s.q_WB(); const auto& w = s.w_B(); const auto& a = s.a_W();
@@ -176,9 +195,22 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
 
   const auto summary_path = run_dir_ / "summary.json";
   const auto temp_path = run_dir_ / "summary.json.tmp";
+  const auto summary_begin = Clock::now();
+  const nlohmann::json summary = summary_.ToJson();
+  spdlog::info("summary computed in {:.1f} ms",
+               std::chrono::duration<double, std::milli>(Clock::now() - summary_begin).count());
+  const nlohmann::json& n = summary["network"];
+  const auto number = [](const nlohmann::json& x, const char* format) {
+    return x.is_number() ? fmt::format(fmt::runtime(format), x.get<double>()) : std::string("n/a");
+  };
+  if (n.contains("pe_mu")) {
+    spdlog::info("network: PE-like connectivity (Eq. 23) over T = {:.3f} s: configured mu = {:.4f}, measured mu = {} "
+                 "(the neighbours the vehicles used, over {} s)", n["pe_window_T"].get<double>(),
+                 n["pe_mu"].get<double>(), number(n["measured_mu"], "{:.4f}"), number(n["measured_interval"], "{:.2f}"));
+  }
   {
     std::ofstream out(temp_path);
-    out << summary_.ToJson().dump(2) << "\n";
+    out << summary.dump(2) << "\n";
     if (!out) {
       spdlog::error("cannot write {}", summary_path.string());
       return 1;

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/dds/participant.hpp"
+#include "planner/core/trajectory.hpp"
 #include "planner/mission/mission.hpp"
 #include "simulator/recorder/run_summary.hpp"
 
@@ -50,7 +52,13 @@ class RecorderNode {
   std::mutex mutex_;
   std::vector<fleet::SimTruth> truth_queue_;
   std::vector<fleet::Event> event_queue_;
-  std::vector<std::pair<std::uint16_t, double>> plan_queue_;
+  struct ReceivedPlan {
+    std::uint16_t id = 0;
+    std::uint32_t plan_id = 0;
+    planner::Trajectory trajectory;
+  };
+  std::vector<ReceivedPlan> plan_queue_;
+  std::map<std::uint16_t, std::uint32_t> plan_ids_;  // newest plan given to the summary, per vehicle
   std::optional<double> run_end_;
   bool run_completed_ = false;
 

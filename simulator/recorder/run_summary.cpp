@@ -1,10 +1,14 @@
 #include "simulator/recorder/run_summary.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
 
+#include <Eigen/Eigenvalues>
+
+#include "planner/core/min_distance.hpp"
 #include "vehicle/core/connectivity.hpp"
 
 namespace fleet::sim {
@@ -14,6 +18,7 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 nlohmann::json NumberOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json NumberOrNull(const std::optional<double>& x) { return x ? NumberOrNull(*x) : nlohmann::json(nullptr); }
 
 struct VehicleFigures {
   double max_speed = 0.0;
@@ -21,8 +26,188 @@ struct VehicleFigures {
   double max_path_error = 0.0;
   double max_path_error_settled = 0.0;
   double final_path_error = kInfinity;
-  std::optional<double> arrival_time;  // mission time at which γ reached the plan's end
+  std::optional<double> gamma_arrival_time;  // mission time at which γ reached the plan's end
+  std::optional<double> arrival_time;        // mission time at which the vehicle reached p_f
+  double closest_to_final_point = kInfinity; // min |p − p_f| over the rows from mission start [m]
 };
+
+/// The earliest λ ∈ [0, 1] at which p(λ) = p_a + λ (p_b − p_a) is within `radius` of p_f and,
+/// when `normal` is non-zero, on or past the plane through p_f normal to it; nullopt if none.
+std::optional<double> EarliestArrivalOnChord(const Eigen::Vector3d& p_a, const Eigen::Vector3d& p_b,
+                                             const Eigen::Vector3d& p_f, const Eigen::Vector3d& normal,
+                                             double radius) {
+  const Eigen::Vector3d e = p_a - p_f;
+  const Eigen::Vector3d d = p_b - p_a;
+  double lo = 0.0, hi = 1.0;
+  // Plane: (e + λ d)·n ≥ 0, linear in λ.
+  if (normal.squaredNorm() > 0.0) {
+    const double s0 = e.dot(normal), ds = d.dot(normal);
+    if (ds > 0.0) {
+      lo = std::max(lo, -s0 / ds);
+    } else if (ds < 0.0) {
+      hi = std::min(hi, -s0 / ds);
+    } else if (s0 < 0.0) {
+      return std::nullopt;
+    }
+  }
+  // Ball: |e + λ d|² ≤ r², i.e. a λ² + 2 b λ + c ≤ 0.
+  const double a = d.squaredNorm(), b = e.dot(d), c = e.squaredNorm() - radius * radius;
+  if (a > 0.0) {
+    const double discriminant = b * b - a * c;
+    if (discriminant < 0.0) return std::nullopt;
+    const double root = std::sqrt(discriminant);
+    lo = std::max(lo, (-b - root) / a);
+    hi = std::min(hi, (-b + root) / a);
+  } else if (c > 0.0) {
+    return std::nullopt;
+  }
+  if (lo > hi) return std::nullopt;
+  return lo;
+}
+
+/// Vehicle arrival (see RunSummary::ToJson) on the time-ordered rows of one vehicle from
+/// mission start on: simulation time, or nullopt. Updates `closest` [m].
+std::optional<double> VehicleArrival(const std::vector<const TruthRow*>& rows, const planner::Trajectory& trajectory,
+                                     double* closest) {
+  const planner::TrajectoryPoint end = trajectory.Evaluate(trajectory.duration());
+  const Eigen::Vector3d normal =
+      end.v_W.norm() > RunSummary::kRestSpeed ? Eigen::Vector3d(end.v_W.normalized()) : Eigen::Vector3d::Zero();
+  std::optional<double> arrival;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const TruthRow& row = *rows[k];
+    *closest = std::min(*closest, (row.p_W - end.p_W).norm());
+    if (arrival) continue;
+    const TruthRow& previous = *rows[k > 0 ? k - 1 : 0];  // the first row: a chord of length 0
+    if (const auto lambda = EarliestArrivalOnChord(previous.p_W, row.p_W, end.p_W, normal, RunSummary::kArrivalRadius)) {
+      arrival = previous.t + *lambda * (row.t - previous.t);
+    }
+  }
+  return arrival;
+}
+
+/// τ(p): the planning time [s] ∈ [0, T] of the point of a trajectory nearest p, exactly: the
+/// certified minimum distance over each segment's spatial curve gives ζ, and the segment's
+/// timing law ζ(t_d) (Eq. 5, monotone since θ_k ≥ 0) is inverted by bisection.
+class ProgressMap {
+ public:
+  explicit ProgressMap(const planner::Trajectory& trajectory) {
+    double start = 0.0;
+    for (const planner::Segment& s : trajectory.segments()) {
+      Piece piece;
+      piece.spatial.resize(3, 6);
+      for (int k = 0; k < 6; ++k) piece.spatial.col(k) = s.spatial[static_cast<std::size_t>(k)];
+      piece.start = start;
+      piece.duration = s.duration;
+      // ζ(τ) = Σ_j c_j b³_j(τ), c = (T/3)(0, θ₀, θ₀+θ₁, θ₀+θ₁+θ₂)   (Eq. 5)
+      const auto& th = s.timing;
+      piece.zeta = {0.0, s.duration * th[0] / 3.0, s.duration * (th[0] + th[1]) / 3.0,
+                    s.duration * (th[0] + th[1] + th[2]) / 3.0};
+      pieces_.push_back(piece);
+      start += s.duration;
+    }
+  }
+
+  double operator()(const Eigen::Vector3d& p_W) const {
+    double best = kInfinity, t_d = 0.0;
+    for (const Piece& piece : pieces_) {
+      const planner::PointDistance d =
+          planner::MinDistanceToPoint(piece.spatial, p_W, RunSummary::kProgressDistanceTolerance);
+      if (d.distance_upper < best) {
+        best = d.distance_upper;
+        t_d = piece.start + piece.duration * InverseTiming(piece, d.s);
+      }
+    }
+    return t_d;
+  }
+
+ private:
+  struct Piece {
+    Eigen::Matrix3Xd spatial;  // P_0..P_5 [m]
+    double start = 0.0;        // planning time of the segment's start [s]
+    double duration = 0.0;     // T [s]
+    std::array<double, 4> zeta{};
+  };
+
+  static double Zeta(const Piece& piece, double tau) {
+    const double r = 1.0 - tau;
+    const auto& c = piece.zeta;
+    return c[1] * 3.0 * tau * r * r + c[2] * 3.0 * tau * tau * r + c[3] * tau * tau * tau;
+  }
+
+  // The smallest τ ∈ [0, 1] with ζ(τ) ≥ zeta, to kProgressTimeTolerance / T.
+  static double InverseTiming(const Piece& piece, double zeta) {
+    if (zeta <= 0.0) return 0.0;
+    if (zeta >= piece.zeta[3]) return 1.0;
+    double lo = 0.0, hi = 1.0;
+    while ((hi - lo) * piece.duration > RunSummary::kProgressTimeTolerance) {
+      const double mid = 0.5 * (lo + hi);
+      (Zeta(piece, mid) < zeta ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+
+  std::vector<Piece> pieces_;
+};
+
+/// sqrt(Σ_{i<j} (x_i − x_j)²) over the values given (Eq. 26 for N vehicles).
+double DisagreementNorm(const std::vector<double>& x) {
+  double sum = 0.0;
+  for (std::size_t a = 0; a < x.size(); ++a) {
+    for (std::size_t b = a + 1; b < x.size(); ++b) sum += (x[a] - x[b]) * (x[a] - x[b]);
+  }
+  return std::sqrt(sum);
+}
+
+/// μ(T) of Eq. 23, min over the windows [t, t+T] inside [0, horizon] of λ_min((1/(N T))
+/// ∫_t^{t+T} Q L(s) Qᵀ ds), for the piecewise-constant graph `pieces` (pieces[0].start = 0;
+/// each holds until the next start, the last until `horizon`). Exact, as vehicle::PeLevel:
+/// between the t at which t or t+T meets a piece start the integral is affine in t and λ_min
+/// is concave, so the minimum is at one of those t or at an end of [0, horizon − T].
+/// Precondition: horizon ≥ T > 0. N < 2: 1 (vacuous), as vehicle::PeLevel.
+double PeLevelWithin(const std::vector<vehicle::GraphPiece>& pieces, double horizon, double T) {
+  const int n = static_cast<int>(pieces.front().adjacency.rows());
+  if (n < 2) return 1.0;
+  const Eigen::MatrixXd q = vehicle::ConsensusProjector(n);
+  // Prefix integrals ∫_0^{start_k} L.
+  std::vector<Eigen::MatrixXd> laplacians, prefix;
+  std::vector<double> starts;
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    if (k > 0) sum += (pieces[k].start - pieces[k - 1].start) * laplacians.back();
+    laplacians.push_back(vehicle::Laplacian(pieces[k].adjacency));
+    prefix.push_back(sum);
+    starts.push_back(pieces[k].start);
+  }
+  const auto integral = [&](double x) -> Eigen::MatrixXd {
+    const auto it = std::upper_bound(starts.begin(), starts.end(), x);
+    const std::size_t k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - starts.begin()) - 1));
+    return prefix[k] + (x - starts[k]) * laplacians[k];
+  };
+  const double last_start = std::max(0.0, horizon - T);
+  std::vector<double> candidates{0.0, last_start};
+  for (const double s : starts) {
+    for (const double t : {s, s - T}) {
+      if (t > 0.0 && t < last_start) candidates.push_back(t);
+    }
+  }
+  double mu = kInfinity;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
+  for (const double t : candidates) {
+    const Eigen::MatrixXd m = q * (integral(t + T) - integral(t)) * q.transpose() / (n * T);  // Eq. (23)
+    solver.compute(m, Eigen::EigenvaluesOnly);
+    mu = std::min(mu, solver.eigenvalues()(0));
+  }
+  return std::max(0.0, mu);
+}
+
+/// The simulator's row period [s] (sim_node's RecordEvery): every control tick, or
+/// record_period rounded to whole ticks.
+double RowPeriod(const mission::SimulationSpec& simulation) {
+  if (simulation.record_period <= 0.0) return simulation.dt_ctrl;
+  return simulation.dt_ctrl * static_cast<double>(std::max<long long>(1, std::llround(simulation.record_period / simulation.dt_ctrl)));
+}
+
+std::uint64_t TruthKey(std::uint64_t tick, std::uint16_t id) { return (tick << 16) | id; }
 
 }  // namespace
 
@@ -30,6 +215,14 @@ RunSummary::RunSummary(const mission::Mission& mission) : mission_(mission) {}
 
 void RunSummary::AddTruth(const TruthRow& row) { truth_.push_back(row); }
 void RunSummary::AddGuidance(const GuidanceRow& row) { guidance_.push_back(row); }
+
+void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory) {
+  if (trajectory.empty()) {
+    trajectories_.erase(id);
+  } else {
+    trajectories_[id] = std::move(trajectory);
+  }
+}
 
 nlohmann::json RunSummary::NetworkReport() const {
   std::vector<std::uint16_t> ids;
@@ -51,75 +244,123 @@ nlohmann::json RunSummary::ToJson() const {
   const double start = mission_.simulation.start_time;
   std::map<std::uint16_t, VehicleFigures> figures;
   for (const auto& v : mission_.vehicles) figures[v.id];
+  const auto lost_at = [&](std::uint16_t id) {
+    const auto it = lost_.find(id);
+    return it == lost_.end() ? kInfinity : it->second;
+  };
+  // A vehicle takes part in the coordination while alive, before its loss.
+  const auto flying = [&](std::uint16_t id, double t, bool alive) { return alive && t < lost_at(id); };
 
-  // Truth, grouped by tick: speeds, accelerations, inter-vehicle distances.
-  std::unordered_map<std::uint64_t, std::unordered_map<std::uint16_t, const TruthRow*>> truth_by_tick;
+  // Truth in (tick, id) order; duplicates of a (tick, id) are dropped.
+  std::vector<const TruthRow*> rows;
+  rows.reserve(truth_.size());
+  for (const TruthRow& r : truth_) rows.push_back(&r);
+  std::stable_sort(rows.begin(), rows.end(), [](const TruthRow* a, const TruthRow* b) {
+    return a->tick != b->tick ? a->tick < b->tick : a->id < b->id;
+  });
+  rows.erase(std::unique(rows.begin(), rows.end(),
+                         [](const TruthRow* a, const TruthRow* b) { return a->tick == b->tick && a->id == b->id; }),
+             rows.end());
+  std::unordered_map<std::uint64_t, const TruthRow*> truth_of;  // by TruthKey(tick, id)
+  truth_of.reserve(rows.size());
+  for (const TruthRow* r : rows) truth_of.emplace(TruthKey(r->tick, r->id), r);
+
+  // The window of the speed and acceleration figures: mission start to run end (or last row).
+  double last_row_t = -kInfinity;
+  for (const TruthRow* r : rows) last_row_t = std::max(last_row_t, r->t);
+  const double window_to = run_end_ ? *run_end_ : std::isfinite(last_row_t) ? last_row_t : kInfinity;
+
+  // Per tick: speeds, accelerations, inter-vehicle distances (every row, alive or not: the
+  // simulator flies a lost vehicle on), progress.
+  std::map<std::uint16_t, ProgressMap> progress_maps;
+  for (const auto& [id, trajectory] : trajectories_) progress_maps.emplace(id, ProgressMap(trajectory));
+  std::map<std::uint16_t, std::vector<const TruthRow*>> rows_of;  // from mission start, by time
   double min_distance = kInfinity, min_distance_t = 0.0;
   std::pair<int, int> min_pair{0, 0};
-  {
-    std::size_t i = 0;
-    while (i < truth_.size()) {
-      std::size_t j = i;
-      while (j < truth_.size() && truth_[j].tick == truth_[i].tick) ++j;
-      auto& by_id = truth_by_tick[truth_[i].tick];
-      for (std::size_t a = i; a < j; ++a) {
-        const TruthRow& r = truth_[a];
-        by_id[r.id] = &r;
-        if (!r.alive) continue;
-        auto& f = figures[r.id];
-        f.max_speed = std::max(f.max_speed, r.v_W.norm());
-        if (r.t >= start) f.max_acceleration = std::max(f.max_acceleration, r.a_W.norm());
-        for (std::size_t b = a + 1; b < j; ++b) {
-          if (!truth_[b].alive) continue;
-          const double d = (r.p_W - truth_[b].p_W).norm();
-          if (d < min_distance) {
-            min_distance = d;
-            min_distance_t = r.t;
-            min_pair = {r.id, truth_[b].id};
-          }
+  double max_progress_error = 0.0, final_progress_error = 0.0;
+  int progress_ticks = 0;
+  std::vector<double> progress;
+  for (std::size_t i = 0; i < rows.size();) {
+    std::size_t j = i;
+    while (j < rows.size() && rows[j]->tick == rows[i]->tick) ++j;
+    progress.clear();
+    for (std::size_t a = i; a < j; ++a) {
+      const TruthRow& r = *rows[a];
+      for (std::size_t b = a + 1; b < j; ++b) {
+        const double d = (r.p_W - rows[b]->p_W).norm();
+        if (d < min_distance) {
+          min_distance = d;
+          min_distance_t = r.t;
+          min_pair = {r.id, rows[b]->id};
         }
       }
-      i = j;
+      if (r.t < start) continue;
+      rows_of[r.id].push_back(&r);
+      if (r.alive && r.t <= window_to) {
+        auto& f = figures[r.id];
+        f.max_speed = std::max(f.max_speed, r.v_W.norm());
+        f.max_acceleration = std::max(f.max_acceleration, r.a_W.norm());
+      }
+      if (const auto m = progress_maps.find(r.id); m != progress_maps.end() && flying(r.id, r.t, r.alive)) {
+        progress.push_back(m->second(r.p_W));
+      }
+    }
+    if (progress.size() >= 2) {
+      final_progress_error = DisagreementNorm(progress);
+      max_progress_error = std::max(max_progress_error, final_progress_error);
+      ++progress_ticks;
+    }
+    i = j;
+  }
+  for (auto& [id, vehicle_rows] : rows_of) {
+    std::stable_sort(vehicle_rows.begin(), vehicle_rows.end(),
+                     [](const TruthRow* a, const TruthRow* b) { return a->t < b->t; });
+    if (const auto plan = trajectories_.find(id); plan != trajectories_.end()) {
+      auto& f = figures[id];
+      if (const auto t = VehicleArrival(vehicle_rows, plan->second, &f.closest_to_final_point)) f.arrival_time = *t - start;
     }
   }
 
-  // Guidance joined with the truth of the same tick: path-following error, arrival, coordination.
+  // Guidance joined with the truth of the same tick: path-following error, γ arrival,
+  // coordination, the graph actually used.
   std::map<std::uint64_t, std::map<std::uint16_t, double>> gamma_by_tick;
   std::map<std::uint64_t, double> t_of_tick;
+  std::map<std::uint64_t, std::vector<const GuidanceRow*>> guidance_by_tick;  // from mission start
   for (const GuidanceRow& g : guidance_) {
     auto& f = figures[g.id];
-    const auto tick_it = truth_by_tick.find(g.tick);
-    if (g.following && tick_it != truth_by_tick.end()) {
-      if (const auto it = tick_it->second.find(g.id); it != tick_it->second.end() && it->second->alive) {
+    if (g.following) {
+      if (const auto it = truth_of.find(TruthKey(g.tick, g.id)); it != truth_of.end() && it->second->alive) {
         const double e = (g.p_c_W - it->second->p_W).norm();
         f.max_path_error = std::max(f.max_path_error, e);
         if (g.t - start >= kSettleTime) f.max_path_error_settled = std::max(f.max_path_error_settled, e);
         f.final_path_error = e;
       }
     }
-    if (const auto d = plan_durations_.find(g.id); d != plan_durations_.end() && !f.arrival_time &&
-                                                  g.following && g.gamma >= d->second - 1e-9) {
-      f.arrival_time = g.t - start;
+    if (const auto plan = trajectories_.find(g.id); plan != trajectories_.end() && !f.gamma_arrival_time &&
+                                                    g.following && g.gamma >= plan->second.duration() - 1e-9) {
+      f.gamma_arrival_time = g.t - start;
     }
-    if (g.t >= start && !lost_.count(g.id)) {
-      gamma_by_tick[g.tick][g.id] = g.gamma;
-      t_of_tick[g.tick] = g.t;
+    if (g.t >= start) {
+      guidance_by_tick[g.tick].push_back(&g);
+      if (g.t < lost_at(g.id)) {
+        gamma_by_tick[g.tick][g.id] = g.gamma;
+        t_of_tick[g.tick] = g.t;
+      }
     }
   }
-  // Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), over the ticks where every vehicle alive
-  // at the end reported.
-  const std::size_t expected = mission_.vehicles.size() - lost_.size();
+  // Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), over every tick with ≥ 2 reporters.
   double max_coordination_error = 0.0, final_coordination_error = 0.0;
+  int coordination_ticks = 0;
   std::vector<std::pair<double, double>> coordination_series;  // (mission time, error)
-  for (const auto& [tick, gammas] : gamma_by_tick) {
-    if (gammas.size() < expected || expected < 2) continue;
-    double sum = 0.0;
-    for (auto a = gammas.begin(); a != gammas.end(); ++a) {
-      for (auto b = std::next(a); b != gammas.end(); ++b) sum += (a->second - b->second) * (a->second - b->second);
-    }
-    const double e = std::sqrt(sum);
+  std::vector<double> gammas;
+  for (const auto& [tick, by_id] : gamma_by_tick) {
+    if (by_id.size() < 2) continue;
+    gammas.clear();
+    for (const auto& [id, gamma] : by_id) gammas.push_back(gamma);
+    const double e = DisagreementNorm(gammas);
     max_coordination_error = std::max(max_coordination_error, e);
     final_coordination_error = e;
+    ++coordination_ticks;
     coordination_series.emplace_back(t_of_tick[tick] - start, e);
   }
   // Measured convergence rate: 1 / (time from the peak of the error to 1/e of it).
@@ -136,51 +377,115 @@ nlohmann::json RunSummary::ToJson() const {
     }
   }
 
+  // The graph the vehicles actually used (Eq. 23 on it): per tick A_ij = (used_ij + used_ji)/2
+  // over the mission's vehicles (a lost or silent vehicle: no links of its own), each tick's
+  // graph holding until the next recorded tick, the last one for one row period.
+  nlohmann::json network = NetworkReport();
+  std::optional<double> measured_mu, measured_interval;
+  std::size_t measured_pieces = 0;
+  if (!guidance_by_tick.empty()) {
+    std::map<std::uint16_t, int> index_of;
+    for (const auto& v : mission_.vehicles) index_of.emplace(v.id, static_cast<int>(index_of.size()));
+    const int n = static_cast<int>(index_of.size());
+    std::vector<vehicle::GraphPiece> pieces;
+    Eigen::MatrixXd used(n, n);
+    double last_t = start;
+    for (const auto& [tick, tick_rows] : guidance_by_tick) {
+      used.setZero();
+      for (const GuidanceRow* g : tick_rows) {
+        const auto i = index_of.find(g->id);
+        if (i == index_of.end()) continue;
+        for (const std::uint16_t neighbour : g->neighbours_used) {
+          const auto j = index_of.find(neighbour);
+          if (j != index_of.end() && j->second != i->second) used(i->second, j->second) = 1.0;
+        }
+      }
+      const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
+      last_t = tick_rows.front()->t;
+      if (pieces.empty() || pieces.back().adjacency != adjacency) {
+        pieces.push_back({pieces.empty() ? 0.0 : last_t - start, adjacency});
+      }
+    }
+    measured_pieces = pieces.size();
+    measured_interval = last_t - start + RowPeriod(mission_.simulation);
+    if (network.contains("pe_window_T")) {
+      const double T = network["pe_window_T"].get<double>();
+      if (*measured_interval >= T - 1e-9) measured_mu = PeLevelWithin(pieces, *measured_interval, T);
+    }
+  }
+
   nlohmann::json vehicles = nlohmann::json::array();
   bool all_arrived = true;
   double max_path_error_settled = 0.0, max_speed = 0.0, max_acceleration = 0.0;
   double first_arrival = kInfinity, last_arrival = -kInfinity;
+  double first_gamma_arrival = kInfinity, last_gamma_arrival = -kInfinity;
   for (const auto& [id, f] : figures) {
     const bool lost = lost_.count(id) > 0;
-    const double planned = plan_durations_.count(id) ? plan_durations_.at(id) : kInfinity;
-    nlohmann::json v = {{"id", id},
-                        {"lost", lost},
-                        {"planned_duration", NumberOrNull(planned)},
-                        {"arrival_time", f.arrival_time ? nlohmann::json(*f.arrival_time) : nlohmann::json(nullptr)},
-                        {"arrival_delay", f.arrival_time ? NumberOrNull(*f.arrival_time - planned) : nlohmann::json(nullptr)},
-                        {"max_path_error", f.max_path_error},
-                        {"max_path_error_after_settle", f.max_path_error_settled},
-                        {"final_path_error", NumberOrNull(f.final_path_error)},
-                        {"max_speed", f.max_speed},
-                        {"max_acceleration", f.max_acceleration}};
+    const auto plan = trajectories_.find(id);
+    const double planned = plan != trajectories_.end() ? plan->second.duration() : kInfinity;
+    nlohmann::json v = {
+        {"id", id},
+        {"lost", lost},
+        {"planned_duration", NumberOrNull(planned)},
+        {"arrival_time", NumberOrNull(f.arrival_time)},
+        {"arrival_delay", f.arrival_time ? NumberOrNull(*f.arrival_time - planned) : nlohmann::json(nullptr)},
+        {"closest_to_final_point", NumberOrNull(f.closest_to_final_point)},
+        {"gamma_arrival_time", NumberOrNull(f.gamma_arrival_time)},
+        {"gamma_arrival_delay",
+         f.gamma_arrival_time ? NumberOrNull(*f.gamma_arrival_time - planned) : nlohmann::json(nullptr)},
+        {"max_path_error", f.max_path_error},
+        {"max_path_error_after_settle", f.max_path_error_settled},
+        {"final_path_error", NumberOrNull(f.final_path_error)},
+        {"max_speed", f.max_speed},
+        {"max_acceleration", f.max_acceleration}};
+    if (plan != trajectories_.end()) {
+      const Eigen::Vector3d p_f = plan->second.Evaluate(planned).p_W;
+      v["final_point"] = {p_f.x(), p_f.y(), p_f.z()};
+    } else {
+      v["final_point"] = nullptr;
+    }
     if (lost) v["lost_at"] = lost_.at(id);
     vehicles.push_back(v);
+    if (f.arrival_time) {
+      first_arrival = std::min(first_arrival, *f.arrival_time);
+      last_arrival = std::max(last_arrival, *f.arrival_time);
+    }
+    if (f.gamma_arrival_time) {
+      first_gamma_arrival = std::min(first_gamma_arrival, *f.gamma_arrival_time);
+      last_gamma_arrival = std::max(last_gamma_arrival, *f.gamma_arrival_time);
+    }
     if (lost) continue;
     all_arrived = all_arrived && f.arrival_time.has_value();
     max_path_error_settled = std::max(max_path_error_settled, f.max_path_error_settled);
     max_speed = std::max(max_speed, f.max_speed);
     max_acceleration = std::max(max_acceleration, f.max_acceleration);
-    if (f.arrival_time) {
-      first_arrival = std::min(first_arrival, *f.arrival_time);
-      last_arrival = std::max(last_arrival, *f.arrival_time);
-    }
   }
   const bool separation_ok = !(min_distance < mission_.E);
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [id, t] : lost_) lost.push_back({{"id", id}, {"t", t}});
+  const auto spread = [](double first, double last) {
+    return std::isfinite(first) ? nlohmann::json(last - first) : nlohmann::json(nullptr);
+  };
 
   nlohmann::json summary = {
       {"mission", mission_.name},
       {"completed", completed_},
-      {"run_end", run_end_ ? nlohmann::json(*run_end_) : nlohmann::json(nullptr)},
+      {"run_end", NumberOrNull(run_end_)},
       {"mission_start", start},
       {"settle_time", kSettleTime},
+      {"figures_window", {{"from", start}, {"to", NumberOrNull(window_to)}}},
       {"min_inter_vehicle_distance", NumberOrNull(min_distance)},
       {"min_inter_vehicle_distance_at", {{"t", min_distance_t}, {"pair", {min_pair.first, min_pair.second}}}},
       {"required_separation", mission_.E},
       {"max_coordination_error", max_coordination_error},
       {"final_coordination_error", final_coordination_error},
-      {"arrival_spread", std::isfinite(first_arrival) ? nlohmann::json(last_arrival - first_arrival) : nlohmann::json(nullptr)},
+      {"coordination_ticks_used", coordination_ticks},
+      {"max_progress_error", max_progress_error},
+      {"final_progress_error", final_progress_error},
+      {"progress_ticks_used", progress_ticks},
+      {"arrival_radius", kArrivalRadius},
+      {"arrival_spread", spread(first_arrival, last_arrival)},
+      {"gamma_arrival_spread", spread(first_gamma_arrival, last_gamma_arrival)},
       {"max_path_error_after_settle", max_path_error_settled},
       {"max_speed", max_speed},
       {"max_acceleration", max_acceleration},
@@ -188,8 +493,11 @@ nlohmann::json RunSummary::ToJson() const {
       {"vehicles_lost", lost},
       {"vehicles", vehicles},
   };
-  summary["network"] = NetworkReport();
-  summary["network"]["measured_rate"] = measured_rate ? nlohmann::json(*measured_rate) : nlohmann::json(nullptr);
+  network["measured_rate"] = NumberOrNull(measured_rate);
+  network["measured_mu"] = NumberOrNull(measured_mu);
+  network["measured_interval"] = NumberOrNull(measured_interval);
+  network["measured_graph_pieces"] = measured_pieces;
+  summary["network"] = network;
   summary["verdicts"] = {{"separation_ok", separation_ok},
                          {"all_arrived", all_arrived},
                          {"no_vehicle_lost", lost_.empty()},

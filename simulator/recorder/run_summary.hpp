@@ -1,6 +1,9 @@
 #pragma once
 /// The mission's figures, computed from what the recorder saw (DESIGN.md, summary.json).
 /// Plain C++: fed rows, asked for the JSON at the end.
+///
+/// Times in the JSON are mission time (t − mission start) unless a field says otherwise
+/// ("run_end", "lost_at", "min_inter_vehicle_distance_at.t" are simulation time).
 
 #include <cstdint>
 #include <map>
@@ -11,44 +14,81 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "planner/core/trajectory.hpp"
 #include "planner/mission/mission.hpp"
 
 namespace fleet::sim {
 
+/// One true simulator state. The simulator keeps sending rows for a lost vehicle (alive =
+/// false, hovering on its failsafe), so a row exists for every vehicle it flies.
 struct TruthRow {
   std::uint64_t tick = 0;
-  double t = 0.0;
+  double t = 0.0;                                   ///< simulation time [s]
   std::uint16_t id = 0;
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();    ///< [m], world
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    ///< [m/s], world
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();    ///< [m/s²], world
   bool alive = true;
 };
 
+/// One vehicle's guidance state at a tick.
 struct GuidanceRow {
   std::uint64_t tick = 0;
-  double t = 0.0;
+  double t = 0.0;                                   ///< simulation time [s]
   std::uint16_t id = 0;
-  double gamma = 0.0;
-  double gamma_dot = 1.0;
-  Eigen::Vector3d p_c_W = Eigen::Vector3d::Zero();
+  double gamma = 0.0;                               ///< virtual time [s]
+  double gamma_dot = 1.0;                           ///< [-]
+  double gamma_ddot = 0.0;                          ///< [1/s], applied over this tick (Eq. 24)
+  Eigen::Vector3d p_c_W = Eigen::Vector3d::Zero();  ///< virtual target [m], world
   bool following = false;  ///< the target is on the trajectory or past its end (not waiting)
+  std::vector<std::uint16_t> neighbours_used;  ///< ids whose γ_j entered this tick's law (Eq. 24)
 };
 
 class RunSummary {
  public:
   /// Time after mission start from which the path-following error counts as settled [s].
   static constexpr double kSettleTime = 4.0;
+  /// A vehicle has arrived once its true position is this close to its final point [m]
+  /// (and, for a plan that ends moving, has crossed the plane through it normal to v_f).
+  static constexpr double kArrivalRadius = 0.5;
+  /// Below this final speed [m/s] the plan ends at rest: arrival needs the radius only.
+  static constexpr double kRestSpeed = 0.1;
+  /// Absolute tolerance of the certified point–curve distance used to find the nearest point
+  /// of the trajectory to the true position [m] (planner/core/min_distance.hpp). Far below
+  /// the positions' own accuracy, far above its ~1e-12 × coordinate convergence floor.
+  static constexpr double kProgressDistanceTolerance = 1e-6;
+  /// The timing law ζ(t_d) is inverted to this accuracy in planning time [s].
+  static constexpr double kProgressTimeTolerance = 1e-9;
 
   explicit RunSummary(const mission::Mission& mission);
 
   void AddTruth(const TruthRow& row);
   void AddGuidance(const GuidanceRow& row);
-  void SetPlanDuration(std::uint16_t id, double duration) { plan_durations_[id] = duration; }
+  /// The plan vehicle `id` flies (the newest one: a later call replaces an earlier one).
+  /// Its final point p_f = trajectory.Evaluate(duration).p_W defines the vehicle's arrival;
+  /// its curves define the vehicle's progress τ_i. An empty trajectory clears the plan.
+  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory);
+  /// Vehicle `id` was declared lost at simulation time t [s] (the first call counts).
   void AddLost(std::uint16_t id, double t) { lost_.emplace(id, t); }
+  /// The simulator's run_end at simulation time t [s].
   void SetRunEnd(double t, bool completed) { run_end_ = t; completed_ = completed; }
 
-  /// The summary.json document.
+  /// The summary.json document:
+  ///  • arrival: the first time the TRUE position is within kArrivalRadius of p_f and has
+  ///    crossed the plane through p_f normal to v_f (|v_f| > kRestSpeed; else the radius
+  ///    only), on the straight lines between consecutive truth rows; beside it the virtual
+  ///    time's arrival (first following guidance row with γ ≥ duration);
+  ///  • separation over every truth row, alive or not;
+  ///  • coordination error (Eq. 26) sqrt(Σ_{i<j} (γ_i − γ_j)²) over every tick from mission
+  ///    start with ≥ 2 reporting vehicles, a lost vehicle's γ up to its loss;
+  ///  • progress error sqrt(Σ_{i<j} (τ_i − τ_j)²), τ_i ∈ [0, T_i] the planning time of the
+  ///    point of vehicle i's trajectory nearest its true position, over the ticks from
+  ///    mission start with ≥ 2 vehicles flying (alive, before their loss);
+  ///  • max speed and acceleration over figures_window = [mission start, run end];
+  ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from mission
+  ///    start A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
+  ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
+  ///    interval; null without guidance rows from mission start or if that interval < T.
   nlohmann::json ToJson() const;
 
   /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's
@@ -59,7 +99,7 @@ class RunSummary {
   const mission::Mission& mission_;
   std::vector<TruthRow> truth_;
   std::vector<GuidanceRow> guidance_;
-  std::map<std::uint16_t, double> plan_durations_;
+  std::map<std::uint16_t, planner::Trajectory> trajectories_;
   std::map<std::uint16_t, double> lost_;
   std::optional<double> run_end_;
   bool completed_ = false;

@@ -106,14 +106,14 @@ void CheckRateArguments(double a, double b, double T) {
 
 }  // namespace
 
-std::optional<std::string> CheckTopology(const mission::Topology& topology,
+std::optional<std::string> CheckTopology(const Topology& topology,
                                          const std::vector<std::uint16_t>& ids) {
   for (std::size_t i = 0; i < ids.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (ids[i] == ids[j]) return "vehicle id " + std::to_string(ids[i]) + " given twice";
     }
   }
-  if (topology.kind != mission::Topology::Kind::kEdges) return std::nullopt;
+  if (topology.kind != Topology::Kind::kEdges) return std::nullopt;
   for (std::size_t e = 0; e < topology.edges.size(); ++e) {
     const auto [i, j] = topology.edges[e];
     const std::string edge = "edges[" + std::to_string(e) + "] = [" + std::to_string(i) + ", " +
@@ -124,7 +124,7 @@ std::optional<std::string> CheckTopology(const mission::Topology& topology,
   return std::nullopt;
 }
 
-Eigen::MatrixXd AdjacencyMatrix(const mission::Topology& topology,
+Eigen::MatrixXd AdjacencyMatrix(const Topology& topology,
                                 const std::vector<std::uint16_t>& ids) {
   if (auto why = CheckTopology(topology, ids)) throw std::invalid_argument("topology: " + *why);
   const int n = static_cast<int>(ids.size());
@@ -137,7 +137,7 @@ Eigen::MatrixXd AdjacencyMatrix(const mission::Topology& topology,
     adjacency(i, j) = 1.0;
     adjacency(j, i) = 1.0;
   };
-  using Kind = mission::Topology::Kind;
+  using Kind = Topology::Kind;
   switch (topology.kind) {
     case Kind::kAllToAll:
       for (int i = 0; i < n; ++i) {
@@ -174,7 +174,7 @@ Eigen::MatrixXd ConsensusProjector(int n) {
   return q;
 }
 
-GraphSchedule GraphScheduleFromNetwork(const mission::NetworkSpec& network,
+GraphSchedule GraphScheduleFromNetwork(const NetworkSpec& network,
                                        const std::vector<std::uint16_t>& ids) {
   if (ids.empty()) throw std::invalid_argument("network: no vehicles");
   if (!std::isfinite(network.loss) || network.loss < 0.0 || network.loss > 1.0) {
@@ -190,7 +190,7 @@ GraphSchedule GraphScheduleFromNetwork(const mission::NetworkSpec& network,
     schedule.pieces.push_back({0.0, weight * AdjacencyMatrix(network.topology, ids)});
   }
   for (std::size_t i = 0; i < network.schedule.size(); ++i) {
-    const mission::ScheduleEntry& entry = network.schedule[i];
+    const ScheduleEntry& entry = network.schedule[i];
     const std::string where = "network.schedule[" + std::to_string(i) + "]";
     if (!std::isfinite(entry.at) || entry.at < 0.0 || (i > 0 && entry.at < network.schedule[i - 1].at)) {
       throw std::invalid_argument(where + ".at = " + std::to_string(entry.at) +

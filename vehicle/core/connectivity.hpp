@@ -11,20 +11,20 @@
 
 #include <Eigen/Core>
 
-#include "planner/mission/mission.hpp"
+#include "vehicle/core/network_spec.hpp"
 
 namespace fleet::vehicle {
 
 /// Why `topology` cannot be built on the vehicles `ids` (unique ids; an edge naming an unknown
 /// id or joining a vehicle to itself), or nullopt if it can.
-std::optional<std::string> CheckTopology(const mission::Topology& topology,
+std::optional<std::string> CheckTopology(const Topology& topology,
                                          const std::vector<std::uint16_t>& ids);
 
 /// The symmetric 0/1 adjacency matrix of `topology` over the vehicles `ids`; row/column k is
 /// ids[k] (in the order given). all_to_all: every pair; ring: consecutive ids in increasing id
 /// order, closed (for 2 vehicles the single link, for 1 none); line: the same, open; edges: the
 /// listed undirected links. Throws std::invalid_argument if CheckTopology fails.
-Eigen::MatrixXd AdjacencyMatrix(const mission::Topology& topology,
+Eigen::MatrixXd AdjacencyMatrix(const Topology& topology,
                                 const std::vector<std::uint16_t>& ids);
 
 /// Graph Laplacian L = D − A of a symmetric non-negative (weighted) adjacency matrix.
@@ -51,7 +51,7 @@ struct GraphSchedule {
 /// NetworkFaultModel: within each cycle, before the first schedule entry the base topology
 /// holds; entries replace it at their `at`), every link weighted by the expected delivery
 /// ratio 1 − loss (the expected Laplacian is (1 − p) L). Throws like NetworkFaultModel.
-GraphSchedule GraphScheduleFromNetwork(const mission::NetworkSpec& network,
+GraphSchedule GraphScheduleFromNetwork(const NetworkSpec& network,
                                        const std::vector<std::uint16_t>& ids);
 
 /// The PE level (Eq. 23) for the window length T > 0 [s]:

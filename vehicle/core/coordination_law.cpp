@@ -17,7 +17,7 @@ std::string Describe(const char* name, double value, const char* rule) {
 
 }  // namespace
 
-VirtualTimeLimits VirtualTimeLimits::FromLimits(const mission::Limits& limits) {
+VirtualTimeLimits VirtualTimeLimits::FromLimits(const planner::Limits& limits) {
   const double v_d_max = limits.v_d_max;
   const double a_d_max = limits.a_d_max;
   const double v_max = limits.v_max;
@@ -42,18 +42,6 @@ VirtualTimeLimits VirtualTimeLimits::FromLimits(const mission::Limits& limits) {
     out.gamma_dot_max_reduced = true;
   }
   return out;
-}
-
-CoordinationParams CoordinationParams::FromSpecs(const mission::CoordinationSpec& spec,
-                                                 const mission::Limits& limits) {
-  CoordinationParams params;
-  params.a = spec.a;
-  params.b = spec.b;
-  params.epsilon = spec.epsilon;
-  params.alpha_gain = spec.alpha_gain;
-  params.enabled = spec.enabled;
-  params.limits = VirtualTimeLimits::FromLimits(limits);
-  return params;
 }
 
 CoordinationLaw::CoordinationLaw(const CoordinationParams& params) : params_(params) {
@@ -152,10 +140,14 @@ CoordinationOutput CoordinationLaw::Step(const VirtualTime& own, const Coordinat
     gamma_dot_new = bound;
     gamma_ddot_end = 0.0;
     out.gamma_dot_saturated = true;
+    out.gamma_ddot = t_hit > 0.0 ? gamma_ddot : 0.0;  // 0: pushed against the bound from the start
   } else if ((gamma_dot_new == l.gamma_dot_max && gamma_ddot > 0.0) ||
              (gamma_dot_new == l.gamma_dot_min && gamma_ddot < 0.0)) {
     gamma_ddot_end = 0.0;
     out.gamma_dot_saturated = true;
+    out.gamma_ddot = 0.0;
+  } else {
+    out.gamma_ddot = gamma_ddot;
   }
 
   out.time.gamma = gamma_new;

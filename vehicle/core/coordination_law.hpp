@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/mission/mission.hpp"
+#include "planner/core/limits.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {
@@ -56,21 +56,20 @@ struct VirtualTimeLimits {
   ///   γ̇_max² = a_max / (2 a_d_max),  γ̈_max = a_max / (2 v_d_max).
   /// Either way Eqs. (17) and (19) hold as inequalities. γ̇_min = 0.
   /// Throws std::invalid_argument unless all four limits are finite and > 0.
-  static VirtualTimeLimits FromLimits(const mission::Limits& limits);
+  static VirtualTimeLimits FromLimits(const planner::Limits& limits);
 };
 
+/// The defaults are the mission file's (`coordination:`); with a = 2, b = 3 a mode of Laplacian
+/// eigenvalue λ decays like the roots of s² + b s + a λ (the line of 3: slowest −1/s).
 struct CoordinationParams {
-  double a = mission::CoordinationSpec{}.a;                ///< consensus gain [1/s²], > 0
-  double b = mission::CoordinationSpec{}.b;                ///< speed-tracking gain [1/s], > 0
-  double epsilon = mission::CoordinationSpec{}.epsilon;    ///< ε of ᾱ [m/s], > 0
-  double alpha_gain = mission::CoordinationSpec{}.alpha_gain;  ///< scale of ᾱ [1/(m s)], ≥ 0
+  double a = 2.0;           ///< consensus gain [1/s²], > 0
+  double b = 3.0;           ///< speed-tracking gain [1/s], > 0
+  double epsilon = 0.5;     ///< ε of ᾱ [m/s], > 0
+  double alpha_gain = 1.0;  ///< scale of ᾱ [1/(m s)], ≥ 0
   /// false: no consensus and no ᾱ term — each target tracks γ̇_d alone (an uncoordinated
   /// baseline); the saturation still applies.
-  bool enabled = mission::CoordinationSpec{}.enabled;
-  VirtualTimeLimits limits;
-
-  static CoordinationParams FromSpecs(const mission::CoordinationSpec& spec,
-                                      const mission::Limits& limits);
+  bool enabled = true;
+  VirtualTimeLimits limits = VirtualTimeLimits::FromLimits(planner::Limits{});
 };
 
 /// Per-tick inputs of Eq. (24).
@@ -96,6 +95,9 @@ struct CoordinationOutput {
   double alpha_bar = 0.0;       ///< ᾱ_i(e_p) as applied (alpha_gain included) [1/s]
   double consensus = 0.0;       ///< Σ_j (γ_i − γ_j) over the neighbours used [s]
   double gamma_ddot_raw = 0.0;  ///< Eq. (24) before saturation [1/s]
+  /// γ̈ in effect at the start of the step (after saturation; 0 when γ̇ sits on a bound it is
+  /// pushed against): the γ̈ of this tick's acceleration feed-forward a_c = p_d'' γ̇² + p_d' γ̈.
+  double gamma_ddot = 0.0;
   int neighbours_used = 0;
   int neighbours_skipped = 0;   ///< non-finite γ_j
   bool e_p_ignored = false;     ///< e_p or v_c non-finite: ᾱ = 0

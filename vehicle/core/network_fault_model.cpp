@@ -39,7 +39,7 @@ std::vector<unsigned char> ToFlags(const Eigen::MatrixXd& adjacency) {
 
 }  // namespace
 
-NetworkFaultModel::NetworkFaultModel(const mission::NetworkSpec& spec,
+NetworkFaultModel::NetworkFaultModel(const NetworkSpec& spec,
                                      std::vector<std::uint16_t> vehicle_ids, double dt_ctrl)
     : spec_(spec), vehicle_ids_(std::move(vehicle_ids)), dt_ctrl_(dt_ctrl) {
   if (!std::isfinite(dt_ctrl_) || dt_ctrl_ <= 0.0) {
@@ -62,7 +62,7 @@ NetworkFaultModel::NetworkFaultModel(const mission::NetworkSpec& spec,
   (void)GraphScheduleFromNetwork(spec_, vehicle_ids_);
 
   adjacency_.push_back(ToFlags(AdjacencyMatrix(spec_.topology, vehicle_ids_)));
-  for (const mission::ScheduleEntry& entry : spec_.schedule) {
+  for (const ScheduleEntry& entry : spec_.schedule) {
     adjacency_.push_back(ToFlags(AdjacencyMatrix(entry.topology, vehicle_ids_)));
   }
   max_delay_ticks_ = spec_.delay_ticks;
@@ -220,7 +220,7 @@ bool NetworkFaultModel::RestoreLink(std::uint16_t from, std::uint16_t to, std::u
   return true;
 }
 
-bool NetworkFaultModel::SetTopology(const mission::Topology& topology, std::uint64_t from_tick) {
+bool NetworkFaultModel::SetTopology(const Topology& topology, std::uint64_t from_tick) {
   if (CheckTopology(topology, vehicle_ids_)) return false;
   adjacency_.push_back(ToFlags(AdjacencyMatrix(topology, vehicle_ids_)));
   Change change;

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "planner/mission/mission.hpp"
+#include "vehicle/core/network_spec.hpp"
 
 namespace fleet::vehicle {
 
@@ -43,7 +43,7 @@ class NetworkFaultModel {
   /// loss outside [0, 1]; delay_ticks < 0; neighbor_timeout not > 0; switch_period < 0;
   /// schedule times negative, decreasing, or ≥ switch_period (> 0: they would never apply);
   /// a topology naming an unknown vehicle or a self-link.
-  NetworkFaultModel(const mission::NetworkSpec& spec, std::vector<std::uint16_t> vehicle_ids,
+  NetworkFaultModel(const NetworkSpec& spec, std::vector<std::uint16_t> vehicle_ids,
                     double dt_ctrl);
 
   /// Whether the message from → to sent at tick `tick` is delivered. false for from == to
@@ -83,7 +83,7 @@ class NetworkFaultModel {
   /// Undoes CutLink (the topology and loss still apply).
   bool RestoreLink(std::uint16_t from, std::uint16_t to, std::uint64_t from_tick);
   /// Replaces the topology, and the whole schedule with it.
-  bool SetTopology(const mission::Topology& topology, std::uint64_t from_tick);
+  bool SetTopology(const Topology& topology, std::uint64_t from_tick);
   /// Sets the delay to ticks ≥ 0 for messages sent from from_tick on.
   bool SetDelay(int ticks, std::uint64_t from_tick);
 
@@ -91,7 +91,7 @@ class NetworkFaultModel {
   double dt_ctrl() const { return dt_ctrl_; }
   double neighbor_timeout() const { return spec_.neighbor_timeout; }
   std::uint64_t seed() const { return spec_.seed; }
-  const mission::NetworkSpec& spec() const { return spec_; }
+  const NetworkSpec& spec() const { return spec_; }
 
  private:
   enum class ChangeKind { kLoss, kLinkLoss, kCut, kRestore, kTopology, kDelay };
@@ -117,7 +117,7 @@ class NetworkFaultModel {
                                 static_cast<std::size_t>(to)] != 0;
   }
 
-  mission::NetworkSpec spec_;
+  NetworkSpec spec_;
   std::vector<std::uint16_t> vehicle_ids_;
   double dt_ctrl_;
   // adjacency_[0]: spec.topology; [1 + i]: schedule entry i; then SetTopology ones. N×N, 0/1.

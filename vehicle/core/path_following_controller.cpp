@@ -21,6 +21,13 @@ void RequirePositive(const char* name, double value) {
   }
 }
 
+void RequireNonNegative(const char* name, double value) {
+  if (!std::isfinite(value) || value < 0.0) {
+    throw std::invalid_argument(std::string("PathFollowingController: ") + name + " = " +
+                                std::to_string(value) + " (must be finite and >= 0)");
+  }
+}
+
 Eigen::Vector3d Vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
 
 bool AllFinite(const VehicleState& state) {
@@ -29,25 +36,10 @@ bool AllFinite(const VehicleState& state) {
 }
 
 bool AllFinite(const TargetCommand& target) {
-  return target.p_W.allFinite() && target.v_W.allFinite() && target.a_W.allFinite();
+  return target.p_W.allFinite() && target.v_W.allFinite() && target.a_W.allFinite() && target.w_W.allFinite();
 }
 
 }  // namespace
-
-PathFollowingParams PathFollowingParams::FromSpecs(const mission::PathFollowingSpec& spec,
-                                                   const mission::AirframeSpec& airframe) {
-  PathFollowingParams params;
-  params.mass = airframe.mass;
-  params.kp = spec.kp;
-  params.kv = spec.kv;
-  params.k_R = spec.k_R;
-  params.yaw_deg = spec.yaw_deg;
-  params.max_tilt_deg = spec.max_tilt_deg;
-  params.max_rate = spec.max_rate;
-  params.thrust_max =
-      4.0 * airframe.thrust_coefficient * airframe.rotor_speed_max * airframe.rotor_speed_max;
-  return params;
-}
 
 PathFollowingController::PathFollowingController(const PathFollowingParams& params)
     : params_(params) {
@@ -56,6 +48,18 @@ PathFollowingController::PathFollowingController(const PathFollowingParams& para
   RequirePositive("kv", params_.kv);
   RequirePositive("k_R", params_.k_R);
   RequirePositive("max_rate", params_.max_rate);
+  RequirePositive("v_max", params_.v_max);
+  RequireNonNegative("integral_limit", params_.integral_limit);
+  RequireNonNegative("integral_zone", params_.integral_zone);
+  RequireNonNegative("linear_drag x", params_.linear_drag.x());
+  RequireNonNegative("linear_drag y", params_.linear_drag.y());
+  RequireNonNegative("linear_drag z", params_.linear_drag.z());
+  RequireNonNegative("ki", params_.ki);
+  if (!(params_.ki < params_.kp * params_.kv)) {
+    throw std::invalid_argument("PathFollowingController: ki = " + std::to_string(params_.ki) +
+                                " (must be < kp kv = " + std::to_string(params_.kp * params_.kv) +
+                                ", else the loop with integral action is unstable)");
+  }
   RequirePositive("min_vertical_fraction", params_.min_vertical_fraction);
   if (params_.min_vertical_fraction > 1.0) {
     throw std::invalid_argument("PathFollowingController: min_vertical_fraction = " +
@@ -103,8 +107,19 @@ PathFollowingOutput PathFollowingController::Compute(const VehicleState& state,
 
   const Eigen::Vector3d e_p_W = target.p_W - state.p_W;  // Eq. (20)
   const Eigen::Vector3d e_v_W = target.v_W - state.v_W;  // Eq. (20)
-  Eigen::Vector3d F_W =
-      m * (target.a_W + params_.kp * e_p_W + params_.kv * e_v_W + kGravity * Eigen::Vector3d::UnitZ());
+  // kv (v_ref − v) = kp e_p + kv e_v while v_ref is inside the limit: a far-off vehicle closes
+  // in at v_max instead of accelerating without bound.
+  Eigen::Vector3d v_ref_W = target.v_W + (params_.kp / params_.kv) * e_p_W;
+  const double v_ref = v_ref_W.norm();
+  if (v_ref > params_.v_max) {
+    v_ref_W *= params_.v_max / v_ref;
+    out.velocity_limited = true;
+  }
+  const Eigen::Vector3d drag_W =
+      R_WB * params_.linear_drag.cwiseProduct(R_WB.transpose() * target.v_W);  // what the air takes
+  Eigen::Vector3d F_W = m * (target.a_W + params_.kv * (v_ref_W - state.v_W) + integral_W_ +
+                             kGravity * Eigen::Vector3d::UnitZ()) +
+                        drag_W;
 
   const double F_z_min = params_.min_vertical_fraction * m * kGravity;
   if (!(F_W.z() >= F_z_min)) {
@@ -129,12 +144,11 @@ PathFollowingOutput PathFollowingController::Compute(const VehicleState& state,
 
   const Eigen::Vector3d e_R =
       0.5 * Vee(R_WC.transpose() * R_WB - R_WB.transpose() * R_WC);
-  Eigen::Vector3d w_B = -params_.k_R * e_R;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(w_B(i)) > params_.max_rate) {
-      w_B(i) = std::copysign(params_.max_rate, w_B(i));
-      out.rate_limited = true;
-    }
+  Eigen::Vector3d w_B = -params_.k_R * e_R + R_WB.transpose() * target.w_W;
+  const double rate = w_B.norm();
+  if (rate > params_.max_rate) {
+    w_B *= params_.max_rate / rate;  // same axis, shorter: per-axis clamps would turn it
+    out.rate_limited = true;
   }
 
   double thrust = F_W.dot(R_WB.col(2));
@@ -156,7 +170,17 @@ PathFollowingOutput PathFollowingController::Compute(const VehicleState& state,
   out.e_v_W = e_v_W;
   out.F_W = F_W;
   out.e_R = e_R;
+  out.integral_W = integral_W_;
   return out;
+}
+
+void PathFollowingController::Integrate(const PathFollowingOutput& out, double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt) || out.status != ControllerStatus::kOk) return;
+  if (out.vertical_limited || out.tilt_limited || out.thrust_limited || out.velocity_limited) return;
+  if (!(out.e_p_W.norm() < params_.integral_zone)) return;
+  integral_W_ += (params_.ki * dt) * out.e_p_W;
+  const double size = integral_W_.norm();
+  if (size > params_.integral_limit) integral_W_ *= params_.integral_limit / size;
 }
 
 }  // namespace fleet::vehicle

@@ -6,7 +6,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "planner/mission/mission.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {
@@ -39,51 +38,69 @@ struct PathFollowingOutput {
   Eigen::Vector3d e_v_W = Eigen::Vector3d::Zero();  ///< e_v = v_c − v [m/s]   (Eq. 20)
   Eigen::Vector3d F_W = Eigen::Vector3d::Zero();    ///< desired force after the limits [N]
   Eigen::Vector3d e_R = Eigen::Vector3d::Zero();    ///< attitude error vee(R_cᵀR − RᵀR_c)/2 [-]
+  Eigen::Vector3d integral_W = Eigen::Vector3d::Zero();  ///< ki ∫e_p as applied [m/s²]
   bool vertical_limited = false;  ///< F_z raised to the minimum vertical thrust
   bool tilt_limited = false;      ///< horizontal force scaled to the tilt limit
   bool thrust_limited = false;    ///< thrust clamped to [0, thrust_max]
-  bool rate_limited = false;      ///< at least one rate axis saturated
+  bool rate_limited = false;      ///< the rate vector was scaled to max_rate
+  bool velocity_limited = false;  ///< the velocity reference was scaled to v_max
 };
 
+/// Gains, limits and the vehicle's belief of its own airframe. The defaults are the mission
+/// file's (`path_following:`, `vehicle_model:` = the default airframe, `limits.v_max`).
 struct PathFollowingParams {
-  double mass = mission::AirframeSpec{}.mass;          ///< m [kg], > 0
-  double kp = mission::PathFollowingSpec{}.kp;         ///< position gain [1/s²], > 0
-  double kv = mission::PathFollowingSpec{}.kv;         ///< velocity gain [1/s], > 0
-  double k_R = mission::PathFollowingSpec{}.k_R;       ///< attitude → rate gain [1/s], > 0
-  double yaw_deg = mission::PathFollowingSpec{}.yaw_deg;            ///< constant heading [deg]
-  double max_tilt_deg = mission::PathFollowingSpec{}.max_tilt_deg;  ///< (0, 90) [deg]
-  double max_rate = mission::PathFollowingSpec{}.max_rate;          ///< per axis [rad/s], > 0
-  /// Largest total thrust [N]: 4 k_f ω_max² of the default airframe.
-  double thrust_max = 4.0 * mission::AirframeSpec{}.thrust_coefficient *
-                      mission::AirframeSpec{}.rotor_speed_max *
-                      mission::AirframeSpec{}.rotor_speed_max;
+  double mass = 1.5;          ///< believed m [kg], > 0
+  double kp = 4.0;            ///< position gain [1/s²], > 0
+  double kv = 3.5;            ///< velocity gain [1/s], > 0
+  double ki = 2.0;            ///< integral gain on e_p [1/s³], in [0, kp kv) (Routh–Hurwitz)
+  double k_R = 8.0;           ///< attitude → rate gain [1/s], > 0
+  double yaw_deg = 0.0;       ///< constant heading [deg]
+  double max_tilt_deg = 45.0; ///< (0, 90) [deg]
+  double max_rate = 6.0;      ///< magnitude of the body-rate command [rad/s], > 0
+  double v_max = 10.0;        ///< magnitude of the velocity reference [m/s], > 0 (limits.v_max)
+  double integral_limit = 5.0;  ///< |ki ∫e_p| ≤ this [m/s²], ≥ 0 (anti-windup; a 30 % wrong mass needs ~4)
+  double integral_zone = 1.0;   ///< ∫e_p runs only while |e_p| < this [m], ≥ 0 (anti-windup)
+  /// Believed body-frame linear drag c, F_drag = −c ⊙ v_B [N s/m], ≥ 0: fed forward.
+  Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};
+  /// Believed largest total thrust [N]: 4 k_f ω_max² of the default airframe.
+  double thrust_max = 4.0 * 8.5e-6 * 1100.0 * 1100.0;
   /// Smallest vertical force, as a fraction of m g, (0, 1]: the thrust vector never points
   /// below the horizon and the tilt limit stays meaningful when a large descent is commanded.
   double min_vertical_fraction = 0.3;
-
-  /// Gains and limits from the mission file; mass and thrust_max (4 rotors at ω_max) from the
-  /// airframe.
-  static PathFollowingParams FromSpecs(const mission::PathFollowingSpec& spec,
-                                       const mission::AirframeSpec& airframe);
 };
 
-/// Geometric path-following controller. Per tick, with e_z = (0, 0, 1):
+/// Geometric path-following controller with integral action. Per tick, with e_z = (0, 0, 1):
 ///   e_p = p_c − p,  e_v = v_c − v                                           (Eq. 20)
-///   F = m (a_c + kp e_p + kv e_v + g e_z), F_z ≥ min_vertical_fraction m g, and the
+///   v_ref = v_c + (kp/kv) e_p, scaled to |v_ref| ≤ v_max;
+///   F = m (a_c + kv (v_ref − v) + ki ∫e_p + g e_z) + R (c ⊙ Rᵀ v_c)
+///       (unlimited: m (a_c + kp e_p + kv e_v + ki ∫e_p + g e_z) plus the drag the vehicle
+///       believes it meets at the target's velocity), F_z ≥ min_vertical_fraction m g, and the
 ///       horizontal part scaled so that the tilt of F is at most max_tilt (F_z kept);
 ///   b3_c = F/|F|, heading b1_d = (cos ψ, sin ψ, 0), b2_c = b3_c × b1_d / |·|, b1_c = b2_c × b3_c,
 ///   R_c = [b1_c b2_c b3_c];
 ///   thrust = F · (R e_z) clamped to [0, thrust_max];
-///   e_R = vee(R_cᵀR − RᵀR_c)/2,  w_c = −k_R e_R, each axis clamped to ±max_rate.
+///   e_R = vee(R_cᵀR − RᵀR_c)/2,  w_c = −k_R e_R + Rᵀ w_d (w_d = target.w_W, the rate of the
+///   desired thrust direction: without it the attitude lags a turning thrust by |w_d|/k_R),
+///   scaled to |w_c| ≤ max_rate (the axis of the rotation is kept; per-axis clamps would turn it).
 /// With Ṙ = R [w]×, R = R_c exp([δ]×) gives e_R ≈ δ and δ̇ ≈ w, so w_c = −k_R e_R makes δ decay
-/// at the rate k_R. No feed-forward of the desired rate (it would need the jerk).
-/// Stateless; does not allocate; never throws after construction.
+/// at the rate k_R. The integral removes the steady along-track error that drag, motor lag and
+/// a wrong belief of mass or drag leave (s³ + kv s² + kp s + ki); it runs only while |e_p| <
+/// integral_zone and no limit is active, and ki ∫e_p is clamped to integral_limit.
+/// Compute is const (with the integral as it stands); Integrate advances it after the tick.
+/// Does not allocate; never throws after construction.
 class PathFollowingController {
  public:
   /// Throws std::invalid_argument naming the parameter if a value is out of range.
   explicit PathFollowingController(const PathFollowingParams& params = {});
 
   PathFollowingOutput Compute(const VehicleState& state, const TargetCommand& target) const;
+
+  /// Advances ∫e_p over the tick of length dt [s] whose output was `out`. Anti-windup: nothing
+  /// while a limit was active, |e_p| ≥ integral_zone, the output was not kOk, or dt ≤ 0.
+  void Integrate(const PathFollowingOutput& out, double dt);
+  void ResetIntegral() { integral_W_.setZero(); }
+  /// ki ∫e_p [m/s²].
+  const Eigen::Vector3d& integral_W() const { return integral_W_; }
 
   /// The safe output: hover thrust m g, zero rates.
   ThrustRateCommand HoverCommand() const;
@@ -94,6 +111,7 @@ class PathFollowingController {
   PathFollowingParams params_;
   double tan_max_tilt_ = 1.0;
   Eigen::Vector3d b1_d_W_ = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d integral_W_ = Eigen::Vector3d::Zero();  // ki ∫e_p [m/s²]
 };
 
 }  // namespace fleet::vehicle

@@ -11,12 +11,14 @@ namespace {
 // Below this final speed [m/s] the trajectory ends at rest: no braking arc, hold p_f at once
 // (v̂_f would be noise).
 constexpr double kAtRestSpeed = 1e-9;
+// max |H00'(σ)| = 1.5 at σ = 1/2: t_b = 1.5 |v_f| / a_brake caps the v_f part of q'' at a_brake.
+constexpr double kPeakOfH00Slope = 1.5;
 
 }  // namespace
 
-VirtualTargetParams VirtualTargetParams::FromLimits(const mission::Limits& limits) {
+VirtualTargetParams VirtualTargetParams::FromLimits(const planner::Limits& limits) {
   VirtualTargetParams params;
-  params.a_brake = limits.a_d_max;
+  params.a_brake = kBrakeFraction * limits.a_d_max;
   return params;
 }
 
@@ -41,17 +43,17 @@ std::optional<std::string> VirtualTarget::SetTrajectory(planner::Trajectory traj
 
   const planner::TrajectoryPoint end = trajectory_.Evaluate(trajectory_.duration());
   p_final_W_ = end.p_W;
-  final_speed_ = end.v_W.norm();
-  if (final_speed_ > kAtRestSpeed) {
-    v_final_dir_W_ = end.v_W / final_speed_;
-    brake_time_ = final_speed_ / params_.a_brake;
+  const double final_speed = end.v_W.norm();
+  if (final_speed > kAtRestSpeed) {
+    v_final_W_ = end.v_W;
+    a_final_W_ = end.a_W;
+    brake_time_ = kPeakOfH00Slope * final_speed / params_.a_brake;
   } else {
-    final_speed_ = 0.0;
-    v_final_dir_W_.setZero();
+    v_final_W_.setZero();
+    a_final_W_.setZero();
     brake_time_ = 0.0;
   }
-  stop_point_W_ =
-      p_final_W_ + (final_speed_ * final_speed_ / (2.0 * params_.a_brake)) * v_final_dir_W_;
+  stop_point_W_ = p_final_W_ + (0.5 * brake_time_) * v_final_W_ + (brake_time_ * brake_time_ / 12.0) * a_final_W_;
   return std::nullopt;
 }
 
@@ -93,16 +95,26 @@ TargetCommand VirtualTarget::Evaluate(const VirtualTime& time, bool mission_star
     command.p_W = d.p_W;                                                // Eq. (14)
     command.v_W = d.v_W * time.gamma_dot;                               // Eq. (14), (15)
     command.a_W = d.a_W * gamma_dot_sq + d.v_W * time.gamma_ddot;       // Eq. (14)
+    command.tangent_W = d.v_W;
   } else {
     const double s = time.gamma - T;
     if (s < brake_time_) {
-      // Braking arc q(s) = p_f + (|v_f| s − a_brake s²/2) v̂_f, flown with the same chain rule.
-      const double a = params_.a_brake;
-      const double q_speed = final_speed_ - a * s;
+      // Braking arc (cubic Hermite in σ = s/t_b), flown with the same chain rule.
+      const double tb = brake_time_;
+      const double sg = s / tb;
+      const double h00 = (2.0 * sg - 3.0) * sg * sg + 1.0;
+      const double h10 = ((sg - 2.0) * sg + 1.0) * sg;
+      const double dh00 = (6.0 * sg - 6.0) * sg;           // dH00/dσ
+      const double dh10 = (3.0 * sg - 4.0) * sg + 1.0;     // dH10/dσ
+      const double ih00 = ((0.5 * sg - 1.0) * sg * sg + 1.0) * sg;                 // ∫_0^σ H00
+      const double ih10 = ((0.25 * sg - 2.0 / 3.0) * sg + 0.5) * sg * sg;          // ∫_0^σ H10
+      const Eigen::Vector3d q_v = v_final_W_ * h00 + a_final_W_ * (tb * h10);
+      const Eigen::Vector3d q_a = v_final_W_ * (dh00 / tb) + a_final_W_ * dh10;
       command.mode = TargetMode::kBraking;
-      command.p_W = p_final_W_ + (final_speed_ * s - 0.5 * a * s * s) * v_final_dir_W_;
-      command.v_W = (q_speed * time.gamma_dot) * v_final_dir_W_;
-      command.a_W = (-a * gamma_dot_sq + q_speed * time.gamma_ddot) * v_final_dir_W_;
+      command.p_W = p_final_W_ + v_final_W_ * (tb * ih00) + a_final_W_ * (tb * tb * ih10);
+      command.v_W = q_v * time.gamma_dot;
+      command.a_W = q_a * gamma_dot_sq + q_v * time.gamma_ddot;
+      command.tangent_W = q_v;
     } else {
       command.mode = TargetMode::kHolding;
       command.p_W = stop_point_W_;

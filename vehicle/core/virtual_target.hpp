@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "planner/core/limits.hpp"
 #include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
 
 namespace fleet::vehicle {
 
@@ -39,16 +39,27 @@ struct TargetCommand {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< p_c [m]
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< v_c [m/s]
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< a_c [m/s²]
+  /// ∂p_c/∂γ [m/s]: the path's derivative in virtual time, so that a γ̈ found after the
+  /// evaluation enters as a_c += tangent γ̈ (Eq. 14) without evaluating again.
+  Eigen::Vector3d tangent_W = Eigen::Vector3d::Zero();
+  /// Angular velocity of the target's thrust direction [rad/s], world frame: the attitude
+  /// loop's feed-forward (0: none). Not the virtual target's: the guidance core fills it.
+  Eigen::Vector3d w_W = Eigen::Vector3d::Zero();
   TargetMode mode = TargetMode::kHover;
   TargetStatus status = TargetStatus::kOk;
 };
 
 struct VirtualTargetParams {
-  /// Deceleration of the target after the end of the trajectory [m/s² of planning time], > 0.
-  double a_brake = mission::Limits{}.a_d_max;
+  /// The stop after the plan's end is not time-critical: half the planning acceleration (plus
+  /// what the plan ends with, see VirtualTarget) keeps its jerk low, so the vehicle stays on its
+  /// target through its lags.
+  static constexpr double kBrakeFraction = 0.5;
 
-  /// a_brake = limits.a_d_max: the planner already keeps the vehicle within it.
-  static VirtualTargetParams FromLimits(const mission::Limits& limits);
+  /// Peak deceleration of the target after the end of the trajectory [m/s² of planning time], > 0.
+  double a_brake = kBrakeFraction * planner::Limits{}.a_d_max;
+
+  /// a_brake = kBrakeFraction · limits.a_d_max.
+  static VirtualTargetParams FromLimits(const planner::Limits& limits);
 };
 
 /// Evaluates the virtual target for a virtual time state.
@@ -57,10 +68,14 @@ struct VirtualTargetParams {
 /// respect to planning time t_d (Eq. 14, chain rule of Eq. 15):
 ///   p_c = p_d(γ),  v_c = p_d'(γ) γ̇,  a_c = p_d''(γ) γ̇² + p_d'(γ) γ̈.
 /// After the end (γ ≥ T) the trajectory is extended by a braking arc q(s), s = γ − T the virtual
-/// time since the end: from p_f = p_d(T) along v̂_f = v_f/|v_f| (v_f = p_d'(T)) with
-/// q'' = −a_brake v̂_f until it stops at p_f + |v_f|²/(2 a_brake) v̂_f after |v_f|/a_brake, then
-/// it holds there. The same chain rule applies, so p_c and v_c are continuous at γ = T (for a
-/// continuous γ̇); a_c jumps there. With γ̇ = 1 the target decelerates at exactly a_brake.
+/// time since the end, that starts with the plan's final state (p_f, v_f, a_f = p_d(T), p_d'(T),
+/// p_d''(T)) and stops with zero acceleration after t_b = 1.5 |v_f| / a_brake: with σ = s/t_b and
+/// the cubic Hermite basis H00 = 2σ³ − 3σ² + 1, H10 = σ³ − 2σ² + σ,
+///   q'(s) = v_f H00(σ) + a_f t_b H10(σ),   q''(s) = v_f H00'(σ)/t_b + a_f H10'(σ),
+/// so q'' = a_f at the start (a plan that ends in a turn does not drop its lateral acceleration
+/// in one tick) and 0 at the stop; |q''| ≤ a_brake + |a_f|. It stops at
+/// p_f + t_b v_f/2 + t_b² a_f/12, then holds there. The same chain rule applies, so p_c, v_c and
+/// a_c are continuous at γ = T (for continuous γ̇, γ̈).
 /// Before the mission starts, or without a trajectory, the target holds the hold point.
 class VirtualTarget {
  public:
@@ -86,7 +101,7 @@ class VirtualTarget {
   double duration() const { return trajectory_.duration(); }   ///< T [s]
   const std::optional<Eigen::Vector3d>& hold_point_W() const { return hold_point_W_; }
   const Eigen::Vector3d& stop_point_W() const { return stop_point_W_; }  ///< end of braking [m]
-  double brake_time() const { return brake_time_; }  ///< |v_f|/a_brake [s of virtual time]
+  double brake_time() const { return brake_time_; }  ///< t_b = 1.5 |v_f|/a_brake [s of virtual time]
   const VirtualTargetParams& params() const { return params_; }
 
  private:
@@ -96,8 +111,8 @@ class VirtualTarget {
   std::optional<Eigen::Vector3d> hold_point_W_;
   // The end of the trajectory and its braking arc, computed once in SetTrajectory.
   Eigen::Vector3d p_final_W_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_final_dir_W_ = Eigen::Vector3d::Zero();  // v̂_f (zero if |v_f| ≈ 0)
-  double final_speed_ = 0.0;                                 // |v_f| [m/s]
+  Eigen::Vector3d v_final_W_ = Eigen::Vector3d::Zero();  // v_f (zero if |v_f| ≈ 0)
+  Eigen::Vector3d a_final_W_ = Eigen::Vector3d::Zero();  // a_f
   Eigen::Vector3d stop_point_W_ = Eigen::Vector3d::Zero();
   double brake_time_ = 0.0;
   Eigen::Vector3d last_p_W_ = Eigen::Vector3d::Zero();       // last valid p_c

@@ -463,6 +463,15 @@ std::vector<BadCase> BadCases() {
       {"CoordinationEnabledNotBool", kBase + "coordination: {enabled: maybe}\n",
        "coordination.enabled = maybe (expected true or false)"},
       {"CoordinationGainZero", kBase + "coordination: {b: 0}\n", "coordination.b = 0 (must be > 0)"},
+      {"IntegralGainUnstable", kBase + "path_following: {kp: 4, kv: 3.5, ki: 14}\n",
+       "path_following.ki = 14 (must be < kp kv = 14)"},
+      {"IntegralLimitNegative", kBase + "path_following: {integral_limit: -1}\n",
+       "path_following.integral_limit = -1 (must be >= 0)"},
+      {"VehicleModelMassZero", kBase + "vehicle_model: {mass: 0}\n", "vehicle_model.mass = 0 (must be > 0)"},
+      {"VehicleModelUnknownKey", kBase + "vehicle_model: {inertia: [1, 1, 1]}\n",
+       "vehicle_model.inertia: unknown key (expected one of: mass, thrust_coefficient, rotor_speed_max, linear_drag)"},
+      {"VehicleModelTooWeak", kBase + "vehicle_model: {mass: 5, rotor_speed_max: 300}\n",
+       "vehicle_model: 4 thrust_coefficient rotor_speed_max^2 = 3.06"},  // N, must exceed m g = 49 N
   };
 }
 
@@ -491,7 +500,7 @@ TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
             "route)");
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
             "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, obstacles, avoidance, "
-            "simulation, airframe, autopilot, path_following, coordination)");
+            "simulation, airframe, vehicle_model, autopilot, path_following, coordination)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),

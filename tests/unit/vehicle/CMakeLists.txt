@@ -13,3 +13,7 @@ fleet_unit_test(connectivity_test
   SOURCES connectivity_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(time_coordination_test
   SOURCES time_coordination_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(guidance_core_test
+  SOURCES guidance_core_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(guidance_config_test
+  SOURCES guidance_config_test.cpp LIBS fleet_vehicle_config)

@@ -13,13 +13,13 @@ namespace fleet::vehicle {
 namespace {
 
 using Ids = std::vector<std::uint16_t>;
-using Kind = mission::Topology::Kind;
+using Kind = Topology::Kind;
 
 // Eigenvalues and products of small matrices: rounding only.
 constexpr double kRounding = 1e-12;
 
-mission::Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
-  mission::Topology t;
+Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
+  Topology t;
   t.kind = kind;
   t.edges = std::move(edges);
   return t;
@@ -200,7 +200,7 @@ TEST(ConnectivityTest, PeLevelMatchesDenseSampling) {
 }
 
 TEST(ConnectivityTest, LossScalesMuByTheDeliveryRatio) {
-  mission::NetworkSpec network;
+  NetworkSpec network;
   network.topology = Make(Kind::kLine);
   const Ids ids{1, 2, 3};
   const double mu_clean = PeLevel(GraphScheduleFromNetwork(network, ids), 1.0);
@@ -211,7 +211,7 @@ TEST(ConnectivityTest, LossScalesMuByTheDeliveryRatio) {
 }
 
 TEST(ConnectivityTest, ScheduleFromNetworkFollowsTheFaultModelRules) {
-  mission::NetworkSpec network;
+  NetworkSpec network;
   network.topology = Make(Kind::kAllToAll);
   network.schedule.push_back({1.0, Make(Kind::kEdges, {{1, 2}})});
   network.schedule.push_back({2.0, Make(Kind::kEdges, {{2, 3}})});

@@ -1,21 +1,27 @@
 #pragma once
-/// Test helper: N virtual times coordinating through the fault model in lockstep, the way the
-/// vehicle process wires the cores (DESIGN.md, "Time"): at tick k every vehicle publishes its
-/// (γ_i, γ̇_i) of tick k; each receiver records it if the fault model delivers it, usable from
-/// UsableTick(k); then each vehicle steps its law with the neighbours fresh at tick k.
+/// Test helper: N vehicles' guidance cores coordinating through their coordination receivers in
+/// lockstep, wired the way fleet_vehicle wires them (DESIGN.md, "Time"): at tick k every vehicle
+/// offers its (γ_i, γ̇_i) of tick k to every other receiver (the fault model decides delivery,
+/// usable from UsableTick(k)); then each core steps with the neighbours usable at tick k.
+/// Each vehicle flies a straight line along +x at kLineSpeed (lane i at y = 5 i); its measured
+/// state is `measured[i]` when a test sets it, else exactly its target minus e_p_W[i].
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "vehicle/core/coordination_law.hpp"
-#include "vehicle/core/neighbour_table.hpp"
-#include "vehicle/core/network_fault_model.hpp"
+#include "planner/core/trajectory.hpp"
+#include "vehicle/core/coordination_receiver.hpp"
+#include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle::test {
+
+inline constexpr double kLineSpeed = 5.0;      // [m/s]
+inline constexpr double kLineDuration = 120.0;  // [s], longer than any fleet test
 
 /// The gains the fleet tests' closed forms and thresholds were derived with (a = 1, b = 2),
 /// independent of the mission-file defaults.
@@ -26,9 +32,19 @@ inline CoordinationParams TestGains() {
   return params;
 }
 
+/// A straight quintic at constant speed: evenly spaced control points, constant θ = 1/T.
+inline planner::Trajectory StraightLine(const Eigen::Vector3d& start, double speed = kLineSpeed,
+                                        double T = kLineDuration) {
+  planner::Segment segment;
+  segment.duration = T;
+  for (int k = 0; k <= 5; ++k) segment.spatial[k] = start + Eigen::Vector3d(speed * T * k / 5.0, 0.0, 0.0);
+  segment.timing = {1.0 / T, 1.0 / T, 1.0 / T};
+  return planner::Trajectory(std::vector<planner::Segment>{segment});
+}
+
 struct FleetConfig {
   std::vector<std::uint16_t> ids{1, 2, 3};
-  mission::NetworkSpec network;
+  NetworkSpec network;
   CoordinationParams params = TestGains();
   double dt = 0.01;  // [s]
   AgeCompensation compensation = AgeCompensation::kExtrapolate;
@@ -38,36 +54,48 @@ class CoordinationFleet {
  public:
   explicit CoordinationFleet(const FleetConfig& config)
       : config_(config),
-        law_(config.params),
-        model_(config.network, config.ids, config.dt),
         times(config.ids.size(), CoordinationLaw::InitialTime()),
         e_p_W(config.ids.size(), Eigen::Vector3d::Zero()),
-        v_c_W(config.ids.size(), Eigen::Vector3d::Zero()),
+        measured(config.ids.size()),
         outputs(config.ids.size()) {
+    GuidanceParams params;
+    params.coordination = config.params;
+    params.dt_ctrl = config.dt;
     for (std::size_t i = 0; i < config.ids.size(); ++i) {
-      tables_.emplace_back(config.ids, config.dt, config.network.neighbor_timeout,
-                           static_cast<std::size_t>(model_.max_delay_ticks()) + 2, config.compensation);
+      cores_.emplace_back(params);
+      const Eigen::Vector3d start(0.0, 5.0 * static_cast<double>(i), 2.0);
+      cores_.back().SetHoldPoint(start);
+      cores_.back().SetTrajectory(StraightLine(start));
+      receivers_.emplace_back(config.network, config.ids, config.ids[i], config.dt, config.compensation);
     }
   }
 
   void Step() {
     const std::vector<std::uint16_t>& ids = config_.ids;
+    for (std::size_t i = 0; i < ids.size(); ++i) cores_[i].SetVirtualTime(times[i]);  // tests may set times
     for (std::size_t i = 0; i < ids.size(); ++i) {
       for (std::size_t j = 0; j < ids.size(); ++j) {
-        if (model_.Delivered(ids[i], ids[j], tick)) {
-          tables_[j].Record(ids[i], times[i].gamma, times[i].gamma_dot, tick, model_.UsableTick(tick));
-        }
+        if (j != i) receivers_[j].Offer(ids[i], times[i].gamma, times[i].gamma_dot, tick);
       }
     }
     for (std::size_t j = 0; j < ids.size(); ++j) {
-      CoordinationInput input;
+      VehicleState state;
+      if (measured[j]) {
+        state = *measured[j];
+      } else {
+        const planner::TrajectoryPoint d = cores_[j].target().trajectory().Evaluate(std::max(0.0, times[j].gamma));
+        state.p_W = d.p_W - e_p_W[j];
+        state.v_W = d.v_W * times[j].gamma_dot;
+      }
+      GuidanceInput input;
+      input.t = time();
+      input.mission_start = 0.0;
+      input.state = &state;
+      input.neighbours = receivers_[j].Usable(tick, ids);
       input.gamma_dot_d = gamma_dot_d;
-      input.gamma_neighbours = tables_[j].Fresh(tick);
-      input.e_p_W = e_p_W[j];
-      input.v_c_W = v_c_W[j];
-      outputs[j] = law_.Step(times[j], input, config_.dt);
+      outputs[j] = cores_[j].Step(input);
     }
-    for (std::size_t j = 0; j < ids.size(); ++j) times[j] = outputs[j].time;
+    for (std::size_t j = 0; j < ids.size(); ++j) times[j] = cores_[j].virtual_time();
     ++tick;
   }
 
@@ -91,22 +119,27 @@ class CoordinationFleet {
   }
 
   double time() const { return static_cast<double>(tick) * config_.dt; }
-  const CoordinationLaw& law() const { return law_; }
-  NetworkFaultModel& model() { return model_; }
+  const CoordinationParams& params() const { return config_.params; }
+  /// Applies a fault to every receiver's model (each vehicle runs its own copy of the model).
+  template <class Fault>
+  bool ApplyToNetworks(Fault fault) {
+    bool ok = true;
+    for (CoordinationReceiver& r : receivers_) ok = fault(r.network()) && ok;
+    return ok;
+  }
 
  private:
   FleetConfig config_;
-  CoordinationLaw law_;
-  NetworkFaultModel model_;
-  std::vector<NeighbourTable> tables_;
+  std::vector<GuidanceCore> cores_;
+  std::vector<CoordinationReceiver> receivers_;
 
  public:
   std::uint64_t tick = 0;
   double gamma_dot_d = 1.0;
-  std::vector<VirtualTime> times;
-  std::vector<Eigen::Vector3d> e_p_W;
-  std::vector<Eigen::Vector3d> v_c_W;
-  std::vector<CoordinationOutput> outputs;
+  std::vector<VirtualTime> times;                    ///< γ_i, γ̇_i of the next tick; tests may set them
+  std::vector<Eigen::Vector3d> e_p_W;                ///< offset of the default measured state [m]
+  std::vector<std::optional<VehicleState>> measured; ///< a test's own measured state, if set
+  std::vector<GuidanceOutput> outputs;
 };
 
 }  // namespace fleet::vehicle::test

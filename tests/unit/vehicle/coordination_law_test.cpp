@@ -21,7 +21,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 CoordinationInput NoNeighbours() { return CoordinationInput{}; }
 
 TEST(VirtualTimeLimitsTest, DefaultsFollowEq17AndEq19WithEquality) {
-  const mission::Limits limits;  // 6.76, 4.28, 10, 12
+  const planner::Limits limits;  // 6.76, 4.28, 10, 12
   const VirtualTimeLimits l = VirtualTimeLimits::FromLimits(limits);
   EXPECT_FALSE(l.gamma_dot_max_reduced);
   EXPECT_EQ(l.gamma_dot_min, 0.0);
@@ -35,7 +35,7 @@ TEST(VirtualTimeLimitsTest, DefaultsFollowEq17AndEq19WithEquality) {
 
 TEST(VirtualTimeLimitsTest, ReducesGammaDotMaxWhenEq19LeavesNoAcceleration) {
   // γ̇_max = 10/5 = 2 would need 2² · 4 = 16 > a_max = 12.
-  mission::Limits limits;
+  planner::Limits limits;
   limits.v_d_max = 5.0;
   limits.a_d_max = 4.0;
   limits.v_max = 10.0;

@@ -14,20 +14,20 @@ namespace fleet::vehicle {
 namespace {
 
 using Ids = std::vector<std::uint16_t>;
-using Kind = mission::Topology::Kind;
+using Kind = Topology::Kind;
 
 constexpr double kDt = 0.01;  // [s]
 constexpr int kDraws = 100000;
 
-mission::Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
-  mission::Topology t;
+Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
+  Topology t;
   t.kind = kind;
   t.edges = std::move(edges);
   return t;
 }
 
-mission::NetworkSpec Network(const mission::Topology& topology) {
-  mission::NetworkSpec spec;
+NetworkSpec Network(const Topology& topology) {
+  NetworkSpec spec;
   spec.topology = topology;
   return spec;
 }
@@ -81,7 +81,7 @@ TEST(NetworkFaultModelTest, TopologyKindsGiveExactNeighbours) {
 }
 
 TEST(NetworkFaultModelTest, ScheduleSwitchesAtItsTimesAndCycles) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.schedule.push_back({1.0, Make(Kind::kLine)});
   spec.schedule.push_back({4.0, Make(Kind::kEdges, {{1, 3}})});
   const Ids ids{1, 2, 3};
@@ -107,7 +107,7 @@ TEST(NetworkFaultModelTest, ScheduleSwitchesAtItsTimesAndCycles) {
 // The fault model (in ticks) and the graph schedule of the PE analysis (in seconds) are two
 // implementations of the same switching rule: they must agree at every tick.
 TEST(NetworkFaultModelTest, AgreesWithTheGraphScheduleOfTheAnalysis) {
-  mission::NetworkSpec spec = Network(Make(Kind::kRing));
+  NetworkSpec spec = Network(Make(Kind::kRing));
   spec.schedule.push_back({0.5, Make(Kind::kEdges, {{1, 2}})});
   spec.schedule.push_back({1.25, Make(Kind::kEdges, {{2, 3}, {3, 4}})});
   spec.schedule.push_back({1.25, Make(Kind::kLine)});  // same time: the later entry wins
@@ -133,7 +133,7 @@ TEST(NetworkFaultModelTest, AgreesWithTheGraphScheduleOfTheAnalysis) {
 }
 
 TEST(NetworkFaultModelTest, SameSeedSameDecisionsInAnyOrder) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.loss = 0.4;
   spec.seed = 77;
   const Ids ids{1, 2, 3};
@@ -157,7 +157,7 @@ TEST(NetworkFaultModelTest, SameSeedSameDecisionsInAnyOrder) {
 
 TEST(NetworkFaultModelTest, DropRateWithinThreeSigma) {
   for (const double p : {0.05, 0.3, 0.9}) {
-    mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+    NetworkSpec spec = Network(Make(Kind::kAllToAll));
     spec.loss = p;
     spec.seed = 2024;
     const NetworkFaultModel model(spec, Ids{1, 2}, kDt);
@@ -184,7 +184,7 @@ TEST(NetworkFaultModelTest, DropRateWithinThreeSigma) {
 // frequency is p² within its 3σ band.
 TEST(NetworkFaultModelTest, DifferentLinksDropIndependently) {
   const double p = 0.3;
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.loss = p;
   spec.seed = 9;
   const NetworkFaultModel model(spec, Ids{1, 2, 3}, kDt);
@@ -204,7 +204,7 @@ TEST(NetworkFaultModelTest, DifferentLinksDropIndependently) {
 }
 
 TEST(NetworkFaultModelTest, LossZeroNeverDropsLossOneAlwaysDrops) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.loss = 1.0;
   NetworkFaultModel model(spec, Ids{1, 2}, kDt);
   ASSERT_TRUE(model.SetLoss(0.0, 5000));
@@ -216,7 +216,7 @@ TEST(NetworkFaultModelTest, LossZeroNeverDropsLossOneAlwaysDrops) {
 // A message sent at tick k is usable from k + delay + 1 (the +1: lockstep uses tick k−1's
 // messages at tick k).
 TEST(NetworkFaultModelTest, DelaySemantics) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.delay_ticks = 3;
   NetworkFaultModel model(spec, Ids{1, 2}, kDt);
   EXPECT_EQ(model.DelayTicks(0), 3);
@@ -236,7 +236,7 @@ TEST(NetworkFaultModelTest, DelaySemantics) {
 }
 
 TEST(NetworkFaultModelTest, RuntimeChangesTakeEffectFromTheirTick) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.loss = 0.1;
   const Ids ids{1, 2, 3};
   NetworkFaultModel model(spec, ids, kDt);
@@ -278,7 +278,7 @@ TEST(NetworkFaultModelTest, RuntimeChangesTakeEffectFromTheirTick) {
 }
 
 TEST(NetworkFaultModelTest, SetTopologyReplacesTheSchedule) {
-  mission::NetworkSpec spec = Network(Make(Kind::kAllToAll));
+  NetworkSpec spec = Network(Make(Kind::kAllToAll));
   spec.schedule.push_back({0.0, Make(Kind::kEdges, {{1, 2}})});
   spec.schedule.push_back({1.0, Make(Kind::kEdges, {{2, 3}})});
   spec.switch_period = 2.0;
@@ -289,12 +289,12 @@ TEST(NetworkFaultModelTest, SetTopologyReplacesTheSchedule) {
 }
 
 TEST(NetworkFaultModelTest, ConstructorValidates) {
-  const mission::NetworkSpec ok = Network(Make(Kind::kAllToAll));
+  const NetworkSpec ok = Network(Make(Kind::kAllToAll));
   EXPECT_NO_THROW(NetworkFaultModel(ok, Ids{1, 2}, kDt));
   EXPECT_THROW(NetworkFaultModel(ok, Ids{1, 2}, 0.0), std::invalid_argument);
   EXPECT_THROW(NetworkFaultModel(ok, Ids{1, 1}, kDt), std::invalid_argument);
   auto with = [&](auto edit) {
-    mission::NetworkSpec s = ok;
+    NetworkSpec s = ok;
     edit(s);
     return s;
   };
@@ -313,7 +313,7 @@ TEST(NetworkFaultModelTest, ConstructorValidates) {
 }
 
 TEST(NetworkFaultModelTest, QueriesDoNotAllocate) {
-  mission::NetworkSpec spec = Network(Make(Kind::kRing));
+  NetworkSpec spec = Network(Make(Kind::kRing));
   spec.loss = 0.2;
   spec.schedule.push_back({0.0, Make(Kind::kLine)});
   spec.switch_period = 1.0;

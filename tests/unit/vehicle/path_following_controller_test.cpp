@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -24,8 +25,9 @@ constexpr double kRateLag = 0.03;  // first-order rate-autopilot lag [s]
 constexpr double kRounding = 1e-12;
 
 // ---- The plant of the test, independent of the controller ----------------------------------
-// m p̈ = thrust R e_z − m g e_z, q̇ = ½ q ⊗ (0, w), and either w = w_c (perfect autopilot) or
-// ẇ = (w_c − w)/τ (first-order rate lag).
+// m p̈ = thrust R e_z − m g e_z − R (c ⊙ Rᵀ v), q̇ = ½ q ⊗ (0, w), and either w = w_c (perfect
+// autopilot) or ẇ = (w_c − w)/τ (first-order rate lag). Mass and drag c may differ from what the
+// controller believes.
 
 struct PlantState {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
@@ -44,9 +46,13 @@ Eigen::Quaterniond ToQuaternion(const Eigen::Vector4d& q) {
   return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
 }
 
+// The simulator's default airframe drag [N s/m], body frame (mission AirframeSpec).
+const Eigen::Vector3d kAirframeDrag(0.10, 0.10, 0.15);
+
 class Plant {
  public:
-  Plant(double mass, double rate_lag) : mass_(mass), rate_lag_(rate_lag) {}
+  Plant(double mass, double rate_lag, const Eigen::Vector3d& drag = kAirframeDrag)
+      : mass_(mass), rate_lag_(rate_lag), drag_(drag) {}
 
   void Step(PlantState& x, const ThrustRateCommand& u, double dt) const {
     if (rate_lag_ == 0.0) x.w_B = u.w_B;
@@ -66,7 +72,8 @@ class Plant {
     PlantDerivative d;
     const Eigen::Matrix3d R = ToQuaternion(x.q).toRotationMatrix();
     d.p_dot = x.v_W;
-    d.v_dot = u.thrust / mass_ * R.col(2) - 9.81 * Eigen::Vector3d::UnitZ();
+    d.v_dot = u.thrust / mass_ * R.col(2) - 9.81 * Eigen::Vector3d::UnitZ() -
+              R * drag_.cwiseProduct(R.transpose() * x.v_W) / mass_;
     const Eigen::Vector3d& w = x.w_B;
     const double qw = x.q(0), qx = x.q(1), qy = x.q(2), qz = x.q(3);
     d.q_dot = 0.5 * Eigen::Vector4d(-qx * w.x() - qy * w.y() - qz * w.z(),
@@ -89,6 +96,7 @@ class Plant {
 
   double mass_;
   double rate_lag_;
+  Eigen::Vector3d drag_;
 };
 
 VehicleState Measure(const PlantState& x) {
@@ -115,13 +123,16 @@ struct RunFigures {
   double max_error_after = 0.0;        // max |p_c − p| from t_after on [m]
   double final_error = 0.0;            // |p_c − p| at the end [m]
   double max_rate = 0.0;               // max |w_c| component [rad/s]
+  double along_track_error = 0.0;      // (p_c − p) · v̂_c at the end [m]
 };
 
-// Closed loop: target(t) at 10 ms, RK4 plant at 1 ms, zero-order hold in between.
-RunFigures Fly(const PathFollowingController& controller, double rate_lag, PlantState x,
+// Closed loop: target(t) at 10 ms, RK4 plant at 1 ms, zero-order hold in between; the
+// controller's integral advances every tick. The plant is what the controller believes unless
+// given.
+RunFigures Fly(PathFollowingController controller, double rate_lag, PlantState x,
                const std::function<TargetCommand(double)>& target, double duration,
-               double t_after) {
-  const Plant plant(controller.params().mass, rate_lag);
+               double t_after, std::optional<Plant> truth = std::nullopt) {
+  const Plant plant = truth ? *truth : Plant(controller.params().mass, rate_lag, controller.params().linear_drag);
   RunFigures figures;
   ThrustRateCommand u = controller.HoverCommand();
   const int ticks = static_cast<int>(std::lround(duration / (kDtPhys * kPhysPerCtrl)));
@@ -129,7 +140,9 @@ RunFigures Fly(const PathFollowingController& controller, double rate_lag, Plant
     const double t = k * kDtPhys * kPhysPerCtrl;
     const TargetCommand c = target(t);
     const PathFollowingOutput out = controller.Compute(Measure(x), c);
+    controller.Integrate(out, kDtPhys * kPhysPerCtrl);
     u = out.command;
+    figures.along_track_error = c.v_W.norm() > 0.0 ? (c.p_W - x.p_W).dot(c.v_W.normalized()) : 0.0;
     const double error = (c.p_W - x.p_W).norm();
     figures.all_finite = figures.all_finite && out.status == ControllerStatus::kOk &&
                          std::isfinite(u.thrust) && u.w_B.allFinite() && x.p_W.allFinite();
@@ -206,11 +219,11 @@ TEST_P(ClosedLoopTest, StopsAtTheEndOfTheBrakingArc) {
   PlantState x;
   x.p_W = target.trajectory().Evaluate(0.0).p_W;
   constexpr double kBrakingError = 0.3;  // [m]: the a_c step at the end is felt through the lags
-  constexpr double kSettled = 0.05;      // [m], 4 s after the end
+  constexpr double kSettled = 0.05;      // [m], 6 s after the end (the stop takes 1.5 |v_f| / a_brake ≈ 3.5 s)
   const double T = target.duration();
   const RunFigures f = Fly(
       controller, GetParam(), x,
-      [&](double t) { return target.Evaluate(VirtualTime{t, 1.0, 0.0}, true); }, T + 4.0, 1.0);
+      [&](double t) { return target.Evaluate(VirtualTime{t, 1.0, 0.0}, true); }, T + 6.0, 1.0);
   EXPECT_TRUE(f.all_finite);
   EXPECT_LT(f.max_error_after, kBrakingError);
   EXPECT_LT(f.final_error, kSettled);
@@ -345,7 +358,120 @@ TEST(PathFollowingControllerTest, ClampsThrustAndRates) {
   ASSERT_GT(p.k_R * std::sin(1.2), p.max_rate);
   const PathFollowingOutput rolled = controller.Compute(s, HoverAt(s.p_W));
   EXPECT_TRUE(rolled.rate_limited);
-  EXPECT_EQ(rolled.command.w_B.x(), -p.max_rate);
+  EXPECT_NEAR(rolled.command.w_B.x(), -p.max_rate, kRounding);
+}
+
+// A large error about a skew axis: the rate command is scaled as a vector, so it keeps the
+// axis of −e_R (a per-axis clamp would turn it towards the diagonal).
+TEST(PathFollowingControllerTest, RateLimitKeepsTheRotationAxis) {
+  const PathFollowingController controller;
+  const PathFollowingParams& p = controller.params();
+  VehicleState s;
+  const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.25, 0.0).normalized();
+  s.q_WB = Eigen::AngleAxisd(1.2, axis);
+  const PathFollowingOutput out = controller.Compute(s, HoverAt(s.p_W));
+  ASSERT_GT(p.k_R * out.e_R.norm(), p.max_rate);  // saturates
+  EXPECT_TRUE(out.rate_limited);
+  EXPECT_NEAR(out.command.w_B.norm(), p.max_rate, 1e-9);
+  const Eigen::Vector3d unlimited = -p.k_R * out.e_R;
+  EXPECT_NEAR(out.command.w_B.normalized().dot(unlimited.normalized()), 1.0, 1e-12);
+  // Per axis, the x component alone (k_R · 0.97 · sin 1.2 ≈ 7.2) exceeds the limit: a clamp
+  // would have left |w_y| unscaled and turned the vector.
+  EXPECT_LT(std::abs(out.command.w_B.y()), std::abs(unlimited.y()));
+}
+
+// The believed drag at the target's velocity is fed forward: level, at the target, moving with it.
+TEST(PathFollowingControllerTest, FeedsTheBelievedDragForward) {
+  PathFollowingParams params;
+  params.linear_drag = Eigen::Vector3d(0.2, 0.3, 0.4);
+  const PathFollowingController controller(params);
+  VehicleState s;
+  s.v_W = Eigen::Vector3d(5.0, -2.0, 1.0);
+  TargetCommand c;
+  c.v_W = s.v_W;
+  const PathFollowingOutput out = controller.Compute(s, c);
+  const Eigen::Vector3d expected(0.2 * 5.0, 0.3 * -2.0, 0.4 * 1.0 + params.mass * 9.81);
+  EXPECT_LT((out.F_W - expected).norm(), 1e-12);
+}
+
+// Far from the target the vehicle closes in at v_max, not with an unbounded acceleration.
+TEST(PathFollowingControllerTest, LimitsTheVelocityReference) {
+  PathFollowingParams params;
+  params.v_max = 4.0;
+  const PathFollowingController controller(params);
+  VehicleState s;
+  TargetCommand c;
+  c.p_W = Eigen::Vector3d(0.0, 20.0, 0.0);  // v_ref = (kp/kv) 20 ≈ 22.9 m/s before the limit
+  const PathFollowingOutput out = controller.Compute(s, c);
+  EXPECT_TRUE(out.velocity_limited);
+  // F_y = m kv v_max (below the tilt limit: 1.5 · 3.5 · 4 = 21 N against F_z tan 45° = 14.7 N,
+  // so it is then tilt-limited to F_z): the direction is +y.
+  EXPECT_GT(out.F_W.y(), 0.0);
+  EXPECT_NEAR(out.F_W.x(), 0.0, 1e-12);
+  // Moving at v_max towards the target: nothing more to accelerate for.
+  s.v_W = Eigen::Vector3d(0.0, 4.0, 0.0);
+  const PathFollowingOutput cruising = controller.Compute(s, c);
+  EXPECT_NEAR(cruising.F_W.y(), 0.0, 1e-9);
+}
+
+// Integral action: a straight line at 6 m/s flown by a plant 30 % heavier and with 30 % more drag
+// than the controller believes. Without the integral the along-track error stays (drag and
+// weight mismatch acting through kp); with it the error goes to zero.
+TEST(PathFollowingControllerTest, IntegralRemovesTheSteadyErrorOfAWrongModel) {
+  static constexpr double kSpeed = 6.0;   // [m/s]
+  constexpr double kSettledError = 2e-3;  // [m] after 20 s (e^{-t} modes: 1 m/s² · e^{-20} ≪ 1 mm)
+  const auto line = [](double t) {
+    TargetCommand c;
+    c.p_W = Eigen::Vector3d(kSpeed * t, 0.0, 5.0);
+    c.v_W = Eigen::Vector3d(kSpeed, 0.0, 0.0);
+    c.mode = TargetMode::kFollowing;
+    return c;
+  };
+  PlantState x;
+  x.p_W = Eigen::Vector3d(0.0, 0.0, 5.0);
+  x.v_W = Eigen::Vector3d(kSpeed, 0.0, 0.0);
+  PathFollowingParams with_integral;
+  PathFollowingParams without = with_integral;
+  without.ki = 0.0;
+  const Plant truth(1.3 * with_integral.mass, kRateLag, 1.3 * with_integral.linear_drag);
+  const RunFigures a = Fly(PathFollowingController(with_integral), kRateLag, x, line, 20.0, 15.0, truth);
+  const RunFigures b = Fly(PathFollowingController(without), kRateLag, x, line, 20.0, 15.0, truth);
+  EXPECT_TRUE(a.all_finite);
+  EXPECT_LT(a.final_error, kSettledError);
+  // The control: 30 % drag left unmodelled is 0.3 · 0.1 · 6 / 1.5 = 0.12 m/s² along track, and
+  // the 0.45 kg of unbelieved mass sags: an error of centimetres without the integral.
+  EXPECT_GT(b.final_error, 10 * kSettledError);
+  RecordProperty("final_error_with_integral", std::to_string(a.final_error));
+  RecordProperty("final_error_without", std::to_string(b.final_error));
+}
+
+TEST(PathFollowingControllerTest, IntegralWindsUpOnlyNearTheTargetAndWithinItsLimit) {
+  PathFollowingParams params;
+  params.integral_limit = 0.5;
+  params.integral_zone = 1.0;
+  PathFollowingController controller(params);
+  VehicleState s;
+  TargetCommand c = HoverAt(Eigen::Vector3d(0.0, 0.0, 0.5));  // 0.5 m above: inside the zone
+  for (int k = 0; k < 1000; ++k) controller.Integrate(controller.Compute(s, c), 0.01);
+  EXPECT_NEAR(controller.integral_W().norm(), params.integral_limit, 1e-12);  // clamped
+  EXPECT_GT(controller.integral_W().z(), 0.0);
+  controller.ResetIntegral();
+  c = HoverAt(Eigen::Vector3d(0.0, 0.0, 1.5));  // outside the zone: frozen
+  controller.Integrate(controller.Compute(s, c), 0.01);
+  EXPECT_EQ(controller.integral_W().norm(), 0.0);
+  // A saturated output (tilt limit) does not wind the integral up either.
+  c = HoverAt(Eigen::Vector3d(0.9, 0.0, 0.0));
+  c.a_W = Eigen::Vector3d(50.0, 0.0, 0.0);
+  const PathFollowingOutput limited = controller.Compute(s, c);
+  ASSERT_TRUE(limited.tilt_limited);
+  controller.Integrate(limited, 0.01);
+  EXPECT_EQ(controller.integral_W().norm(), 0.0);
+  // And it enters the force: m ki ∫e_p on top of hover.
+  c = HoverAt(Eigen::Vector3d(0.0, 0.0, 0.5));
+  controller.Integrate(controller.Compute(s, c), 0.01);
+  const double i_z = controller.integral_W().z();
+  EXPECT_NEAR(i_z, params.ki * 0.5 * 0.01, 1e-15);
+  EXPECT_NEAR(controller.Compute(s, c).F_W.z(), params.mass * (9.81 + params.kp * 0.5 + i_z), 1e-9);
 }
 
 // Sets component i of field f (0..6: p, v, q, w of the state; p, v, a of the command).
@@ -428,27 +554,6 @@ TEST(PathFollowingControllerTest, NormalisesTheMeasuredQuaternion) {
   EXPECT_LT((a.command.w_B - b.command.w_B).norm(), kRounding);
 }
 
-TEST(PathFollowingControllerTest, ParametersFromTheMissionSpecs) {
-  mission::PathFollowingSpec spec;
-  spec.kp = 5.0;
-  spec.kv = 4.0;
-  spec.k_R = 9.0;
-  spec.yaw_deg = 30.0;
-  spec.max_tilt_deg = 35.0;
-  spec.max_rate = 4.0;
-  mission::AirframeSpec airframe;
-  airframe.mass = 2.0;
-  const PathFollowingParams p = PathFollowingParams::FromSpecs(spec, airframe);
-  EXPECT_EQ(p.kp, 5.0);
-  EXPECT_EQ(p.kv, 4.0);
-  EXPECT_EQ(p.k_R, 9.0);
-  EXPECT_EQ(p.yaw_deg, 30.0);
-  EXPECT_EQ(p.max_tilt_deg, 35.0);
-  EXPECT_EQ(p.max_rate, 4.0);
-  EXPECT_EQ(p.mass, 2.0);
-  EXPECT_NEAR(p.thrust_max, 4 * 8.5e-6 * 1100.0 * 1100.0, 1e-9);
-}
-
 TEST(PathFollowingControllerTest, RejectsBadParameters) {
   const auto with = [](const std::function<void(PathFollowingParams&)>& change) {
     PathFollowingParams p;
@@ -466,6 +571,13 @@ TEST(PathFollowingControllerTest, RejectsBadParameters) {
   EXPECT_THROW(PathFollowingController(with([](auto& p) { p.thrust_max = 10; })),  // < m g
                std::invalid_argument);
   EXPECT_THROW(PathFollowingController(with([](auto& p) { p.min_vertical_fraction = 1.5; })),
+               std::invalid_argument);
+  EXPECT_THROW(PathFollowingController(with([](auto& p) { p.ki = 14.0; })),  // = kp kv: unstable
+               std::invalid_argument);
+  EXPECT_THROW(PathFollowingController(with([](auto& p) { p.v_max = 0; })), std::invalid_argument);
+  EXPECT_THROW(PathFollowingController(with([](auto& p) { p.linear_drag.y() = -1; })),
+               std::invalid_argument);
+  EXPECT_THROW(PathFollowingController(with([](auto& p) { p.integral_limit = std::nan(""); })),
                std::invalid_argument);
   EXPECT_NO_THROW(PathFollowingController{PathFollowingParams{}});
 }

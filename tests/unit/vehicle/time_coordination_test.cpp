@@ -14,14 +14,14 @@ namespace {
 
 using test::CoordinationFleet;
 using test::FleetConfig;
-using Kind = mission::Topology::Kind;
+using Kind = Topology::Kind;
 
 constexpr double kDt = 0.01;  // [s]
 
 int Ticks(double seconds) { return static_cast<int>(std::lround(seconds / kDt)); }
 
-mission::Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
-  mission::Topology t;
+Topology Make(Kind kind, std::vector<std::pair<std::uint16_t, std::uint16_t>> edges = {}) {
+  Topology t;
   t.kind = kind;
   t.edges = std::move(edges);
   return t;
@@ -46,8 +46,8 @@ void Offset(CoordinationFleet& fleet) {
 TEST(TimeCoordinationTest, AllToAllFleetConvergesLikeTheClosedForm) {
   CoordinationFleet fleet(Config(Kind::kAllToAll));
   Offset(fleet);
-  const double a = fleet.law().params().a;
-  const double b = fleet.law().params().b;
+  const double a = fleet.params().a;
+  const double b = fleet.params().b;
   const double mean0 = (0.0 + 0.1 - 0.05) / 3.0;
   const double x0 = -0.1;
   const double omega = std::sqrt(a * 3.0 - b * b / 4.0);  // underdamped for a = 1, b = 2
@@ -62,7 +62,7 @@ TEST(TimeCoordinationTest, AllToAllFleetConvergesLikeTheClosedForm) {
     worst = std::max(worst, std::abs(fleet.times[0].gamma - fleet.times[1].gamma - x));
     const double mean = (fleet.times[0].gamma + fleet.times[1].gamma + fleet.times[2].gamma) / 3.0;
     ASSERT_NEAR(mean, mean0 + t, 1e-9) << "t = " << t;  // only rounding: consensus sums cancel
-    for (const CoordinationOutput& out : fleet.outputs) ASSERT_FALSE(out.gamma_ddot_saturated);
+    for (const GuidanceOutput& out : fleet.outputs) ASSERT_FALSE(out.coordination.gamma_ddot_saturated);
   }
   EXPECT_LT(worst, kDiscretisation);
   EXPECT_LT(fleet.CoordinationError(), 1e-6);  // e^{−15} · 0.16
@@ -72,12 +72,12 @@ TEST(TimeCoordinationTest, AllToAllFleetConvergesLikeTheClosedForm) {
 // Fig. 5 behaviour: vehicle 3 starts 5 m behind its target. Its target slows down and waits
 // (ᾱ > 0), the others slow down with it through consensus, then everybody returns to γ̇ = 1,
 // coordinated, the mission finishing late. Each vehicle is modelled along its (straight) path
-// at V = 5 m/s by a PD path follower with acceleration feed-forward (the gains of
-// PathFollowingSpec): s̈ = a_c + kp (s_c − s) + kv (v_c − ṡ), s_c = V γ, v_c = V γ̇, a_c = V γ̈.
+// at V = 5 m/s by a PD path follower with the acceleration feed-forward the core computed at
+// the same tick (the gains of PathFollowingParams): s̈ = a_c + kp (s_c − s) + kv (v_c − ṡ).
 TEST(TimeCoordinationTest, VehicleHeldBackSlowsEverybody) {
-  const double speed = 5.0;  // [m/s]
-  const double kp = mission::PathFollowingSpec{}.kp;
-  const double kv = mission::PathFollowingSpec{}.kv;
+  const double speed = test::kLineSpeed;  // [m/s]
+  const double kp = PathFollowingParams{}.kp;
+  const double kv = PathFollowingParams{}.kv;
   for (const bool enabled : {true, false}) {
     FleetConfig config = Config(Kind::kAllToAll);
     config.params.enabled = enabled;
@@ -86,17 +86,19 @@ TEST(TimeCoordinationTest, VehicleHeldBackSlowsEverybody) {
     std::vector<double> u{speed, speed, speed};
     double min_gamma_dot_1 = 1.0;
     for (int k = 0; k < Ticks(30.0); ++k) {
-      // Target and vehicle sampled at the same tick: e_p and the follower see the same error
-      // (a skew of one tick would bias the pace by V dt alpha_gain / b, see the law's test).
       for (int i = 0; i < 3; ++i) {
-        const VirtualTime& g = fleet.times[i];
-        fleet.e_p_W[i] = Eigen::Vector3d(speed * g.gamma - s[i], 0.0, 0.0);
-        fleet.v_c_W[i] = Eigen::Vector3d(speed * g.gamma_dot, 0.0, 0.0);
-        const double acc = speed * g.gamma_ddot + kp * (speed * g.gamma - s[i]) + kv * (speed * g.gamma_dot - u[i]);
+        VehicleState state;
+        state.p_W = Eigen::Vector3d(s[i], 5.0 * i, 2.0);
+        state.v_W = Eigen::Vector3d(u[i], 0.0, 0.0);
+        fleet.measured[i] = state;
+      }
+      fleet.Step();
+      for (int i = 0; i < 3; ++i) {
+        const TargetCommand& c = fleet.outputs[i].target;  // sampled at the tick the state was
+        const double acc = c.a_W.x() + kp * (c.p_W.x() - s[i]) + kv * (c.v_W.x() - u[i]);
         s[i] += u[i] * kDt + 0.5 * acc * kDt * kDt;
         u[i] += acc * kDt;
       }
-      fleet.Step();
       const double t = fleet.time();
       min_gamma_dot_1 = std::min(min_gamma_dot_1, fleet.times[0].gamma_dot);
       if (enabled && t >= 0.1 && t <= 2.0) {
@@ -144,8 +146,8 @@ TEST(TimeCoordinationTest, AllToAllConvergesFasterThanLine) {
   EXPECT_LT(all.integral, 0.9 * line.integral);
   EXPECT_LT(all.at_5s, 0.7 * line.at_5s);
   const std::vector<std::uint16_t> ids{1, 2, 3};
-  mission::NetworkSpec all_spec;
-  mission::NetworkSpec line_spec;
+  NetworkSpec all_spec;
+  NetworkSpec line_spec;
   line_spec.topology = Make(Kind::kLine);
   EXPECT_GT(PeLevel(GraphScheduleFromNetwork(all_spec, ids), 1.0),
             PeLevel(GraphScheduleFromNetwork(line_spec, ids), 1.0));
@@ -205,8 +207,8 @@ TEST(TimeCoordinationTest, DelayBiasAndItsCompensation) {
     CoordinationFleet fleet(config);
     Offset(fleet);
     for (int k = 0; k < Ticks(30.0); ++k) fleet.Step();
-    const double a = fleet.law().params().a;
-    const double b = fleet.law().params().b;
+    const double a = fleet.params().a;
+    const double b = fleet.params().b;
     const double expected = compensation == AgeCompensation::kNone ? b / (b + a * 2.0 * (delay + 1) * kDt) : 1.0;
     for (const VirtualTime& t : fleet.times) EXPECT_NEAR(t.gamma_dot, expected, 1e-6);
     EXPECT_LT(fleet.CoordinationError(), 1e-4);
@@ -221,16 +223,16 @@ TEST(TimeCoordinationTest, SilentVehicleIsDroppedAfterTheTimeout) {
   const std::uint64_t cut = 300;
   const std::uint64_t restore = 500;
   for (const std::uint16_t to : {1, 2}) {
-    ASSERT_TRUE(fleet.model().CutLink(3, to, cut));
-    ASSERT_TRUE(fleet.model().RestoreLink(3, to, restore));
+    ASSERT_TRUE(fleet.ApplyToNetworks([&](NetworkFaultModel& m) { return m.CutLink(3, to, cut); }));
+    ASSERT_TRUE(fleet.ApplyToNetworks([&](NetworkFaultModel& m) { return m.RestoreLink(3, to, restore); }));
   }
   // Last delivery: sent at cut − 1, usable at cut. Fresh while k − cut ≤ 50 ticks.
   for (std::uint64_t k = 0; k < 700; ++k) {
     fleet.Step();
     // Nothing is usable at tick 0: the first messages (of tick 0) are usable at tick 1.
     const bool three_heard = k <= cut + 50 || k >= restore + 1;
-    ASSERT_EQ(fleet.outputs[0].neighbours_used, k == 0 ? 0 : three_heard ? 2 : 1) << "k = " << k;
-    ASSERT_EQ(fleet.outputs[2].neighbours_used, k == 0 ? 0 : 2) << "k = " << k;  // 3 still hears
+    ASSERT_EQ(fleet.outputs[0].coordination.neighbours_used, k == 0 ? 0 : three_heard ? 2 : 1) << "k = " << k;
+    ASSERT_EQ(fleet.outputs[2].coordination.neighbours_used, k == 0 ? 0 : 2) << "k = " << k;  // 3 still hears
   }
 }
 

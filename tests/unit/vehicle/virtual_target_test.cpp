@@ -103,11 +103,9 @@ TEST(VirtualTargetTest, BrakingIsContinuousAtTheEnd) {
     EXPECT_LT((a.p_W - b.p_W).norm(), kJoinTolerance) << "gamma_dot " << gamma_dot;
     EXPECT_LT((a.v_W - b.v_W).norm(), kJoinTolerance) << "gamma_dot " << gamma_dot;
     EXPECT_LT((b.v_W - end.v_W * gamma_dot).norm(), kJoinTolerance);
-    // Just after the end: pure deceleration −a_brake γ̇² v̂_f plus the γ̈ term.
-    const Eigen::Vector3d v_hat = end.v_W.normalized();
-    const Eigen::Vector3d expected_a =
-        -4.28 * gamma_dot * gamma_dot * v_hat + 0.2 * end.v_W;
-    EXPECT_LT((b.a_W - expected_a).norm(), kJoinTolerance);
+    // The braking arc starts with the plan's own acceleration: a_c is continuous too.
+    EXPECT_LT((a.a_W - b.a_W).norm(), 1e-6) << "gamma_dot " << gamma_dot;  // |jerk| · 2e-9 and rounding
+    EXPECT_LT((b.a_W - (end.a_W * gamma_dot * gamma_dot + 0.2 * end.v_W)).norm(), 1e-6);
   }
 }
 
@@ -118,30 +116,31 @@ TEST(VirtualTargetTest, BrakingStopsAtTheClosedFormPoint) {
   const double T = trajectory.duration();
   const planner::TrajectoryPoint end = trajectory.Evaluate(T);
   const double u = end.v_W.norm();
-  const Eigen::Vector3d stop = end.p_W + u * u / (2 * kBrake) * end.v_W / u;
-  const double t_stop = u / kBrake;
+  const double t_stop = 1.5 * u / kBrake;
+  const Eigen::Vector3d stop = end.p_W + t_stop / 2 * end.v_W + t_stop * t_stop / 12 * end.a_W;
   constexpr double kClosedForm = 1e-12;
   EXPECT_LT((target.stop_point_W() - stop).norm(), kClosedForm);
   EXPECT_NEAR(target.brake_time(), t_stop, kClosedForm);
 
-  // Integrate the commanded velocity over the braking arc (γ̇ = 1, trapezoid): it must carry the
-  // target from p_f to the stop point, with |a_c| = a_brake and the speed falling throughout.
+  // Integrate the commanded velocity and acceleration over the braking arc (γ̇ = 1, trapezoid):
+  // they must carry the target from p_f to the stop point and from v_f to rest, with
+  // |a_c| ≤ a_brake + |a_f| throughout.
   constexpr int kSteps = 20000;
   const double dt = t_stop / kSteps;
   Eigen::Vector3d p = end.p_W;
-  double last_speed = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d v = end.v_W;
   for (int k = 0; k < kSteps; ++k) {
     const TargetCommand c0 = target.Evaluate(VirtualTime{T + k * dt, 1.0, 0.0}, true);
     const TargetCommand c1 = target.Evaluate(VirtualTime{T + (k + 1) * dt, 1.0, 0.0}, true);
     ASSERT_EQ(c0.mode, TargetMode::kBraking) << "k = " << k;
-    EXPECT_NEAR(c0.a_W.norm(), kBrake, kClosedForm);
-    EXPECT_LT(c0.v_W.norm(), last_speed + kClosedForm);
-    last_speed = c0.v_W.norm();
+    EXPECT_LE(c0.a_W.norm(), kBrake + end.a_W.norm() + kClosedForm);
     p += 0.5 * dt * (c0.v_W + c1.v_W);
+    v += 0.5 * dt * (c0.a_W + c1.a_W);
   }
-  // Trapezoid error on a linear v is zero; what is left is rounding over kSteps additions.
-  constexpr double kIntegration = 1e-9;  // [m]
+  // Trapezoid error t_b h² max|v''| / 12 ≈ 2 · (1e-4)² · 10 / 12 ≈ 2e-8, plus rounding.
+  constexpr double kIntegration = 1e-7;  // [m], [m/s]
   EXPECT_LT((p - stop).norm(), kIntegration);
+  EXPECT_LT(v.norm(), kIntegration);
 
   // Continuity at the stop, then holding.
   const TargetCommand just_before = target.Evaluate(VirtualTime{T + t_stop - 1e-9, 1.0, 0.0}, true);
@@ -233,10 +232,10 @@ TEST(VirtualTargetTest, RejectsBadInputsAtSetUp) {
 }
 
 TEST(VirtualTargetTest, BrakeDefaultsToThePlanningAccelerationLimit) {
-  mission::Limits limits;
-  EXPECT_EQ(VirtualTargetParams{}.a_brake, limits.a_d_max);
+  planner::Limits limits;
+  EXPECT_EQ(VirtualTargetParams{}.a_brake, 0.5 * limits.a_d_max);
   limits.a_d_max = 2.5;
-  EXPECT_EQ(VirtualTargetParams::FromLimits(limits).a_brake, 2.5);
+  EXPECT_EQ(VirtualTargetParams::FromLimits(limits).a_brake, 1.25);
 }
 
 // Hover, braking and holding touch no heap. (Following calls Trajectory::Evaluate, whose

@@ -1,0 +1,381 @@
+// RunSummary (summary.json) on small hand-made runs whose figures are known by hand: vehicle
+// arrival against γ arrival, separation with a lost vehicle, the coordination (Eq. 26) and
+// progress errors, the figures' window and the measured PE-like connectivity (Eq. 23).
+#include "simulator/recorder/run_summary.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace fleet::sim {
+namespace {
+
+constexpr double kStart = 1.0;  // mission start [s] (simulation time)
+constexpr double kDt = 0.01;    // control period [s]
+// Sums, interpolations and square roots of a few exact terms: rounding only.
+constexpr double kExact = 1e-9;
+// The nearest point comes from a certified distance to 1e-6 m (kProgressDistanceTolerance) and
+// the timing law is inverted to 1e-9 s; on the curves below (speed ≥ 2 m/s where tested) the
+// planning time is then good to well below this.
+constexpr double kProgressAccuracy = 1e-6;
+
+mission::Mission MakeMission(const std::vector<std::uint16_t>& ids) {
+  mission::Mission m;
+  m.name = "run_summary_test";
+  for (const std::uint16_t id : ids) {
+    mission::VehicleSpec v;
+    v.id = id;
+    m.vehicles.push_back(v);
+  }
+  m.simulation.start_time = kStart;
+  m.simulation.dt_ctrl = kDt;
+  m.simulation.record_period = 0.0;
+  m.network.topology.kind = mission::Topology::Kind::kAllToAll;
+  m.network.loss = 0.0;
+  return m;
+}
+
+/// The straight segment from p0 to p1: P_k = p0 + (k/5)(p1 − p0) gives exactly
+/// p(ζ) = p0 + ζ (p1 − p0) (Σ k b⁵_k(ζ) = 5ζ).
+planner::Segment StraightSegment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double T,
+                                 std::array<double, 3> timing) {
+  planner::Segment s;
+  s.duration = T;
+  for (int k = 0; k < 6; ++k) s.spatial[static_cast<std::size_t>(k)] = p0 + (k / 5.0) * (p1 - p0);
+  s.timing = timing;
+  return s;
+}
+
+/// θ ≡ 1/T: ζ = t/T, constant speed |p1 − p0| / T.
+std::array<double, 3> Uniform(double T) { return {1.0 / T, 1.0 / T, 1.0 / T}; }
+/// θ = (1.5/T, 1.5/T, 0): θ(τ) = 1.5 (1 − τ²)/T, ζ(1) = 1, ends at rest.
+std::array<double, 3> EndingAtRest(double T) { return {1.5 / T, 1.5 / T, 0.0}; }
+/// θ = (0, 3/T, 0): ζ(τ) = 3τ² − 2τ³ (smoothstep), at rest at both ends.
+std::array<double, 3> Smoothstep(double T) { return {0.0, 3.0 / T, 0.0}; }
+
+planner::Trajectory Straight(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double T,
+                             std::array<double, 3> timing) {
+  return planner::Trajectory({StraightSegment(p0, p1, T, timing)});
+}
+
+// The line of most tests: 20 m along x at 2 m/s in T = 10 s.
+const Eigen::Vector3d kFrom(0, 0, 2), kTo(20, 0, 2);
+constexpr double kT = 10.0;
+
+std::uint64_t TickAt(double mission_time) { return static_cast<std::uint64_t>(std::llround((kStart + mission_time) / kDt)); }
+
+TruthRow Truth(std::uint16_t id, double mission_time, const Eigen::Vector3d& p, bool alive = true) {
+  TruthRow r;
+  r.tick = TickAt(mission_time);
+  r.t = kStart + mission_time;
+  r.id = id;
+  r.p_W = p;
+  r.alive = alive;
+  return r;
+}
+
+GuidanceRow Guidance(std::uint16_t id, double mission_time, double gamma, std::vector<std::uint16_t> used = {}) {
+  GuidanceRow g;
+  g.tick = TickAt(mission_time);
+  g.t = kStart + mission_time;
+  g.id = id;
+  g.gamma = gamma;
+  g.following = true;
+  g.neighbours_used = std::move(used);
+  return g;
+}
+
+const nlohmann::json& Vehicle(const nlohmann::json& summary, int id) {
+  for (const auto& v : summary["vehicles"]) {
+    if (v["id"] == id) return v;
+  }
+  ADD_FAILURE() << "no vehicle " << id << " in " << summary.dump();
+  static const nlohmann::json none;
+  return none;
+}
+
+TEST(RunSummaryTest, ArrivalIsThePlaneCrossingInterpolatedBetweenRows) {
+  const mission::Mission mission = MakeMission({1});
+  RunSummary summary(mission);
+  summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+  // 0.8 m before p_f (outside the radius), 0.4 m before (inside it, plane not yet crossed),
+  // 0.2 m past: the plane is crossed 0.4 / 0.6 = 2/3 of the way from 9.9 s to 10.0 s.
+  summary.AddTruth(Truth(1, 9.8, {19.2, 0, 2}));
+  summary.AddTruth(Truth(1, 9.9, {19.6, 0, 2}));
+  summary.AddTruth(Truth(1, 10.0, {20.2, 0, 2}));
+  summary.AddTruth(Truth(1, 10.1, {20.4, 0, 2}));
+  // γ reaches the plan's end (10 s) at 10.1 s: reported apart.
+  summary.AddGuidance(Guidance(1, 10.0, 9.95));
+  summary.AddGuidance(Guidance(1, 10.1, 10.05));
+  const nlohmann::json s = summary.ToJson();
+  const nlohmann::json& v = Vehicle(s, 1);
+  const double arrival = 9.9 + 0.1 * (2.0 / 3.0);
+  ASSERT_TRUE(v["arrival_time"].is_number()) << v.dump(2);
+  EXPECT_NEAR(v["arrival_time"].get<double>(), arrival, kExact);
+  EXPECT_NEAR(v["arrival_delay"].get<double>(), arrival - kT, kExact);
+  EXPECT_NEAR(v["gamma_arrival_time"].get<double>(), 10.1, kExact);
+  EXPECT_NEAR(v["gamma_arrival_delay"].get<double>(), 0.1, kExact);
+  EXPECT_NEAR(v["planned_duration"].get<double>(), kT, kExact);
+  EXPECT_NEAR(v["closest_to_final_point"].get<double>(), 0.2, kExact);
+  EXPECT_EQ(s["arrival_radius"].get<double>(), RunSummary::kArrivalRadius);
+  EXPECT_TRUE(s["verdicts"]["all_arrived"].get<bool>());
+}
+
+TEST(RunSummaryTest, ArrivalNeedsTheRadiusAsWellAsThePlane) {
+  const mission::Mission mission = MakeMission({1});
+  RunSummary summary(mission);
+  summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+  // Crosses the plane x = 20 two metres to the side at 9.95 s, then closes in along y:
+  // on the chord y = 2 − 2λ (x = 20.2) the ball |p − p_f| ≤ 0.5 starts at y = √(0.25 − 0.04).
+  summary.AddTruth(Truth(1, 9.9, {19.8, 2, 2}));
+  summary.AddTruth(Truth(1, 10.0, {20.2, 2, 2}));
+  summary.AddTruth(Truth(1, 10.5, {20.2, 0, 2}));
+  const nlohmann::json s = summary.ToJson();
+  const double lambda = (2.0 - std::sqrt(0.25 - 0.04)) / 2.0;
+  EXPECT_NEAR(Vehicle(s, 1)["arrival_time"].get<double>(), 10.0 + 0.5 * lambda, kExact) << s.dump(2);
+}
+
+TEST(RunSummaryTest, ArrivalAtRestIsTheFirstTimeWithinTheRadius) {
+  const mission::Mission mission = MakeMission({1});
+  RunSummary summary(mission);
+  const planner::Trajectory trajectory = Straight(kFrom, kTo, kT, EndingAtRest(kT));
+  ASSERT_LT(trajectory.Evaluate(kT).v_W.norm(), RunSummary::kRestSpeed);
+  summary.SetTrajectory(1, trajectory);
+  // Stops 0.2 m short of p_f, never crossing x = 20: within 0.5 m from x = 19.5, i.e.
+  // 0.5 / 0.8 of the way from 10.0 s to 10.4 s.
+  summary.AddTruth(Truth(1, 10.0, {19.0, 0, 2}));
+  summary.AddTruth(Truth(1, 10.4, {19.8, 0, 2}));
+  summary.AddTruth(Truth(1, 11.0, {19.8, 0, 2}));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_NEAR(Vehicle(s, 1)["arrival_time"].get<double>(), 10.0 + 0.4 * 0.625, kExact) << s.dump(2);
+}
+
+TEST(RunSummaryTest, VehicleAndGammaArrivalSpreadsAreSeparate) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  const Eigen::Vector3d side(0, 5, 0);
+  summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+  summary.SetTrajectory(2, Straight(kFrom + side, kTo + side, kT, Uniform(kT)));
+  // Vehicle 1 crosses x = 20 at 10.0 s, vehicle 2 at 10.5 s (midway between its rows).
+  summary.AddTruth(Truth(1, 9.9, {19.8, 0, 2}));
+  summary.AddTruth(Truth(1, 10.1, {20.2, 0, 2}));
+  summary.AddTruth(Truth(2, 10.4, Eigen::Vector3d(19.8, 0, 2) + side));
+  summary.AddTruth(Truth(2, 10.6, Eigen::Vector3d(20.2, 0, 2) + side));
+  // γ reaches 10 s at 10.2 s and 10.3 s.
+  summary.AddGuidance(Guidance(1, 10.2, 10.0));
+  summary.AddGuidance(Guidance(2, 10.2, 9.9));
+  summary.AddGuidance(Guidance(2, 10.3, 10.0));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_NEAR(Vehicle(s, 1)["arrival_time"].get<double>(), 10.0, kExact);
+  EXPECT_NEAR(Vehicle(s, 2)["arrival_time"].get<double>(), 10.5, kExact);
+  EXPECT_NEAR(Vehicle(s, 2)["arrival_delay"].get<double>(), 0.5, kExact);
+  EXPECT_NEAR(Vehicle(s, 2)["gamma_arrival_delay"].get<double>(), 0.3, kExact);
+  EXPECT_NEAR(s["arrival_spread"].get<double>(), 0.5, kExact) << s.dump(2);
+  EXPECT_NEAR(s["gamma_arrival_spread"].get<double>(), 0.1, kExact);
+}
+
+TEST(RunSummaryTest, VehicleThatNeverReachesItsFinalPointHasNoArrival) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  const Eigen::Vector3d side(0, 5, 0);
+  summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+  summary.SetTrajectory(2, Straight(kFrom + side, kTo + side, kT, Uniform(kT)));
+  summary.AddTruth(Truth(1, 9.9, {19.8, 0, 2}));
+  summary.AddTruth(Truth(1, 10.1, {20.2, 0, 2}));
+  // Vehicle 2 stops 1 m short, although its γ ran to the end.
+  summary.AddTruth(Truth(2, 9.9, Eigen::Vector3d(18.8, 0, 2) + side));
+  summary.AddTruth(Truth(2, 10.1, Eigen::Vector3d(19.0, 0, 2) + side));
+  summary.AddGuidance(Guidance(2, 10.1, 10.0));
+  summary.SetRunEnd(kStart + 10.1, true);
+  const nlohmann::json s = summary.ToJson();
+  const nlohmann::json& v = Vehicle(s, 2);
+  EXPECT_TRUE(v["arrival_time"].is_null()) << v.dump(2);
+  EXPECT_TRUE(v["arrival_delay"].is_null());
+  EXPECT_NEAR(v["gamma_arrival_time"].get<double>(), 10.1, kExact);
+  EXPECT_NEAR(v["closest_to_final_point"].get<double>(), 1.0, kExact);
+  EXPECT_FALSE(s["verdicts"]["all_arrived"].get<bool>());
+  EXPECT_FALSE(s["verdicts"]["mission_ok"].get<bool>());
+  EXPECT_NEAR(s["arrival_spread"].get<double>(), 0.0, kExact);  // one vehicle arrived
+}
+
+TEST(RunSummaryTest, LostVehicleStaysInTheMinimumDistanceAfterItsLoss) {
+  mission::Mission mission = MakeMission({1, 2});
+  mission.E = 2.0;
+  RunSummary summary(mission);
+  summary.AddLost(2, kStart + 2.0);
+  summary.AddTruth(Truth(1, 1.0, {0, 0, 2}));
+  summary.AddTruth(Truth(2, 1.0, {5, 0, 2}));
+  // After its loss vehicle 2 hovers (alive = false); vehicle 1 passes 1.5 m from it.
+  summary.AddTruth(Truth(1, 3.0, {10, 1.5, 2}));
+  summary.AddTruth(Truth(2, 3.0, {10, 0, 2}, false));
+  summary.AddTruth(Truth(1, 4.0, {14, 0, 2}));
+  summary.AddTruth(Truth(2, 4.0, {10, 0, 2}, false));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_NEAR(s["min_inter_vehicle_distance"].get<double>(), 1.5, kExact) << s.dump(2);
+  EXPECT_NEAR(s["min_inter_vehicle_distance_at"]["t"].get<double>(), kStart + 3.0, kExact);
+  EXPECT_EQ(s["min_inter_vehicle_distance_at"]["pair"], nlohmann::json({1, 2}));
+  EXPECT_FALSE(s["verdicts"]["separation_ok"].get<bool>());
+  EXPECT_TRUE(Vehicle(s, 2)["lost"].get<bool>());
+}
+
+TEST(RunSummaryTest, CoordinationErrorUsesTicksWithTwoReportersAndALostVehicleUntilItsLoss) {
+  const mission::Mission mission = MakeMission({1, 2, 3});
+  RunSummary summary(mission);
+  summary.AddLost(3, kStart + 0.25);
+  // Before mission start: not counted.
+  summary.AddGuidance(Guidance(1, -0.5, 0.0));
+  summary.AddGuidance(Guidance(2, -0.5, 7.0));
+  // 0.0 s: all three; vehicle 3 (lost later) 0.9 s ahead: sqrt(0 + 0.81 + 0.81).
+  summary.AddGuidance(Guidance(1, 0.0, 0.0));
+  summary.AddGuidance(Guidance(2, 0.0, 0.0));
+  summary.AddGuidance(Guidance(3, 0.0, 0.9));
+  // 0.1 s: two of three report: |0.1 − 0.6|.
+  summary.AddGuidance(Guidance(1, 0.1, 0.1));
+  summary.AddGuidance(Guidance(2, 0.1, 0.6));
+  // 0.2 s: all three agree.
+  for (std::uint16_t id : {1, 2, 3}) summary.AddGuidance(Guidance(id, 0.2, 0.2));
+  // 0.3 s: after vehicle 3's loss its row does not count: |0.3 − 0.4|.
+  summary.AddGuidance(Guidance(1, 0.3, 0.3));
+  summary.AddGuidance(Guidance(2, 0.3, 0.4));
+  summary.AddGuidance(Guidance(3, 0.3, 5.0));
+  // 0.4 s: one reporter: no figure.
+  summary.AddGuidance(Guidance(1, 0.4, 0.4));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(s["coordination_ticks_used"].get<int>(), 4) << s.dump(2);
+  EXPECT_NEAR(s["max_coordination_error"].get<double>(), std::sqrt(2 * 0.81), kExact);
+  EXPECT_NEAR(s["final_coordination_error"].get<double>(), 0.1, kExact);
+}
+
+TEST(RunSummaryTest, ProgressErrorIsTheOffsetOverTheSpeed) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+  summary.SetTrajectory(2, Straight(kFrom, kTo, kT, Uniform(kT)));
+  // Before mission start (hovering apart): not counted.
+  summary.AddTruth(Truth(1, -0.5, {20, 0, 2}));
+  summary.AddTruth(Truth(2, -0.5, {0, 0, 2}));
+  // Vehicle 2 flies 1 m behind vehicle 1 at 2 m/s; vehicle 1 is also off the line sideways
+  // (which moves its nearest point not at all): τ_1 − τ_2 = 1 m / 2 m/s = 0.5 s throughout.
+  // Both γ equal t (as with coordination off): the γ-based error is 0.
+  int ticks = 0;
+  for (double m = 0.0; m <= 4.0 + 1e-9; m += 0.5, ++ticks) {
+    summary.AddTruth(Truth(1, m, Eigen::Vector3d(2.0 + 2.0 * m, 0.3, 1.8)));
+    summary.AddTruth(Truth(2, m, Eigen::Vector3d(1.0 + 2.0 * m, 0, 2)));
+    summary.AddGuidance(Guidance(1, m, m));
+    summary.AddGuidance(Guidance(2, m, m));
+  }
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(s["progress_ticks_used"].get<int>(), ticks) << s.dump(2);
+  EXPECT_NEAR(s["max_progress_error"].get<double>(), 0.5, kProgressAccuracy);
+  EXPECT_NEAR(s["final_progress_error"].get<double>(), 0.5, kProgressAccuracy);
+  EXPECT_NEAR(s["max_coordination_error"].get<double>(), 0.0, kExact);
+}
+
+TEST(RunSummaryTest, ProgressInvertsEachSegmentsTimingLaw) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  // Two segments: 20 m along x uniformly in 10 s, then 10 m along y with the smoothstep
+  // timing law in 5 s. On the second, ζ = 0.15625 = 3/16 − 2/64 is τ = 1/4 (t_d = 10 + 1.25),
+  // ζ = 1/2 is τ = 1/2 (t_d = 12.5).
+  const double T2 = 5.0;
+  const planner::Trajectory two({StraightSegment(kFrom, kTo, kT, Uniform(kT)),
+                                 StraightSegment(kTo, kTo + Eigen::Vector3d(0, 10, 0), T2, Smoothstep(T2))});
+  ASSERT_FALSE(two.Check().has_value());
+  summary.SetTrajectory(1, two);
+  summary.SetTrajectory(2, two);
+  summary.AddTruth(Truth(1, 1.0, {20, 1.5625, 2}));
+  summary.AddTruth(Truth(2, 1.0, {15, 0, 2}));   // t_d = 7.5
+  summary.AddTruth(Truth(1, 2.0, {20.4, 5, 2}));  // beside ζ = 1/2
+  summary.AddTruth(Truth(2, 2.0, {19, 0.5, 2}));  // beside x = 19: t_d = 9.5
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(s["progress_ticks_used"].get<int>(), 2) << s.dump(2);
+  EXPECT_NEAR(s["max_progress_error"].get<double>(), 11.25 - 7.5, kProgressAccuracy);
+  EXPECT_NEAR(s["final_progress_error"].get<double>(), 12.5 - 9.5, kProgressAccuracy);
+}
+
+TEST(RunSummaryTest, SpeedAndAccelerationCountOnlyInsideTheFiguresWindow) {
+  const mission::Mission mission = MakeMission({1});
+  const auto row = [](double mission_time, double speed, double acceleration) {
+    TruthRow r = Truth(1, mission_time, {0, 0, 2});
+    r.v_W = Eigen::Vector3d(speed, 0, 0);
+    r.a_W = Eigen::Vector3d(0, 0, acceleration);
+    return r;
+  };
+  RunSummary summary(mission);
+  summary.AddTruth(row(-0.5, 9.0, 20.0));  // before mission start (a take-off transient)
+  summary.AddTruth(row(1.0, 3.0, 1.0));
+  summary.AddTruth(row(2.0, 2.0, 2.0));
+  summary.AddTruth(row(5.5, 8.0, 15.0));   // after run end
+  summary.SetRunEnd(kStart + 5.0, true);
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_NEAR(s["max_speed"].get<double>(), 3.0, kExact) << s.dump(2);
+  EXPECT_NEAR(s["max_acceleration"].get<double>(), 2.0, kExact);
+  EXPECT_NEAR(s["figures_window"]["from"].get<double>(), kStart, kExact);
+  EXPECT_NEAR(s["figures_window"]["to"].get<double>(), kStart + 5.0, kExact);
+
+  // Without a run end the window closes at the last row.
+  RunSummary open(mission);
+  open.AddTruth(row(-0.5, 9.0, 20.0));
+  open.AddTruth(row(1.0, 3.0, 1.0));
+  open.AddTruth(row(5.5, 4.0, 0.5));
+  const nlohmann::json o = open.ToJson();
+  EXPECT_NEAR(o["max_speed"].get<double>(), 4.0, kExact);
+  EXPECT_NEAR(o["max_acceleration"].get<double>(), 1.0, kExact);
+  EXPECT_NEAR(o["figures_window"]["to"].get<double>(), kStart + 5.5, kExact);
+}
+
+// The path 1 – 2 – 3 with weights w1 on (1,2), w2 on (2,3): λ_2 = (w1 + w2) − √((w1+w2)² − 3 w1 w2)
+// (the non-zero Laplacian eigenvalues have sum 2(w1 + w2) and product 3 w1 w2).
+double PathLambda2(double w1, double w2) { return (w1 + w2) - std::sqrt((w1 + w2) * (w1 + w2) - 3.0 * w1 * w2); }
+
+TEST(RunSummaryTest, MeasuredMuOfAlternatingDisconnectedGraphs) {
+  const mission::Mission mission = MakeMission({1, 2, 3});
+  RunSummary summary(mission);
+  // The configured network (all-to-all, no loss) is connected at all times: μ = 1 and the
+  // window is ChooseWindow's grid floor, T = 0.1 s (the bound only grows as T shrinks).
+  const nlohmann::json configured = summary.NetworkReport();
+  ASSERT_NEAR(configured["pe_window_T"].get<double>(), 0.1, kExact) << configured.dump(2);
+  ASSERT_NEAR(configured["pe_mu"].get<double>(), 1.0, kExact);
+  // What the vehicles used instead, over 1 s of 100 ticks, switching every 0.05 s between
+  // A: 1 and 2 use each other (weight (1 + 1)/2 = 1 on 1–2), and
+  // B: 2 uses 3 but 3 not 2 (weight (1 + 0)/2 = 0.5 on 2–3).
+  // Each graph is disconnected. Every 0.1 s window holds 0.05 s of each, so
+  // μ = (1/(N T)) λ_min(0.05 Q (L_A + L_B) Qᵀ) = (0.05 / 0.3) λ_2(path with weights 1, 0.5).
+  for (int k = 0; k < 100; ++k) {
+    const double m = k * kDt;
+    const bool a = (k / 5) % 2 == 0;
+    summary.AddGuidance(Guidance(1, m, m, a ? std::vector<std::uint16_t>{2} : std::vector<std::uint16_t>{}));
+    summary.AddGuidance(Guidance(2, m, m, a ? std::vector<std::uint16_t>{1} : std::vector<std::uint16_t>{3}));
+    summary.AddGuidance(Guidance(3, m, m, {}));
+  }
+  const nlohmann::json s = summary.ToJson();
+  const nlohmann::json& n = s["network"];
+  ASSERT_TRUE(n["measured_mu"].is_number()) << n.dump(2);
+  EXPECT_NEAR(n["measured_mu"].get<double>(), 0.05 / 0.3 * PathLambda2(1.0, 0.5), kExact);
+  EXPECT_NEAR(n["measured_interval"].get<double>(), 1.0, kExact);
+  EXPECT_EQ(n["measured_graph_pieces"].get<int>(), 20);
+  EXPECT_NEAR(n["pe_mu"].get<double>(), 1.0, kExact);
+}
+
+TEST(RunSummaryTest, MeasuredMuIsNullWithoutGuidanceAfterMissionStart) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  summary.AddGuidance(Guidance(1, -0.5, 0.0, {2}));
+  summary.AddGuidance(Guidance(2, -0.5, 0.0, {1}));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_TRUE(s["network"]["measured_mu"].is_null()) << s["network"].dump(2);
+  EXPECT_TRUE(s["network"]["pe_mu"].is_number());
+
+  // With the same rows after the start, the always-connected pair measures μ = 1.
+  RunSummary after(mission);
+  for (int k = 0; k < 20; ++k) {
+    after.AddGuidance(Guidance(1, k * kDt, k * kDt, {2}));
+    after.AddGuidance(Guidance(2, k * kDt, k * kDt, {1}));
+  }
+  EXPECT_NEAR(after.ToJson()["network"]["measured_mu"].get<double>(), 1.0, kExact);
+}
+
+}  // namespace
+}  // namespace fleet::sim

@@ -1,0 +1,25 @@
+#pragma once
+/// The guidance cores' parameters from the mission file: the one place that knows both the
+/// file's sections and the cores' parameter structs (the cores never include the loader).
+
+#include <cstdint>
+
+#include "planner/mission/mission.hpp"
+#include "vehicle/core/guidance_core.hpp"
+
+namespace fleet::vehicle {
+
+/// Gains and limits from `path_following:`, the vehicle's belief of its airframe from
+/// `vehicle_model:` (mass, drag, thrust limit 4 k_f ω_max²), the velocity limit from limits.v_max.
+PathFollowingParams PathFollowingParamsFrom(const mission::PathFollowingSpec& spec,
+                                            const mission::VehicleModelSpec& model,
+                                            const mission::Limits& limits);
+
+/// Gains from `coordination:`, the saturation of Eqs. (17), (19) from the vehicle's limits.
+CoordinationParams CoordinationParamsFrom(const mission::CoordinationSpec& spec, const mission::Limits& limits);
+
+/// Everything vehicle `id` flies with. Throws mission::MissionError naming the file when the
+/// mission has no such vehicle.
+GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t id);
+
+}  // namespace fleet::vehicle
