@@ -23,3 +23,4 @@ simulation:
   mode: lockstep
   seed: 1
   noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}
+  delay: 0.02                        # sensor delay [s]: 2 control ticks

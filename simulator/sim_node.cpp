@@ -10,6 +10,7 @@
 
 #include "idl/dds/conversions.hpp"
 #include "idl/dds/validate.hpp"
+#include "simulator/core/disturbance.hpp"
 
 namespace fleet::sim {
 
@@ -56,7 +57,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
   vehicles_.reserve(mission.vehicles.size());
   for (const mission::VehicleSpec& spec : mission.vehicles) {
     index_of_[spec.id] = vehicles_.size();
-    vehicles_.push_back(Vehicle{spec.id, Quadrotor(mission.airframe, mission.autopilot, spec.initial_position),
+    vehicles_.push_back(Vehicle{spec.id, Quadrotor(spec.airframe, mission.autopilot, spec.initial_position),
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
                                 ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero()});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
@@ -208,6 +209,15 @@ void SimNode::EndTick() {
   // The state at t_k with the guidance that answered tick k.
   if (clock_.k % record_every_ == 0) RecordTruth(clock_.k, t);
   for (Vehicle& v : vehicles_) {
+    const Eigen::Vector3d f_W = DisturbanceForce(mission_.disturbances, v.id, t);
+    if (f_W != v.disturbance_W) {
+      v.body.set_external_wrench(f_W, Eigen::Vector3d::Zero());
+      const bool on = f_W != Eigen::Vector3d::Zero();
+      PublishEvent(t, on ? "disturbance_applied" : "disturbance_ended",
+                   "vehicle " + std::to_string(v.id) + ": force [" + std::to_string(f_W.x()) + ", " +
+                       std::to_string(f_W.y()) + ", " + std::to_string(f_W.z()) + "] N");
+      v.disturbance_W = f_W;
+    }
     const Eigen::Vector3d v_before = v.body.state().v_W;
     v.body.Advance(v.command, sim.dt_ctrl, sim.dt_phys);
     v.a_W = (v.body.state().v_W - v_before) / sim.dt_ctrl;

@@ -48,6 +48,7 @@ class SimNode {
     ThrustRateCommand command;          ///< applied during the next period
     std::optional<fleet::GuidanceRecord> guidance;  ///< sent with the command, forwarded to the recorder
     Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< acceleration over the last period
+    Eigen::Vector3d disturbance_W = Eigen::Vector3d::Zero();  ///< external force now applied [N]
   };
 
   // Listener side (guarded by mutex_).

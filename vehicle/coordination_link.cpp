@@ -120,6 +120,10 @@ std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t 
   return what.str();
 }
 
+std::int64_t CoordinationLink::DelayTicks(double delay) const {
+  return std::llround(delay / mission_.simulation.dt_ctrl);
+}
+
 GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<std::uint16_t>& live, bool lockstep) {
   const std::int64_t m_signed = MissionTick(k);
   const std::uint64_t m = static_cast<std::uint64_t>(std::max<std::int64_t>(0, m_signed));
@@ -133,6 +137,9 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
       const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
       for (std::uint16_t j : live) {
         if (j == id_ || m_signed < 1 || !receiver_.Delivers(j, m - 1)) continue;
+        if (const auto* spec = mission_.FindVehicle(j); spec && MissionTick(k - 1) < DelayTicks(spec->start_delay)) {
+          continue;  // j has not set off yet (start_delay): it sends nothing
+        }
         const bool got = arrived_.wait_until(lock, deadline, [&] {
           const auto it = newest_tick_.find(j);
           return it != newest_tick_.end() && it->second + 1 >= k;

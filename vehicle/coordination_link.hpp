@@ -54,6 +54,7 @@ class CoordinationLink {
     double gamma_dot = 1.0;
   };
 
+  std::int64_t DelayTicks(double delay) const;  // a delay [s] in whole control ticks
   void OnCoordination(const fleet::CoordinationState& message);
   void OnFault(const fleet::FaultCommand& command);
   /// Applies one fault command to the model from mission tick m; returns what it did.

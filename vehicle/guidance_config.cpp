@@ -45,6 +45,7 @@ GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t 
   params.path_following = PathFollowingParamsFrom(mission.path_following, mission.vehicle_model, spec->limits);
   params.coordination = CoordinationParamsFrom(mission.coordination, spec->limits);
   params.dt_ctrl = mission.simulation.dt_ctrl;
+  params.start_delay = spec->start_delay;
   return params;
 }
 

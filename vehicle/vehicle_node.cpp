@@ -163,7 +163,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     input.state = &state;
     input.state_age = std::max(0.0, t - it->t_measured());
   }
-  const bool started = GuidanceCore::MissionStarted(t, tick.mission_start());
+  const bool started = core_.Started(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
   // The simulator's clock decides lockstep or not (--realtime overrides the file).
   if (started && coordination_) input.neighbours = coordination_->Gather(tick.tick(), t, live_, tick.lockstep());

@@ -245,7 +245,8 @@ BoundaryState ParseBoundary(const Reader& r, const YAML::Node& node, const std::
 }
 
 VehicleSpec ParseVehicle(const Reader& r, const YAML::Node& node, const std::string& path) {
-  const MapView m(r, node, path, {"id", "start", "goal", "limits", "initial_position", "route"});
+  const MapView m(r, node, path,
+                  {"id", "start", "goal", "limits", "initial_position", "route", "airframe", "start_delay"});
   VehicleSpec v;
   v.id = static_cast<std::uint16_t>(r.Integer(m.Require("id"), m.Path("id"), 1, 65535));
   v.start = ParseBoundary(r, m.Require("start"), m.Path("start"));
@@ -275,6 +276,7 @@ VehicleSpec ParseVehicle(const Reader& r, const YAML::Node& node, const std::str
 
   v.initial_position = v.start.position;
   m.Vector3("initial_position", v.initial_position);
+  m.Number("start_delay", v.start_delay, kNonNegative);
   const auto route = r.List(m.Get("route"), m.Path("route"));
   for (std::size_t i = 0; i < route.size(); ++i) v.route.push_back(r.Vector3(route[i], Index(m.Path("route"), i)));
   return v;
@@ -371,6 +373,23 @@ std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node
   return obstacles;
 }
 
+std::vector<DisturbanceSpec> ParseDisturbances(const Reader& r, const YAML::Node& node,
+                                               const std::set<std::uint16_t>& vehicle_ids) {
+  std::vector<DisturbanceSpec> disturbances;
+  const auto items = r.List(node, "disturbances");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const MapView m(r, items[i], Index("disturbances", i), {"vehicle", "at", "duration", "force"});
+    DisturbanceSpec d;
+    d.vehicle = static_cast<std::uint16_t>(r.Integer(m.Require("vehicle"), m.Path("vehicle"), 1, 65535));
+    if (vehicle_ids.count(d.vehicle) == 0) r.FailValue(m.Path("vehicle"), m.Get("vehicle"), "no vehicle has this id");
+    d.at = r.Number(m.Require("at"), m.Path("at"), kNonNegative);
+    d.duration = r.Number(m.Require("duration"), m.Path("duration"), kPositive);
+    d.force_W = r.Vector3(m.Require("force"), m.Path("force"));
+    disturbances.push_back(d);
+  }
+  return disturbances;
+}
+
 SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   const MapView m(r, node, "simulation",
                   {"mode", "dt_ctrl", "dt_phys", "duration", "end_margin", "start_time", "seed", "noise",
@@ -404,11 +423,13 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   return s;
 }
 
-AirframeSpec ParseAirframe(const Reader& r, const YAML::Node& node) {
-  const MapView m(r, node, "airframe",
+/// The `airframe:` map at `path`, each absent key taking its value from `base`.
+AirframeSpec ParseAirframe(const Reader& r, const YAML::Node& node, const std::string& path = "airframe",
+                           const AirframeSpec& base = AirframeSpec{}) {
+  const MapView m(r, node, path,
                   {"mass", "inertia", "arm_length", "thrust_coefficient", "drag_torque_coefficient",
                    "motor_time_constant", "rotor_speed_min", "rotor_speed_max", "linear_drag"});
-  AirframeSpec a;
+  AirframeSpec a = base;
   m.Number("mass", a.mass, kPositive);
   m.Vector3("inertia", a.inertia, kPositive);
   m.Number("arm_length", a.arm_length, kPositive);
@@ -490,7 +511,7 @@ CoordinationSpec ParseCoordination(const Reader& r, const YAML::Node& node) {
 
 Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::path& origin) {
   const MapView top(r, root, "",
-                    {"mission", "vehicles", "network", "obstacles", "avoidance", "simulation", "airframe",
+                    {"mission", "vehicles", "network", "obstacles", "disturbances", "avoidance", "simulation", "airframe",
                      "vehicle_model", "autopilot", "path_following", "coordination"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
@@ -536,6 +557,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
 
   mission.network = ParseNetwork(r, top.Get("network"), ids);
   mission.obstacles = ParseObstacles(r, top.Get("obstacles"));
+  mission.disturbances = ParseDisturbances(r, top.Get("disturbances"), ids);
 
   const MapView avoidance(r, top.Get("avoidance"), "avoidance", {"detection_range", "d_safe", "t_sep"});
   avoidance.Number("detection_range", mission.avoidance.detection_range, kPositive);
@@ -545,6 +567,11 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   mission.simulation = ParseSimulation(r, top.Get("simulation"));
   mission.airframe = ParseAirframe(r, top.Get("airframe"));
   mission.vehicle_model = ParseVehicleModel(r, top.Get("vehicle_model"), mission.airframe);
+  // A vehicle's own airframe (a heterogeneous fleet) starts from the fleet's.
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const YAML::Node own = vehicles[i].IsMap() ? vehicles[i]["airframe"] : YAML::Node();
+    mission.vehicles[i].airframe = ParseAirframe(r, own, Index("vehicles", i) + ".airframe", mission.airframe);
+  }
   mission.autopilot = ParseAutopilot(r, top.Get("autopilot"));
   mission.path_following = ParsePathFollowing(r, top.Get("path_following"));
   mission.coordination = ParseCoordination(r, top.Get("coordination"));

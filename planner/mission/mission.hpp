@@ -36,6 +36,19 @@ struct BoundaryState {
 /// Dynamic limits (Eq. 8): the planner's and the guidance's own type.
 using Limits = planner::Limits;
 
+/// Rigid-body quadrotor ("+"/"x" layout: x), defaults for a ~1.5 kg airframe.
+struct AirframeSpec {
+  double mass = 1.5;                                    ///< [kg]
+  Eigen::Vector3d inertia{0.029, 0.029, 0.055};         ///< principal moments [kg m²]
+  double arm_length = 0.23;                             ///< centre to rotor [m]
+  double thrust_coefficient = 8.5e-6;                   ///< k_f: rotor thrust = k_f ω² [N/(rad/s)²]
+  double drag_torque_coefficient = 1.36e-7;             ///< k_m: rotor torque = k_m ω² [N m/(rad/s)²]
+  double motor_time_constant = 0.02;                    ///< first-order rotor speed lag [s]
+  double rotor_speed_min = 100.0;                       ///< [rad/s]
+  double rotor_speed_max = 1100.0;                      ///< [rad/s]
+  Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};        ///< body-frame drag, F = −c ⊙ v_B [N s/m]
+};
+
 struct VehicleSpec {
   std::uint16_t id = 0;  ///< ≥ 1, unique
   BoundaryState start;
@@ -43,6 +56,12 @@ struct VehicleSpec {
   Limits limits;
   Eigen::Vector3d initial_position = Eigen::Vector3d::Zero();  ///< spawn point (default: start.position)
   std::vector<Eigen::Vector3d> route;  ///< optional follow-on way points after the goal
+  /// This vehicle sets off this long after the mission start [s], ≥ 0 (a late take-off
+  /// clearance): it holds its spawn point and its γ stays 0 until then.
+  double start_delay = 0.0;
+  /// The simulated airframe of this vehicle: the fleet's `airframe:` with this vehicle's
+  /// `airframe:` keys over it (the simulator's truth; the vehicle believes `vehicle_model:`).
+  AirframeSpec airframe;
 };
 
 enum class Deconfliction { kTemporal, kSpatial };
@@ -59,6 +78,15 @@ struct ObstacleSpec {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< at appear_at [m]
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();   ///< constant [m/s]
   double appear_at = 0.0;                               ///< [s], ≥ 0
+};
+
+/// An external force on one simulated vehicle for a while (a gust, a tether, a push): the
+/// world's doing, unknown to the vehicle. Simulation time, world frame.
+struct DisturbanceSpec {
+  std::uint16_t vehicle = 0;                        ///< a mission vehicle's id
+  double at = 0.0;                                  ///< start [s], ≥ 0
+  double duration = 0.0;                            ///< [s], > 0
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();  ///< [N]
 };
 
 struct AvoidanceSpec {
@@ -92,18 +120,6 @@ struct SimulationSpec {
   double record_period = 0.0;            ///< recorder row period [s]; 0: every control tick
 };
 
-/// Rigid-body quadrotor ("+"/"x" layout: x), defaults for a ~1.5 kg airframe.
-struct AirframeSpec {
-  double mass = 1.5;                                    ///< [kg]
-  Eigen::Vector3d inertia{0.029, 0.029, 0.055};         ///< principal moments [kg m²]
-  double arm_length = 0.23;                             ///< centre to rotor [m]
-  double thrust_coefficient = 8.5e-6;                   ///< k_f: rotor thrust = k_f ω² [N/(rad/s)²]
-  double drag_torque_coefficient = 1.36e-7;             ///< k_m: rotor torque = k_m ω² [N m/(rad/s)²]
-  double motor_time_constant = 0.02;                    ///< first-order rotor speed lag [s]
-  double rotor_speed_min = 100.0;                       ///< [rad/s]
-  double rotor_speed_max = 1100.0;                      ///< [rad/s]
-  Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};        ///< body-frame drag, F = −c ⊙ v_B [N s/m]
-};
 
 /// The vehicle's own belief of its airframe, used by its guidance (mass, thrust limit, drag
 /// feed-forward). The file's `vehicle_model:` section; every key it leaves out takes the
@@ -160,6 +176,7 @@ struct Mission {
   std::vector<VehicleSpec> vehicles;
   NetworkSpec network;
   std::vector<ObstacleSpec> obstacles;
+  std::vector<DisturbanceSpec> disturbances;
   AvoidanceSpec avoidance;
   SimulationSpec simulation;
   AirframeSpec airframe;

@@ -305,7 +305,15 @@ nlohmann::json RunSummary::ToJson() const {
         progress.push_back(m->second(r.p_W));
       }
     }
-    if (progress.size() >= 2) {
+    // Position → planning time is ill-conditioned where the plan barely moves (at rest, 1 cm is
+    // 0.3 s of a start from rest): only ticks at which every plan is under way count.
+    bool under_way = i < j && rows[i]->t >= start;
+    for (const auto& [id, trajectory] : trajectories_) {
+      if (!under_way) break;
+      const double t_d = rows[i]->t - start;
+      under_way = t_d <= trajectory.duration() && trajectory.Evaluate(t_d).v_W.norm() >= kProgressMinPlannedSpeed;
+    }
+    if (progress.size() >= 2 && under_way) {
       final_progress_error = DisagreementNorm(progress);
       max_progress_error = std::max(max_progress_error, final_progress_error);
       ++progress_ticks;
@@ -389,8 +397,19 @@ nlohmann::json RunSummary::ToJson() const {
     const int n = static_cast<int>(index_of.size());
     std::vector<vehicle::GraphPiece> pieces;
     Eigen::MatrixXd used(n, n);
-    double last_t = start;
-    for (const auto& [tick, tick_rows] : guidance_by_tick) {
+    // The interval starts one tick after every vehicle follows its plan (a vehicle that has not
+    // set off sends nothing yet, and what a vehicle sends at a tick is usable from the next).
+    auto first = guidance_by_tick.begin();
+    while (first != guidance_by_tick.end() &&
+           std::count_if(first->second.begin(), first->second.end(), [](const GuidanceRow* g) { return g->following; }) <
+               n) {
+      ++first;
+    }
+    if (first != guidance_by_tick.end()) ++first;
+    const double from = first != guidance_by_tick.end() ? first->second.front()->t : start;
+    double last_t = from;
+    for (auto it = first; it != guidance_by_tick.end(); ++it) {
+      const auto& tick_rows = it->second;
       used.setZero();
       for (const GuidanceRow* g : tick_rows) {
         const auto i = index_of.find(g->id);
@@ -403,12 +422,13 @@ nlohmann::json RunSummary::ToJson() const {
       const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
       last_t = tick_rows.front()->t;
       if (pieces.empty() || pieces.back().adjacency != adjacency) {
-        pieces.push_back({pieces.empty() ? 0.0 : last_t - start, adjacency});
+        pieces.push_back({pieces.empty() ? 0.0 : last_t - from, adjacency});
       }
     }
     measured_pieces = pieces.size();
-    measured_interval = last_t - start + RowPeriod(mission_.simulation);
-    if (network.contains("pe_window_T")) {
+    if (!pieces.empty()) measured_interval = last_t - from + RowPeriod(mission_.simulation);
+    network["measured_from"] = from;
+    if (measured_interval && network.contains("pe_window_T")) {
       const double T = network["pe_window_T"].get<double>();
       if (*measured_interval >= T - 1e-9) measured_mu = PeLevelWithin(pieces, *measured_interval, T);
     }

@@ -59,6 +59,9 @@ class RunSummary {
   static constexpr double kProgressDistanceTolerance = 1e-6;
   /// The timing law ζ(t_d) is inverted to this accuracy in planning time [s].
   static constexpr double kProgressTimeTolerance = 1e-9;
+  /// The progress error counts only at ticks where every plan's speed at that mission time is
+  /// at least this [m/s] (and the plan has not ended): near rest a position says little about time.
+  static constexpr double kProgressMinPlannedSpeed = 1.0;
 
   explicit RunSummary(const mission::Mission& mission);
 
@@ -83,10 +86,11 @@ class RunSummary {
   ///    start with ≥ 2 reporting vehicles, a lost vehicle's γ up to its loss;
   ///  • progress error sqrt(Σ_{i<j} (τ_i − τ_j)²), τ_i ∈ [0, T_i] the planning time of the
   ///    point of vehicle i's trajectory nearest its true position, over the ticks from
-  ///    mission start with ≥ 2 vehicles flying (alive, before their loss);
+  ///    mission start with ≥ 2 vehicles flying (alive, before their loss) at which every plan
+  ///    is under way (kProgressMinPlannedSpeed);
   ///  • max speed and acceleration over figures_window = [mission start, run end];
-  ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from mission
-  ///    start A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
+  ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from the tick
+  ///    after every vehicle follows its plan (measured_from), A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
   ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
   ///    interval; null without guidance rows from mission start or if that interval < T.
   nlohmann::json ToJson() const;

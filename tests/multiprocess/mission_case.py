@@ -2,7 +2,10 @@
 """Multi-process test cases: fly a mission with scripts/run_mission.sh and check its run directory.
 
 Usage: mission_case.py CASE --root SRC --work DIR --domain N
-Cases: fly_one, fly_three, determinism, kill_vehicle. Exit 0 on pass; on failure print why.
+Exit 0 on pass; on failure print why. Every figure comes from the run's summary.json, which the
+recorder computes from the true states (states.csv) where the figure is about what the vehicles
+did; a check that something works runs a control without it (coordination off, no offset) and
+compares, so that the check fails when the thing it checks is removed.
 """
 import argparse
 import csv
@@ -16,9 +19,16 @@ import sys
 import time
 
 WALL_TIMEOUT_S = 240          # catches hangs only; a run takes seconds
-PATH_ERROR_LIMIT_M = 0.3      # issue 2: path-following error below 0.3 m after 4 s
+PATH_ERROR_LIMIT_M = 0.3      # issue 2: path-following error below 0.3 m after 4 s (any plan)
+TABLE1_PATH_ERROR_LIMIT_M = 0.15  # issue 7: on the Table I transition (top speed 6.7 m/s), noise and delay on
 COORDINATION_ERROR_LIMIT = 0.05   # issue 4: final coordination error (Eq. 26) [s]
 ARRIVAL_SPREAD_LIMIT_S = 0.2      # issue 4: all arrive together
+CONTROL_RATIO = 5.0           # issue 7: coordinated figures at least 5x smaller than the control's
+ARRIVAL_DELAY_LIMIT_S = 0.05  # issue 7: on its path, perfect network: arrival on time
+PACE_LIMIT = 0.005            # issue 7: |gamma_dot - 1| after convergence (the settle time) to the plan's end
+MISMATCH_PACE_LIMIT = 0.01    # the same with the vehicle's model of itself 30 % off
+OFFSET_DELAY_MIN_S = 0.03     # Fig. 5: the offset vehicle makes everybody arrive later than the control
+OFFSET_SLOWDOWN_MIN = 0.02    # ... and every target slows down more than in the control
 
 
 def fly(args, mission, name, expect_rc=(0,), on_running=None):
@@ -47,7 +57,7 @@ def check(condition, message):
         sys.exit(1)
 
 
-def check_flew_well(summary, vehicles):
+def check_flew_well(summary, vehicles, path_limit=PATH_ERROR_LIMIT_M):
     v = summary["verdicts"]
     check(summary["completed"], "the run did not complete")
     check(v["all_arrived"], "not every vehicle arrived")
@@ -57,63 +67,202 @@ def check_flew_well(summary, vehicles):
     for x in flown:
         e = x["max_path_error_after_settle"]
         print(f"vehicle {x['id']}: max path-following error after settle {e:.3f} m, arrival {x['arrival_time']}")
-        check(e < PATH_ERROR_LIMIT_M, f"vehicle {x['id']}: path-following error {e:.3f} m >= {PATH_ERROR_LIMIT_M} m")
+        check(e < path_limit, f"vehicle {x['id']}: path-following error {e:.3f} m >= {path_limit} m")
 
 
-def check_coordinated(summary):
-    e, spread = summary["final_coordination_error"], summary["arrival_spread"]
-    print(f"coordination error max {summary['max_coordination_error']:.4f}, final {e:.4f}; arrival spread {spread}")
-    check(e < COORDINATION_ERROR_LIMIT, f"final coordination error {e} >= {COORDINATION_ERROR_LIMIT}")
+def variant(args, mission, name, append="", remove=()):
+    """A copy of `mission` in the work folder named `name`: `plan:` made absolute, the strings in
+    `remove` taken out (each must be there), `append` (top-level YAML sections) added."""
+    with open(mission) as f:
+        text = f.read()
+    for r in remove:
+        check(r in text, f"{mission}: cannot make the {name} variant, no {r!r}")
+        text = text.replace(r, "")
+    lines = []
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("plan:"):
+            plan = stripped[len("plan:"):].split("#")[0].strip()
+            line = line[:line.index("plan:")] + "plan: " + os.path.abspath(os.path.join(os.path.dirname(mission), plan))
+        lines.append(line)
+    path = os.path.join(args.work, name + ".yaml")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n" + append)
+    return path
+
+
+def fly_control(args, mission, name, **kwargs):
+    """The same mission with coordination off: every target keeps its own pace."""
+    return fly(args, variant(args, mission, name + "_control", append="coordination: {enabled: false}\n"),
+               name + "_control", **kwargs)
+
+
+def check_coordinated(summary, control=None):
+    """The fleet is in step at the end, from the true states: the progress error (Eq. 26 on each
+    vehicle's planning time along its path) and the arrival spread; with a control run
+    (coordination off) both must be at least CONTROL_RATIO times smaller than the control's."""
+    e, spread, e_gamma = summary["final_progress_error"], summary["arrival_spread"], summary["final_coordination_error"]
+    print(f"progress error (true states) max {summary['max_progress_error']:.4f}, final {e:.4f}; "
+          f"coordination error (gamma) final {e_gamma:.4f}; arrival spread {spread}")
+    check(e < COORDINATION_ERROR_LIMIT, f"final progress error {e} >= {COORDINATION_ERROR_LIMIT}")
+    check(e_gamma < COORDINATION_ERROR_LIMIT, f"final coordination error {e_gamma} >= {COORDINATION_ERROR_LIMIT}")
     check(spread is not None and spread < ARRIVAL_SPREAD_LIMIT_S, f"arrival spread {spread} s")
+    if control is None:
+        return
+    ce, cspread = control["final_progress_error"], control["arrival_spread"]
+    print(f"control (coordination off): progress error final {ce:.4f}, arrival spread {cspread}")
+    check(cspread is not None, "control run: not every vehicle arrived")
+    check(ce >= CONTROL_RATIO * e, f"progress error {e:.4f} not {CONTROL_RATIO}x below the control's {ce:.4f}")
+    check(cspread >= CONTROL_RATIO * spread, f"arrival spread {spread:.4f} not {CONTROL_RATIO}x below the control's {cspread:.4f}")
 
 
-def case_coordination(args, name, expect_slowdown):
+def gamma_dots(out, since, until):
+    """gamma_dot per vehicle from guidance.csv over mission time [since, until]."""
+    series = {}
+    with open(os.path.join(out, "guidance.csv")) as f:
+        for row in csv.DictReader(f):
+            series.setdefault(row["id"], [])
+            series[row["id"]].append((float(row["t"]), float(row["gamma_dot"])))
+    return {i: [g for t, g in rows if since <= t <= until] for i, rows in series.items()}
+
+
+def check_slowed_by_offset(summary, control, out, control_out):
+    """Fig. 5: the vehicle off its path makes every target wait, so everybody arrives later and
+    every target slows more than in the control run without the offset."""
+    start = summary["mission_start"]
+    for x, c in zip(summary["vehicles"], control["vehicles"]):
+        d, dc = x["arrival_delay"], c["arrival_delay"]
+        print(f"vehicle {x['id']}: arrival delay {d:+.3f} s with the offset, {dc:+.3f} s without: "
+              f"{d - dc:+.3f} s caused by the offset (the article: about 0.4 s)")
+        check(d is not None and dc is not None and d - dc > OFFSET_DELAY_MIN_S,
+              f"vehicle {x['id']}: the offset did not delay it: {d} vs {dc}")
+    slow, slow_c = gamma_dots(out, start, start + 1e9), gamma_dots(control_out, start, start + 1e9)
+    for i in sorted(slow):
+        m, mc = min(slow[i]), min(slow_c[i])
+        print(f"vehicle {i}: min gamma_dot {m:.4f} with the offset, {mc:.4f} without")
+        check(m < mc - OFFSET_SLOWDOWN_MIN, f"vehicle {i}: its target did not slow down more than the control's")
+    return {x["id"]: x["arrival_delay"] - c["arrival_delay"] for x, c in zip(summary["vehicles"], control["vehicles"])}
+
+
+def check_on_time(summary, out, pace_limit, path_limit):
+    """On its path with a perfect network the fleet keeps the planned pace: every vehicle
+    arrives on time (true states) and every gamma_dot stays within pace_limit of 1 from the
+    settle time to the plan's end."""
+    start, settle = summary["mission_start"], summary["settle_time"]
+    end = start + max(x["planned_duration"] for x in summary["vehicles"])
+    for x in summary["vehicles"]:
+        d = x["arrival_delay"]
+        print(f"vehicle {x['id']}: arrival delay {d} s (gamma: {x['gamma_arrival_delay']} s), "
+              f"path error after settle {x['max_path_error_after_settle']:.3f} m")
+        check(d is not None and abs(d) <= ARRIVAL_DELAY_LIMIT_S, f"vehicle {x['id']}: arrival delay {d} s")
+        check(x["max_path_error_after_settle"] <= path_limit,
+              f"vehicle {x['id']}: path error {x['max_path_error_after_settle']:.3f} m > {path_limit} m")
+    for i, g in sorted(gamma_dots(out, start + settle, end).items()):
+        worst = max(abs(v - 1.0) for v in g)
+        print(f"vehicle {i}: gamma_dot in [{min(g):.4f}, {max(g):.4f}] from {settle} s to the plan's end")
+        check(worst <= pace_limit, f"vehicle {i}: |gamma_dot - 1| = {worst:.4f} > {pace_limit}")
+
+
+def case_coordination(args, name):
+    """Coordination against its control: the same mission with coordination off."""
     mission = os.path.join(args.root, "tests", "multiprocess", "missions", f"coord_{name}.yaml")
     out, summary = fly(args, mission, f"coord_{name}")
     check_flew_well(summary, vehicles=3)
+    _, control = fly_control(args, mission, f"coord_{name}")
+    check_coordinated(summary, control)
+    return out, summary
+
+
+def case_offset(args):
+    """Fig. 5 on the given plan: vehicle 3 spawned 4 m behind; against the run without the offset."""
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "coord_offset.yaml")
+    out, summary = fly(args, mission, "coord_offset")
+    check_flew_well(summary, vehicles=3)
     check_coordinated(summary)
-    if expect_slowdown:
-        # Vehicle 3 started behind: every target waited for it (Fig. 5), so all arrive late.
-        delays = [x["arrival_delay"] for x in summary["vehicles"]]
-        print("arrival delays", delays)
-        check(all(d is not None and d > 0.05 for d in delays), f"no vehicle waited: delays {delays}")
-        with open(os.path.join(out, "guidance.csv")) as f:
-            slowest = {}
-            for row in csv.DictReader(f):
-                slowest[row["id"]] = min(slowest.get(row["id"], 9.0), float(row["gamma_dot"]))
-        print("min gamma_dot per vehicle", slowest)
-        check(all(v < 0.98 for v in slowest.values()), f"not every virtual target slowed: {slowest}")
+    control_out, control = fly(args, variant(args, mission, "coord_offset_none", remove=[", initial_position: [-4, 12, 2]"]),
+                               "coord_offset_none")
+    check_slowed_by_offset(summary, control, out, control_out)
+
+
+def case_switching(args):
+    """Switching graphs, each disconnected, with a connected union (Eq. 23); the measured mu from
+    the deliveries the vehicles used, beside the configured one."""
+    out, summary = case_coordination(args, "switching")
+    net = summary["network"]
+    print(f"PE-like connectivity (Eq. 23) over T = {net['pe_window_T']:.3f} s: configured mu {net['pe_mu']:.4f}, "
+          f"measured mu {net['measured_mu']} (from the deliveries the vehicles used)")
+    check(net["pe_mu"] > 0.0, "the configured switching network is not PE-like connected")
+    check(net["measured_mu"] is not None and net["measured_mu"] > 0.0, f"measured mu {net['measured_mu']}")
+    # Disconnected at every instant: at no tick did the links used join all three vehicles.
+    edges_at = {}
+    with open(os.path.join(out, "guidance.csv")) as f:
+        for row in csv.DictReader(f):
+            if float(row["t"]) < summary["mission_start"]:
+                continue
+            for j in filter(None, row["neighbours"].split(";")):
+                edges_at.setdefault(row["t"], set()).add(tuple(sorted((int(row["id"]), int(j)))))
+    connected = [t for t, edges in edges_at.items() if len(edges) >= 2]  # 3 vehicles: 2 distinct links span them
+    check(edges_at, "no vehicle used any neighbour")
+    check(not connected, f"the graph used was connected at {len(connected)} ticks, e.g. t = {sorted(connected)[:3]}")
+    print(f"links used at {len(edges_at)} ticks, never more than one at a time")
 
 
 def case_table1(args):
-    """The planner solves the article's Table I mission, and the fleet flies it."""
+    """The planner solves the article's Table I mission, and the fleet flies it at the planned
+    pace: noise and sensor delay on, every vehicle on its path, perfect network."""
     out, summary = fly(args, os.path.join(args.root, "config", "table1_transition.yaml"), "table1")
     with open(os.path.join(out, "plan.json")) as f:
         plan = json.load(f)
     print(f"plan: {plan['status']} in {plan['solve_time_s']:.3f} s, min separation {plan['min_separation']:.3f} m")
     check(plan["status"] in ("optimal", "feasible"), f"plan status {plan['status']}: {plan['message']}")
     check(plan["min_separation"] >= 2.0 - 1e-9, f"plan separation {plan['min_separation']} < E_d")
-    check_flew_well(summary, vehicles=3)
-    check_coordinated(summary)
+    check_flew_well(summary, vehicles=3, path_limit=TABLE1_PATH_ERROR_LIMIT_M)
+    check_on_time(summary, out, PACE_LIMIT, TABLE1_PATH_ERROR_LIMIT_M)
+
+
+# The vehicle's belief of its own airframe 30 % off the simulated one, both ways (mass, thrust
+# coefficient, drag of the default airframe: 1.5 kg, 8.5e-6 N/(rad/s)^2, [0.1, 0.1, 0.15] N s/m).
+MODEL_MISMATCHES = {
+    "low": "vehicle_model: {mass: 1.05, thrust_coefficient: 5.95e-6, linear_drag: [0.07, 0.07, 0.105]}\n",
+    "high": "vehicle_model: {mass: 1.95, thrust_coefficient: 1.105e-5, linear_drag: [0.13, 0.13, 0.195]}\n",
+}
+
+
+def case_model_mismatch(args):
+    """Table I flown by vehicles whose model of themselves is 30 % too low, then 30 % too high:
+    the integral action and the mass it finds keep them on time and on their paths."""
+    mission = os.path.join(args.root, "config", "table1_transition.yaml")
+    for name, model in MODEL_MISMATCHES.items():
+        out, summary = fly(args, variant(args, mission, f"mismatch_{name}", append=model), f"mismatch_{name}")
+        print(f"model 30 % {name}:")
+        check_flew_well(summary, vehicles=3, path_limit=TABLE1_PATH_ERROR_LIMIT_M)
+        check_on_time(summary, out, MISMATCH_PACE_LIMIT, TABLE1_PATH_ERROR_LIMIT_M)
 
 
 def case_fig5(args):
-    """Fig. 5: UAV 3 spawned far from its path; everybody waits; all-to-all against line (Fig. 5d)."""
+    """Fig. 5: UAV 3 spawned 6 m from its path; everybody waits, against the run without the
+    offset (the delay UAV 3 causes); all-to-all against line (Fig. 5d)."""
     mission = os.path.join(args.root, "config", "fig5_coordination.yaml")
     out_all, summary_all = fly(args, mission, "fig5_all_to_all")
-    line_mission = os.path.join(args.work, "fig5_line.yaml")
+    out_none, summary_none = fly(args, variant(args, mission, "fig5_no_offset",
+                                               remove=["initial_position: [3, -5, 1]"]), "fig5_no_offset")
     with open(mission) as f:
-        text = f.read().replace("topology: all_to_all", "topology: line")
-    check("topology: line" in text, "could not make the line-topology variant of fig5_coordination.yaml")
+        check("topology: all_to_all" in f.read(), "fig5_coordination.yaml has no all_to_all topology to vary")
+    line_mission = variant(args, mission, "fig5_line", append="")
+    with open(line_mission) as f:
+        text = f.read().replace("topology: all_to_all", "topology: line").replace("name: fig5_coordination",
+                                                                                "name: fig5_coordination_line")
     with open(line_mission, "w") as f:
-        f.write(text.replace("name: fig5_coordination", "name: fig5_coordination_line"))
+        f.write(text)
     out_line, summary_line = fly(args, line_mission, "fig5_line")
     for summary in (summary_all, summary_line):
         check_flew_well(summary, vehicles=3)
         check_coordinated(summary)
-        delays = [x["arrival_delay"] for x in summary["vehicles"]]
-        print(f"{summary['mission']}: arrival delays {delays} s (the article: about 0.4 s)")
-        check(all(d is not None and d > 0.0 for d in delays), f"no delay against the plan: {delays}")
+    caused = check_slowed_by_offset(summary_all, summary_none, out_all, out_none)
+    with open(os.path.join(args.work, "fig5_delay.json"), "w") as f:
+        json.dump({"arrival_delay_with_offset": {x["id"]: x["arrival_delay"] for x in summary_all["vehicles"]},
+                   "arrival_delay_without_offset": {x["id"]: x["arrival_delay"] for x in summary_none["vehicles"]},
+                   "caused_by_the_offset": caused, "article": 0.4}, f, indent=2)
     # Fig. 5d: the line topology coordinates worse than all-to-all.
     e_all, e_line = summary_all["max_coordination_error"], summary_line["max_coordination_error"]
     print(f"max coordination error: all-to-all {e_all:.4f}, line {e_line:.4f}")
@@ -175,7 +324,9 @@ def case_inject_faults(args):
         times = [float(e["t"]) for e in applied if e["source"] == source and fault[0] in e["detail"]]
         check(times and min(times) >= at - 1e-6, f"{source}: {fault} applied at {times}, due at {at}")
     check_flew_well(summary, vehicles=3)
-    check_coordinated(summary)
+    # The control: coordination off (no links, so no faults to inject either).
+    _, control = fly_control(args, mission, "inject_faults")
+    check_coordinated(summary, control)
 
 
 def last_time(states_csv):
@@ -211,6 +362,8 @@ def case_kill_vehicle(args):
     check(len(lost) == 1 and lost[0]["detail"].startswith("vehicle 2"), f"vehicle_lost events: {lost}")
     check([x["id"] for x in summary["vehicles_lost"]] == [2], f"summary vehicles_lost: {summary['vehicles_lost']}")
     check_flew_well(summary, vehicles=2)
+    # Vehicle 3 set off 1.5 s late: the survivors arrive together only by coordinating (without it
+    # vehicle 3 arrives 1.5 s after vehicle 1, far above the limits checked here).
     check_coordinated(summary)
 
 
@@ -246,8 +399,14 @@ def main():
         case_inject_faults(args)
     elif args.case == "infeasible":
         case_infeasible(args)
+    elif args.case == "model_mismatch":
+        case_model_mismatch(args)
+    elif args.case == "coord_offset":
+        case_offset(args)
+    elif args.case == "coord_switching":
+        case_switching(args)
     elif args.case.startswith("coord_"):
-        case_coordination(args, args.case[len("coord_"):], expect_slowdown=True)
+        case_coordination(args, args.case[len("coord_"):])
     else:
         sys.exit(f"unknown case {args.case}")
     print("PASS", args.case)

@@ -12,7 +12,9 @@ LOSS_PERCENT=30
 TAG="fl$$"
 HUB="${TAG}hub" GROUND="${TAG}g" VEH="${TAG}v"
 SUBNET="10.231.$((DOMAIN % 250))"
-MISSION="$ROOT/tests/multiprocess/missions/coord_offset.yaml"   # vehicle 3 starts 4 m behind
+# Vehicle 3 sets off 2 s late: without coordination it arrives 2 s after the others, so the
+# checks below fail unless the coordination traffic crosses the lossy network.
+MISSION="$ROOT/tests/multiprocess/missions/coord_delayed_start.yaml"
 IDS=(1 2 3)
 
 skip() { echo "SKIP: $*"; exit 77; }
@@ -76,8 +78,9 @@ done
 /usr/bin/python3 - "$OUT/summary.json" <<'PY' || exit 1
 import json, sys
 s = json.load(open(sys.argv[1]))
-e, spread = s["final_coordination_error"], s["arrival_spread"]
-print(f"coordination error max {s['max_coordination_error']:.4f}, final {e:.4f}; arrival spread {spread}")
+e, spread = s["final_progress_error"], s["arrival_spread"]
+print(f"progress error (true states) max {s['max_progress_error']:.4f}, final {e:.4f}; arrival spread {spread}; "
+      f"coordination error (gamma) final {s['final_coordination_error']:.4f}")
 ok = s["verdicts"]["all_arrived"] and e < 0.05 and spread is not None and spread < 0.2
 print("PASS netns_coordination" if ok else "FAIL: not coordinated over the lossy network")
 sys.exit(0 if ok else 1)

@@ -49,6 +49,10 @@ VehicleState Predict(const VehicleState& measured, double age, const Eigen::Vect
 
 GuidanceCore::GuidanceCore(const GuidanceParams& params)
     : params_(params), target_(params.target), controller_(params.path_following), law_(params.coordination) {
+  if (!std::isfinite(params_.start_delay) || params_.start_delay < 0.0) {
+    throw std::invalid_argument("GuidanceCore: start_delay = " + std::to_string(params_.start_delay) +
+                                " (must be finite and >= 0)");
+  }
   if (!std::isfinite(params_.dt_ctrl) || params_.dt_ctrl <= 0.0) {
     throw std::invalid_argument("GuidanceCore: dt_ctrl = " + std::to_string(params_.dt_ctrl) +
                                 " (must be finite and > 0)");
@@ -61,7 +65,9 @@ std::optional<std::string> GuidanceCore::SetTrajectory(planner::Trajectory traje
   return std::nullopt;
 }
 
-bool GuidanceCore::MissionStarted(double t, double mission_start) { return t >= mission_start - kStartTolerance; }
+bool GuidanceCore::Started(double t, double mission_start) const {
+  return t >= mission_start + params_.start_delay - kStartTolerance;
+}
 
 bool GuidanceCore::SetVirtualTime(const VirtualTime& time) {
   if (!std::isfinite(time.gamma) || !std::isfinite(time.gamma_dot) || !std::isfinite(time.gamma_ddot)) return false;
@@ -71,7 +77,7 @@ bool GuidanceCore::SetVirtualTime(const VirtualTime& time) {
 
 GuidanceOutput GuidanceCore::Step(const GuidanceInput& input) {
   GuidanceOutput out;
-  out.started = MissionStarted(input.t, input.mission_start);
+  out.started = Started(input.t, input.mission_start);
   if (!out.started) time_ = CoordinationLaw::InitialTime();  // Eq. (25) until the start
   out.missing_trajectory = out.started && !target_.has_trajectory();
 

@@ -31,12 +31,15 @@ struct GuidanceParams {
   PathFollowingParams path_following;
   CoordinationParams coordination;
   double dt_ctrl = 0.01;  ///< control period [s], > 0
+  /// This vehicle sets off this long after the mission start [s], ≥ 0: until then it holds
+  /// and its γ stays 0 (Eq. 25), as before the start.
+  double start_delay = 0.0;
 };
 
 /// One tick's inputs.
 struct GuidanceInput {
   double t = 0.0;              ///< simulation time of this tick [s]
-  double mission_start = 0.0;  ///< simulation time at which γ = 0 [s]
+  double mission_start = 0.0;  ///< simulation time at which γ = 0 [s] (plus params' start_delay)
   /// The measured state, or nullptr when there is none this tick.
   const VehicleState* state = nullptr;
   /// How old the measurement is [s], ≥ 0 (sensor delay): it is predicted forward by this much.
@@ -93,9 +96,9 @@ class GuidanceCore {
 
   GuidanceOutput Step(const GuidanceInput& input);
 
-  /// Whether tick time t [s] is at or after the mission start (the rule Step uses; the edge
-  /// asks it too, to know whether neighbour messages are due).
-  static bool MissionStarted(double t, double mission_start);
+  /// Whether tick time t [s] is at or after this vehicle's start, mission_start + start_delay
+  /// (the rule Step uses; the edge asks it too, to know whether to exchange γ).
+  bool Started(double t, double mission_start) const;
 
   /// (γ, γ̇) the next tick starts from.
   const VirtualTime& virtual_time() const { return time_; }

@@ -28,6 +28,11 @@ void RequireNonNegative(const char* name, double value) {
   }
 }
 
+// m_true / m_believed as the hover integral tells it, (g + ki ∫e_z)/g, kept within a factor 2.
+double MassScale(const Eigen::Vector3d& integral_W) {
+  return std::clamp(1.0 + integral_W.z() / kGravity, 0.5, 2.0);
+}
+
 Eigen::Vector3d Vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
 
 bool AllFinite(const VehicleState& state) {
@@ -117,9 +122,13 @@ PathFollowingOutput PathFollowingController::Compute(const VehicleState& state,
   }
   const Eigen::Vector3d drag_W =
       R_WB * params_.linear_drag.cwiseProduct(R_WB.transpose() * target.v_W);  // what the air takes
-  Eigen::Vector3d F_W = m * (target.a_W + params_.kv * (v_ref_W - state.v_W) + integral_W_ +
-                             kGravity * Eigen::Vector3d::UnitZ()) +
-                        drag_W;
+  // The vertical integral is what the believed mass misses of the weight, so it also scales
+  // the feed-forward and the gains: a 30 % wrong mass would otherwise leave 30 % of every
+  // planned acceleration unflown (the horizontal integral only catches slow errors).
+  const double mass_scale = MassScale(integral_W_);
+  Eigen::Vector3d F_W = m * mass_scale *
+                            (target.a_W + params_.kv * (v_ref_W - state.v_W) + kGravity * Eigen::Vector3d::UnitZ()) +
+                        m * Eigen::Vector3d(integral_W_.x(), integral_W_.y(), 0.0) + drag_W;
 
   const double F_z_min = params_.min_vertical_fraction * m * kGravity;
   if (!(F_W.z() >= F_z_min)) {

@@ -72,10 +72,13 @@ struct PathFollowingParams {
 /// Geometric path-following controller with integral action. Per tick, with e_z = (0, 0, 1):
 ///   e_p = p_c − p,  e_v = v_c − v                                           (Eq. 20)
 ///   v_ref = v_c + (kp/kv) e_p, scaled to |v_ref| ≤ v_max;
-///   F = m (a_c + kv (v_ref − v) + ki ∫e_p + g e_z) + R (c ⊙ Rᵀ v_c)
-///       (unlimited: m (a_c + kp e_p + kv e_v + ki ∫e_p + g e_z) plus the drag the vehicle
-///       believes it meets at the target's velocity), F_z ≥ min_vertical_fraction m g, and the
-///       horizontal part scaled so that the tilt of F is at most max_tilt (F_z kept);
+///   I = ki ∫e_p,  s = (g + I_z)/g clamped to [0.5, 2] (the mass the hover integral finds,
+///   relative to the believed one),
+///   F = m s (a_c + kv (v_ref − v) + g e_z) + m (I_x, I_y, 0) + R (c ⊙ Rᵀ v_c)
+///       (unlimited and s = 1: m (a_c + kp e_p + kv e_v + g e_z) plus the drag the vehicle
+///       believes it meets at the target's velocity; at hover F_z = m (g + I_z)),
+///       F_z ≥ min_vertical_fraction m g, and the horizontal part scaled so that the tilt of F
+///       is at most max_tilt (F_z kept);
 ///   b3_c = F/|F|, heading b1_d = (cos ψ, sin ψ, 0), b2_c = b3_c × b1_d / |·|, b1_c = b2_c × b3_c,
 ///   R_c = [b1_c b2_c b3_c];
 ///   thrust = F · (R e_z) clamped to [0, thrust_max];

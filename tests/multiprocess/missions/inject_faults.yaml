@@ -1,12 +1,13 @@
 # Faults injected while flying (scripts/inject_fault.sh, see mission_case.py): the given curved plan,
-# vehicle 3 spawned 4 m behind its path start; a long run so the commands land mid-mission.
+# vehicle 3 sets off 1.5 s late (only coordination brings it back in step); a long run so the
+# commands land mid-mission.
 mission:
   name: inject_faults
   plan: ../../../config/plans/given_plan_three.json
 vehicles:
   - {id: 1, start: {position: [0, 0, 2]}, goal: {position: [30, 22, 6], speed: 2}}
   - {id: 2, start: {position: [0, 6, 2]}, goal: {position: [30, 28, 6], speed: 2}}
-  - {id: 3, start: {position: [0, 12, 2]}, goal: {position: [30, 34, 6], speed: 2}, initial_position: [-4, 12, 2]}
+  - {id: 3, start: {position: [0, 12, 2]}, goal: {position: [30, 34, 6], speed: 2}, start_delay: 1.5}
 simulation:
   seed: 21
   duration: 80

@@ -467,6 +467,12 @@ std::vector<BadCase> BadCases() {
        "path_following.ki = 14 (must be < kp kv = 14)"},
       {"IntegralLimitNegative", kBase + "path_following: {integral_limit: -1}\n",
        "path_following.integral_limit = -1 (must be >= 0)"},
+      {"DisturbanceUnknownVehicle", kBase + "disturbances: [{vehicle: 9, at: 1, duration: 1, force: [1, 0, 0]}]\n",
+       "disturbances[0].vehicle = 9 (no vehicle has this id)"},
+      {"DisturbanceDurationZero", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 0, force: [1, 0, 0]}]\n",
+       "disturbances[0].duration = 0 (must be > 0)"},
+      {"DisturbanceWithoutForce", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 2}]\n",
+       "disturbances[0].force: missing (required)"},
       {"VehicleModelMassZero", kBase + "vehicle_model: {mass: 0}\n", "vehicle_model.mass = 0 (must be > 0)"},
       {"VehicleModelUnknownKey", kBase + "vehicle_model: {inertia: [1, 1, 1]}\n",
        "vehicle_model.inertia: unknown key (expected one of: mass, thrust_coefficient, rotor_speed_max, linear_drag)"},
@@ -488,6 +494,34 @@ TEST_P(BadMissionTest, MessageNamesTheKeyPath) {
 INSTANTIATE_TEST_SUITE_P(Table, BadMissionTest, ::testing::ValuesIn(BadCases()),
                          [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
+TEST(MissionTest, DisturbancesAndTheVehicleModelParse) {
+  const Mission m = Parse(kBase + "disturbances: [{vehicle: 2, at: 3.5, duration: 1.5, force: [-20, 0, 1]}]\n"
+                                  "airframe: {mass: 2.0}\nvehicle_model: {linear_drag: [0.2, 0.2, 0.2]}\n");
+  ASSERT_EQ(m.disturbances.size(), 1u);
+  EXPECT_EQ(m.disturbances[0].vehicle, 2);
+  EXPECT_EQ(m.disturbances[0].at, 3.5);
+  EXPECT_EQ(m.disturbances[0].duration, 1.5);
+  EXPECT_EQ(m.disturbances[0].force_W, Eigen::Vector3d(-20, 0, 1));
+  EXPECT_EQ(m.vehicle_model.mass, 2.0);  // from the airframe
+  EXPECT_EQ(m.vehicle_model.linear_drag, Eigen::Vector3d(0.2, 0.2, 0.2));
+  EXPECT_EQ(m.vehicle_model.rotor_speed_max, m.airframe.rotor_speed_max);
+}
+
+TEST(MissionTest, AVehiclesOwnAirframeAndStartDelayOverrideTheFleets) {
+  const Mission m = Parse(kBase + "airframe: {mass: 2.0, linear_drag: [0.2, 0.2, 0.3]}\n");
+  EXPECT_EQ(m.vehicles[0].airframe.mass, 2.0);  // the fleet's, by default
+  EXPECT_EQ(m.vehicles[0].start_delay, 0.0);
+  const Mission own = Parse(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}",
+                                       "    airframe: {linear_drag: [1, 1, 1]}\n    start_delay: 2.5\n") +
+                            "airframe: {mass: 2.0}\n");
+  EXPECT_EQ(own.vehicles[0].airframe.linear_drag, Eigen::Vector3d(1, 1, 1));
+  EXPECT_EQ(own.vehicles[0].airframe.mass, 2.0);  // the rest from the fleet's airframe
+  EXPECT_EQ(own.vehicles[0].start_delay, 2.5);
+  EXPECT_NE(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    start_delay: -1\n"))
+                .find("vehicles[0].start_delay = -1 (must be >= 0)"),
+            std::string::npos);
+}
+
 TEST(MissionTest, MessageFormatIsExact) {
   const std::string text = kBase + "  - id: 3\n    start: {position: [0, 9, 1]}\n    goal: {position: [9, 9, 1]}\n"
                                    "    limits: {v_d_max: -3}\n";
@@ -497,9 +531,9 @@ TEST(MissionTest, MessageFormatIsExact) {
 TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limts: {v_d_max: 5}\n")),
             "m.yaml: vehicles[0].limts: unknown key (expected one of: id, start, goal, limits, initial_position, "
-            "route)");
+            "route, airframe, start_delay)");
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
-            "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, obstacles, avoidance, "
+            "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, obstacles, disturbances, avoidance, "
             "simulation, airframe, vehicle_model, autopilot, path_following, coordination)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");

@@ -6,3 +6,4 @@ fleet_unit_test(sim_rate_autopilot_test SOURCES rate_autopilot_test.cpp LIBS fle
 fleet_unit_test(sim_quadrotor_test SOURCES quadrotor_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_sensor_model_test SOURCES sensor_model_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_run_summary_test SOURCES run_summary_test.cpp LIBS fleet_recorder_core fleet_planner_core)
+fleet_unit_test(sim_disturbance_test SOURCES disturbance_test.cpp LIBS fleet_sim_core)

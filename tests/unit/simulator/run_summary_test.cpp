@@ -273,6 +273,26 @@ TEST(RunSummaryTest, ProgressErrorIsTheOffsetOverTheSpeed) {
   EXPECT_NEAR(s["max_coordination_error"].get<double>(), 0.0, kExact);
 }
 
+// Near rest a position says little about time (a smoothstep start: 1 cm is ~0.1 s at t_d = 0.5):
+// such ticks do not count; ticks where every plan is under way (≥ 1 m/s) do.
+TEST(RunSummaryTest, ProgressErrorSkipsTicksWhereAPlanIsNearlyAtRest) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  const planner::Trajectory slow_start = Straight(kFrom, kTo, kT, Smoothstep(kT));
+  summary.SetTrajectory(1, slow_start);
+  summary.SetTrajectory(2, slow_start);
+  ASSERT_LT(slow_start.Evaluate(0.5).v_W.norm(), RunSummary::kProgressMinPlannedSpeed);
+  ASSERT_GT(slow_start.Evaluate(5.0).v_W.norm(), RunSummary::kProgressMinPlannedSpeed);
+  // At t_d = 0.5 vehicle 1 is 3 cm ahead (a large τ difference); at t_d = 5 both are on time.
+  summary.AddTruth(Truth(1, 0.5, slow_start.Evaluate(0.5).p_W + Eigen::Vector3d(0.03, 0, 0)));
+  summary.AddTruth(Truth(2, 0.5, slow_start.Evaluate(0.5).p_W));
+  summary.AddTruth(Truth(1, 5.0, slow_start.Evaluate(5.0).p_W));
+  summary.AddTruth(Truth(2, 5.0, slow_start.Evaluate(5.0).p_W));
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(s["progress_ticks_used"].get<int>(), 1) << s.dump(2);
+  EXPECT_LT(s["max_progress_error"].get<double>(), kProgressAccuracy);
+}
+
 TEST(RunSummaryTest, ProgressInvertsEachSegmentsTimingLaw) {
   const mission::Mission mission = MakeMission({1, 2});
   RunSummary summary(mission);
@@ -354,9 +374,29 @@ TEST(RunSummaryTest, MeasuredMuOfAlternatingDisconnectedGraphs) {
   const nlohmann::json& n = s["network"];
   ASSERT_TRUE(n["measured_mu"].is_number()) << n.dump(2);
   EXPECT_NEAR(n["measured_mu"].get<double>(), 0.05 / 0.3 * PathLambda2(1.0, 0.5), kExact);
-  EXPECT_NEAR(n["measured_interval"].get<double>(), 1.0, kExact);
+  // From the tick after every vehicle follows (tick 0: what is sent there is usable at tick 1).
+  EXPECT_NEAR(n["measured_interval"].get<double>(), 0.99, kExact);
   EXPECT_EQ(n["measured_graph_pieces"].get<int>(), 20);
   EXPECT_NEAR(n["pe_mu"].get<double>(), 1.0, kExact);
+}
+
+// A vehicle that has not set off yet (start_delay) sends nothing: the measured interval starts
+// once every vehicle follows its plan, so its wait is not read as a network fault.
+TEST(RunSummaryTest, MeasuredMuStartsOnceEveryVehicleFollows) {
+  const mission::Mission mission = MakeMission({1, 2});
+  RunSummary summary(mission);
+  for (int k = 0; k < 100; ++k) {
+    const double m = k * kDt;
+    const bool set_off = k >= 50;
+    summary.AddGuidance(Guidance(1, m, m, set_off ? std::vector<std::uint16_t>{2} : std::vector<std::uint16_t>{}));
+    GuidanceRow second = Guidance(2, m, set_off ? m - 0.5 : 0.0, set_off ? std::vector<std::uint16_t>{1} : std::vector<std::uint16_t>{});
+    second.following = set_off;
+    summary.AddGuidance(second);
+  }
+  const nlohmann::json n = summary.ToJson()["network"];
+  ASSERT_TRUE(n["measured_mu"].is_number()) << n.dump(2);
+  EXPECT_NEAR(n["measured_mu"].get<double>(), 1.0, kExact);  // the pair always heard each other since
+  EXPECT_NEAR(n["measured_from"].get<double>(), kStart + 0.51, kExact);
 }
 
 TEST(RunSummaryTest, MeasuredMuIsNullWithoutGuidanceAfterMissionStart) {

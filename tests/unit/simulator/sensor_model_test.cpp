@@ -59,6 +59,7 @@ TEST(SensorModel, DelayReturnsTheStateKTicksOld) {
     EXPECT_EQ(m.v_W, expected.v_W) << "tick " << n;
     EXPECT_EQ(m.w_B, expected.w_B) << "tick " << n;
     EXPECT_LT(m.q_WB.angularDistance(expected.q_WB), 1e-15) << "tick " << n;
+    EXPECT_EQ(m.age_ticks, static_cast<std::size_t>(n - expected_tick)) << "tick " << n;  // what it says of itself
   }
 }
 

@@ -11,7 +11,7 @@ namespace {
 constexpr char kMission[] = R"(
 vehicles:
   - {id: 4, start: {position: [0, 0, 1]}, goal: {position: [10, 0, 1]},
-     limits: {v_d_max: 5, a_d_max: 3, v_max: 8, a_max: 9}}
+     limits: {v_d_max: 5, a_d_max: 3, v_max: 8, a_max: 9}, start_delay: 1.25}
 airframe: {mass: 2.0, thrust_coefficient: 1.0e-5, rotor_speed_max: 1000, linear_drag: [0.2, 0.2, 0.3]}
 path_following: {kp: 5, kv: 4, ki: 1.5, k_R: 9, yaw_deg: 30, max_tilt_deg: 35, max_rate: 4,
                  integral_limit: 2.5, integral_zone: 0.8}
@@ -44,6 +44,7 @@ TEST(GuidanceConfigTest, FillsEveryCoreFromTheMission) {
   EXPECT_DOUBLE_EQ(p.coordination.limits.gamma_dot_max, VirtualTimeLimits::FromLimits(m.vehicles[0].limits).gamma_dot_max);
   EXPECT_EQ(p.target.a_brake, 1.5);  // half a_d_max
   EXPECT_EQ(p.dt_ctrl, 0.02);
+  EXPECT_EQ(p.start_delay, 1.25);
   EXPECT_NO_THROW(GuidanceCore{p});
 }
 

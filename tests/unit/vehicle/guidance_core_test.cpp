@@ -150,6 +150,32 @@ TEST(GuidanceCoreTest, WithoutAMeasurementHoversAndKeepsThePace) {
   EXPECT_NEAR(core.virtual_time().gamma, 0.5, 1e-9);
 }
 
+// A vehicle with a start delay holds its spawn point with γ = 0 until mission start + delay.
+TEST(GuidanceCoreTest, StartDelayHoldsUntilThisVehicleSetsOff) {
+  GuidanceParams params;
+  params.dt_ctrl = kDt;
+  params.start_delay = 0.5;
+  GuidanceCore core(params);
+  ASSERT_TRUE(core.SetHoldPoint(kSpawn));
+  ASSERT_FALSE(core.SetTrajectory(test::CurvedTrajectory()).has_value());
+  VehicleState s;
+  s.p_W = kSpawn;
+  for (int k = 100; k < 150; ++k) {  // mission time 0 .. 0.49 s
+    const GuidanceOutput out = core.Step(At(k * kDt, &s));
+    ASSERT_FALSE(out.started) << "k = " << k;
+    ASSERT_EQ(out.mode, GuidanceMode::kWaiting);
+    ASSERT_EQ(out.time.gamma, 0.0);
+  }
+  EXPECT_FALSE(core.Started(kStart + 0.49, kStart));
+  EXPECT_TRUE(core.Started(kStart + 0.5, kStart));
+  const GuidanceOutput off = core.Step(At(150 * kDt, &s));
+  EXPECT_TRUE(off.started);
+  EXPECT_EQ(off.mode, GuidanceMode::kFollowing);
+  GuidanceParams bad = params;
+  bad.start_delay = -1.0;
+  EXPECT_THROW(GuidanceCore{bad}, std::invalid_argument);
+}
+
 TEST(GuidanceCoreTest, StartedWithoutATrajectoryHoldsAndSaysSo) {
   GuidanceParams params;
   GuidanceCore core(params);

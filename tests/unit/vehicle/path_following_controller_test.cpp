@@ -466,12 +466,17 @@ TEST(PathFollowingControllerTest, IntegralWindsUpOnlyNearTheTargetAndWithinItsLi
   ASSERT_TRUE(limited.tilt_limited);
   controller.Integrate(limited, 0.01);
   EXPECT_EQ(controller.integral_W().norm(), 0.0);
-  // And it enters the force: m ki ∫e_p on top of hover.
-  c = HoverAt(Eigen::Vector3d(0.0, 0.0, 0.5));
+  // And it enters the force: the vertical part as a mass correction s = (g + I_z)/g of the whole
+  // law, the horizontal part on top: F = m s (kp e_p + g e_z) + m (I_x, I_y, 0) here.
+  c = HoverAt(Eigen::Vector3d(0.3, 0.0, 0.5));
   controller.Integrate(controller.Compute(s, c), 0.01);
-  const double i_z = controller.integral_W().z();
-  EXPECT_NEAR(i_z, params.ki * 0.5 * 0.01, 1e-15);
-  EXPECT_NEAR(controller.Compute(s, c).F_W.z(), params.mass * (9.81 + params.kp * 0.5 + i_z), 1e-9);
+  const Eigen::Vector3d I = controller.integral_W();
+  EXPECT_NEAR(I.z(), params.ki * 0.5 * 0.01, 1e-15);
+  EXPECT_NEAR(I.x(), params.ki * 0.3 * 0.01, 1e-15);
+  const double scale = (9.81 + I.z()) / 9.81;
+  const PathFollowingOutput out = controller.Compute(s, c);
+  EXPECT_NEAR(out.F_W.z(), params.mass * scale * (9.81 + params.kp * 0.5), 1e-9);
+  EXPECT_NEAR(out.F_W.x(), params.mass * (scale * params.kp * 0.3 + I.x()), 1e-9);
 }
 
 // Sets component i of field f (0..6: p, v, q, w of the state; p, v, a of the command).
