@@ -7,7 +7,7 @@ add_library(fleet_sim_core
   core/sensor_model.cpp
 )
 target_include_directories(fleet_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen fleet_mission PRIVATE fleet_warnings)
+target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
 
 # fleet_recorder_core: the mission's figures (summary.json). No DDS.
 add_library(fleet_recorder_core recorder/run_summary.cpp)

@@ -15,7 +15,7 @@ constexpr double kScaleTolerance = 1e-12;
 
 }  // namespace
 
-Mixer::Mixer(const mission::AirframeSpec& airframe) {
+Mixer::Mixer(const AirframeSpec& airframe) {
   ValidateAirframe(airframe);
   const double k_f = airframe.thrust_coefficient;
   const double k_m = airframe.drag_torque_coefficient;

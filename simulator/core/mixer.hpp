@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/mission/mission.hpp"
+#include "simulator/core/sim_specs.hpp"
 
 namespace fleet::sim {
 
@@ -33,7 +33,7 @@ class Mixer {
  public:
   /// Throws std::invalid_argument if ValidateAirframe does. With k_m = 0 yaw is uncontrollable
   /// and always reported saturated when requested.
-  explicit Mixer(const mission::AirframeSpec& airframe);
+  explicit Mixer(const AirframeSpec& airframe);
 
   /// Allocates thrust [N] (along +z_B) and torque tau_B [N m]. Never throws or allocates;
   /// non-finite requests give the minimum rotor speeds with every flag set.

@@ -7,7 +7,7 @@
 
 namespace fleet::sim {
 
-Quadrotor::Quadrotor(const mission::AirframeSpec& airframe, const mission::AutopilotSpec& autopilot,
+Quadrotor::Quadrotor(const AirframeSpec& airframe, const AutopilotSpec& autopilot,
                      const Eigen::Vector3d& p_W)
     : model_(airframe), autopilot_(airframe, autopilot) {
   state_.p_W = p_W;

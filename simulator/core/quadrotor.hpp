@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/mission/mission.hpp"
+#include "simulator/core/sim_specs.hpp"
 #include "simulator/core/rate_autopilot.hpp"
 #include "simulator/core/rigid_body.hpp"
 #include "simulator/core/thrust_rate_command.hpp"
@@ -18,7 +18,7 @@ class Quadrotor {
  public:
   /// Starts in hover equilibrium at p_W [m]: level, at rest, rotors at HoverRotorSpeed(), last
   /// command = {HoverThrust(), 0}. Throws std::invalid_argument on invalid specs (start-up).
-  Quadrotor(const mission::AirframeSpec& airframe, const mission::AutopilotSpec& autopilot,
+  Quadrotor(const AirframeSpec& airframe, const AutopilotSpec& autopilot,
             const Eigen::Vector3d& p_W);
 
   /// Runs n = round(dt_ctrl / dt_phys) ≥ 1 physics steps of dt_phys [s] each (the simulated

@@ -21,7 +21,7 @@ void RequireGains(const Eigen::Vector3d& v, const char* name) {
 
 }  // namespace
 
-RateAutopilot::RateAutopilot(const mission::AirframeSpec& airframe, const mission::AutopilotSpec& gains)
+RateAutopilot::RateAutopilot(const AirframeSpec& airframe, const AutopilotSpec& gains)
     : inertia_(airframe.inertia), gains_(gains), mixer_(airframe) {
   RequireGains(gains.rate_kp, "rate_kp");
   RequireGains(gains.rate_ki, "rate_ki");

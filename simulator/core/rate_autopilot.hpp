@@ -3,7 +3,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/mission/mission.hpp"
+#include "simulator/core/sim_specs.hpp"
 #include "simulator/core/mixer.hpp"
 #include "simulator/core/thrust_rate_command.hpp"
 
@@ -23,11 +23,11 @@ struct RateAutopilotOutput {
 /// then the Mixer turns (thrust, τ_B) into rotor speed commands.
 /// Anti-windup: I_j is clamped to ±integral_limit_j, and it is not integrated while the mixer
 /// cut axis j in the direction e_j pushes (conditional integration); it may still unwind.
-/// Gains from mission::AutopilotSpec; J and the rotor model from mission::AirframeSpec.
+/// Gains from AutopilotSpec; J and the rotor model from AirframeSpec.
 class RateAutopilot {
  public:
   /// Throws std::invalid_argument on an invalid airframe or negative / non-finite gains.
-  RateAutopilot(const mission::AirframeSpec& airframe, const mission::AutopilotSpec& gains);
+  RateAutopilot(const AirframeSpec& airframe, const AutopilotSpec& gains);
 
   /// One controller step of length dt [s] > 0 with the measured body rate w_B [rad/s].
   /// Never throws or allocates. A non-finite command or measurement, or dt ≤ 0, returns the
@@ -44,7 +44,7 @@ class RateAutopilot {
 
  private:
   Eigen::Vector3d inertia_;
-  mission::AutopilotSpec gains_;
+  AutopilotSpec gains_;
   Mixer mixer_;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d w_B_previous_ = Eigen::Vector3d::Zero();

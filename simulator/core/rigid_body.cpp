@@ -19,7 +19,7 @@ void Require(bool ok, const std::string& field, double value, const char* range)
 
 }  // namespace
 
-void ValidateAirframe(const mission::AirframeSpec& a) {
+void ValidateAirframe(const AirframeSpec& a) {
   // !(x > 0) rather than x <= 0 so that NaN is rejected too.
   Require(a.mass > 0.0 && std::isfinite(a.mass), "mass", a.mass, "> 0");
   for (int k = 0; k < 3; ++k) {
@@ -50,7 +50,7 @@ RigidBodyState AddScaled(const RigidBodyState& x, const RigidBodyDerivative& x_d
   return y;
 }
 
-RigidBody::RigidBody(const mission::AirframeSpec& airframe) : airframe_(airframe) {
+RigidBody::RigidBody(const AirframeSpec& airframe) : airframe_(airframe) {
   ValidateAirframe(airframe_);
   inertia_inv_ = airframe_.inertia.cwiseInverse();
   arm_component_ = airframe_.arm_length / std::sqrt(2.0);

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "planner/mission/mission.hpp"
+#include "simulator/core/sim_specs.hpp"
 
 namespace fleet::sim {
 
@@ -42,9 +42,9 @@ struct RotorWrench {
 /// Throws std::invalid_argument naming the field unless: mass, inertia, arm_length,
 /// thrust_coefficient, motor_time_constant > 0; drag_torque_coefficient, linear_drag ≥ 0;
 /// 0 ≤ rotor_speed_min < rotor_speed_max; all finite. Start-up validation only.
-void ValidateAirframe(const mission::AirframeSpec& airframe);
+void ValidateAirframe(const AirframeSpec& airframe);
 
-/// Quadrotor dynamics (parameters from mission::AirframeSpec):
+/// Quadrotor dynamics (parameters from AirframeSpec):
 ///   ṗ_W = v_W
 ///   m v̇_W = R_WB (Σ k_f ω_i²) ẑ − R_WB (c ⊙ (R_WBᵀ v_W)) − m g ẑ + f_ext_W
 ///   q̇_WB = ½ q_WB ⊗ (0, w_B)
@@ -54,7 +54,7 @@ void ValidateAirframe(const mission::AirframeSpec& airframe);
 class RigidBody {
  public:
   /// Throws std::invalid_argument if ValidateAirframe does.
-  explicit RigidBody(const mission::AirframeSpec& airframe);
+  explicit RigidBody(const AirframeSpec& airframe);
 
   /// ẋ = f(x, u) for the state x and rotor speed commands u [rad/s] (saturated here).
   /// The rotor forces use the rotor speeds of x, the commands only drive the motor lag.
@@ -72,12 +72,12 @@ class RigidBody {
   /// Rotor speed [rad/s] whose total thrust equals m g.
   double HoverRotorSpeed() const;
 
-  const mission::AirframeSpec& airframe() const { return airframe_; }
+  const AirframeSpec& airframe() const { return airframe_; }
   const Eigen::Vector3d& f_ext_W() const { return f_ext_W_; }
   const Eigen::Vector3d& tau_ext_B() const { return tau_ext_B_; }
 
  private:
-  mission::AirframeSpec airframe_;
+  AirframeSpec airframe_;
   Eigen::Vector3d inertia_inv_;
   double arm_component_;  ///< arm_length / √2: |x_B| = |y_B| of every rotor [m]
   Eigen::Vector3d f_ext_W_ = Eigen::Vector3d::Zero();

@@ -37,7 +37,7 @@ std::uint64_t VehicleStreamSeed(std::uint64_t seed, std::uint16_t vehicle_id) {
   return SplitMix64(seed ^ SplitMix64(vehicle_id));
 }
 
-SensorModel::SensorModel(const mission::NoiseSpec& noise, double delay, double dt_ctrl,
+SensorModel::SensorModel(const NoiseSpec& noise, double delay, double dt_ctrl,
                          std::uint64_t seed, std::uint16_t vehicle_id)
     : noise_(noise),
       attitude_std_rad_(noise.attitude_deg * kPi / 180.0),

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "planner/mission/mission.hpp"
+#include "simulator/core/sim_specs.hpp"
 #include "simulator/core/rigid_body.hpp"
 
 namespace fleet::sim {
@@ -35,7 +35,7 @@ class SensorModel {
  public:
   /// Throws std::invalid_argument if a noise σ or the delay is negative / non-finite or
   /// dt_ctrl ≤ 0 (start-up). The delay buffer (k + 1 states) is allocated here.
-  SensorModel(const mission::NoiseSpec& noise, double delay, double dt_ctrl, std::uint64_t seed,
+  SensorModel(const NoiseSpec& noise, double delay, double dt_ctrl, std::uint64_t seed,
               std::uint16_t vehicle_id);
 
   /// Call exactly once per control tick. Never throws or allocates.
@@ -48,7 +48,7 @@ class SensorModel {
   std::uint64_t stream_seed() const { return stream_seed_; }
 
  private:
-  mission::NoiseSpec noise_;
+  NoiseSpec noise_;
   double attitude_std_rad_;
   std::uint64_t stream_seed_;
   std::mt19937_64 generator_;

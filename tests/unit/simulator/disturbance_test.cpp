@@ -6,7 +6,7 @@ namespace fleet::sim {
 namespace {
 
 TEST(DisturbanceTest, ForceIsTheSumOfTheActiveOnesOfThatVehicle) {
-  std::vector<mission::DisturbanceSpec> d(3);
+  std::vector<DisturbanceSpec> d(3);
   d[0] = {2, 1.0, 2.0, Eigen::Vector3d(-10, 0, 0)};   // vehicle 2, [1, 3)
   d[1] = {2, 2.5, 1.0, Eigen::Vector3d(0, 4, 1)};     // vehicle 2, [2.5, 3.5)
   d[2] = {3, 0.0, 10.0, Eigen::Vector3d(0, 0, -5)};   // another vehicle

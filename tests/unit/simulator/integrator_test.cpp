@@ -37,7 +37,7 @@ RigidBodyState Busy() {
 const Eigen::Vector4d kCommands(680.0, 640.0, 700.0, 660.0);
 
 TEST(Rk4, FourthOrderConvergence) {
-  mission::AirframeSpec a;
+  AirframeSpec a;
   a.inertia = Eigen::Vector3d(0.02, 0.03, 0.05);  // asymmetric: Euler's coupling is active
   const RigidBody body(a);
   constexpr double kDuration = 0.5;
@@ -57,7 +57,7 @@ TEST(Rk4, FourthOrderConvergence) {
 }
 
 TEST(Rk4, MatchesFineReferenceAtTheDefaultStep) {
-  const RigidBody body(mission::AirframeSpec{});
+  const RigidBody body(AirframeSpec{});
   const Eigen::VectorXd reference = Flatten(Integrate(body, Busy(), kCommands, 1.0, 16000));
   const Eigen::VectorXd at_1ms = Flatten(Integrate(body, Busy(), kCommands, 1.0, 1000));
   // 1 ms RK4 on dynamics with a 20 ms time constant: relative error ~ (h/τ)^4 ≈ 6e-6 at most.
@@ -65,7 +65,7 @@ TEST(Rk4, MatchesFineReferenceAtTheDefaultStep) {
 }
 
 TEST(Rk4, ConstantSpinMatchesClosedFormAndStaysUnit) {
-  const RigidBody body(mission::AirframeSpec{});
+  const RigidBody body(AirframeSpec{});
   RigidBodyState x;
   x.rotor_speeds.setConstant(body.HoverRotorSpeed());  // no rotor torque
   x.w_B = Eigen::Vector3d(2.0, 0.0, 0.0);              // principal axis: no gyroscopic torque
@@ -79,7 +79,7 @@ TEST(Rk4, ConstantSpinMatchesClosedFormAndStaysUnit) {
 // On the linear motor lag ω̇ = (c − ω)/τ, one RK4 step multiplies ω − c by exactly the
 // degree-4 Taylor polynomial of e^z, z = −h/τ: a closed form for the integrator itself.
 TEST(Rk4, MotorLagMatchesTheRk4AmplificationFactorAndTheExponential) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const RigidBody body(a);
   RigidBodyState x;
   x.rotor_speeds.setConstant(300.0);

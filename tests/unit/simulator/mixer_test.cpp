@@ -14,7 +14,7 @@ namespace {
 // Allocation is a 4×4 product on values up to ~1e6 (ω²): 1e-9 relative is round-off.
 constexpr double kRelativeTolerance = 1e-9;
 
-void ExpectWithinLimits(const MixerOutput& out, const mission::AirframeSpec& a) {
+void ExpectWithinLimits(const MixerOutput& out, const AirframeSpec& a) {
   for (int i = 0; i < 4; ++i) {
     EXPECT_GE(out.rotor_speeds[i], a.rotor_speed_min * (1.0 - kRelativeTolerance)) << "rotor " << i;
     EXPECT_LE(out.rotor_speeds[i], a.rotor_speed_max * (1.0 + kRelativeTolerance)) << "rotor " << i;
@@ -22,7 +22,7 @@ void ExpectWithinLimits(const MixerOutput& out, const mission::AirframeSpec& a) 
 }
 
 TEST(Mixer, AllocationMatrixMatchesTheModel) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const RigidBody body(a);
   std::mt19937_64 rng(7);
@@ -37,7 +37,7 @@ TEST(Mixer, AllocationMatrixMatchesTheModel) {
 }
 
 TEST(Mixer, RoundTripInsideTheFeasibleSet) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const RigidBody body(a);
   const double hover = a.mass * 9.81;
@@ -62,7 +62,7 @@ TEST(Mixer, RoundTripInsideTheFeasibleSet) {
 }
 
 TEST(Mixer, RollPitchSaturationKeepsTheTorqueDirection) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const MixerOutput out = mixer.Mix(a.mass * 9.81, Eigen::Vector3d(20.0, -10.0, 0.0));
   ExpectWithinLimits(out, a);
@@ -78,7 +78,7 @@ TEST(Mixer, RollPitchSaturationKeepsTheTorqueDirection) {
 }
 
 TEST(Mixer, YawIsGivenUpBeforeRollPitch) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const RigidBody body(a);
   const Eigen::Vector3d tau(1.5, 0.8, 1.0);  // roll/pitch feasible, yaw far beyond authority
@@ -100,7 +100,7 @@ TEST(Mixer, YawIsGivenUpBeforeRollPitch) {
 }
 
 TEST(Mixer, ThrustBeyondRangeShiftsTheCollectiveAndKeepsRollPitch) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const Eigen::Vector3d tau(0.3, -0.2, 0.0);
   const MixerOutput high = mixer.Mix(1000.0, tau);
@@ -126,7 +126,7 @@ TEST(Mixer, ThrustBeyondRangeShiftsTheCollectiveAndKeepsRollPitch) {
 }
 
 TEST(Mixer, NonFiniteRequestGivesMinimumSpeeds) {
-  const mission::AirframeSpec a;
+  const AirframeSpec a;
   const Mixer mixer(a);
   const MixerOutput out = mixer.Mix(std::nan(""), Eigen::Vector3d::Zero());
   EXPECT_EQ(out.rotor_speeds, Eigen::Vector4d::Constant(a.rotor_speed_min));
@@ -136,7 +136,7 @@ TEST(Mixer, NonFiniteRequestGivesMinimumSpeeds) {
 }
 
 TEST(Mixer, NoYawAuthorityWithoutDragTorque) {
-  mission::AirframeSpec a;
+  AirframeSpec a;
   a.drag_torque_coefficient = 0.0;
   const Mixer mixer(a);
   const MixerOutput out = mixer.Mix(a.mass * 9.81, Eigen::Vector3d(0.1, 0.0, 0.05));

@@ -19,8 +19,8 @@ double TiltAngle(const Eigen::Quaterniond& q_WB) {
 }
 
 TEST(Quadrotor, StartsInHoverEquilibrium) {
-  const mission::AirframeSpec a;
-  const Quadrotor quad(a, mission::AutopilotSpec{}, Eigen::Vector3d(1.0, 2.0, 3.0));
+  const AirframeSpec a;
+  const Quadrotor quad(a, AutopilotSpec{}, Eigen::Vector3d(1.0, 2.0, 3.0));
   EXPECT_DOUBLE_EQ(quad.HoverThrust(), a.mass * kG);
   EXPECT_EQ(quad.state().p_W, Eigen::Vector3d(1.0, 2.0, 3.0));
   EXPECT_EQ(quad.state().v_W, Eigen::Vector3d::Zero());
@@ -32,7 +32,7 @@ TEST(Quadrotor, StartsInHoverEquilibrium) {
 }
 
 TEST(Quadrotor, HoverHoldsForTenSeconds) {
-  Quadrotor quad(mission::AirframeSpec{}, mission::AutopilotSpec{}, Eigen::Vector3d(0.0, 0.0, 5.0));
+  Quadrotor quad(AirframeSpec{}, AutopilotSpec{}, Eigen::Vector3d(0.0, 0.0, 5.0));
   const ThrustRateCommand hover{quad.HoverThrust(), Eigen::Vector3d::Zero()};
   for (int k = 0; k < 1000; ++k) quad.Advance(hover, kDtCtrl, kDtPhys);
   constexpr double kMaxDrift = 0.01;    // [m], the requirement
@@ -46,11 +46,11 @@ TEST(Quadrotor, HoverHoldsForTenSeconds) {
 // m g e^{−2t/τ} and, without drag, exactly
 //   v_z(t) = −g t + (g τ/2)(1 − e^{−2t/τ}),  z(t) = z0 − ½ g t² + (g τ/2)(t − (τ/2)(1 − e^{−2t/τ})).
 TEST(Quadrotor, FreeFallMatchesGravity) {
-  mission::AirframeSpec a;
+  AirframeSpec a;
   a.rotor_speed_min = 0.0;
   a.linear_drag.setZero();
   constexpr double kZ0 = 100.0;
-  Quadrotor quad(a, mission::AutopilotSpec{}, Eigen::Vector3d(0.0, 0.0, kZ0));
+  Quadrotor quad(a, AutopilotSpec{}, Eigen::Vector3d(0.0, 0.0, kZ0));
   const ThrustRateCommand off{0.0, Eigen::Vector3d::Zero()};
   const double tau = a.motor_time_constant;
   for (int k = 1; k <= 200; ++k) {
@@ -73,9 +73,9 @@ TEST(Quadrotor, FreeFallMatchesGravity) {
 }
 
 TEST(Quadrotor, AdvanceRunsRoundedNumberOfPhysicsSteps) {
-  mission::AirframeSpec a;
+  AirframeSpec a;
   a.linear_drag.setZero();
-  Quadrotor quad(a, mission::AutopilotSpec{}, Eigen::Vector3d::Zero());
+  Quadrotor quad(a, AutopilotSpec{}, Eigen::Vector3d::Zero());
   RigidBodyState x = quad.state();
   x.v_W = Eigen::Vector3d(1.0, 0.0, 0.0);
   quad.set_state(x);
@@ -87,7 +87,7 @@ TEST(Quadrotor, AdvanceRunsRoundedNumberOfPhysicsSteps) {
 }
 
 TEST(Quadrotor, InvalidInputsAreContained) {
-  Quadrotor quad(mission::AirframeSpec{}, mission::AutopilotSpec{}, Eigen::Vector3d::Zero());
+  Quadrotor quad(AirframeSpec{}, AutopilotSpec{}, Eigen::Vector3d::Zero());
   const ThrustRateCommand hover{quad.HoverThrust(), Eigen::Vector3d::Zero()};
   quad.Advance(hover, kDtCtrl, kDtPhys);
   const ThrustRateCommand bad{std::nan(""), Eigen::Vector3d::Zero()};
@@ -104,7 +104,7 @@ TEST(Quadrotor, InvalidInputsAreContained) {
 }
 
 TEST(Quadrotor, AdvanceDoesNotAllocate) {
-  Quadrotor quad(mission::AirframeSpec{}, mission::AutopilotSpec{}, Eigen::Vector3d::Zero());
+  Quadrotor quad(AirframeSpec{}, AutopilotSpec{}, Eigen::Vector3d::Zero());
   const ThrustRateCommand cmd{quad.HoverThrust() * 1.1, Eigen::Vector3d(0.3, -0.2, 0.5)};
   const std::size_t before = testing::allocation_count;
   for (int k = 0; k < 10; ++k) quad.Advance(cmd, kDtCtrl, kDtPhys);
@@ -117,7 +117,7 @@ TEST(Quadrotor, AdvanceDoesNotAllocate) {
 }
 
 TEST(Quadrotor, SetStateNormalisesAttitude) {
-  Quadrotor quad(mission::AirframeSpec{}, mission::AutopilotSpec{}, Eigen::Vector3d::Zero());
+  Quadrotor quad(AirframeSpec{}, AutopilotSpec{}, Eigen::Vector3d::Zero());
   RigidBodyState x = quad.state();
   x.q_WB.coeffs() *= 2.0;
   quad.set_state(x);

@@ -8,7 +8,7 @@
 
 #include "simulator/core/quadrotor.hpp"
 
-// Closed-loop tests use the defaults of mission::AutopilotSpec on purpose: they show whether
+// Closed-loop tests use the defaults of AutopilotSpec on purpose: they show whether
 // the shipped gains meet the requirements.
 
 namespace fleet::sim {
@@ -19,8 +19,8 @@ constexpr double kDt = 0.001;  // physics (and autopilot) step [s]
 // One closed-loop run sampled every physics step.
 class Flight {
  public:
-  explicit Flight(const mission::AutopilotSpec& gains = {})
-      : quad_(mission::AirframeSpec{}, gains, Eigen::Vector3d(0.0, 0.0, 50.0)) {}
+  explicit Flight(const AutopilotSpec& gains = {})
+      : quad_(AirframeSpec{}, gains, Eigen::Vector3d(0.0, 0.0, 50.0)) {}
   Quadrotor& quad() { return quad_; }
   const Eigen::Vector3d& w_B() const { return quad_.state().w_B; }
   void Step(const Eigen::Vector3d& w_B_cmd) {
@@ -32,8 +32,8 @@ class Flight {
 };
 
 TEST(RateAutopilot, CommandStepCausesNoDerivativeKick) {
-  const mission::AutopilotSpec gains;
-  RateAutopilot autopilot(mission::AirframeSpec{}, gains);
+  const AutopilotSpec gains;
+  RateAutopilot autopilot(AirframeSpec{}, gains);
   const ThrustRateCommand zero{14.7, Eigen::Vector3d::Zero()};
   for (int k = 0; k < 5; ++k) autopilot.Update(zero, Eigen::Vector3d::Zero(), kDt);
   const ThrustRateCommand step{14.7, Eigen::Vector3d(1.0, 0.0, 0.0)};
@@ -43,8 +43,8 @@ TEST(RateAutopilot, CommandStepCausesNoDerivativeKick) {
 }
 
 TEST(RateAutopilot, DerivativeActsOnTheMeasurement) {
-  const mission::AutopilotSpec gains;
-  const mission::AirframeSpec airframe;
+  const AutopilotSpec gains;
+  const AirframeSpec airframe;
   RateAutopilot autopilot(airframe, gains);
   const ThrustRateCommand hold{14.7, Eigen::Vector3d(0.2, 0.2, 0.0)};
   autopilot.Update(hold, Eigen::Vector3d(0.2, 0.2, 0.0), kDt);  // e = 0: integral stays 0
@@ -85,12 +85,12 @@ TEST(RateAutopilot, RollRateStepSettlesWithoutSteadyStateError) {
 
 // A constant disturbance torque with a zero rate command: P alone would leave e = α_d / kp.
 TEST(RateAutopilot, IntegratorRemovesTheDisturbanceOffset) {
-  const mission::AirframeSpec airframe;
-  const mission::AutopilotSpec gains;
+  const AirframeSpec airframe;
+  const AutopilotSpec gains;
   const Eigen::Vector3d tau_d(0.05, 0.0, 0.0);  // [N m], ~1.7 rad/s² on roll
   const double p_only_error = tau_d.x() / airframe.inertia.x() / gains.rate_kp.x();
 
-  mission::AutopilotSpec p_only = gains;
+  AutopilotSpec p_only = gains;
   p_only.rate_ki.setZero();
   Flight without(p_only);
   Flight with(gains);
@@ -110,8 +110,8 @@ TEST(RateAutopilot, IntegratorRemovesTheDisturbanceOffset) {
 }
 
 TEST(RateAutopilot, IntegralIsClampedToItsLimit) {
-  const mission::AirframeSpec airframe;
-  const mission::AutopilotSpec gains;
+  const AirframeSpec airframe;
+  const AutopilotSpec gains;
   Flight flight(gains);
   // A disturbance the clamped integral cannot hold: a residual rate error of kResidual remains.
   constexpr double kResidual = 0.1;  // [rad/s]
@@ -153,7 +153,7 @@ TEST(RateAutopilot, NoWindupWhileSaturated) {
 // A disturbance beyond the yaw authority holds the mixer saturated for 2 s while the yaw rate
 // runs away; after it is removed the rate must come back to zero without a windup overshoot.
 TEST(RateAutopilot, LongSaturationThenReleaseDoesNotOvershoot) {
-  const mission::AirframeSpec airframe;
+  const AirframeSpec airframe;
   Flight flight;
   flight.quad().set_external_wrench(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, -0.4));
   for (int k = 0; k < 2000; ++k) flight.Step(Eigen::Vector3d::Zero());
@@ -175,8 +175,8 @@ TEST(RateAutopilot, LongSaturationThenReleaseDoesNotOvershoot) {
 }
 
 TEST(RateAutopilot, InvalidInputsGiveMinimumSpeedsAndKeepState) {
-  const mission::AirframeSpec airframe;
-  RateAutopilot autopilot(airframe, mission::AutopilotSpec{});
+  const AirframeSpec airframe;
+  RateAutopilot autopilot(airframe, AutopilotSpec{});
   const ThrustRateCommand cmd{14.7, Eigen::Vector3d(1.0, 0.0, 0.0)};
   autopilot.Update(cmd, Eigen::Vector3d::Zero(), kDt);
   const Eigen::Vector3d integral = autopilot.integral();
@@ -188,9 +188,9 @@ TEST(RateAutopilot, InvalidInputsGiveMinimumSpeedsAndKeepState) {
 }
 
 TEST(RateAutopilot, RejectsNegativeGains) {
-  mission::AutopilotSpec gains;
+  AutopilotSpec gains;
   gains.rate_kd.z() = -1.0;
-  EXPECT_THROW(RateAutopilot(mission::AirframeSpec{}, gains), std::invalid_argument);
+  EXPECT_THROW(RateAutopilot(AirframeSpec{}, gains), std::invalid_argument);
 }
 
 }  // namespace

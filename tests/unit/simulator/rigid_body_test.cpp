@@ -12,7 +12,7 @@ namespace {
 // Derivatives are a few dozen flops on O(1)–O(1e6) inputs: anything beyond 1e-9 relative is a bug.
 constexpr double kDerivativeTolerance = 1e-9;
 
-mission::AirframeSpec DefaultAirframe() { return mission::AirframeSpec{}; }
+AirframeSpec DefaultAirframe() { return AirframeSpec{}; }
 
 RigidBodyState Hover(const RigidBody& body) {
   RigidBodyState x;
@@ -23,7 +23,7 @@ RigidBodyState Hover(const RigidBody& body) {
 
 // The rotor positions written out independently of rotor_layout.hpp's sign tables:
 // 1 front-left, 2 rear-left, 3 rear-right, 4 front-right; 1 and 3 spin clockwise (seen from above).
-Eigen::Vector3d ExpectedRotorTorque(const mission::AirframeSpec& a, const Eigen::Vector4d& w) {
+Eigen::Vector3d ExpectedRotorTorque(const AirframeSpec& a, const Eigen::Vector4d& w) {
   const double d = a.arm_length * std::sqrt(0.5);
   const Eigen::Vector3d r[4] = {{d, d, 0.0}, {-d, d, 0.0}, {-d, -d, 0.0}, {d, -d, 0.0}};
   const double yaw_sign[4] = {1.0, -1.0, 1.0, -1.0};
@@ -49,7 +49,7 @@ TEST(RigidBody, HoverIsAnEquilibrium) {
 }
 
 TEST(RigidBody, TorqueStepGivesInverseInertiaTimesTorque) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   const RigidBody body(a);
   RigidBodyState x = Hover(body);
   const double h = body.HoverRotorSpeed();
@@ -81,7 +81,7 @@ TEST(RigidBody, TorqueSignsMatchTheLayout) {
 }
 
 TEST(RigidBody, GyroscopicTermOfEulersEquation) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   const RigidBody body(a);
   RigidBodyState x = Hover(body);
   x.w_B = Eigen::Vector3d(1.0, -2.0, 3.0);
@@ -111,7 +111,7 @@ TEST(RigidBody, QuaternionDerivativeIsHalfQTimesRate) {
 }
 
 TEST(RigidBody, LinearDragActsInTheBodyFrame) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   const RigidBody body(a);
   RigidBodyState x;
   x.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, -1.0, 0.4).normalized()));
@@ -129,7 +129,7 @@ TEST(RigidBody, LinearDragActsInTheBodyFrame) {
 }
 
 TEST(RigidBody, ThrustActsAlongBodyZ) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   const RigidBody body(a);
   RigidBodyState x = Hover(body);
   x.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
@@ -140,7 +140,7 @@ TEST(RigidBody, ThrustActsAlongBodyZ) {
 }
 
 TEST(RigidBody, MotorLagAndCommandSaturation) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   const RigidBody body(a);
   RigidBodyState x = Hover(body);
   x.rotor_speeds = Eigen::Vector4d(500.0, 500.0, 500.0, 500.0);
@@ -154,7 +154,7 @@ TEST(RigidBody, MotorLagAndCommandSaturation) {
 }
 
 TEST(RigidBody, ExternalWrench) {
-  const mission::AirframeSpec a = DefaultAirframe();
+  const AirframeSpec a = DefaultAirframe();
   RigidBody body(a);
   const RigidBodyState x = Hover(body);
   body.set_external_wrench(Eigen::Vector3d(3.0, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, 0.11));
@@ -164,7 +164,7 @@ TEST(RigidBody, ExternalWrench) {
 }
 
 TEST(RigidBody, RejectsUnphysicalAirframes) {
-  mission::AirframeSpec a;
+  AirframeSpec a;
   a.mass = 0.0;
   EXPECT_THROW(RigidBody{a}, std::invalid_argument);
   a = {};

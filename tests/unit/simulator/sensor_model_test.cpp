@@ -25,8 +25,8 @@ RigidBodyState TruthAtTick(int n) {
   return x;
 }
 
-mission::NoiseSpec SomeNoise() {
-  mission::NoiseSpec noise;
+NoiseSpec SomeNoise() {
+  NoiseSpec noise;
   noise.position = 0.1;
   noise.velocity = 0.2;
   noise.attitude_deg = 2.0;
@@ -35,7 +35,7 @@ mission::NoiseSpec SomeNoise() {
 }
 
 TEST(SensorModel, NoNoiseNoDelayIsIdentity) {
-  SensorModel sensor(mission::NoiseSpec{}, 0.0, kDtCtrl, 1, 1);
+  SensorModel sensor(NoiseSpec{}, 0.0, kDtCtrl, 1, 1);
   EXPECT_EQ(sensor.delay_ticks(), 0u);
   for (int n = 0; n < 10; ++n) {
     const RigidBodyState truth = TruthAtTick(n);
@@ -48,7 +48,7 @@ TEST(SensorModel, NoNoiseNoDelayIsIdentity) {
 }
 
 TEST(SensorModel, DelayReturnsTheStateKTicksOld) {
-  SensorModel sensor(mission::NoiseSpec{}, 0.034, kDtCtrl, 1, 1);  // round(3.4) = 3 ticks
+  SensorModel sensor(NoiseSpec{}, 0.034, kDtCtrl, 1, 1);  // round(3.4) = 3 ticks
   constexpr int kDelay = 3;
   ASSERT_EQ(sensor.delay_ticks(), static_cast<std::size_t>(kDelay));
   for (int n = 0; n < 20; ++n) {
@@ -68,7 +68,7 @@ TEST(SensorModel, DelayReturnsTheStateKTicksOld) {
 TEST(SensorModel, NoiseStatistics) {
   constexpr int kSamples = 20000;
   constexpr double kStdTolerance = 0.10;
-  const mission::NoiseSpec noise = SomeNoise();
+  const NoiseSpec noise = SomeNoise();
   SensorModel sensor(noise, 0.0, kDtCtrl, 42, 3);
   const RigidBodyState truth = TruthAtTick(5);
   Eigen::Matrix<double, 12, 1> sum = Eigen::Matrix<double, 12, 1>::Zero();
@@ -125,11 +125,11 @@ TEST(SensorModel, MeasureDoesNotAllocate) {
 }
 
 TEST(SensorModel, RejectsBadParameters) {
-  mission::NoiseSpec noise;
+  NoiseSpec noise;
   noise.velocity = -1.0;
   EXPECT_THROW(SensorModel(noise, 0.0, kDtCtrl, 1, 1), std::invalid_argument);
-  EXPECT_THROW(SensorModel(mission::NoiseSpec{}, -0.1, kDtCtrl, 1, 1), std::invalid_argument);
-  EXPECT_THROW(SensorModel(mission::NoiseSpec{}, 0.0, 0.0, 1, 1), std::invalid_argument);
+  EXPECT_THROW(SensorModel(NoiseSpec{}, -0.1, kDtCtrl, 1, 1), std::invalid_argument);
+  EXPECT_THROW(SensorModel(NoiseSpec{}, 0.0, 0.0, 1, 1), std::invalid_argument);
 }
 
 }  // namespace
