@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/validate.hpp"
+#include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle {
 
@@ -120,10 +121,6 @@ std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t 
   return what.str();
 }
 
-std::int64_t CoordinationLink::DelayTicks(double delay) const {
-  return std::llround(delay / mission_.simulation.dt_ctrl);
-}
-
 GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<std::uint16_t>& live, bool lockstep) {
   const std::int64_t m_signed = MissionTick(k);
   const std::uint64_t m = static_cast<std::uint64_t>(std::max<std::int64_t>(0, m_signed));
@@ -137,8 +134,10 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
       const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
       for (std::uint16_t j : live) {
         if (j == id_ || m_signed < 1 || !receiver_.Delivers(j, m - 1)) continue;
-        if (const auto* spec = mission_.FindVehicle(j); spec && MissionTick(k - 1) < DelayTicks(spec->start_delay)) {
-          continue;  // j has not set off yet (start_delay): it sends nothing
+        const double t_sent = static_cast<double>(k - 1) * mission_.simulation.dt_ctrl;
+        if (const auto* spec = mission_.FindVehicle(j);
+            spec && !HasSetOff(t_sent, mission_.simulation.start_time, spec->start_delay)) {
+          continue;  // j had not set off at tick k − 1 (start_delay): it sent nothing
         }
         const bool got = arrived_.wait_until(lock, deadline, [&] {
           const auto it = newest_tick_.find(j);
@@ -174,6 +173,7 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
   for (const Message& msg : delivered) {
     const std::int64_t sent = MissionTick(msg.tick);
     if (sent < 0) continue;  // before the mission: γ is 0 anyway
+    if (receiver_.Stale(static_cast<std::uint64_t>(sent), m)) continue;  // could not be used any more
     receiver_.Offer(msg.sender, msg.gamma, msg.gamma_dot, static_cast<std::uint64_t>(sent));
   }
   return receiver_.Usable(m, live);
@@ -190,6 +190,18 @@ void CoordinationLink::Publish(std::uint64_t k, const VirtualTime& time) {
   message.gamma_dot_d(1.0);
   message.sent_ns(MonotonicNs());
   writer_.Write(message);
+}
+
+void CoordinationLink::DiscardStale(std::uint64_t k) {
+  const std::int64_t m = MissionTick(k);
+  std::lock_guard<std::mutex> lock(mutex_);
+  inbox_.erase(std::remove_if(inbox_.begin(), inbox_.end(),
+                              [&](const Message& msg) {
+                                const std::int64_t s = MissionTick(msg.tick);
+                                return s < 0 || (m >= 0 && receiver_.Stale(static_cast<std::uint64_t>(s),
+                                                                            static_cast<std::uint64_t>(m)));
+                              }),
+               inbox_.end());
 }
 
 std::string CoordinationLink::LatencyReport() {

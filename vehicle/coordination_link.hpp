@@ -39,6 +39,11 @@ class CoordinationLink {
   /// Sends this vehicle's virtual time for tick k.
   void Publish(std::uint64_t k, const VirtualTime& time);
 
+  /// At simulation tick k before this vehicle sets off (start_delay): drops the messages that
+  /// can no longer be fresh, so that the first Gather files the neighbours' newest messages
+  /// rather than a backlog that overflows the neighbour table.
+  void DiscardStale(std::uint64_t k);
+
   /// Mission tick of simulation tick k (negative before the mission starts).
   std::int64_t MissionTick(std::uint64_t k) const { return static_cast<std::int64_t>(k) - start_tick_; }
 
@@ -54,7 +59,6 @@ class CoordinationLink {
     double gamma_dot = 1.0;
   };
 
-  std::int64_t DelayTicks(double delay) const;  // a delay [s] in whole control ticks
   void OnCoordination(const fleet::CoordinationState& message);
   void OnFault(const fleet::FaultCommand& command);
   /// Applies one fault command to the model from mission tick m; returns what it did.

@@ -166,7 +166,10 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   const bool started = core_.Started(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
   // The simulator's clock decides lockstep or not (--realtime overrides the file).
-  if (started && coordination_) input.neighbours = coordination_->Gather(tick.tick(), t, live_, tick.lockstep());
+  if (coordination_) {
+    if (started) input.neighbours = coordination_->Gather(tick.tick(), t, live_, tick.lockstep());
+    else coordination_->DiscardStale(tick.tick());
+  }
 
   const GuidanceOutput out = core_.Step(input);
   // Own state of tick k to the neighbours: they use it at tick k + 1.

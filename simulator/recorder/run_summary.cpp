@@ -325,6 +325,11 @@ nlohmann::json RunSummary::ToJson() const {
                      [](const TruthRow* a, const TruthRow* b) { return a->t < b->t; });
     if (const auto plan = trajectories_.find(id); plan != trajectories_.end()) {
       auto& f = figures[id];
+      // A lost vehicle's arrival counts only if it reached its final point before the loss.
+      const double loss = lost_at(id);
+      vehicle_rows.erase(std::remove_if(vehicle_rows.begin(), vehicle_rows.end(),
+                                        [&](const TruthRow* r) { return !(r->t < loss); }),
+                         vehicle_rows.end());
       if (const auto t = VehicleArrival(vehicle_rows, plan->second, &f.closest_to_final_point)) f.arrival_time = *t - start;
     }
   }
@@ -408,7 +413,11 @@ nlohmann::json RunSummary::ToJson() const {
     if (first != guidance_by_tick.end()) ++first;
     const double from = first != guidance_by_tick.end() ? first->second.front()->t : start;
     double last_t = from;
-    for (auto it = first; it != guidance_by_tick.end(); ++it) {
+    // It ends at the first loss: a lost vehicle is a node without links from then on, which
+    // would read as a network that never connects again.
+    double first_loss = kInfinity;
+    for (const auto& [id, t] : lost_) first_loss = std::min(first_loss, t);
+    for (auto it = first; it != guidance_by_tick.end() && it->second.front()->t < first_loss; ++it) {
       const auto& tick_rows = it->second;
       used.setZero();
       for (const GuidanceRow* g : tick_rows) {
@@ -466,6 +475,7 @@ nlohmann::json RunSummary::ToJson() const {
     }
     if (lost) v["lost_at"] = lost_.at(id);
     vehicles.push_back(v);
+    if (lost) continue;  // the spreads and verdicts are the fleet's that still flies its mission
     if (f.arrival_time) {
       first_arrival = std::min(first_arrival, *f.arrival_time);
       last_arrival = std::max(last_arrival, *f.arrival_time);
@@ -474,7 +484,6 @@ nlohmann::json RunSummary::ToJson() const {
       first_gamma_arrival = std::min(first_gamma_arrival, *f.gamma_arrival_time);
       last_gamma_arrival = std::max(last_gamma_arrival, *f.gamma_arrival_time);
     }
-    if (lost) continue;
     all_arrived = all_arrived && f.arrival_time.has_value();
     max_path_error_settled = std::max(max_path_error_settled, f.max_path_error_settled);
     max_speed = std::max(max_speed, f.max_speed);

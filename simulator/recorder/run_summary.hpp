@@ -90,7 +90,7 @@ class RunSummary {
   ///    is under way (kProgressMinPlannedSpeed);
   ///  • max speed and acceleration over figures_window = [mission start, run end];
   ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from the tick
-  ///    after every vehicle follows its plan (measured_from), A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
+  ///    after every vehicle follows its plan (measured_from) to the first loss, A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
   ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
   ///    interval; null without guidance rows from mission start or if that interval < T.
   nlohmann::json ToJson() const;

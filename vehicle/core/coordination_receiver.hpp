@@ -30,6 +30,14 @@ class CoordinationReceiver {
   /// gives, if the model delivers it; returns whether it was filed. Does not allocate.
   bool Offer(std::uint16_t from, double gamma, double gamma_dot, std::uint64_t s);
 
+  /// Whether a message of mission tick s can no longer be fresh at mission tick m (usable from
+  /// UsableTick(s), fresh for neighbor_timeout after that): offering it would only crowd the
+  /// neighbour table. A function of the ticks alone, so dropping such messages keeps runs
+  /// reproducible.
+  bool Stale(std::uint64_t s, std::uint64_t m) const {
+    return m > network_.UsableTick(s) + neighbours_.timeout_ticks();
+  }
+
   /// The γ_j fresh at mission tick m of the neighbours in `live` (ids in any order); their ids
   /// are used_ids(), same order. The view is valid until the next call. Does not allocate.
   GammaSpan Usable(std::uint64_t m, const std::vector<std::uint16_t>& live);

@@ -65,8 +65,12 @@ std::optional<std::string> GuidanceCore::SetTrajectory(planner::Trajectory traje
   return std::nullopt;
 }
 
+bool HasSetOff(double t, double mission_start, double start_delay) {
+  return t >= mission_start + start_delay - kStartTolerance;
+}
+
 bool GuidanceCore::Started(double t, double mission_start) const {
-  return t >= mission_start + params_.start_delay - kStartTolerance;
+  return HasSetOff(t, mission_start, params_.start_delay);
 }
 
 bool GuidanceCore::SetVirtualTime(const VirtualTime& time) {

@@ -68,6 +68,11 @@ struct GuidanceOutput {
   PathFollowingOutput control;       ///< the controller's diagnostics
 };
 
+/// Whether a vehicle that sets off start_delay [s] after the mission start has set off at tick
+/// time t [s] (to the rounding of t = k dt_ctrl). The one rule: the guidance core starts by it,
+/// and a neighbour's link expects γ from that vehicle by it.
+bool HasSetOff(double t, double mission_start, double start_delay);
+
 /// Per tick k (Step):
 ///   before the start γ = 0, γ̇ = 1 (Eq. 25) and the target holds the hold point;
 ///   the measurement is predicted over its age: p += v age + a_c age²/2, v += a_c age (a_c of

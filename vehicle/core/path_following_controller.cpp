@@ -93,7 +93,7 @@ PathFollowingController::PathFollowingController(const PathFollowingParams& para
 
 ThrustRateCommand PathFollowingController::HoverCommand() const {
   ThrustRateCommand command;
-  command.thrust = params_.mass * kGravity;
+  command.thrust = params_.mass * MassScale(integral_W_) * kGravity;  // the weight as the integral found it
   command.w_B.setZero();
   return command;
 }

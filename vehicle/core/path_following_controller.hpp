@@ -88,7 +88,11 @@ struct PathFollowingParams {
 /// With Ṙ = R [w]×, R = R_c exp([δ]×) gives e_R ≈ δ and δ̇ ≈ w, so w_c = −k_R e_R makes δ decay
 /// at the rate k_R. The integral removes the steady along-track error that drag, motor lag and
 /// a wrong belief of mass or drag leave (s³ + kv s² + kp s + ki); it runs only while |e_p| <
-/// integral_zone and no limit is active, and ki ∫e_p is clamped to integral_limit.
+/// integral_zone and no limit is active, and ki ∫e_p is clamped to integral_limit. Reading I_z
+/// as a mass error is exact for a wrong mass and a wrong thrust belief; a steady vertical push
+/// (a vertical disturbance or drag error) is read as mass too, and then scales the horizontal
+/// feed-forward by s as well — the integral still removes the steady error, the transients of
+/// horizontal manoeuvres are then off by (s − 1).
 /// Compute is const (with the integral as it stands); Integrate advances it after the tick.
 /// Does not allocate; never throws after construction.
 class PathFollowingController {
@@ -105,7 +109,7 @@ class PathFollowingController {
   /// ki ∫e_p [m/s²].
   const Eigen::Vector3d& integral_W() const { return integral_W_; }
 
-  /// The safe output: hover thrust m g, zero rates.
+  /// The safe output: hover thrust (m g, with the mass the hover integral found), zero rates.
   ThrustRateCommand HoverCommand() const;
 
   const PathFollowingParams& params() const { return params_; }

@@ -1,5 +1,6 @@
 #include "vehicle/core/virtual_target.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -48,6 +49,12 @@ std::optional<std::string> VirtualTarget::SetTrajectory(planner::Trajectory traj
     v_final_W_ = end.v_W;
     a_final_W_ = end.a_W;
     brake_time_ = kPeakOfH00Slope * final_speed / params_.a_brake;
+    // A plan that ends speeding up along v_f: with c = |a_f| t_b / |v_f| the speed first grows,
+    // to at most max_σ (H00 + c H10) |v_f| = max_σ (1−σ)²(1 + (2 + c)σ) |v_f|; c ≤ 1 keeps that
+    // within 5.4 % of |v_f|, at the price of a shorter, firmer stop.
+    if (end.a_W.dot(end.v_W) > 0.0 && end.a_W.norm() > 0.0) {
+      brake_time_ = std::min(brake_time_, final_speed / end.a_W.norm());
+    }
   } else {
     v_final_W_.setZero();
     a_final_W_.setZero();

@@ -69,7 +69,9 @@ struct VirtualTargetParams {
 ///   p_c = p_d(γ),  v_c = p_d'(γ) γ̇,  a_c = p_d''(γ) γ̇² + p_d'(γ) γ̈.
 /// After the end (γ ≥ T) the trajectory is extended by a braking arc q(s), s = γ − T the virtual
 /// time since the end, that starts with the plan's final state (p_f, v_f, a_f = p_d(T), p_d'(T),
-/// p_d''(T)) and stops with zero acceleration after t_b = 1.5 |v_f| / a_brake: with σ = s/t_b and
+/// p_d''(T)) and stops with zero acceleration after t_b = 1.5 |v_f| / a_brake (at most
+/// |v_f| / |a_f| when the plan ends speeding up along v_f, so the speed overshoots |v_f| by
+/// 5.4 % at most): with σ = s/t_b and
 /// the cubic Hermite basis H00 = 2σ³ − 3σ² + 1, H10 = σ³ − 2σ² + σ,
 ///   q'(s) = v_f H00(σ) + a_f t_b H10(σ),   q''(s) = v_f H00'(σ)/t_b + a_f H10'(σ),
 /// so q'' = a_f at the start (a plan that ends in a turn does not drop its lateral acceleration
@@ -101,7 +103,7 @@ class VirtualTarget {
   double duration() const { return trajectory_.duration(); }   ///< T [s]
   const std::optional<Eigen::Vector3d>& hold_point_W() const { return hold_point_W_; }
   const Eigen::Vector3d& stop_point_W() const { return stop_point_W_; }  ///< end of braking [m]
-  double brake_time() const { return brake_time_; }  ///< t_b = 1.5 |v_f|/a_brake [s of virtual time]
+  double brake_time() const { return brake_time_; }  ///< t_b [s of virtual time]
   const VirtualTargetParams& params() const { return params_; }
 
  private:

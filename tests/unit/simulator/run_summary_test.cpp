@@ -220,6 +220,25 @@ TEST(RunSummaryTest, LostVehicleStaysInTheMinimumDistanceAfterItsLoss) {
   EXPECT_TRUE(Vehicle(s, 2)["lost"].get<bool>());
 }
 
+// A lost vehicle that the simulator carries onto its final point after the loss has not arrived,
+// and it is out of the arrival spread of the fleet that still flies its mission.
+TEST(RunSummaryTest, ALostVehicleArrivesOnlyBeforeItsLoss) {
+  const mission::Mission mission = MakeMission({1, 2, 3});
+  RunSummary summary(mission);
+  for (std::uint16_t id : {1, 2, 3}) summary.SetTrajectory(id, Straight(kFrom, kTo, kT, Uniform(kT)));
+  summary.AddLost(3, kStart + 5.0);
+  for (std::uint16_t id : {1, 2, 3}) {
+    const double late = id == 3 ? 1.0 : 0.0;  // vehicle 3 would cross 1 s late, after its loss
+    summary.AddTruth(Truth(id, kT - 0.5 + late, {19, 0, 2}, id != 3));
+    summary.AddTruth(Truth(id, kT + 0.5 + late, {21, 0, 2}, id != 3));
+  }
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_TRUE(Vehicle(s, 3)["arrival_time"].is_null()) << s.dump(2);
+  EXPECT_NEAR(Vehicle(s, 1)["arrival_time"].get<double>(), kT, kExact);
+  EXPECT_NEAR(s["arrival_spread"].get<double>(), 0.0, kExact);  // vehicles 1 and 2 only
+  EXPECT_TRUE(s["verdicts"]["all_arrived"].get<bool>());
+}
+
 TEST(RunSummaryTest, CoordinationErrorUsesTicksWithTwoReportersAndALostVehicleUntilItsLoss) {
   const mission::Mission mission = MakeMission({1, 2, 3});
   RunSummary summary(mission);
@@ -397,6 +416,19 @@ TEST(RunSummaryTest, MeasuredMuStartsOnceEveryVehicleFollows) {
   ASSERT_TRUE(n["measured_mu"].is_number()) << n.dump(2);
   EXPECT_NEAR(n["measured_mu"].get<double>(), 1.0, kExact);  // the pair always heard each other since
   EXPECT_NEAR(n["measured_from"].get<double>(), kStart + 0.51, kExact);
+
+  // A loss ends the measured interval: vehicle 2 silent from 0.8 s on, lost at 0.8 s.
+  RunSummary lost(mission);
+  for (int k = 0; k < 100; ++k) {
+    const double m = k * kDt;
+    lost.AddGuidance(Guidance(1, m, m, k < 80 ? std::vector<std::uint16_t>{2} : std::vector<std::uint16_t>{}));
+    if (k < 80) lost.AddGuidance(Guidance(2, m, m, {1}));
+  }
+  lost.AddLost(2, kStart + 0.8);
+  const nlohmann::json l = lost.ToJson()["network"];
+  ASSERT_TRUE(l["measured_mu"].is_number()) << l.dump(2);
+  EXPECT_NEAR(l["measured_mu"].get<double>(), 1.0, kExact);  // not 0: the silence after the loss is not counted
+  EXPECT_NEAR(l["measured_interval"].get<double>(), 0.79, kExact);
 }
 
 TEST(RunSummaryTest, MeasuredMuIsNullWithoutGuidanceAfterMissionStart) {

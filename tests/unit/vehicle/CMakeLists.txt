@@ -17,3 +17,5 @@ fleet_unit_test(guidance_core_test
   SOURCES guidance_core_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(guidance_config_test
   SOURCES guidance_config_test.cpp LIBS fleet_vehicle_config)
+fleet_unit_test(coordination_receiver_test
+  SOURCES coordination_receiver_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)

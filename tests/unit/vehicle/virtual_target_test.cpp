@@ -155,6 +155,31 @@ TEST(VirtualTargetTest, BrakingStopsAtTheClosedFormPoint) {
   }
 }
 
+// A plan that ends speeding up: the arc starts with that acceleration (continuity) but its
+// length is capped so the speed overshoots the final speed by 5.4 % at most, then stops.
+TEST(VirtualTargetTest, BrakingAfterAPlanThatEndsSpeedingUpBarelyOvershoots) {
+  planner::Segment segment = test::CurvedSegment();
+  const double T = segment.duration;
+  segment.timing = {0.5 / T, 1.0 / T, 1.5 / T};  // θ grows to the end: accelerating along v_f
+  const planner::Trajectory trajectory(std::vector<planner::Segment>{segment});
+  constexpr double kGentle = 0.5;  // [m/s²]: a long stop, which the cap then shortens
+  VirtualTarget target = MakeTarget(trajectory, kGentle);
+  const planner::TrajectoryPoint end = trajectory.Evaluate(T);
+  const double u = end.v_W.norm();
+  const double a_t = end.a_W.dot(end.v_W) / u;
+  ASSERT_GT(a_t, 0.0);
+  ASSERT_GT(end.a_W.norm() * 1.5 * u / kGentle / u, 1.0);  // uncapped, c > 1: a larger overshoot
+  EXPECT_NEAR(target.brake_time(), u / end.a_W.norm(), 1e-12);
+  double fastest = 0.0;
+  for (double s = 0.0; s <= target.brake_time(); s += 1e-3) {
+    fastest = std::max(fastest, target.Evaluate(VirtualTime{T + s, 1.0, 0.0}, true).v_W.norm());
+  }
+  EXPECT_LE(fastest, 1.054 * u);
+  const TargetCommand held = target.Evaluate(VirtualTime{T + target.brake_time() + 0.1, 1.0, 0.0}, true);
+  EXPECT_EQ(held.mode, TargetMode::kHolding);
+  EXPECT_LT((held.p_W - target.stop_point_W()).norm(), 1e-12);
+}
+
 TEST(VirtualTargetTest, TrajectoryEndingAtRestHoldsItsEndAtOnce) {
   planner::Segment segment = test::CurvedSegment();
   const double T = segment.duration;
