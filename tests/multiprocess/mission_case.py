@@ -268,8 +268,8 @@ def case_fig5(args):
     print(f"max coordination error: all-to-all {e_all:.4f}, line {e_line:.4f}")
     check(e_line > e_all, "the line topology did not coordinate worse than all-to-all")
     subprocess.run(["/usr/bin/python3", os.path.join(args.root, "scripts", "compare_coordination.py"),
-                    f"{out_all}=all-to-all", f"{out_line}=line", "--out", os.path.join(args.work, "fig5d.png")],
-                   check=True)
+                    f"{out_none}=no-offset", f"{out_all}=all-to-all", f"{out_line}=line",
+                    "--out", os.path.join(args.work, "fig5d.png")], check=True)
 
 
 def case_infeasible(args):
