@@ -56,6 +56,8 @@ std::optional<std::string> CheckUniqueIds(const Sequence& states) {
   return std::nullopt;
 }
 
+constexpr std::size_t kMaxNeighboursUsed = 256;  // the fleet's size bound (sequence<..., 256> elsewhere)
+
 std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
   if (!std::isfinite(g.t())) return std::string("t is not finite");
   if (!std::isfinite(g.gamma()) || !std::isfinite(g.gamma_dot()) || !std::isfinite(g.gamma_dot_d()) ||
@@ -63,6 +65,9 @@ std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
     return std::string("gamma, gamma_dot, gamma_ddot, gamma_dot_d or path_error is not finite");
   }
   if (g.mode() < fleet::MODE_WAITING || g.mode() > fleet::MODE_FAILSAFE) return std::string("mode out of range");
+  // Unbounded on the wire (a 256-element bound made every truth batch's preallocated buffers
+  // 128 kB larger and cost 15-40 % of the lockstep real-time factor); bounded here.
+  if (g.neighbours_used().size() > kMaxNeighboursUsed) return std::string("neighbours_used has more than 256 ids");
   if (auto why = CheckVector(g.p_c(), "p_c")) return why;
   return CheckVector(g.v_c(), "v_c");
 }
