@@ -5,7 +5,9 @@
 #
 # Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
-#                               [--ground-netns NAME] [--vehicle-netns PREFIX]
+#                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
+# --radio: how coordination messages travel (default: world in lockstep, with the simulator's
+# ticks; dds in realtime, peer to peer).
 # --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
 # planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
@@ -20,13 +22,14 @@ PYTHON=/usr/bin/python3
 usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
-MISSION="" OUT="" MODE_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
 GROUND_NS="" VEHICLE_NS=""
 while (($#)); do
   case "$1" in
     --out) OUT="${2:-}"; shift 2 ;;
-    --realtime) MODE_ARGS=(--mode realtime); shift ;;
-    --lockstep) MODE_ARGS=(--mode lockstep); shift ;;
+    --realtime) MODE_ARGS=(--mode realtime); VEHICLE_ARGS=(--realtime); shift ;;
+    --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(); shift ;;
+    --radio) RADIO_ARGS=(--radio "${2:-}"); shift 2 ;;
     --no-plot) PLOT=0; shift ;;
     --domain) DOMAIN="${2:-}"; shift 2 ;;
     --log-level) LOG_LEVEL="${2:-}"; shift 2 ;;
@@ -81,7 +84,8 @@ start recorder "${GROUND[@]}" "$BIN/fleet_recorder" --mission "$MISSION" --out "
 RECORDER_PID="${PIDS[-1]}"
 for id in $IDS; do
   [ -z "$VEHICLE_NS" ] || VEHICLE_PREFIX=(ip netns exec "$VEHICLE_NS$id")
-  start "vehicle$id" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id"
+  start "vehicle$id" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id" \
+    "${VEHICLE_ARGS[@]}" "${RADIO_ARGS[@]}"
 done
 start planner "${GROUND[@]}" "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
 PLANNER_PID="${PIDS[-1]}"

@@ -59,7 +59,8 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     index_of_[spec.id] = vehicles_.size();
     vehicles_.push_back(Vehicle{spec.id, Quadrotor(spec.airframe, mission.autopilot, spec.initial_position),
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
-                                ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero()});
+                                ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                fleet::RadioState{}});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
   }
   live_count_ = vehicles_.size();
@@ -91,6 +92,7 @@ void SimNode::OnCommand(const fleet::VehicleCommand& command) {
   slot.command.thrust = command.thrust();
   slot.command.w_B = dds_edge::ToEigen(command.w_B());
   slot.guidance = command.guidance();
+  slot.radio = command.radio();
   slot.received = Clock::now();
   // The last awaited answer completes the tick right here, on the DDS delivery thread: a hand-off
   // to the main thread would put one more thread wake-up on the lockstep critical path.
@@ -203,6 +205,7 @@ void SimNode::EndTick() {
     if (vehicles_[i].alive && slot.tick && (*slot.tick == clock_.k || sim.mode == mission::ClockMode::kRealtime)) {
       vehicles_[i].command = slot.command;
       vehicles_[i].guidance = slot.guidance;
+      vehicles_[i].radio = slot.radio;  // tick k's state, everybody's with tick k + 1 (the world radio)
     }
   }
   awaited_count_ = 0;
@@ -275,6 +278,7 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     s.q_WB(ToIdl(m.q_WB));
     s.w_B(ToIdl(m.w_B));
     s.t_measured(t - static_cast<double>(m.age_ticks) * mission_.simulation.dt_ctrl);
+    s.radio(v.radio);
     tick_message_.states().push_back(s);
   }
   tick_writer_.Write(tick_message_);

@@ -49,6 +49,7 @@ class SimNode {
     std::optional<fleet::GuidanceRecord> guidance;  ///< sent with the command, forwarded to the recorder
     Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< acceleration over the last period
     Eigen::Vector3d disturbance_W = Eigen::Vector3d::Zero();  ///< external force now applied [N]
+    fleet::RadioState radio;  ///< world radio: its coordination state, delivered with the next tick
   };
 
   // Listener side (guarded by mutex_).
@@ -85,6 +86,7 @@ class SimNode {
     std::optional<std::uint64_t> tick;  ///< tick of the newest command received
     ThrustRateCommand command;
     fleet::GuidanceRecord guidance;
+    fleet::RadioState radio;
     std::chrono::steady_clock::time_point received;
   };
   struct ClockState {

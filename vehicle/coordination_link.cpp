@@ -8,21 +8,13 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/validate.hpp"
+#include "vehicle/dds_radio.hpp"
+#include "vehicle/world_radio.hpp"
 #include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle {
 
 namespace {
-
-// Lockstep: how long to wait for a neighbour's message the fault model delivers. It only runs
-// out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
-constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
-constexpr std::size_t kMaxLatencySamples = 1 << 20;
-
-std::uint64_t MonotonicNs() {
-  return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
-}
 
 std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
   std::vector<std::uint16_t> ids;
@@ -39,7 +31,7 @@ std::string LinksText(const fleet::FaultCommand& command) {
 
 }  // namespace
 
-CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id,
+CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
                                    EventSink publish_event)
     : mission_(mission),
       id_(id),
@@ -47,28 +39,12 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       publish_event_(std::move(publish_event)),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::Transport::kUdp),
-      writer_(participant_, dds_edge::kCoordinationTopic),
-      reader_(participant_, dds_edge::kCoordinationTopic, dds_edge::ValidateSample<fleet::CoordinationState>,
-              [this](const fleet::CoordinationState& m) { OnCoordination(m); }),
+      radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
+                                       : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
       fault_reader_(participant_, dds_edge::kFaultTopic, dds_edge::ValidateSample<fleet::FaultCommand>,
                     [this](const fleet::FaultCommand& c) { OnFault(c); }) {
-  inbox_.reserve(4 * mission.vehicles.size());
-}
-
-void CoordinationLink::OnCoordination(const fleet::CoordinationState& message) {
-  if (message.sender() == id_) return;  // our own sample
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (mission_.FindVehicle(message.sender()) == nullptr) {
-    if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
-    return;
-  }
-  inbox_.push_back(Message{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
-  if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
-    latencies_us_.push_back(static_cast<double>(MonotonicNs() - message.sent_ns()) * 1e-3);
-  }
-  auto& newest = newest_tick_[message.sender()];
-  newest = std::max(newest, message.tick());
-  arrived_.notify_one();
+  delivered_.reserve(4 * mission.vehicles.size());
+  awaited_.reserve(mission.vehicles.size());
 }
 
 void CoordinationLink::OnFault(const fleet::FaultCommand& command) {
@@ -121,39 +97,27 @@ std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t 
   return what.str();
 }
 
-GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<std::uint16_t>& live, bool lockstep) {
+GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTick& tick,
+                                  const std::vector<std::uint16_t>& live) {
   const std::int64_t m_signed = MissionTick(k);
   const std::uint64_t m = static_cast<std::uint64_t>(std::max<std::int64_t>(0, m_signed));
   std::vector<fleet::FaultCommand> faults;
-  std::vector<Message> delivered;
   {
-    std::unique_lock<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(mutex_);
     faults.swap(pending_faults_);
-    if (lockstep && k > 0) {
-      // Wait for the message of tick k − 1 of every live neighbour whose link delivers it.
-      const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
-      for (std::uint16_t j : live) {
-        if (j == id_ || m_signed < 1 || !receiver_.Delivers(j, m - 1)) continue;
-        const double t_sent = static_cast<double>(k - 1) * mission_.simulation.dt_ctrl;
-        if (const auto* spec = mission_.FindVehicle(j);
-            spec && !HasSetOff(t_sent, mission_.simulation.start_time, spec->start_delay)) {
-          continue;  // j had not set off at tick k − 1 (start_delay): it sent nothing
-        }
-        const bool got = arrived_.wait_until(lock, deadline, [&] {
-          const auto it = newest_tick_.find(j);
-          return it != newest_tick_.end() && it->second + 1 >= k;
-        });
-        if (!got && ++late_messages_ % 100 == 1) {
-          spdlog::warn("t = {:.2f} s: no coordination message of tick {} from vehicle {} (lost by the network; "
-                       "{} so far)", t, k - 1, j, late_messages_);
-        }
-      }
-    }
-    // Messages of earlier ticks only: a faster neighbour's tick-k message waits for the next tick.
-    auto keep = std::partition(inbox_.begin(), inbox_.end(), [&](const Message& msg) { return msg.tick >= k; });
-    delivered.assign(keep, inbox_.end());
-    inbox_.erase(keep, inbox_.end());
   }
+  awaited_.clear();
+  if (radio_->Waits(tick.lockstep()) && m_signed >= 1) {
+    // The tick k − 1 messages of the live neighbours that had set off and whose link delivers.
+    const double t_sent = static_cast<double>(k - 1) * mission_.simulation.dt_ctrl;
+    for (const std::uint16_t j : live) {
+      const mission::VehicleSpec* spec = mission_.FindVehicle(j);
+      if (j == id_ || spec == nullptr || !receiver_.Delivers(j, m - 1)) continue;
+      if (HasSetOff(t_sent, mission_.simulation.start_time, spec->start_delay)) awaited_.push_back(j);
+    }
+  }
+  delivered_.clear();
+  radio_->Receive(k, t, tick, awaited_, delivered_);
   for (const fleet::FaultCommand& c : faults) {
     // At its time when it names one (and arrived in time), else now.
     std::uint64_t from = m;
@@ -167,10 +131,10 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
     spdlog::info("fault command {} applied from t = {:.2f} s: {}", c.command_id(), at, what);
     publish_event_(std::max(t, at), "fault_applied", what);
   }
-  std::sort(delivered.begin(), delivered.end(), [](const Message& a, const Message& b) {
+  std::sort(delivered_.begin(), delivered_.end(), [](const RadioMessage& a, const RadioMessage& b) {
     return a.tick != b.tick ? a.tick < b.tick : a.sender < b.sender;  // same order every run
   });
-  for (const Message& msg : delivered) {
+  for (const RadioMessage& msg : delivered_) {
     const std::int64_t sent = MissionTick(msg.tick);
     if (sent < 0) continue;  // before the mission: γ is 0 anyway
     if (receiver_.Stale(static_cast<std::uint64_t>(sent), m)) continue;  // could not be used any more
@@ -179,41 +143,16 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const std::vector<
   return receiver_.Usable(m, live);
 }
 
-void CoordinationLink::Publish(std::uint64_t k, const VirtualTime& time) {
-  fleet::CoordinationState message;
-  message.sender(id_);
-  message.tick(k);
-  message.gamma(time.gamma);
-  message.gamma_dot(time.gamma_dot);
-  // γ_d: the mission's planned pace (γ̇_d = 1) since the start.
-  message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, MissionTick(k))) * mission_.simulation.dt_ctrl);
-  message.gamma_dot_d(1.0);
-  message.sent_ns(MonotonicNs());
-  writer_.Write(message);
+void CoordinationLink::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) {
+  radio_->Send(k, time, command);
 }
 
-void CoordinationLink::DiscardStale(std::uint64_t k) {
-  const std::int64_t m = MissionTick(k);
-  std::lock_guard<std::mutex> lock(mutex_);
-  inbox_.erase(std::remove_if(inbox_.begin(), inbox_.end(),
-                              [&](const Message& msg) {
-                                const std::int64_t s = MissionTick(msg.tick);
-                                return s < 0 || (m >= 0 && receiver_.Stale(static_cast<std::uint64_t>(s),
-                                                                            static_cast<std::uint64_t>(m)));
-                              }),
-               inbox_.end());
+void CoordinationLink::Idle(std::uint64_t k, double t, const fleet::SimTick& tick) {
+  delivered_.clear();
+  awaited_.clear();
+  radio_->Receive(k, t, tick, awaited_, delivered_);  // and dropped: this vehicle has not set off
 }
 
-std::string CoordinationLink::LatencyReport() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (latencies_us_.empty()) return "no messages";
-  std::vector<double> sorted = latencies_us_;
-  std::sort(sorted.begin(), sorted.end());
-  const auto at = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
-  std::ostringstream out;
-  out.precision(1);
-  out << std::fixed << "n = " << sorted.size() << ", p50 = " << at(0.5) << " us, p99 = " << at(0.99) << " us";
-  return out.str();
-}
+std::string CoordinationLink::LatencyReport() { return radio_->LatencyReport(); }
 
 }  // namespace fleet::vehicle

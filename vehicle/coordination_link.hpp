@@ -1,12 +1,11 @@
 #pragma once
-/// The vehicle's coordination edge: publishes its own virtual time once a tick (BEST_EFFORT),
-/// receives its neighbours', passes every message through the receiver-side fault model, keeps
-/// the neighbour table, and applies fault commands at their tick.
+/// The vehicle's coordination edge: hands its own virtual time to the radio once a tick, takes
+/// the neighbours' from it, passes every message through the receiver-side fault model into the
+/// neighbour table (CoordinationReceiver), and applies fault commands at their tick.
 
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -17,49 +16,51 @@
 #include "planner/mission/mission.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/coordination_receiver.hpp"
+#include "vehicle/radio.hpp"
 
 namespace fleet::vehicle {
+
+/// Which transport the coordination messages take (radio.hpp).
+enum class RadioKind {
+  kWorld,  ///< with the simulator's ticks (lockstep)
+  kDds,    ///< peer to peer on fleet/coordination (realtime, hardware)
+};
 
 class CoordinationLink {
  public:
   using EventSink = std::function<void(double t, const std::string& event, const std::string& detail)>;
 
-  /// The link has its own participant on UDP (the radio), so a dead neighbour cannot stall it.
-  /// Throws std::invalid_argument when the mission's network section cannot make a fault model,
-  /// dds_edge::DdsError when DDS entities cannot be made.
-  CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, EventSink publish_event);
+  /// The link has its own participant on UDP (the radio: fault commands, and the coordination
+  /// topic for the DDS radio), so a dead neighbour cannot stall it. Throws std::invalid_argument
+  /// when the mission's network section cannot make a fault model, dds_edge::DdsError when DDS
+  /// entities cannot be made.
+  CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
+                   EventSink publish_event);
 
   /// Before the law runs at simulation tick k (mission tick m = k − k_start ≥ 0): applies the
-  /// fault commands due, waits in lockstep for the messages of tick k − 1 that the fault model
-  /// delivers from the live neighbours (DESIGN.md, "Time"), files what was delivered and returns
-  /// the fresh neighbour γ_j at m (their ids: used_ids()). The view is valid until the next call.
-  GammaSpan Gather(std::uint64_t k, double t, const std::vector<std::uint16_t>& live, bool lockstep);
+  /// fault commands due, takes the neighbours' messages of earlier ticks from the radio (the
+  /// world radio: those `tick` carries; the DDS radio in lockstep waits for the tick k − 1
+  /// messages the fault model delivers from the live neighbours), files what the fault model
+  /// delivers and returns the fresh neighbour γ_j at m (their ids: used_ids()). The view is
+  /// valid until the next call.
+  GammaSpan Gather(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& live);
   const std::vector<std::uint16_t>& used_ids() const { return receiver_.used_ids(); }
 
-  /// Sends this vehicle's virtual time for tick k.
-  void Publish(std::uint64_t k, const VirtualTime& time);
+  /// This vehicle's virtual time for tick k, to the radio (the world radio puts it in `command`,
+  /// the command of tick k, not yet written).
+  void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command);
 
-  /// At simulation tick k before this vehicle sets off (start_delay): drops the messages that
-  /// can no longer be fresh, so that the first Gather files the neighbours' newest messages
-  /// rather than a backlog that overflows the neighbour table.
-  void DiscardStale(std::uint64_t k);
+  /// At a tick before this vehicle sets off (start_delay): what the radio brought is dropped,
+  /// so the first Gather files the neighbours' newest messages rather than a backlog.
+  void Idle(std::uint64_t k, double t, const fleet::SimTick& tick);
 
   /// Mission tick of simulation tick k (negative before the mission starts).
   std::int64_t MissionTick(std::uint64_t k) const { return static_cast<std::int64_t>(k) - start_tick_; }
 
-  /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency of the neighbours' messages
-  /// (sender and receiver share the host's monotonic clock), or "no messages".
+  /// The radio's one-way delivery latency report.
   std::string LatencyReport();
 
  private:
-  struct Message {
-    std::uint16_t sender = 0;
-    std::uint64_t tick = 0;  // simulation tick it was sent at
-    double gamma = 0.0;
-    double gamma_dot = 1.0;
-  };
-
-  void OnCoordination(const fleet::CoordinationState& message);
   void OnFault(const fleet::FaultCommand& command);
   /// Applies one fault command to the model from mission tick m; returns what it did.
   std::string Apply(const fleet::FaultCommand& command, std::uint64_t m);
@@ -69,19 +70,14 @@ class CoordinationLink {
   const std::int64_t start_tick_;
   EventSink publish_event_;
   CoordinationReceiver receiver_;
-  std::uint64_t late_messages_ = 0;    // awaited messages the real network lost (lockstep)
-  std::uint64_t unknown_senders_ = 0;  // messages from ids the mission does not name
+  std::vector<RadioMessage> delivered_;    // this tick's messages (reserved: no allocation per tick)
+  std::vector<std::uint16_t> awaited_;
 
-  std::mutex mutex_;  // guards everything the listeners fill
-  std::condition_variable arrived_;
-  std::vector<Message> inbox_;
-  std::map<std::uint16_t, std::uint64_t> newest_tick_;  // newest tick received per sender
-  std::vector<double> latencies_us_;                    // bounded: kMaxLatencySamples
+  std::mutex mutex_;  // guards the pending fault commands
   std::vector<fleet::FaultCommand> pending_faults_;
 
   dds_edge::Participant participant_;
-  dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
-  dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
+  std::unique_ptr<Radio> radio_;  // after the participant its entities live on
   dds_edge::Reader<fleet::FaultCommand, fleet::FaultCommandPubSubType> fault_reader_;
 };
 

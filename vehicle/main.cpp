@@ -17,14 +17,25 @@ int main(int argc, char** argv) {
   app.add_option("--id", id, "this vehicle's id in the mission")->required()->check(CLI::Range(1, 65535));
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  bool realtime = false;
+  std::string radio_name;
+  app.add_flag("--realtime", realtime, "the simulator runs the realtime clock (overrides simulation.mode)");
+  app.add_option("--radio", radio_name,
+                 "how coordination messages travel: world (with the simulator's ticks; default in lockstep) "
+                 "or dds (peer to peer; default in realtime)")
+      ->check(CLI::IsMember({"world", "dds"}));
   CLI11_PARSE(app, argc, argv);
 
   try {
     fleet::dds_edge::InitLogging("vehicle" + std::to_string(id), log_level);
     fleet::dds_edge::InstallStopHandlers();
     const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
-    fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id),
-                                     fleet::dds_edge::ResolveDomainId(domain));
+    const bool lockstep = !realtime && mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
+    const std::string radio = radio_name.empty() ? (lockstep ? "world" : "dds") : radio_name;
+    spdlog::info("coordination radio: {}", radio);
+    fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id), fleet::dds_edge::ResolveDomainId(domain),
+                                     radio == "world" ? fleet::vehicle::RadioKind::kWorld
+                                                      : fleet::vehicle::RadioKind::kDds);
     return node.Run(fleet::dds_edge::StopRequested());
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -46,7 +46,7 @@ VehicleState ToCore(const fleet::MeasuredState& s) {
 
 }  // namespace
 
-VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id)
+VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio)
     : mission_(mission),
       spec_(FindSpec(mission, id)),
       id_(id),
@@ -60,7 +60,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
-                        ? std::make_unique<CoordinationLink>(domain_id, mission, id,
+                        ? std::make_unique<CoordinationLink>(domain_id, mission, id, radio,
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
@@ -167,13 +167,11 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   live_.assign(live.begin(), live.end());
   // The simulator's clock decides lockstep or not (--realtime overrides the file).
   if (coordination_) {
-    if (started) input.neighbours = coordination_->Gather(tick.tick(), t, live_, tick.lockstep());
-    else coordination_->DiscardStale(tick.tick());
+    if (started) input.neighbours = coordination_->Gather(tick.tick(), t, tick, live_);
+    else coordination_->Idle(tick.tick(), t, tick);
   }
 
   const GuidanceOutput out = core_.Step(input);
-  // Own state of tick k to the neighbours: they use it at tick k + 1.
-  if (started && coordination_) coordination_->Publish(tick.tick(), out.time);
   ReportTransitions(t, out);
 
   fleet::VehicleCommand command;
@@ -181,6 +179,9 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   command.tick(tick.tick());
   command.thrust(out.command.thrust);
   command.w_B(dds_edge::ToIdl(out.command.w_B));
+  // Own state of tick k to the neighbours (they use it at tick k + 1): the world radio carries
+  // it in this command.
+  if (started && coordination_) coordination_->Send(tick.tick(), out.time, command);
   FillGuidance(command.guidance(), tick.tick(), t, &out);
   command_writer_.Write(command);
   return true;

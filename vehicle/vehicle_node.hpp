@@ -27,7 +27,8 @@ class VehicleNode {
  public:
   /// Throws mission::MissionError for an id the mission does not name, dds_edge::DdsError when
   /// DDS entities cannot be made.
-  VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id);
+  /// `radio`: how coordination messages travel (the world radio in lockstep, DDS in realtime).
+  VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio);
 
   /// Runs until the simulator's final tick (0), until `stop` (0), or until the simulator
   /// declares this vehicle lost (2).

@@ -95,6 +95,10 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
     if (auto why = CheckStateCommon(sample.states()[i])) {
       return "states[" + std::to_string(i) + "]: " + *why;
     }
+    const fleet::RadioState& radio = sample.states()[i].radio();
+    if (radio.valid() && (!std::isfinite(radio.gamma()) || !std::isfinite(radio.gamma_dot()) || radio.tick() >= sample.tick())) {
+      return "states[" + std::to_string(i) + "]: radio state not finite or not of an earlier tick";
+    }
     // A measurement from the future, or of no time at all, cannot be aged.
     if (!std::isfinite(sample.states()[i].t_measured()) || sample.states()[i].t_measured() > sample.t()) {
       return "states[" + std::to_string(i) + "]: t_measured is not finite or after t";
@@ -121,6 +125,10 @@ std::optional<std::string> Validate(const fleet::VehicleCommand& sample) {
     return "thrust = " + std::to_string(sample.thrust()) + " (must be finite and >= 0)";
   }
   if (auto why = CheckVector(sample.w_B(), "w_B")) return why;
+  const fleet::RadioState& radio = sample.radio();
+  if (radio.valid() && (!std::isfinite(radio.gamma()) || !std::isfinite(radio.gamma_dot()) || radio.tick() != sample.tick())) {
+    return std::string("radio state not finite or not of the command's tick");
+  }
   return Prefixed("guidance", CheckGuidance(sample.guidance()));
 }
 

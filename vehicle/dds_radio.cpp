@@ -1,0 +1,103 @@
+#include "vehicle/dds_radio.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include "idl/dds/topics.hpp"
+#include "idl/dds/validate.hpp"
+
+namespace fleet::vehicle {
+
+namespace {
+
+// Lockstep: how long to wait for a neighbour's message the fault model delivers. It only runs
+// out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
+constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
+constexpr std::size_t kMaxLatencySamples = 1 << 20;
+
+std::uint64_t MonotonicNs() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+
+}  // namespace
+
+DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id)
+    : mission_(mission),
+      id_(own_id),
+      start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
+      writer_(participant, dds_edge::kCoordinationTopic),
+      reader_(participant, dds_edge::kCoordinationTopic, dds_edge::ValidateSample<fleet::CoordinationState>,
+              [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
+  inbox_.reserve(4 * mission.vehicles.size());
+}
+
+void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
+  if (message.sender() == id_) return;  // our own sample
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (mission_.FindVehicle(message.sender()) == nullptr) {
+    if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
+    return;
+  }
+  inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
+  if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
+    latencies_us_.push_back(static_cast<double>(MonotonicNs() - message.sent_ns()) * 1e-3);
+  }
+  auto& newest = newest_tick_[message.sender()];
+  newest = std::max(newest, message.tick());
+  arrived_.notify_one();
+}
+
+void DdsRadio::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand&) {
+  fleet::CoordinationState message;
+  message.sender(id_);
+  message.tick(k);
+  message.gamma(time.gamma);
+  message.gamma_dot(time.gamma_dot);
+  // γ_d: the mission's planned pace (γ̇_d = 1) since the start.
+  const std::int64_t m = static_cast<std::int64_t>(k) - start_tick_;
+  message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, m)) * mission_.simulation.dt_ctrl);
+  message.gamma_dot_d(1.0);
+  message.sent_ns(MonotonicNs());
+  writer_.Write(message);
+}
+
+void DdsRadio::Receive(std::uint64_t k, double t, const fleet::SimTick&, const std::vector<std::uint16_t>& awaited,
+                       std::vector<RadioMessage>& out) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!awaited.empty() && k > 0) {
+    const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
+    for (const std::uint16_t j : awaited) {
+      const bool got = arrived_.wait_until(lock, deadline, [&] {
+        const auto it = newest_tick_.find(j);
+        return it != newest_tick_.end() && it->second + 1 >= k;
+      });
+      if (!got && ++late_messages_ % 100 == 1) {
+        spdlog::warn("t = {:.2f} s: no coordination message of tick {} from vehicle {} (lost by the network; "
+                     "{} so far)", t, k - 1, j, late_messages_);
+      }
+    }
+  }
+  // Messages of earlier ticks only: a faster neighbour's tick-k message waits for the next tick.
+  auto keep = std::partition(inbox_.begin(), inbox_.end(), [&](const RadioMessage& msg) { return msg.tick >= k; });
+  out.insert(out.end(), keep, inbox_.end());
+  inbox_.erase(keep, inbox_.end());
+}
+
+std::string DdsRadio::LatencyReport() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (latencies_us_.empty()) return "no messages";
+  std::vector<double> sorted = latencies_us_;
+  std::sort(sorted.begin(), sorted.end());
+  const auto at = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << "n = " << sorted.size() << ", p50 = " << at(0.5) << " us, p99 = " << at(0.99) << " us";
+  return out.str();
+}
+
+}  // namespace fleet::vehicle

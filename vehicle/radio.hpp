@@ -1,0 +1,49 @@
+#pragma once
+/// How coordination messages travel between vehicles (DESIGN.md, "How coordination messages
+/// travel"): one interface, two transports, the same receiver-side fault model behind both
+/// (CoordinationReceiver, in CoordinationLink).
+///   WorldRadio (lockstep): the state of tick k goes to the simulator with the command of tick k
+///     and comes back to every vehicle with tick k + 1 — O(N) samples per tick, no second wait,
+///     reproducible from the seed.
+///   DdsRadio (realtime, hardware): peer to peer on fleet/coordination, BEST_EFFORT.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fleet/lockstep.h"
+#include "vehicle/core/virtual_target.hpp"
+
+namespace fleet::vehicle {
+
+/// One neighbour's coordination state as it reached this vehicle.
+struct RadioMessage {
+  std::uint16_t sender = 0;
+  std::uint64_t tick = 0;  ///< simulation tick it is of
+  double gamma = 0.0;      ///< [s]
+  double gamma_dot = 1.0;  ///< [-]
+};
+
+class Radio {
+ public:
+  virtual ~Radio() = default;
+
+  /// Hands this vehicle's state of tick k to the network; `command` is the command of tick k,
+  /// not yet written (the world radio carries the state in it).
+  virtual void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) = 0;
+
+  /// Appends to `out` the neighbours' messages of ticks before k that reached this vehicle by
+  /// tick k. `awaited`: in lockstep, the neighbours whose tick k − 1 message the fault model
+  /// delivers (a transport that can lose packets waits a little for them; the world radio
+  /// cannot lose any). `t` [s] is for logs.
+  virtual void Receive(std::uint64_t k, double t, const fleet::SimTick& tick,
+                       const std::vector<std::uint16_t>& awaited, std::vector<RadioMessage>& out) = 0;
+
+  /// Whether Receive uses `awaited` (computing it costs a pass over the neighbours).
+  virtual bool Waits(bool lockstep) const = 0;
+
+  /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency, or why there is none.
+  virtual std::string LatencyReport() = 0;
+};
+
+}  // namespace fleet::vehicle
