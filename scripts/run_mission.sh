@@ -7,7 +7,8 @@
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
 # --radio: how coordination messages travel (default: world in lockstep, with the simulator's
-# ticks; dds in realtime, peer to peer).
+# ticks; dds in realtime, peer to peer). --stall ID AT SECONDS (a test fault): vehicle ID's tick
+# handler sleeps SECONDS at simulation time AT, as on an overloaded machine.
 # --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
 # planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
@@ -22,7 +23,7 @@ PYTHON=/usr/bin/python3
 usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
-MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
 GROUND_NS="" VEHICLE_NS=""
 while (($#)); do
   case "$1" in
@@ -30,6 +31,7 @@ while (($#)); do
     --realtime) MODE_ARGS=(--mode realtime); VEHICLE_ARGS=(--realtime); shift ;;
     --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(); shift ;;
     --radio) RADIO_ARGS=(--radio "${2:-}"); shift 2 ;;
+    --stall) STALL_ID="${2:-}"; STALL_ARGS=(--stall "${3:-}" "${4:-}"); shift 4 ;;
     --no-plot) PLOT=0; shift ;;
     --domain) DOMAIN="${2:-}"; shift 2 ;;
     --log-level) LOG_LEVEL="${2:-}"; shift 2 ;;
@@ -84,8 +86,10 @@ start recorder "${GROUND[@]}" "$BIN/fleet_recorder" --mission "$MISSION" --out "
 RECORDER_PID="${PIDS[-1]}"
 for id in $IDS; do
   [ -z "$VEHICLE_NS" ] || VEHICLE_PREFIX=(ip netns exec "$VEHICLE_NS$id")
+  stall=()
+  [ "$id" != "$STALL_ID" ] || stall=("${STALL_ARGS[@]}")
   start "vehicle$id" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id" \
-    "${VEHICLE_ARGS[@]}" "${RADIO_ARGS[@]}"
+    "${VEHICLE_ARGS[@]}" "${RADIO_ARGS[@]}" "${stall[@]}"
 done
 start planner "${GROUND[@]}" "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
 PLANNER_PID="${PIDS[-1]}"

@@ -17,7 +17,8 @@ target_link_libraries(fleet_recorder_core PUBLIC Eigen3::Eigen fleet_planner_cor
 
 if(FLEET_BUILD_DDS)
   add_executable(fleet_sim main.cpp sim_node.cpp)
-  target_link_libraries(fleet_sim PRIVATE fleet_sim_core fleet_dds fleet_mission CLI11::CLI11
+  # fleet_vehicle_core: the autopilot's failsafe position hold reuses the path follower.
+  target_link_libraries(fleet_sim PRIVATE fleet_sim_core fleet_vehicle_core fleet_dds fleet_mission CLI11::CLI11
     nlohmann_json::nlohmann_json fleet_warnings)
 
   add_executable(fleet_recorder recorder/main.cpp recorder/recorder_node.cpp)

@@ -16,6 +16,17 @@ namespace fleet::sim {
 
 namespace {
 
+// The autopilot's failsafe position hold knows its own airframe (the simulated one).
+vehicle::PathFollowingParams FailsafeParams(const mission::AirframeSpec& airframe) {
+  vehicle::PathFollowingParams p;
+  p.mass = airframe.mass;
+  p.linear_drag = airframe.linear_drag;
+  p.thrust_max = 4.0 * airframe.thrust_coefficient * airframe.rotor_speed_max * airframe.rotor_speed_max;
+  return p;
+}
+
+constexpr std::size_t kMaxAgeSamples = 1 << 22;  // command ages kept for sim_stats.json
+
 using Clock = std::chrono::steady_clock;
 using dds_edge::ToIdl;
 
@@ -60,7 +71,8 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     vehicles_.push_back(Vehicle{spec.id, Quadrotor(spec.airframe, mission.autopilot, spec.initial_position),
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
                                 ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-                                fleet::RadioState{}});
+                                fleet::RadioState{}, vehicle::PathFollowingController(FailsafeParams(spec.airframe)),
+                                std::nullopt, 0});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
   }
   live_count_ = vehicles_.size();
@@ -209,6 +221,7 @@ void SimNode::EndTick() {
     }
   }
   awaited_count_ = 0;
+  if (sim.mode == mission::ClockMode::kRealtime) HoldOverrunVehicles(t);
   // The state at t_k with the guidance that answered tick k.
   if (clock_.k % record_every_ == 0) RecordTruth(clock_.k, t);
   for (Vehicle& v : vehicles_) {
@@ -227,8 +240,9 @@ void SimNode::EndTick() {
   }
   if (const auto now = Clock::now(); now >= clock_.next_progress) {
     const double wall = std::chrono::duration<double>(now - clock_.wall_start).count();
-    spdlog::info("progress: t = {:.1f} / {:.1f} s, vehicles alive {}/{}, {:.1f}x real time", t, clock_.duration,
-                 live_count_, vehicles_.size(), t / wall);
+    spdlog::info("progress: t = {:.1f} / {:.1f} s, vehicles alive {}/{}, {:.1f}x real time{}", t, clock_.duration,
+                 live_count_, vehicles_.size(), t / wall,
+                 overruns_ > 0 ? ", overruns " + std::to_string(overruns_) : std::string());
     clock_.next_progress = now + std::chrono::seconds(1);
   }
   ++clock_.k;
@@ -237,6 +251,44 @@ void SimNode::EndTick() {
     clock_done_.notify_one();
   } else if (sim.mode == mission::ClockMode::kLockstep) {
     BeginTick();
+  }
+}
+
+void SimNode::HoldOverrunVehicles(double t) {
+  const double budget = mission_.simulation.OverrunBudget();
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    Vehicle& v = vehicles_[i];
+    const CommandSlot& slot = slots_[i];
+    if (!v.alive || !slot.tick) continue;  // before its first command it hovers as spawned
+    const double age = static_cast<double>(clock_.k - std::min(clock_.k, *slot.tick)) * mission_.simulation.dt_ctrl;
+    if (command_ages_.size() < kMaxAgeSamples) command_ages_.push_back(age);
+    const bool late = age > budget + 1e-9;
+    if (late && !v.hold_point_W) {
+      v.hold_point_W = v.body.state().p_W;
+      ++v.overruns;
+      ++overruns_;
+      spdlog::warn("t = {:.2f} s: vehicle {} overrun: its newest command is {:.0f} ms old (budget {:.0f} ms); "
+                   "its autopilot holds position", t, v.id, age * 1e3, budget * 1e3);
+      PublishEvent(t, "overrun", "vehicle " + std::to_string(v.id) + ": command " + std::to_string(age) +
+                                     " s old (budget " + std::to_string(budget) + " s); holding position");
+    } else if (!late && v.hold_point_W) {
+      v.hold_point_W.reset();
+      PublishEvent(t, "overrun_ended", "vehicle " + std::to_string(v.id) + ": commands fresh again");
+    }
+    if (v.hold_point_W) {
+      // The autopilot's failsafe: hold the point where the commands went stale, on its own state.
+      const RigidBodyState& x = v.body.state();
+      vehicle::VehicleState state;
+      state.p_W = x.p_W;
+      state.v_W = x.v_W;
+      state.q_WB = x.q_WB;
+      state.w_B = x.w_B;
+      vehicle::TargetCommand hold;
+      hold.p_W = *v.hold_point_W;
+      const vehicle::ThrustRateCommand held = v.failsafe.Compute(state, hold).command;
+      v.command = ThrustRateCommand{held.thrust, held.w_B};
+      ++held_ticks_;
+    }
   }
 }
 
@@ -265,6 +317,8 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
   tick_message_.mission_start(mission_.simulation.start_time);
   tick_message_.final_tick(final_tick);
   tick_message_.lockstep(mission_.simulation.mode == mission::ClockMode::kLockstep);
+  tick_message_.sent_ns(static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count()));
   tick_message_.live().clear();
   tick_message_.states().clear();
   for (Vehicle& v : vehicles_) {
@@ -370,9 +424,12 @@ int SimNode::Run(const std::atomic<bool>& stop) {
         BeginTick();
         const double t = static_cast<double>(clock_.k) * sim.dt_ctrl;
         lock.unlock();
-        std::this_thread::sleep_until(clock_.wall_start + std::chrono::duration_cast<Clock::duration>(
-                                                               std::chrono::duration<double>(t + sim.dt_ctrl)));
+        const auto due = clock_.wall_start + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(t + sim.dt_ctrl));
+        std::this_thread::sleep_until(due);
         lock.lock();
+        // A tick that ends more than one period after its due time: this loop itself is late.
+        if (Clock::now() - due > std::chrono::duration<double>(sim.dt_ctrl)) ++late_ticks_;
         DeclareLongSilentLost(t);
         EndTick();
       }
@@ -420,7 +477,22 @@ void SimNode::WriteStats(double rtf, double sim_seconds, double wall_seconds) co
                           {"dt_phys", mission_.simulation.dt_phys},
                           {"steady_sim_seconds", sim_seconds},
                           {"steady_wall_seconds", wall_seconds},
-                          {"real_time_factor", rtf}};
+                          {"real_time_factor", rtf},
+                          {"overrun_budget", mission_.simulation.OverrunBudget()},
+                          {"overruns", overruns_},
+                          {"held_vehicle_ticks", held_ticks_},
+                          {"late_ticks", late_ticks_}};
+  nlohmann::json per_vehicle = nlohmann::json::object();
+  for (const Vehicle& v : vehicles_) per_vehicle[std::to_string(v.id)] = v.overruns;
+  stats["overruns_by_vehicle"] = per_vehicle;
+  if (!command_ages_.empty()) {
+    std::vector<double> ages = command_ages_;
+    std::sort(ages.begin(), ages.end());
+    const auto at = [&](double q) { return ages[static_cast<std::size_t>(q * static_cast<double>(ages.size() - 1))]; };
+    stats["command_age"] = {{"p50", at(0.5)}, {"p99", at(0.99)}, {"max", ages.back()}, {"n", ages.size()}};
+  } else {
+    stats["command_age"] = nullptr;  // lockstep: every command answers its own tick
+  }
   std::ofstream(*options_.stats_file) << stats.dump(2) << "\n";
 }
 

@@ -23,6 +23,7 @@
 #include "planner/mission/mission.hpp"
 #include "simulator/core/quadrotor.hpp"
 #include "simulator/core/sensor_model.hpp"
+#include "vehicle/core/path_following_controller.hpp"
 
 namespace fleet::sim {
 
@@ -50,6 +51,9 @@ class SimNode {
     Eigen::Vector3d a_W = Eigen::Vector3d::Zero();  ///< acceleration over the last period
     Eigen::Vector3d disturbance_W = Eigen::Vector3d::Zero();  ///< external force now applied [N]
     fleet::RadioState radio;  ///< world radio: its coordination state, delivered with the next tick
+    vehicle::PathFollowingController failsafe;        ///< the autopilot's position hold (overrun)
+    std::optional<Eigen::Vector3d> hold_point_W;      ///< held while its commands are stale
+    std::uint64_t overruns = 0;
   };
 
   // Listener side (guarded by mutex_).
@@ -65,6 +69,9 @@ class SimNode {
   void EndTick();
   /// Lockstep: the vehicles that did not answer the current tick within vehicle_timeout.
   void DeclareSilentLost();
+  /// Realtime: a vehicle whose newest command is older than the overrun budget is held on its
+  /// autopilot's failsafe (position hold where it went stale), with an `overrun` event.
+  void HoldOverrunVehicles(double t);
   /// Realtime: the vehicles whose newest command is older than vehicle_timeout.
   void DeclareLongSilentLost(double t);
   void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
@@ -108,6 +115,10 @@ class SimNode {
   std::vector<bool> ready_;               ///< by vehicle index
   std::map<std::uint16_t, double> plan_durations_;
   std::uint64_t unknown_commands_ = 0;
+  std::vector<double> command_ages_;      ///< realtime: age of every command applied [s]
+  std::uint64_t overruns_ = 0;            ///< overrun episodes, all vehicles
+  std::uint64_t held_ticks_ = 0;          ///< vehicle-ticks flown on the failsafe hold
+  std::uint64_t late_ticks_ = 0;          ///< realtime: ticks the clock itself ended late
 
   fleet::SimTick tick_message_;   ///< reused every tick
   fleet::SimTruth truth_message_;  ///< the batch being filled

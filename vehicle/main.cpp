@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
                  "how coordination messages travel: world (with the simulator's ticks; default in lockstep) "
                  "or dds (peer to peer; default in realtime)")
       ->check(CLI::IsMember({"world", "dds"}));
+  std::vector<double> stall;
+  app.add_option("--stall", stall, "test fault: AT SECONDS — at simulation time AT the tick handler sleeps SECONDS")
+      ->expected(2);
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -35,7 +38,9 @@ int main(int argc, char** argv) {
     spdlog::info("coordination radio: {}", radio);
     fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id), fleet::dds_edge::ResolveDomainId(domain),
                                      radio == "world" ? fleet::vehicle::RadioKind::kWorld
-                                                      : fleet::vehicle::RadioKind::kDds);
+                                                      : fleet::vehicle::RadioKind::kDds,
+                                     stall.empty() ? std::nullopt : std::optional<double>(stall[0]),
+                                     stall.empty() ? 0.0 : stall[1]);
     return node.Run(fleet::dds_edge::StopRequested());
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -46,7 +47,8 @@ VehicleState ToCore(const fleet::MeasuredState& s) {
 
 }  // namespace
 
-VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio)
+VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio,
+                         std::optional<double> stall_at, double stall_for)
     : mission_(mission),
       spec_(FindSpec(mission, id)),
       id_(id),
@@ -68,6 +70,8 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);
+  stall_at_ = stall_at;
+  stall_for_ = stall_for;
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
@@ -150,6 +154,12 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     return false;
   }
   ApplyPendingTrajectory(t);
+  if (stall_at_ && t >= *stall_at_) {
+    spdlog::warn("t = {:.2f} s: stalling the tick handler {:.2f} s (test fault --stall)", t, stall_for_);
+    std::this_thread::sleep_for(std::chrono::duration<double>(stall_for_));
+    stall_at_.reset();
+  }
+  if (!tick.lockstep()) CheckTickAge(tick);
 
   GuidanceInput input;
   input.t = t;
@@ -185,6 +195,23 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   FillGuidance(command.guidance(), tick.tick(), t, &out);
   command_writer_.Write(command);
   return true;
+}
+
+void VehicleNode::CheckTickAge(const fleet::SimTick& tick) {
+  // The simulator and the vehicle share the host's monotonic clock (on hardware: a synced one).
+  const auto now_ns = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  const double age = now_ns > tick.sent_ns() ? static_cast<double>(now_ns - tick.sent_ns()) * 1e-9 : 0.0;
+  const double budget = mission_.simulation.OverrunBudget();
+  const bool late = age > budget;
+  if (late && !overrun_) {
+    spdlog::warn("t = {:.2f} s: overrun: acting on a tick {:.0f} ms old (budget {:.0f} ms); the autopilot holds "
+                 "position until commands are fresh", tick.t(), age * 1e3, budget * 1e3);
+    PublishEvent(tick.t(), "overrun", "tick " + std::to_string(age) + " s old (budget " + std::to_string(budget) + " s)");
+  } else if (!late && overrun_) {
+    PublishEvent(tick.t(), "overrun_ended", "ticks fresh again");
+  }
+  overrun_ = late;
 }
 
 void VehicleNode::ReportTransitions(double t, const GuidanceOutput& out) {

@@ -28,7 +28,10 @@ class VehicleNode {
   /// Throws mission::MissionError for an id the mission does not name, dds_edge::DdsError when
   /// DDS entities cannot be made.
   /// `radio`: how coordination messages travel (the world radio in lockstep, DDS in realtime).
-  VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio);
+  /// `stall_at`: a test's fault — at the first tick at or after this simulation time [s] the
+  /// tick handler sleeps `stall_for` [s], as an overloaded machine would make it.
+  VehicleNode(const mission::Mission& mission, std::uint16_t id, int domain_id, RadioKind radio,
+              std::optional<double> stall_at = std::nullopt, double stall_for = 0.0);
 
   /// Runs until the simulator's final tick (0), until `stop` (0), or until the simulator
   /// declares this vehicle lost (2).
@@ -48,6 +51,8 @@ class VehicleNode {
   /// The guidance record sent with every command (the simulator forwards it to the recorder);
   /// `out` null: the waiting record of the start-up handshake.
   void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, const GuidanceOutput* out) const;
+  /// Realtime: the age of the tick being handled against the overrun budget (events on the edges).
+  void CheckTickAge(const fleet::SimTick& tick);
   /// Logs and events on the edges of the core's flags (once each, not every tick).
   void ReportTransitions(double t, const GuidanceOutput& out);
   /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
@@ -64,6 +69,9 @@ class VehicleNode {
   GuidanceCore core_;
   bool warned_no_trajectory_ = false;
   bool warned_no_state_ = false;
+  bool overrun_ = false;              // realtime: the tick being handled is older than the budget
+  std::optional<double> stall_at_;    // test fault: sleep once at this simulation time
+  double stall_for_ = 0.0;
   std::uint32_t plan_id_ = 0;
   GuidanceMode last_mode_ = GuidanceMode::kWaiting;
   std::vector<std::uint16_t> live_;   // live vehicles of the current tick

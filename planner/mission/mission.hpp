@@ -98,6 +98,10 @@ struct SimulationSpec {
   double vehicle_timeout = 2.0;          ///< lockstep: wall seconds of silence before "lost"
   double startup_timeout = 30.0;         ///< wall seconds to wait for every vehicle to be ready
   double record_period = 0.0;            ///< recorder row period [s]; 0: every control tick
+  /// Realtime: a command or a tick older than this is an overrun [s] (default: 3 control periods);
+  /// the vehicle's autopilot then holds its position instead of flying on stale commands.
+  std::optional<double> overrun_budget;
+  double OverrunBudget() const { return overrun_budget.value_or(3.0 * dt_ctrl); }
 };
 
 

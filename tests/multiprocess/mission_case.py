@@ -329,6 +329,57 @@ def case_inject_faults(args):
     check_coordinated(summary, control)
 
 
+HOLD_SPEED_LIMIT = 0.5         # issue 8: a vehicle held on its autopilot's failsafe comes to rest [m/s]
+HOLD_DRIFT_LIMIT_M = 1.0       # ... near where its commands went stale (it brakes from ~1.2 m/s)
+PATH_LIMIT_REALTIME_M = 5.0    # issue 8: never a vehicle leaving its path by more than 5 m
+
+
+def case_realtime_overrun(args):
+    """Realtime: vehicle 2's tick handler stalls 0.5 s (an overloaded machine). The simulator
+    sees its commands go stale past the budget, reports an overrun and holds it on the
+    autopilot's failsafe; the vehicle reports acting on an old tick; then it flies on."""
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    out = os.path.join(args.work, "realtime_overrun")
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot", "--realtime",
+           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S), "--stall", "2", "5.0", "0.5"]
+    print("+", " ".join(cmd), flush=True)
+    rc = subprocess.run(cmd, timeout=WALL_TIMEOUT_S + 60).returncode
+    check(rc == 0, f"run_mission.sh exited {rc}")
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(out, "sim_stats.json")) as f:
+        stats = json.load(f)
+    with open(os.path.join(out, "events.csv")) as f:
+        events = list(csv.DictReader(f))
+    for e in events:
+        if "overrun" in e["event"]:
+            print(f"  {e['t']:>7} {e['source']:<9} {e['event']:<14} {e['detail']}")
+    held = [e for e in events if e["source"] == "sim" and e["event"] == "overrun" and e["detail"].startswith("vehicle 2:")]
+    ended = [e for e in events if e["source"] == "sim" and e["event"] == "overrun_ended" and e["detail"].startswith("vehicle 2:")]
+    own = [e for e in events if e["source"] == "vehicle2" and e["event"] == "overrun"]
+    check(held and ended, "the simulator reported no overrun of vehicle 2 (or it never ended)")
+    check(own, "vehicle 2 did not report acting on an old tick")
+    t0, t1 = float(held[0]["t"]), float(ended[0]["t"])
+    with open(os.path.join(out, "states.csv")) as f:
+        track = [(float(r["t"]), float(r["px"]), float(r["py"]), float(r["pz"]),
+                  (float(r["vx"]) ** 2 + float(r["vy"]) ** 2 + float(r["vz"]) ** 2) ** 0.5)
+                 for r in csv.DictReader(f) if r["id"] == "2" and t0 <= float(r["t"]) <= t1]
+    check(track, "no states of vehicle 2 while it was held")
+    drift = max(((x - track[0][1]) ** 2 + (y - track[0][2]) ** 2 + (z - track[0][3]) ** 2) ** 0.5
+                for _, x, y, z, _ in track)
+    speed = track[-1][4]
+    print(f"vehicle 2 held from {t0:.2f} s to {t1:.2f} s: speed {track[0][4]:.2f} -> {speed:.2f} m/s, drift {drift:.3f} m; "
+          f"command age {stats['command_age']}; overruns {stats['overruns_by_vehicle']}, late ticks {stats['late_ticks']}")
+    # Flown on its stale command instead, it keeps its speed (1.2 m/s here) and drifts 0.6 m.
+    check(speed < HOLD_SPEED_LIMIT, f"vehicle 2 still at {speed:.2f} m/s at the end of its hold")
+    check(drift < HOLD_DRIFT_LIMIT_M, f"vehicle 2 drifted {drift:.3f} m while held on the failsafe")
+    check(stats["overruns_by_vehicle"]["2"] >= 1 and stats["command_age"]["max"] >= 0.4, f"sim_stats.json: {stats}")
+    check(summary["completed"] and not summary["vehicles_lost"], "the run did not complete with every vehicle")
+    for x in summary["vehicles"]:
+        check(x["max_path_error"] < PATH_LIMIT_REALTIME_M, f"vehicle {x['id']}: path error {x['max_path_error']} m")
+
+
 def last_time(states_csv):
     try:
         with open(states_csv) as f:
@@ -399,6 +450,8 @@ def main():
         case_inject_faults(args)
     elif args.case == "infeasible":
         case_infeasible(args)
+    elif args.case == "realtime_overrun":
+        case_realtime_overrun(args)
     elif args.case == "model_mismatch":
         case_model_mismatch(args)
     elif args.case == "coord_offset":

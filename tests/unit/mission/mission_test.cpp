@@ -473,6 +473,7 @@ std::vector<BadCase> BadCases() {
        "disturbances[0].duration = 0 (must be > 0)"},
       {"DisturbanceWithoutForce", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 2}]\n",
        "disturbances[0].force: missing (required)"},
+      {"OverrunBudgetZero", kBase + "simulation: {overrun_budget: 0}\n", "simulation.overrun_budget = 0 (must be > 0)"},
       {"VehicleModelMassZero", kBase + "vehicle_model: {mass: 0}\n", "vehicle_model.mass = 0 (must be > 0)"},
       {"VehicleModelUnknownKey", kBase + "vehicle_model: {inertia: [1, 1, 1]}\n",
        "vehicle_model.inertia: unknown key (expected one of: mass, thrust_coefficient, rotor_speed_max, linear_drag)"},
@@ -505,6 +506,11 @@ TEST(MissionTest, DisturbancesAndTheVehicleModelParse) {
   EXPECT_EQ(m.vehicle_model.mass, 2.0);  // from the airframe
   EXPECT_EQ(m.vehicle_model.linear_drag, Eigen::Vector3d(0.2, 0.2, 0.2));
   EXPECT_EQ(m.vehicle_model.rotor_speed_max, m.airframe.rotor_speed_max);
+}
+
+TEST(MissionTest, OverrunBudgetDefaultsToThreeControlPeriods) {
+  EXPECT_DOUBLE_EQ(Parse(kBase + "simulation: {dt_ctrl: 0.02, dt_phys: 0.002}\n").simulation.OverrunBudget(), 0.06);
+  EXPECT_DOUBLE_EQ(Parse(kBase + "simulation: {overrun_budget: 0.1}\n").simulation.OverrunBudget(), 0.1);
 }
 
 TEST(MissionTest, AVehiclesOwnAirframeAndStartDelayOverrideTheFleets) {
