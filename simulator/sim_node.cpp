@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/conversions.hpp"
+#include "idl/dds/process.hpp"
 #include "idl/dds/validate.hpp"
 #include "simulator/core/disturbance.hpp"
 
@@ -317,8 +318,7 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
   tick_message_.mission_start(mission_.simulation.start_time);
   tick_message_.final_tick(final_tick);
   tick_message_.lockstep(mission_.simulation.mode == mission::ClockMode::kLockstep);
-  tick_message_.sent_ns(static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count()));
+  tick_message_.sent_ns(dds_edge::MonotonicNs());
   tick_message_.live().clear();
   tick_message_.states().clear();
   for (Vehicle& v : vehicles_) {
@@ -404,6 +404,8 @@ int SimNode::Run(const std::atomic<bool>& stop) {
     std::unique_lock<std::mutex> lock(mutex_);
     clock_.ticks = ticks;
     clock_.duration = duration;
+    // Realtime: every applied command's age is kept; reserved here, not grown on the tick path.
+    if (!lockstep) command_ages_.reserve(std::min<std::size_t>(kMaxAgeSamples, ticks * vehicles_.size()));
     clock_.wall_start = Clock::now();
     clock_.next_progress = clock_.wall_start + std::chrono::seconds(1);
     if (lockstep) {

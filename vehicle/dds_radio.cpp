@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "idl/dds/process.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/dds/validate.hpp"
 
@@ -18,11 +19,6 @@ namespace {
 // out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
 constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
 constexpr std::size_t kMaxLatencySamples = 1 << 20;
-
-std::uint64_t MonotonicNs() {
-  return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
-}
 
 }  // namespace
 
@@ -45,7 +41,7 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
   }
   inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
   if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
-    latencies_us_.push_back(static_cast<double>(MonotonicNs() - message.sent_ns()) * 1e-3);
+    latencies_us_.push_back(static_cast<double>(dds_edge::MonotonicNs() - message.sent_ns()) * 1e-3);
   }
   auto& newest = newest_tick_[message.sender()];
   newest = std::max(newest, message.tick());
@@ -62,7 +58,7 @@ void DdsRadio::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleComm
   const std::int64_t m = static_cast<std::int64_t>(k) - start_tick_;
   message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, m)) * mission_.simulation.dt_ctrl);
   message.gamma_dot_d(1.0);
-  message.sent_ns(MonotonicNs());
+  message.sent_ns(dds_edge::MonotonicNs());
   writer_.Write(message);
 }
 

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/conversions.hpp"
+#include "idl/dds/process.hpp"
 #include "idl/dds/validate.hpp"
 #include "vehicle/guidance_config.hpp"
 
@@ -54,6 +55,8 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       id_(id),
       name_("vehicle" + std::to_string(id)),
       core_(GuidanceParamsFor(mission, id)),
+      stall_at_(stall_at),
+      stall_for_(stall_for),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
@@ -70,8 +73,6 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);
-  stall_at_ = stall_at;
-  stall_for_ = stall_for;
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
@@ -175,7 +176,6 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   }
   const bool started = core_.Started(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
-  // The simulator's clock decides lockstep or not (--realtime overrides the file).
   if (coordination_) {
     if (started) input.neighbours = coordination_->Gather(tick.tick(), t, tick, live_);
     else coordination_->Idle(tick.tick(), t, tick);
@@ -199,8 +199,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
 
 void VehicleNode::CheckTickAge(const fleet::SimTick& tick) {
   // The simulator and the vehicle share the host's monotonic clock (on hardware: a synced one).
-  const auto now_ns = static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  const std::uint64_t now_ns = dds_edge::MonotonicNs();
   const double age = now_ns > tick.sent_ns() ? static_cast<double>(now_ns - tick.sent_ns()) * 1e-9 : 0.0;
   const double budget = mission_.simulation.OverrunBudget();
   const bool late = age > budget;

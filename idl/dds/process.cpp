@@ -2,6 +2,7 @@
 
 #include <sys/prctl.h>
 
+#include <chrono>
 #include <csignal>
 #include <stdexcept>
 
@@ -37,6 +38,11 @@ void InitLogging(const std::string& name, const std::string& level) {
   spdlog::set_default_logger(logger);
   spdlog::set_level(parsed);
   spdlog::flush_every(std::chrono::seconds(1));
+}
+
+std::uint64_t MonotonicNs() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
 }
 
 }  // namespace fleet::dds_edge

@@ -1,7 +1,9 @@
 #pragma once
-/// What every process does the same way: logging set-up and a clean stop on SIGINT/SIGTERM.
+/// What every process does the same way: logging set-up, a clean stop on SIGINT/SIGTERM, and
+/// the clock that stamps samples whose age a receiver measures.
 
 #include <atomic>
+#include <cstdint>
 #include <string>
 
 namespace fleet::dds_edge {
@@ -15,5 +17,9 @@ void InstallStopHandlers();
 /// spdlog default logger named `name` on stderr at `level` (trace|debug|info|warn|error|off).
 /// Throws std::invalid_argument on an unknown level.
 void InitLogging(const std::string& name, const std::string& level);
+
+/// The host's monotonic clock [ns]: stamps a sample so that a receiver on the same host (on
+/// hardware: a synchronised clock) can measure its age.
+std::uint64_t MonotonicNs();
 
 }  // namespace fleet::dds_edge

@@ -158,48 +158,6 @@ double DisagreementNorm(const std::vector<double>& x) {
   return std::sqrt(sum);
 }
 
-/// μ(T) of Eq. 23, min over the windows [t, t+T] inside [0, horizon] of λ_min((1/(N T))
-/// ∫_t^{t+T} Q L(s) Qᵀ ds), for the piecewise-constant graph `pieces` (pieces[0].start = 0;
-/// each holds until the next start, the last until `horizon`). Exact, as vehicle::PeLevel:
-/// between the t at which t or t+T meets a piece start the integral is affine in t and λ_min
-/// is concave, so the minimum is at one of those t or at an end of [0, horizon − T].
-/// Precondition: horizon ≥ T > 0. N < 2: 1 (vacuous), as vehicle::PeLevel.
-double PeLevelWithin(const std::vector<vehicle::GraphPiece>& pieces, double horizon, double T) {
-  const int n = static_cast<int>(pieces.front().adjacency.rows());
-  if (n < 2) return 1.0;
-  const Eigen::MatrixXd q = vehicle::ConsensusProjector(n);
-  // Prefix integrals ∫_0^{start_k} L.
-  std::vector<Eigen::MatrixXd> laplacians, prefix;
-  std::vector<double> starts;
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
-  for (std::size_t k = 0; k < pieces.size(); ++k) {
-    if (k > 0) sum += (pieces[k].start - pieces[k - 1].start) * laplacians.back();
-    laplacians.push_back(vehicle::Laplacian(pieces[k].adjacency));
-    prefix.push_back(sum);
-    starts.push_back(pieces[k].start);
-  }
-  const auto integral = [&](double x) -> Eigen::MatrixXd {
-    const auto it = std::upper_bound(starts.begin(), starts.end(), x);
-    const std::size_t k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - starts.begin()) - 1));
-    return prefix[k] + (x - starts[k]) * laplacians[k];
-  };
-  const double last_start = std::max(0.0, horizon - T);
-  std::vector<double> candidates{0.0, last_start};
-  for (const double s : starts) {
-    for (const double t : {s, s - T}) {
-      if (t > 0.0 && t < last_start) candidates.push_back(t);
-    }
-  }
-  double mu = kInfinity;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
-  for (const double t : candidates) {
-    const Eigen::MatrixXd m = q * (integral(t + T) - integral(t)) * q.transpose() / (n * T);  // Eq. (23)
-    solver.compute(m, Eigen::EigenvaluesOnly);
-    mu = std::min(mu, solver.eigenvalues()(0));
-  }
-  return std::max(0.0, mu);
-}
-
 /// The simulator's row period [s] (sim_node's RecordEvery): every control tick, or
 /// record_period rounded to whole ticks.
 double RowPeriod(const mission::SimulationSpec& simulation) {
@@ -439,7 +397,15 @@ nlohmann::json RunSummary::ToJson() const {
     network["measured_from"] = from;
     if (measured_interval && network.contains("pe_window_T")) {
       const double T = network["pe_window_T"].get<double>();
-      if (*measured_interval >= T - 1e-9) measured_mu = PeLevelWithin(pieces, *measured_interval, T);
+      if (*measured_interval >= T - 1e-9) {
+        vehicle::GraphSchedule recorded;
+        recorded.pieces = std::move(pieces);
+        try {
+          measured_mu = vehicle::PeLevelWithin(recorded, T, std::max(T, *measured_interval));
+        } catch (const std::exception& e) {
+          network["measured_mu_error"] = e.what();  // the summary is written all the same
+        }
+      }
     }
   }
 

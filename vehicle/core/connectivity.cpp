@@ -52,6 +52,21 @@ void CheckSchedule(const GraphSchedule& schedule) {
 }
 
 // ∫_0^x L(τ) dτ for the schedule, x ≥ 0, exact over the pieces.
+/// min over the window starts t of λ_min((1/(N T)) Q (∫_0^{t+T} L − ∫_0^t L) Qᵀ)  (Eq. 23), for
+/// `integral(x)` = ∫_0^x L; ≥ 0 (the exact value is, L ⪰ 0: rounding below it is dropped).
+template <class Integral>
+double MinOverWindows(const Eigen::MatrixXd& q, int n, double T, const std::vector<double>& starts,
+                      const Integral& integral) {
+  double mu = std::numeric_limits<double>::infinity();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
+  for (const double t : starts) {
+    const Eigen::MatrixXd m = q * (integral(t + T) - integral(t)) * q.transpose() / (n * T);  // Eq. (23)
+    solver.compute(m, Eigen::EigenvaluesOnly);
+    mu = std::min(mu, solver.eigenvalues()(0));
+  }
+  return std::max(0.0, mu);
+}
+
 class LaplacianIntegral {
  public:
   explicit LaplacianIntegral(const GraphSchedule& schedule) : schedule_(schedule) {
@@ -232,15 +247,41 @@ double PeLevel(const GraphSchedule& schedule, double T) {
     }
   }
 
-  double mu = std::numeric_limits<double>::infinity();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
-  for (const double t : starts) {
-    const Eigen::MatrixXd window = integral(t + T) - integral(t);
-    const Eigen::MatrixXd m = q * window * q.transpose() / (n * T);  // Eq. (23)
-    solver.compute(m, Eigen::EigenvaluesOnly);
-    mu = std::min(mu, solver.eigenvalues()(0));
+  return MinOverWindows(q, n, T, starts, integral);
+}
+
+double PeLevelWithin(const GraphSchedule& schedule, double T, double horizon) {
+  CheckSchedule(schedule);
+  if (schedule.period > 0.0) throw std::invalid_argument("PeLevelWithin: the schedule must not be periodic");
+  if (!std::isfinite(T) || T <= 0.0 || !std::isfinite(horizon) || horizon < T) {
+    throw std::invalid_argument("PeLevelWithin: T = " + std::to_string(T) + ", horizon = " + std::to_string(horizon) +
+                                " (must be finite with horizon >= T > 0)");
   }
-  return std::max(0.0, mu);  // the exact value is ≥ 0 (L ⪰ 0); drop rounding below it
+  const int n = schedule.size();
+  if (n < 2) return 1.0;
+  // Prefix integrals ∫_0^{start_k} L: the integral up to x is one look-up and one product.
+  std::vector<Eigen::MatrixXd> laplacians, prefix;
+  std::vector<double> starts;
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t k = 0; k < schedule.pieces.size(); ++k) {
+    if (k > 0) sum += (schedule.pieces[k].start - schedule.pieces[k - 1].start) * laplacians.back();
+    laplacians.push_back(Laplacian(schedule.pieces[k].adjacency));
+    prefix.push_back(sum);
+    starts.push_back(schedule.pieces[k].start);
+  }
+  const auto integral = [&](double x) -> Eigen::MatrixXd {
+    const auto it = std::upper_bound(starts.begin(), starts.end(), x);
+    const std::size_t k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - starts.begin()) - 1));
+    return prefix[k] + (x - starts[k]) * laplacians[k];
+  };
+  const double last_start = horizon - T;
+  std::vector<double> candidates{0.0, last_start};
+  for (const double s : starts) {
+    for (const double t : {s, s - T}) {
+      if (t > 0.0 && t < last_start) candidates.push_back(t);
+    }
+  }
+  return MinOverWindows(ConsensusProjector(n), n, T, candidates, integral);
 }
 
 double GuaranteedRate(double a, double b, int n, double T, double mu) {

@@ -62,6 +62,13 @@ GraphSchedule GraphScheduleFromNetwork(const NetworkSpec& network,
 /// of those t. μ ∈ [0, 1] for 0/1 weights (1 for all-to-all). N = 1: 1 (vacuous).
 double PeLevel(const GraphSchedule& schedule, double T);
 
+/// The same μ(T) for a recorded, non-periodic schedule (pieces[0].start = 0, the last piece
+/// until `horizon`), over the window starts t in [0, horizon − T] only: the windows that lie
+/// inside what was recorded. The same exact minimisation; prefix integrals keep it
+/// O(P log P) for the thousands of pieces P of a recording. Throws std::invalid_argument unless
+/// the schedule is valid and non-periodic and horizon ≥ T > 0.
+double PeLevelWithin(const GraphSchedule& schedule, double T, double horizon);
+
 /// The guaranteed exponential rate of the coordination errors ("Convergence properties"):
 ///   (a/b) N μ / (T (1 + (a/b) N T)²)  [1/s].
 /// For fixed T, μ it is largest, μ/(4T²), at a/b = 1/(N T).

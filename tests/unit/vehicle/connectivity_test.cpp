@@ -165,6 +165,25 @@ TEST(ConnectivityTest, SwitchingDisconnectedGraphsWithConnectedUnion) {
   EXPECT_GT(PeLevel(s, 2.0), 0.1);
 }
 
+// A recording of the same switching, unrolled over 10 periods (not periodic): over the windows
+// inside it, μ is the periodic schedule's; a horizon that cuts the last window short keeps the
+// windows inside, and one that ends on a long single-link piece shows that piece's μ = 0.
+TEST(ConnectivityTest, PeLevelWithinARecordingMatchesThePeriodicSchedule) {
+  const GraphSchedule periodic = AlternatingHalves(1.0);
+  GraphSchedule recorded;
+  for (int k = 0; k < 20; ++k) recorded.pieces.push_back({static_cast<double>(k), periodic.pieces[k % 2].adjacency});
+  for (const double T : {0.5, 1.5, 2.0, 4.0}) {
+    EXPECT_NEAR(PeLevelWithin(recorded, T, 20.0), PeLevel(periodic, T), kRounding) << "T = " << T;
+    EXPECT_NEAR(PeLevelWithin(recorded, T, 19.7), PeLevel(periodic, T), kRounding) << "T = " << T;
+  }
+  GraphSchedule stuck = recorded;
+  stuck.pieces.push_back({20.0, periodic.pieces[0].adjacency});  // 1–2 only, from 20 s to 30 s
+  EXPECT_NEAR(PeLevelWithin(stuck, 4.0, 30.0), 0.0, kRounding);
+  EXPECT_NEAR(PeLevelWithin(stuck, 4.0, 21.0), PeLevel(periodic, 4.0), kRounding);  // before it matters
+  EXPECT_THROW(PeLevelWithin(periodic, 1.0, 4.0), std::invalid_argument);
+  EXPECT_THROW(PeLevelWithin(recorded, 2.0, 1.0), std::invalid_argument);
+}
+
 TEST(ConnectivityTest, NeverConnectedUnionHasZeroMu) {
   const Ids ids{1, 2, 3};
   GraphSchedule s;
