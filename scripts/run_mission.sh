@@ -8,7 +8,9 @@
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
 # --radio: how coordination messages travel (default: world in lockstep, with the simulator's
 # ticks; dds in realtime, peer to peer). --stall ID AT SECONDS (a test fault): vehicle ID's tick
-# handler sleeps SECONDS at simulation time AT, as on an overloaded machine.
+# handler sleeps SECONDS at simulation time AT, as on an overloaded machine. --drop-tick K and
+# --drop-command K (test faults, repeatable): the first copy of lockstep tick K, or of every
+# vehicle's answer to it, is lost, as a packet on the wire would be.
 # --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
 # planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
@@ -20,10 +22,10 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
 PYTHON=/usr/bin/python3
 
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
-MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() SIM_FAULT_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
 GROUND_NS="" VEHICLE_NS=""
 while (($#)); do
   case "$1" in
@@ -32,6 +34,7 @@ while (($#)); do
     --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(); shift ;;
     --radio) RADIO_ARGS=(--radio "${2:-}"); shift 2 ;;
     --stall) STALL_ID="${2:-}"; STALL_ARGS=(--stall "${3:-}" "${4:-}"); shift 4 ;;
+    --drop-tick|--drop-command) SIM_FAULT_ARGS+=("$1" "${2:-}"); shift 2 ;;
     --no-plot) PLOT=0; shift ;;
     --domain) DOMAIN="${2:-}"; shift 2 ;;
     --log-level) LOG_LEVEL="${2:-}"; shift 2 ;;
@@ -93,7 +96,7 @@ for id in $IDS; do
 done
 start planner "${GROUND[@]}" "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
 PLANNER_PID="${PIDS[-1]}"
-start sim "${GROUND[@]}" "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}"
+start sim "${GROUND[@]}" "$BIN/fleet_sim" --mission "$MISSION" --wait-for-recorder --stats "$OUT/sim_stats.json" "${MODE_ARGS[@]}" "${SIM_FAULT_ARGS[@]}"
 SIM_PID="${PIDS[-1]}"
 
 # The network's connectivity report (Eq. 23), from the recorder, as soon as it is logged.

@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "override simulation.mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_flag("--wait-for-recorder", options.wait_for_recorder, "start only when a recorder listens");
   app.add_option("--stats", options.stats_file, "write the measured real-time factor to this JSON file");
+  app.add_option("--drop-tick", options.drop_ticks,
+                 "test fault (repeatable): the first copy of lockstep tick K is lost");
+  app.add_option("--drop-command", options.drop_commands,
+                 "test fault (repeatable): the first copy of every vehicle's answer to tick K is lost");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   CLI11_PARSE(app, argc, argv);
 

@@ -32,6 +32,11 @@ using Clock = std::chrono::steady_clock;
 using dds_edge::ToIdl;
 
 constexpr auto kPollPeriod = std::chrono::milliseconds(20);
+// Lockstep ticks and commands are best effort (topics.cpp): an unanswered tick is written again
+// after this long; a vehicle answers a repeated tick with the command it already computed, so a
+// lost packet costs this much wall time and changes nothing in the run.
+constexpr auto kResendAfter = std::chrono::milliseconds(50);
+constexpr auto kFinalAckTimeout = std::chrono::seconds(2);
 constexpr double kSteadyAfter = 1.0;  // [s] of mission time: the real-time factor ignores start-up
 constexpr std::size_t kTruthBatchCapacity = 256;  // the IDL bound of SimTruth.states
 constexpr int kTruthBatchTicks = 10;              // at most 0.1 s of a default run per batch: stays live
@@ -63,6 +68,13 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
       status_reader_(std::make_unique<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>>(
           participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
           [this](const fleet::VehicleStatus& s) { OnStatus(s); })),
+      event_reader_(std::make_unique<dds_edge::Reader<fleet::Event, fleet::EventPubSubType>>(
+          participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+          [this](const fleet::Event& e) {
+            if (e.source() != "recorder" || e.event() != "recorder_ready") return;
+            std::lock_guard<std::mutex> lock(mutex_);
+            recorder_ready_ = true;
+          })),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& t) { OnTrajectory(t); }) {
   const auto& sim = mission.simulation;
@@ -82,6 +94,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     slots_.assign(vehicles_.size(), CommandSlot{});
     ready_.assign(vehicles_.size(), false);
     awaiting_.assign(vehicles_.size(), false);
+    final_acked_.assign(vehicles_.size(), false);
   }
   tick_message_.states().reserve(vehicles_.size());
   tick_message_.live().reserve(vehicles_.size());
@@ -99,6 +112,18 @@ void SimNode::OnCommand(const fleet::VehicleCommand& command) {
     return;
   }
   const std::size_t index = it->second;
+  if (final_tick_ && command.tick() == *final_tick_) {  // a vehicle saw the final tick
+    if (vehicles_[index].alive && !final_acked_[index]) {
+      final_acked_[index] = true;
+      ++final_acks_;
+      clock_done_.notify_one();
+    }
+    return;
+  }
+  if (!options_.drop_commands.empty() && DropOnce(options_.drop_commands, command.tick(), index)) {
+    spdlog::info("test fault: vehicle {}'s answer to tick {} lost", command.vehicle_id(), command.tick());
+    return;
+  }
   CommandSlot& slot = slots_[index];
   if (slot.tick && *slot.tick >= command.tick()) return;  // stale or repeated
   slot.tick = command.tick();
@@ -147,8 +172,12 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       }
     }
     const int ready = static_cast<int>(vehicles_.size() - missing.size());
-    const bool matched = tick_writer_.matched() >= ready && command_reader_.matched() >= ready &&
-                         (!options_.wait_for_recorder || truth_writer_.matched() >= 1);
+    bool recorder = !options_.wait_for_recorder;
+    if (!recorder) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      recorder = recorder_ready_ && truth_writer_.matched() >= 1;
+    }
+    const bool matched = tick_writer_.matched() >= ready && command_reader_.matched() >= ready && recorder;
     if (missing.empty() && matched && with_plan == vehicles_.size()) return true;
 
     const auto now = Clock::now();
@@ -162,6 +191,7 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
         spdlog::error("no recorder within {} s (startup_timeout)", mission_.simulation.startup_timeout);
         return false;
       }
+      if (!recorder) spdlog::warn("the recorder does not hold every vehicle's plan: its summary will lack them");
       for (std::uint16_t id : missing) {
         DeclareLost(vehicles_[index_of_[id]], -1.0,
                     "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
@@ -251,7 +281,15 @@ void SimNode::EndTick() {
     clock_.finished = true;
     clock_done_.notify_one();
   } else if (sim.mode == mission::ClockMode::kLockstep) {
-    BeginTick();
+    if (sim.max_real_time_factor > 0.0) {
+      // Paced: the main thread begins the tick when it is due.
+      clock_.due = clock_.wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                                           static_cast<double>(clock_.k) * sim.dt_ctrl / sim.max_real_time_factor));
+      clock_.paused = true;
+      clock_done_.notify_one();
+    } else {
+      BeginTick();
+    }
   }
 }
 
@@ -335,7 +373,39 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     s.radio(v.radio);
     tick_message_.states().push_back(s);
   }
+  clock_.sent_at = Clock::now();
+  if (!options_.drop_ticks.empty() && DropOnce(options_.drop_ticks, k, std::string::npos)) {
+    spdlog::info("test fault: tick {} lost", k);
+    return;
+  }
   tick_writer_.Write(tick_message_);
+}
+
+bool SimNode::DropOnce(const std::vector<std::uint64_t>& ticks, std::uint64_t k, std::size_t index) {
+  if (std::find(ticks.begin(), ticks.end(), k) == ticks.end()) return false;
+  return dropped_.emplace(k, index).second;
+}
+
+void SimNode::ResendTick(Clock::time_point now) {
+  if (++resent_ticks_ <= 5 || resent_ticks_ % 100 == 0) {
+    spdlog::info("tick {} unanswered for {} ms: written again ({} so far)", clock_.k,
+                 std::chrono::duration_cast<std::chrono::milliseconds>(now - clock_.sent_at).count(), resent_ticks_);
+  }
+  tick_writer_.Write(tick_message_);
+  clock_.sent_at = now;
+}
+
+void SimNode::AwaitFinalAcks(std::unique_lock<std::mutex>& lock, const std::atomic<bool>& stop) {
+  const auto until = Clock::now() + kFinalAckTimeout;
+  while (final_acks_ < live_count_ && !stop.load()) {
+    const auto now = Clock::now();
+    if (now >= until) {
+      spdlog::warn("{} of {} live vehicle(s) did not answer the final tick", live_count_ - final_acks_, live_count_);
+      return;
+    }
+    if (now >= clock_.sent_at + kResendAfter) ResendTick(now);
+    clock_done_.wait_until(lock, std::min(until, clock_.sent_at + kResendAfter));
+  }
 }
 
 void SimNode::RecordTruth(std::uint64_t k, double t) {
@@ -387,6 +457,7 @@ int SimNode::Run(const std::atomic<bool>& stop) {
     return stop.load() ? 130 : 1;
   }
   status_reader_.reset();
+  event_reader_.reset();
   double plan_duration = 0.0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -414,12 +485,22 @@ int SimNode::Run(const std::atomic<bool>& stop) {
       BeginTick();
       while (!clock_.finished && !stop.load()) {
         const auto now = Clock::now();
+        if (clock_.paused) {
+          if (now < clock_.due) {
+            clock_done_.wait_until(lock, std::min(clock_.due, now + kPollPeriod));
+          } else {
+            clock_.paused = false;
+            BeginTick();
+          }
+          continue;
+        }
         if (awaited_count_ > 0 && now >= clock_.deadline) {
           DeclareSilentLost();
           EndTick();
           continue;
         }
-        clock_done_.wait_until(lock, std::min(clock_.deadline, now + kPollPeriod));
+        if (awaited_count_ > 0 && now >= clock_.sent_at + kResendAfter) ResendTick(now);
+        clock_done_.wait_until(lock, std::min({clock_.deadline, clock_.sent_at + kResendAfter, now + kPollPeriod}));
       }
     } else {
       while (!clock_.finished && !stop.load()) {
@@ -445,11 +526,13 @@ int SimNode::Run(const std::atomic<bool>& stop) {
   const std::uint64_t steady_tick = clock_.steady_tick;
   const double t_end = static_cast<double>(k) * sim.dt_ctrl;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::unique_lock<std::mutex> lock(mutex_);
     for (Vehicle& v : vehicles_) v.guidance.reset();  // nobody answers the final tick
     RecordTruth(k, t_end);
     FlushTruth();
+    final_tick_ = k;
     PublishTick(k, t_end, true);
+    AwaitFinalAcks(lock, stop);
   }
   const bool interrupted = stop.load();
   PublishEvent(t_end, "run_end", interrupted ? "interrupted" : "completed");
@@ -483,7 +566,8 @@ void SimNode::WriteStats(double rtf, double sim_seconds, double wall_seconds) co
                           {"overrun_budget", mission_.simulation.OverrunBudget()},
                           {"overruns", overruns_},
                           {"held_vehicle_ticks", held_ticks_},
-                          {"late_ticks", late_ticks_}};
+                          {"late_ticks", late_ticks_},
+                          {"resent_ticks", resent_ticks_}};
   nlohmann::json per_vehicle = nlohmann::json::object();
   for (const Vehicle& v : vehicles_) per_vehicle[std::to_string(v.id)] = v.overruns;
   stats["overruns_by_vehicle"] = per_vehicle;

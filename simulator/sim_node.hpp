@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ namespace fleet::sim {
 struct SimOptions {
   bool wait_for_recorder = false;   ///< do not tick before a recorder reads the truth topic
   std::optional<std::string> stats_file;  ///< JSON with the measured real-time factor
+  // Test faults: packets lost on the best-effort lockstep topics (the first copy only).
+  std::vector<std::uint64_t> drop_ticks;     ///< ticks whose first write is skipped
+  std::vector<std::uint64_t> drop_commands;  ///< ticks whose first answer of each vehicle is dropped
 };
 
 class SimNode {
@@ -76,6 +80,10 @@ class SimNode {
   void DeclareLongSilentLost(double t);
   void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
   void PublishTick(std::uint64_t k, double t, bool final_tick);
+  /// Writes the current tick message again, unchanged (the lockstep topics are best effort).
+  void ResendTick(std::chrono::steady_clock::time_point now);
+  /// After the final tick: resends it until every live vehicle answered it, or a timeout.
+  void AwaitFinalAcks(std::unique_lock<std::mutex>& lock, const std::atomic<bool>& stop);
   /// Appends every vehicle's state at tick k to the truth batch; writes the batch when full.
   void RecordTruth(std::uint64_t k, double t);
   void FlushTruth();
@@ -102,6 +110,9 @@ class SimNode {
     double duration = 0.0;           ///< [s]
     bool finished = false;
     std::chrono::steady_clock::time_point wall_start, next_progress, deadline;
+    std::chrono::steady_clock::time_point sent_at;  ///< last write of the current tick
+    bool paused = false;                            ///< paced lockstep: the next tick waits for `due`
+    std::chrono::steady_clock::time_point due;
     std::optional<std::chrono::steady_clock::time_point> steady_wall_start;  ///< real-time factor from here
     std::uint64_t steady_tick = 0;
   };
@@ -113,12 +124,20 @@ class SimNode {
   std::size_t awaited_count_ = 0;         ///< live vehicles that have not answered it yet
   std::vector<bool> awaiting_;            ///< by vehicle index: still to answer awaited_tick_
   std::vector<bool> ready_;               ///< by vehicle index
+  bool recorder_ready_ = false;           ///< the recorder holds every vehicle's plan
   std::map<std::uint16_t, double> plan_durations_;
   std::uint64_t unknown_commands_ = 0;
   std::vector<double> command_ages_;      ///< realtime: age of every command applied [s]
   std::uint64_t overruns_ = 0;            ///< overrun episodes, all vehicles
   std::uint64_t held_ticks_ = 0;          ///< vehicle-ticks flown on the failsafe hold
   std::uint64_t late_ticks_ = 0;          ///< realtime: ticks the clock itself ended late
+  std::uint64_t resent_ticks_ = 0;        ///< lockstep: ticks written again (lost tick or command)
+  std::optional<std::uint64_t> final_tick_;  ///< set once the final tick is out
+  std::vector<bool> final_acked_;         ///< by vehicle index: answered the final tick
+  std::size_t final_acks_ = 0;
+  std::set<std::pair<std::uint64_t, std::size_t>> dropped_;  ///< test faults done: (tick, vehicle index or npos)
+  /// Test fault: whether this copy is lost (once per tick and vehicle index; npos: the tick).
+  bool DropOnce(const std::vector<std::uint64_t>& ticks, std::uint64_t k, std::size_t index);
 
   fleet::SimTick tick_message_;   ///< reused every tick
   fleet::SimTruth truth_message_;  ///< the batch being filled
@@ -131,6 +150,8 @@ class SimNode {
   dds_edge::Reader<fleet::VehicleCommand, fleet::VehicleCommandPubSubType> command_reader_;
   // Read only during the start-up handshake, then deleted: per-tick statuses are for the recorder.
   std::unique_ptr<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>> status_reader_;
+  // Also only during start-up: the recorder's "recorder_ready" (it holds every plan).
+  std::unique_ptr<dds_edge::Reader<fleet::Event, fleet::EventPubSubType>> event_reader_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
 };
 

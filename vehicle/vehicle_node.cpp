@@ -91,7 +91,10 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
   // critical path, and handing the tick to another thread added a wake-up that cut the
   // real-time factor by about 40 % (scripts/bench.sh). Step is short, never blocks, never throws.
   std::lock_guard<std::mutex> lock(guidance_mutex_);
-  if (finished_.load()) return;
+  if (finished_.load()) {
+    if (tick.final_tick() && exit_code_.load() == 0) AnswerFinalTick(tick);  // the first answer was lost
+    return;
+  }
   ticking_.store(true);
   int exit_code = 0;
   if (!Step(tick, exit_code)) {
@@ -144,8 +147,15 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
 
 bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   const double t = tick.t();
+  if (answered_tick_ && tick.tick() <= *answered_tick_) {
+    // Lockstep: the simulator repeats a tick whose answer it did not get; the answer is the one
+    // already computed (stepping again would change the run). Older ticks are stale.
+    if (tick.tick() == *answered_tick_ && !tick.final_tick()) command_writer_.Write(command_);
+    return true;
+  }
   if (tick.final_tick()) {
     spdlog::info("final tick at t = {:.2f} s", t);
+    AnswerFinalTick(tick);
     return false;
   }
   const auto& live = tick.live();
@@ -184,17 +194,25 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   const GuidanceOutput out = core_.Step(input);
   ReportTransitions(t, out);
 
-  fleet::VehicleCommand command;
-  command.vehicle_id(id_);
-  command.tick(tick.tick());
-  command.thrust(out.command.thrust);
-  command.w_B(dds_edge::ToIdl(out.command.w_B));
+  command_.vehicle_id(id_);
+  command_.tick(tick.tick());
+  command_.thrust(out.command.thrust);
+  command_.w_B(dds_edge::ToIdl(out.command.w_B));
   // Own state of tick k to the neighbours (they use it at tick k + 1): the world radio carries
   // it in this command.
-  if (started && coordination_) coordination_->Send(tick.tick(), out.time, command);
-  FillGuidance(command.guidance(), tick.tick(), t, &out);
-  command_writer_.Write(command);
+  command_.radio(fleet::RadioState{});
+  if (started && coordination_) coordination_->Send(tick.tick(), out.time, command_);
+  FillGuidance(command_.guidance(), tick.tick(), t, &out);
+  answered_tick_ = tick.tick();
+  command_writer_.Write(command_);
   return true;
+}
+
+void VehicleNode::AnswerFinalTick(const fleet::SimTick& tick) {
+  command_.vehicle_id(id_);
+  command_.tick(tick.tick());
+  command_.radio(fleet::RadioState{});
+  command_writer_.Write(command_);
 }
 
 void VehicleNode::CheckTickAge(const fleet::SimTick& tick) {
@@ -251,7 +269,11 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   g.p_c(dds_edge::ToIdl(out->target.p_W));
   g.v_c(dds_edge::ToIdl(out->target.v_W));
   g.path_error(out->path_error);
-  if (out->started && coordination_) g.neighbours_used(coordination_->used_ids());
+  if (out->started && coordination_) {
+    g.neighbours_used(coordination_->used_ids());  // copy-assigned: reuses the record's capacity
+  } else {
+    g.neighbours_used().clear();
+  }
 }
 
 void VehicleNode::PublishReadiness() {

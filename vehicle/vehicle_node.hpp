@@ -48,6 +48,8 @@ class VehicleNode {
   void ApplyPendingTrajectory(double t);
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
+  /// The final tick is answered (with its tick number) so the simulator knows it arrived.
+  void AnswerFinalTick(const fleet::SimTick& tick);
   /// The guidance record sent with every command (the simulator forwards it to the recorder);
   /// `out` null: the waiting record of the start-up handshake.
   void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, const GuidanceOutput* out) const;
@@ -75,6 +77,10 @@ class VehicleNode {
   std::uint32_t plan_id_ = 0;
   GuidanceMode last_mode_ = GuidanceMode::kWaiting;
   std::vector<std::uint16_t> live_;   // live vehicles of the current tick
+  // The answer to the newest tick, reused every tick (no allocation) and written again when the
+  // simulator repeats that tick (the lockstep topics are best effort: the first copy was lost).
+  fleet::VehicleCommand command_;
+  std::optional<std::uint64_t> answered_tick_;
 
   // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
   std::mutex mutex_;

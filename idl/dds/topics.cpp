@@ -25,10 +25,13 @@ void Apply(QosKind kind, Qos& qos) {
       qos.history().depth = 1;
       break;
     case QosKind::kLockstep:
-      // TRANSIENT_LOCAL: with data-sharing (opt-in) the first sample written right after
-      // matching was once lost with VOLATILE (TOOLCHAIN.md); a lost tick would stall lockstep.
-      qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
-      qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      // Best effort: a reliable writer wakes its event thread on every write (heartbeat timer)
+      // and its readers answer with ACKNACKs — per tick that tripled the context switches and
+      // halved the lockstep real-time factor. Loss is repaired by the lockstep protocol instead:
+      // the simulator resends an unanswered tick, a vehicle answers a repeated tick with the
+      // command it already computed (sim_node.cpp, vehicle_node.cpp).
+      qos.reliability().kind = eds::BEST_EFFORT_RELIABILITY_QOS;
+      qos.durability().kind = eds::VOLATILE_DURABILITY_QOS;
       qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
       qos.history().depth = kLockstepDepth;
       break;
@@ -68,7 +71,7 @@ void Apply(QosKind kind, Qos& qos) {
 eds::DataWriterQos WriterQos(QosKind kind) {
   eds::DataWriterQos qos = eds::DATAWRITER_QOS_DEFAULT;
   Apply(kind, qos);
-  if (kind == QosKind::kRecord || kind == QosKind::kLockstep) {
+  if (kind == QosKind::kRecord) {
     // Back-pressure rather than loss when a reader falls behind.
     qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
   }

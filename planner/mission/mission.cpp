@@ -393,7 +393,8 @@ std::vector<DisturbanceSpec> ParseDisturbances(const Reader& r, const YAML::Node
 SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   const MapView m(r, node, "simulation",
                   {"mode", "dt_ctrl", "dt_phys", "duration", "end_margin", "start_time", "seed", "noise",
-                   "delay", "vehicle_timeout", "startup_timeout", "record_period", "overrun_budget"});
+                   "delay", "vehicle_timeout", "startup_timeout", "record_period", "overrun_budget",
+                   "max_real_time_factor"});
   SimulationSpec s;
   if (m.Has("mode")) {
     s.mode = r.Choice(m.Get("mode"), m.Path("mode"), {"lockstep", "realtime"}) == 0 ? ClockMode::kLockstep
@@ -420,6 +421,7 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   m.Number("vehicle_timeout", s.vehicle_timeout, kPositive);
   m.Number("startup_timeout", s.startup_timeout, kPositive);
   m.Number("record_period", s.record_period, kNonNegative);
+  m.Number("max_real_time_factor", s.max_real_time_factor, kNonNegative);
   if (m.Has("overrun_budget")) s.overrun_budget = r.Number(m.Get("overrun_budget"), m.Path("overrun_budget"), kPositive);
   return s;
 }

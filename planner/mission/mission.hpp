@@ -102,6 +102,9 @@ struct SimulationSpec {
   /// the vehicle's autopilot then holds its position instead of flying on stale commands.
   std::optional<double> overrun_budget;
   double OverrunBudget() const { return overrun_budget.value_or(3.0 * dt_ctrl); }
+  /// Lockstep: never faster than this many times real time (to watch a run, or to inject
+  /// faults by hand while it flies); 0: as fast as the processes answer. Changes no result.
+  double max_real_time_factor = 0.0;
 };
 
 

@@ -58,6 +58,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
       events_(Open("events.csv", "t,source,event,detail")),
       obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius")),
       participant_(domain_id, "recorder"),
+      event_writer_(participant_, dds_edge::kEventTopic),
       truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::ValidateSample<fleet::SimTruth>,
                     [this](const fleet::SimTruth& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
@@ -172,6 +173,14 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
+    if (!announced_ready_ && plan_ids_.size() == mission_.vehicles.size()) {
+      fleet::Event ready;
+      ready.t(-1.0);
+      ready.source("recorder");
+      ready.event("recorder_ready");
+      ready.detail("holds the plans of " + std::to_string(plan_ids_.size()) + " vehicle(s)");
+      announced_ready_ = event_writer_.Write(ready);
+    }
     const auto now = Clock::now();
     if (now >= next_flush) {
       for (File* f : {&states_, &guidance_, &events_, &obstacles_}) std::fflush(f->handle);

@@ -62,7 +62,12 @@ class RecorderNode {
   std::optional<double> run_end_;
   bool run_completed_ = false;
 
+  bool announced_ready_ = false;  // "recorder_ready" published: it holds every vehicle's plan
+
   dds_edge::Participant participant_;
+  // The simulator starts the clock only after this recorder says it holds every plan: a run
+  // of a fraction of a second could otherwise end before a late discovery brought them.
+  dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
   dds_edge::Reader<fleet::SimTruth, fleet::SimTruthPubSubType> truth_reader_;
   dds_edge::Reader<fleet::Event, fleet::EventPubSubType> event_reader_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;

@@ -3,7 +3,7 @@
 # catches hangs.
 set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
-  table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun)
+  table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun lockstep_loss)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})

@@ -31,11 +31,11 @@ OFFSET_DELAY_MIN_S = 0.03     # Fig. 5: the offset vehicle makes everybody arriv
 OFFSET_SLOWDOWN_MIN = 0.02    # ... and every target slows down more than in the control
 
 
-def fly(args, mission, name, expect_rc=(0,), on_running=None):
+def fly(args, mission, name, expect_rc=(0,), on_running=None, extra=()):
     out = os.path.join(args.work, name)
     shutil.rmtree(out, ignore_errors=True)  # no stale states.csv / pids.txt from an earlier run
     cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
-           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S)]
+           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S), *extra]
     print("+", " ".join(cmd), flush=True)
     proc = subprocess.Popen(cmd)
     try:
@@ -380,6 +380,23 @@ def case_realtime_overrun(args):
         check(x["max_path_error"] < PATH_LIMIT_REALTIME_M, f"vehicle {x['id']}: path error {x['max_path_error']} m")
 
 
+def case_lockstep_loss(args):
+    """Packets lost on the best-effort lockstep topics (a tick, and every vehicle's answer to
+    another, twice each): the simulator writes the tick again, the vehicles answer with the
+    commands they had computed, and the run is byte for byte the run without losses."""
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    clean, _ = fly(args, mission, "lockstep_loss_control")
+    lossy, summary = fly(args, mission, "lockstep_loss", extra=["--drop-tick", "0", "--drop-tick", "350",
+                                                                "--drop-command", "3", "--drop-command", "700"])
+    with open(os.path.join(lossy, "sim_stats.json")) as f:
+        stats = json.load(f)
+    check(stats["resent_ticks"] >= 4, f"resent_ticks = {stats['resent_ticks']}, expected >= 4 (4 losses)")
+    check(summary["vehicles_lost"] == [], f"vehicles lost: {summary['vehicles_lost']}")
+    same = filecmp.cmp(os.path.join(clean, "states.csv"), os.path.join(lossy, "states.csv"), shallow=False)
+    check(same, "states.csv differs from the run without losses")
+    print(f"4 losses, {stats['resent_ticks']} ticks written again, states.csv byte-identical to the control")
+
+
 def last_time(states_csv):
     try:
         with open(states_csv) as f:
@@ -440,6 +457,8 @@ def main():
         same = filecmp.cmp(os.path.join(a, "states.csv"), os.path.join(b, "states.csv"), shallow=False)
         check(same, "two lockstep runs of the same seed gave different states.csv")
         print("states.csv byte-identical across two runs")
+    elif args.case == "lockstep_loss":
+        case_lockstep_loss(args)
     elif args.case == "kill_vehicle":
         case_kill_vehicle(args)
     elif args.case == "table1":

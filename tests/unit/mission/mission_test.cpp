@@ -61,6 +61,7 @@ simulation:
   vehicle_timeout: 5
   startup_timeout: 60
   record_period: 0.1
+  max_real_time_factor: 4
 airframe:
   mass: 2.0
   inertia: [0.03, 0.031, 0.06]
@@ -193,6 +194,7 @@ TEST(MissionTest, FullMissionParsesEveryField) {
   EXPECT_EQ(s.vehicle_timeout, 5.0);
   EXPECT_EQ(s.startup_timeout, 60.0);
   EXPECT_EQ(s.record_period, 0.1);
+  EXPECT_EQ(s.max_real_time_factor, 4.0);
 
   const AirframeSpec& a = m.airframe;
   EXPECT_EQ(a.mass, 2.0);
@@ -450,6 +452,8 @@ std::vector<BadCase> BadCases() {
        "simulation.vehicle_timeout = 0 (must be > 0)"},
       {"StartupTimeoutNegative", kBase + "simulation: {startup_timeout: -5}\n",
        "simulation.startup_timeout = -5 (must be > 0)"},
+      {"MaxRealTimeFactorNegative", kBase + "simulation: {max_real_time_factor: -1}\n",
+       "simulation.max_real_time_factor = -1 (must be >= 0)"},
       {"ModeUnknown", kBase + "simulation: {mode: fast}\n", "simulation.mode = fast (must be one of: lockstep, realtime)"},
       {"MassZero", kBase + "airframe: {mass: 0}\n", "airframe.mass = 0 (must be > 0)"},
       {"InertiaComponentZero", kBase + "airframe: {inertia: [0.03, 0, 0.05]}\n",
