@@ -11,18 +11,22 @@ set(FLEET_IDL_FILES)
 set(FLEET_IDL_SOURCES)
 foreach(name ${FLEET_IDL_NAMES})
   list(APPEND FLEET_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/fleet/${name}.idl)
-  list(APPEND FLEET_IDL_SOURCES ${FLEET_IDL_OUT}/${name}.cxx ${FLEET_IDL_OUT}/${name}PubSubTypes.cxx)
+  list(APPEND FLEET_IDL_SOURCES ${FLEET_IDL_OUT}/${name}.cxx ${FLEET_IDL_OUT}/${name}PubSubTypes.cxx
+       ${FLEET_IDL_OUT}/${name}TypeObject.cxx)
 endforeach()
 set(FLEET_IDL_HEADERS)
 foreach(name ${FLEET_IDL_NAMES})
-  list(APPEND FLEET_IDL_HEADERS ${FLEET_IDL_OUT}/${name}.h ${FLEET_IDL_OUT}/${name}PubSubTypes.h)
+  list(APPEND FLEET_IDL_HEADERS ${FLEET_IDL_OUT}/${name}.h ${FLEET_IDL_OUT}/${name}PubSubTypes.h
+       ${FLEET_IDL_OUT}/${name}TypeObject.h)
 endforeach()
 
 # One fastddsgen run for all files (the JVM start dominates); -replace so nothing stale survives.
+# -typeobject: Fast DDS's SQL content filter (the DDS radio's neighbour filter) needs the types'
+# TypeObjects; each type registers them on first construction.
 add_custom_command(
   OUTPUT ${FLEET_IDL_SOURCES} ${FLEET_IDL_HEADERS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FLEET_IDL_OUT}
-  COMMAND ${FASTDDSGEN} -replace -d ${FLEET_IDL_OUT} -I ${CMAKE_CURRENT_SOURCE_DIR}/fleet ${FLEET_IDL_FILES}
+  COMMAND ${FASTDDSGEN} -replace -typeobject -d ${FLEET_IDL_OUT} -I ${CMAKE_CURRENT_SOURCE_DIR}/fleet ${FLEET_IDL_FILES}
   DEPENDS ${FLEET_IDL_FILES}
   COMMENT "fastddsgen: generating DDS types"
   VERBATIM)
@@ -35,7 +39,7 @@ set_target_properties(fleet_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(fleet_dds
   dds/domain.cpp
   dds/participant.cpp
-  dds/topics.cpp
+  dds/profiles.cpp
   dds/validate.cpp
   dds/conversions.cpp
   dds/process.cpp
@@ -43,3 +47,8 @@ add_library(fleet_dds
 target_include_directories(fleet_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_dds PUBLIC fleet_idl fleet_mission fleet_planner_core spdlog::spdlog
   PRIVATE fleet_warnings)
+# The profile file is found beside the build's bin/ (build/config/dds, a link to the source tree's
+# config/dds, so an edit takes effect without a build), else in the source tree.
+target_compile_definitions(fleet_dds PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/config)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config/dds ${CMAKE_BINARY_DIR}/config/dds SYMBOLIC)

@@ -2,35 +2,35 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-
-#include <cstdlib>
-#include <memory>
 
 namespace fleet::dds_edge {
 
 namespace eds = eprosima::fastdds::dds;
 
-bool SharedMemoryAllowed() {
-  static const bool allowed = [] {
-    const char* transport = std::getenv("FLEET_TRANSPORT");
-    return transport != nullptr && std::string(transport) == "shm";
-  }();
-  return allowed;
-}
+namespace {
 
-Participant::Participant(int domain_id, const std::string& name, Transport transport) : domain_id_(domain_id) {
-  eds::DomainParticipantQos qos = eds::PARTICIPANT_QOS_DEFAULT;
+// The default port mapping's user-traffic multicast port (RTPS: PB + DG · domain + d2).
+constexpr std::uint32_t kPortBase = 7400;
+constexpr std::uint32_t kDomainGain = 250;
+constexpr std::uint32_t kUserMulticastOffset = 1;
+
+}  // namespace
+
+Participant::Participant(int domain_id, const std::string& name, ParticipantRole role)
+    : domain_id_(domain_id), profiles_(Profiles::Process()) {
+  auto* factory = eds::DomainParticipantFactory::get_instance();
+  const std::string profile = profiles_.Participant(role);
+  eds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_.source().file + ": cannot use participant profile " + profile);
+  }
   qos.name(name);
-  // UDPv4 only unless FLEET_TRANSPORT=shm (see participant.hpp).
-  if (transport == Transport::kUdp || !SharedMemoryAllowed()) {
-    qos.transport().use_builtin_transports = false;
-    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  }
-  participant_ = eds::DomainParticipantFactory::get_instance()->create_participant(domain_id, qos);
+  participant_ = factory->create_participant(domain_id, qos);
   if (participant_ == nullptr) {
-    throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain_id));
+    throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain_id) + " from profile " +
+                   profile + " (" + profiles_.Describe() + ")");
   }
+  spdlog::debug("DDS participant {} on domain {}: profile {} of {}", name, domain_id, profile, profiles_.Describe());
   publisher_ = participant_->create_publisher(eds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(eds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -40,6 +40,27 @@ Participant::Participant(int domain_id, const std::string& name, Transport trans
 }
 
 Participant::~Participant() { Destroy(); }
+
+eds::DataWriterQos Participant::WriterQos(QosKind kind) const {
+  const std::string profile = profiles_.Writer(kind);
+  eds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_.source().file + ": cannot use data_writer profile " + profile);
+  }
+  return qos;
+}
+
+eds::DataReaderQos Participant::ReaderQos(QosKind kind) const {
+  const std::string profile = profiles_.Reader(kind);
+  eds::DataReaderQos qos;
+  if (subscriber_->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_.source().file + ": cannot use data_reader profile " + profile);
+  }
+  for (auto& locator : qos.endpoint().multicast_locator_list) {
+    if (locator.port == 0) locator.port = kPortBase + kDomainGain * static_cast<std::uint32_t>(domain_id_) + kUserMulticastOffset;
+  }
+  return qos;
+}
 
 void Participant::Destroy() {
   if (participant_ == nullptr) return;

@@ -13,45 +13,42 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <spdlog/spdlog.h>
 
+#include "idl/dds/dds_error.hpp"
+#include "idl/dds/profiles.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace fleet::dds_edge {
 
-class DdsError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// Every process uses UDPv4 only by default. Fast DDS's shared-memory transport and data-sharing
-/// lock interprocess mutexes in shared memory: a vehicle killed (SIGKILL) inside such a section
-/// stalled the simulator ("Interprocess mutex timeout ... owner died without unlocking?") and
-/// its peers for seconds, and a dead process must never take others down. FLEET_TRANSPORT=shm
-/// opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for runs
-/// where no process is killed. kUdp forces UDP even then (the vehicles' radio link).
-enum class Transport { kDefault, kUdp };
-
-/// True when FLEET_TRANSPORT=shm.
-bool SharedMemoryAllowed();
-
+/// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
+/// The default set is UDPv4 only with data-sharing off: Fast DDS's shared-memory transport and
+/// data-sharing lock interprocess mutexes in shared memory, and a vehicle killed (SIGKILL) inside
+/// such a section stalled the simulator ("Interprocess mutex timeout ... owner died without
+/// unlocking?") and its peers for seconds; a dead process must never take others down. The set
+/// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for
+/// runs where no process is killed; the radio participant stays on UDP even then.
 class Participant {
  public:
-  /// Creates the participant (named `name` in discovery) on `domain_id`. Throws DdsError.
-  Participant(int domain_id, const std::string& name, Transport transport = Transport::kDefault);
+  /// Creates the participant (named `name` in discovery) on `domain_id` from the profile of
+  /// `role`. Throws DdsError (also when the profile file is missing or malformed).
+  Participant(int domain_id, const std::string& name, ParticipantRole role = ParticipantRole::kMain);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -62,6 +59,11 @@ class Participant {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto it = topics_.find(name); it != topics_.end()) return it->second;
     eprosima::fastdds::dds::TypeSupport type(new PubSubT());
+    // The types' TypeObjects stay local (the SQL content filter reads them): announced in
+    // discovery they crash Fast DDS 2.9.1's type discovery on sequence members
+    // (TypeObjectFactory::get_sequence_identifier, seen here), and discovery stays as before.
+    type->auto_fill_type_information(false);
+    type->auto_fill_type_object(false);
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw DdsError("cannot register type " + type.get_type_name() + " for topic " + name);
     }
@@ -72,6 +74,26 @@ class Participant {
     return topic;
   }
 
+  /// A content-filtered view `name` of the topic `topic` (DDS-SQL `expression` with %n
+  /// `parameters`; an empty expression passes everything), created once; the participant deletes
+  /// it. Fast DDS evaluates it on the writer side for unicast readers, on the reader side for
+  /// multicast ones, before the listener either way. Throws DdsError.
+  template <class PubSubT>
+  eprosima::fastdds::dds::ContentFilteredTopic* GetFilteredTopic(const std::string& name, const TopicInfo& topic,
+                                                                 const std::string& expression,
+                                                                 const std::vector<std::string>& parameters) {
+    auto* related = GetTopic<PubSubT>(topic.name);
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto* filtered = participant_->create_contentfilteredtopic(name, related, expression, parameters);
+    if (filtered == nullptr) throw DdsError("cannot create the filtered topic " + name + " on " + topic.name);
+    return filtered;
+  }
+
+  /// The QoS of a topic kind's writers and readers, from its profile. A reader's multicast
+  /// locator with port 0 gets this domain's user multicast port. Throws DdsError.
+  eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind) const;
+  eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind) const;
+
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   int domain_id() const { return domain_id_; }
@@ -80,6 +102,7 @@ class Participant {
   void Destroy();
 
   int domain_id_;
+  const Profiles& profiles_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -93,7 +116,7 @@ class Writer {
  public:
   Writer(Participant& participant, const TopicInfo& topic) : participant_(participant), name_(topic.name) {
     writer_ = participant.publisher()->create_datawriter(participant.GetTopic<PubSubT>(topic.name),
-                                                         WriterQos(topic.qos));
+                                                         participant.WriterQos(topic.qos));
     if (writer_ == nullptr) throw DdsError(std::string("cannot create a writer on ") + topic.name);
   }
   ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
@@ -156,10 +179,16 @@ class Reader {
 
   Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample,
          Delivery delivery = Delivery::kEvery)
+      : Reader(participant, topic, participant.GetTopic<PubSubT>(topic.name), std::move(validate), std::move(on_sample),
+               delivery) {}
+
+  /// A reader on `description` (the topic, or a filtered view of it: GetFilteredTopic) with the
+  /// QoS of `topic`.
+  Reader(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::TopicDescription* description,
+         Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
       : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample), delivery) {
-    reader_ = participant.subscriber()->create_datareader(participant.GetTopic<PubSubT>(topic.name),
-                                                          ReaderQos(topic.qos), &listener_);
-    if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + topic.name);
+    reader_ = participant.subscriber()->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
+    if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + description->get_name());
   }
   ~Reader() {
     reader_->set_listener(nullptr);

@@ -1,9 +1,14 @@
 #include "idl/dds/process.hpp"
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/prctl.h>
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <string>
 #include <stdexcept>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -43,6 +48,27 @@ void InitLogging(const std::string& name, const std::string& level) {
 std::uint64_t MonotonicNs() {
   return static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+
+bool SetRealtimePriority(int priority, const char* what) {
+  static const bool enabled = [] {
+    const char* env = std::getenv("FLEET_RT_PRIORITY");
+    return env == nullptr || std::string(env) != "0";
+  }();
+  if (!enabled) return false;
+  sched_param param{};
+  param.sched_priority = priority;
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (error != 0) {
+    static std::atomic<bool> warned{false};
+    if (!warned.exchange(true)) {
+      spdlog::info("{}: cannot run at realtime priority {} ({}); latencies will suffer on a loaded host", what,
+                   priority, std::strerror(error));
+    }
+    return false;
+  }
+  spdlog::debug("{}: SCHED_FIFO priority {}", what, priority);
+  return true;
 }
 
 }  // namespace fleet::dds_edge

@@ -22,4 +22,17 @@ void InitLogging(const std::string& name, const std::string& level);
 /// hardware: a synchronised clock) can measure its age.
 std::uint64_t MonotonicNs();
 
+/// Realtime thread priorities (SCHED_FIFO, 1 = lowest … 99): on a loaded 2-core host a woken
+/// thread under the default policy waited milliseconds for a core behind compilers and the
+/// other vehicles (coordination latency p99 1–4.6 ms; README, "Tests and benchmarks").
+/// kTickPriority: a vehicle's tick handler in realtime; kRadioPriority: its radio's listener,
+/// above the tick handler so that a neighbour's message is filed while the vehicle computes.
+inline constexpr int kTickPriority = 10;
+inline constexpr int kRadioPriority = 20;
+
+/// Puts the calling thread on SCHED_FIFO at `priority`; false (and one log line per process at
+/// info) without the privilege (CAP_SYS_NICE or an rtprio limit), which changes nothing else.
+/// FLEET_RT_PRIORITY=0 turns it off.
+bool SetRealtimePriority(int priority, const char* what);
+
 }  // namespace fleet::dds_edge

@@ -1,17 +1,15 @@
 #pragma once
-/// Topic names and their QoS, in one place.
+/// Topic names and the kind of QoS each takes, in one place. The QoS of each kind is the
+/// data_writer / data_reader profile of that name in config/dds/fleet.xml (profiles.hpp).
 
 #include <string>
-
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 namespace fleet::dds_edge {
 
 /// How a topic's samples travel.
 enum class QosKind {
   kPlan,          ///< RELIABLE + TRANSIENT_LOCAL, last sample per key: late joiners get their plan
-  kLockstep,      ///< RELIABLE + TRANSIENT_LOCAL, data-sharing on (a lost tick stalls lockstep)
+  kLockstep,      ///< RELIABLE + TRANSIENT_LOCAL (a lost tick stalls lockstep); data-sharing off but in the set "shm"
   kCoordination,  ///< BEST_EFFORT: the lossy vehicle-to-vehicle network
   kRecord,        ///< RELIABLE, KEEP_ALL, blocking writer: the recorder loses nothing
   kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands
@@ -31,8 +29,5 @@ inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kRecord};
 inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
 inline constexpr TopicInfo kObstacleTopic{"fleet/obstacle", QosKind::kLockstep};
 inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};
-
-eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind);
-eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind);
 
 }  // namespace fleet::dds_edge

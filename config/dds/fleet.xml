@@ -1,0 +1,218 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Fast DDS 2.9 profiles of the fleet stack: transports, discovery and QoS. Every process loads
+  this file when it makes its participant (idl/dds/profiles.hpp says where it looks:
+  $FLEET_DDS_PROFILES_FILE, else build/config/dds/fleet.xml, which CMake links to this folder).
+  Edit it, or point FLEET_DDS_PROFILES_FILE at a copy, to change transports and QoS without
+  recompiling.
+
+  Profile names:
+    participant         every process's participant
+    radio               a vehicle's radio participant (fault commands, fleet/coordination);
+                        always UDP: a neighbour killed mid-send must not stall it
+    plan lockstep coordination record command
+                        one data_writer and one data_reader profile per topic kind
+                        (idl/dds/topics.hpp says which topic is which kind)
+  A profile set NAME (FLEET_DDS_PROFILE=NAME, the dds-profile option of run_mission.sh) overrides any of
+  these with a profile named NAME.<role>; what it does not override is the default below.
+  The default set is UDPv4 only with data-sharing off everywhere: lockstep runs are
+  byte-for-byte reproducible, and a process killed inside a shared-memory critical section
+  cannot stall the others (README, "Flying a mission").
+
+  Resource limits: KEEP_LAST topics keep `depth` samples for up to 300 keys (vehicles,
+  obstacles); the recorded topics keep everything a slow recorder falls behind by.
+  A multicast locator with port 0 gets the domain's user multicast port (7401 + 250 domain).
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>fleet_udp</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- ===== participants ===== -->
+    <participant profile_name="participant">
+      <rtps>
+        <userTransports><transport_id>fleet_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <participant profile_name="radio">
+      <rtps>
+        <userTransports><transport_id>fleet_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- ===== plan: RELIABLE + TRANSIENT_LOCAL, the last plan per vehicle (late joiners) ===== -->
+    <data_writer profile_name="plan">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>300</max_samples><max_instances>300</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="plan">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos><max_samples>300</max_samples><max_instances>300</max_instances><max_samples_per_instance>1</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== lockstep: sim ticks, vehicle commands, obstacles. RELIABLE (a lost tick stalls
+         lockstep), TRANSIENT_LOCAL (with data-sharing the first sample written right after
+         matching was once lost with VOLATILE), 16 samples per key, a writer blocks up to 5 s
+         rather than lose a sample ===== -->
+    <data_writer profile_name="lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec><nanosec>0</nanosec></max_blocking_time></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== coordination: the lossy vehicle-to-vehicle network (BEST_EFFORT). The readers
+         listen on one multicast group, so a vehicle sends each state once, not once per
+         neighbour (the reader then filters by neighbour itself: Fast DDS filters on the writer
+         side only for unicast readers). Remove the multicastLocatorList for unicast with
+         writer-side filtering. ===== -->
+    <data_writer profile_name="coordination">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="coordination">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <multicastLocatorList>
+        <locator><udpv4><address>239.255.0.2</address><port>0</port></udpv4></locator>
+      </multicastLocatorList>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== record: truth, status, events. RELIABLE, KEEP_ALL: the recorder loses nothing;
+         limits, not allocations (max_samples covers max_instances x per instance) ===== -->
+    <data_writer profile_name="record">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos><max_samples>10240000</max_samples><max_instances>512</max_instances><max_samples_per_instance>20000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec><nanosec>0</nanosec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="record">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos><max_samples>10240000</max_samples><max_instances>512</max_instances><max_samples_per_instance>20000</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== command: fault commands. RELIABLE + TRANSIENT_LOCAL, KEEP_ALL ===== -->
+    <data_writer profile_name="command">
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="command">
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===== profile set "shm" (FLEET_DDS_PROFILE=shm, or FLEET_TRANSPORT=shm): the built-in
+         transports (shared memory preferred, UDPv4) for every participant but the radio, and
+         data-sharing on the lockstep topics: about 20 % faster lockstep, for runs where no
+         process is killed ===== -->
+    <participant profile_name="shm.participant">
+      <rtps>
+        <useBuiltinTransports>true</useBuiltinTransports>
+      </rtps>
+    </participant>
+    <data_writer profile_name="shm.lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>5</sec><nanosec>0</nanosec></max_blocking_time></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="shm.lockstep">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+        <resourceLimitsQos><max_samples>4800</max_samples><max_instances>300</max_instances><max_samples_per_instance>16</max_samples_per_instance></resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>

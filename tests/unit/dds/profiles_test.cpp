@@ -1,0 +1,210 @@
+// The XML profiles (config/dds/fleet.xml) against the QoS the code set before they existed, and
+// the errors a missing or malformed profile file gives.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <gtest/gtest.h>
+
+#include "idl/dds/participant.hpp"
+#include "idl/dds/profiles.hpp"
+
+namespace fleet::dds_edge {
+namespace {
+
+namespace eds = eprosima::fastdds::dds;
+namespace fs = std::filesystem;
+
+constexpr int kTestDomain = 138;  // unit tests' own id (multi-process tests: 100–140, see tests/multiprocess)
+
+// The QoS the code built before the profiles (topics.cpp until issue 8): an independent
+// statement of the values the default profile set must reproduce exactly.
+template <class Qos>
+void LegacyApply(QosKind kind, Qos& qos) {
+  switch (kind) {
+    case QosKind::kPlan:
+      qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
+      qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 1;
+      break;
+    case QosKind::kLockstep:
+      qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
+      qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 16;
+      break;
+    case QosKind::kCoordination:
+      qos.reliability().kind = eds::BEST_EFFORT_RELIABILITY_QOS;
+      qos.durability().kind = eds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = eds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 16;
+      break;
+    case QosKind::kRecord:
+      qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
+      qos.durability().kind = eds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = eds::KEEP_ALL_HISTORY_QOS;
+      qos.resource_limits().max_instances = 512;
+      qos.resource_limits().max_samples_per_instance = 20000;
+      qos.resource_limits().max_samples = 512 * 20000;
+      break;
+    case QosKind::kCommand:
+      qos.reliability().kind = eds::RELIABLE_RELIABILITY_QOS;
+      qos.durability().kind = eds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = eds::KEEP_ALL_HISTORY_QOS;
+      break;
+  }
+  if (qos.history().kind == eds::KEEP_LAST_HISTORY_QOS) {
+    qos.resource_limits().max_instances = 300;
+    qos.resource_limits().max_samples_per_instance = qos.history().depth;
+    qos.resource_limits().max_samples = 300 * qos.history().depth;
+  }
+  qos.data_sharing().off();
+}
+
+eds::DataWriterQos LegacyWriterQos(QosKind kind) {
+  eds::DataWriterQos qos = eds::DATAWRITER_QOS_DEFAULT;
+  LegacyApply(kind, qos);
+  if (kind == QosKind::kRecord || kind == QosKind::kLockstep) {
+    qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(5, 0);
+  }
+  return qos;
+}
+
+eds::DataReaderQos LegacyReaderQos(QosKind kind) {
+  eds::DataReaderQos qos = eds::DATAREADER_QOS_DEFAULT;
+  LegacyApply(kind, qos);
+  return qos;
+}
+
+constexpr QosKind kKinds[] = {QosKind::kPlan, QosKind::kLockstep, QosKind::kCoordination, QosKind::kRecord,
+                              QosKind::kCommand};
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const fs::path path = fs::temp_directory_path() / ("fleet_profiles_test_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string ErrorOf(const ProfileSource& source) {
+  try {
+    Profiles profiles(source);
+  } catch (const DdsError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Profiles, DefaultSetReproducesTheBuiltInQos) {
+  Participant participant(kTestDomain, "profiles_test");
+  for (const QosKind kind : kKinds) {
+    SCOPED_TRACE(ProfileRole(kind));
+    EXPECT_TRUE(participant.WriterQos(kind) == LegacyWriterQos(kind));
+    eds::DataReaderQos reader = participant.ReaderQos(kind);
+    if (kind == QosKind::kCoordination) {
+      // The one addition: the coordination readers share a multicast group (send once).
+      ASSERT_EQ(reader.endpoint().multicast_locator_list.size(), 1u);
+      const auto& locator = *reader.endpoint().multicast_locator_list.begin();
+      EXPECT_EQ(locator.port, 7400u + 250u * kTestDomain + 1u);
+      EXPECT_TRUE(eprosima::fastrtps::rtps::IPLocator::isMulticast(locator));
+      reader.endpoint().multicast_locator_list.clear();
+    }
+    EXPECT_TRUE(reader == LegacyReaderQos(kind));
+  }
+}
+
+TEST(Profiles, DefaultParticipantIsUdpOnly) {
+  const Profiles& profiles = Profiles::Process();
+  for (const ParticipantRole role : {ParticipantRole::kMain, ParticipantRole::kRadio}) {
+    eds::DomainParticipantQos qos;
+    ASSERT_EQ(eds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+                  profiles.Participant(role), qos), ReturnCode_t::RETCODE_OK);
+    EXPECT_FALSE(qos.transport().use_builtin_transports);
+    ASSERT_EQ(qos.transport().user_transports.size(), 1u);
+    const auto* udp = dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
+        qos.transport().user_transports[0].get());
+    ASSERT_NE(udp, nullptr);
+    EXPECT_TRUE(*udp == eprosima::fastdds::rtps::UDPv4TransportDescriptor());
+    // Everything else as PARTICIPANT_QOS_DEFAULT.
+    eds::DomainParticipantQos legacy = eds::PARTICIPANT_QOS_DEFAULT;
+    legacy.transport() = qos.transport();
+    EXPECT_TRUE(qos == legacy);
+  }
+}
+
+TEST(Profiles, ShmSetOverridesTheMainParticipantAndLockstepOnly) {
+  Profiles profiles(ProfileSource{Profiles::Process().source().file, "shm"});
+  EXPECT_EQ(profiles.Participant(ParticipantRole::kMain), "shm.participant");
+  EXPECT_EQ(profiles.Participant(ParticipantRole::kRadio), "radio");
+  for (const QosKind kind : kKinds) {
+    const std::string expected = kind == QosKind::kLockstep ? "shm.lockstep" : ProfileRole(kind);
+    EXPECT_EQ(profiles.Writer(kind), expected);
+    EXPECT_EQ(profiles.Reader(kind), expected);
+  }
+  Participant participant(kTestDomain, "profiles_test");
+  eds::DataWriterQos writer;
+  ASSERT_EQ(participant.publisher()->get_datawriter_qos_from_profile("shm.lockstep", writer), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(writer.data_sharing().kind(), eds::AUTO);
+  writer.data_sharing().off();
+  EXPECT_TRUE(writer == LegacyWriterQos(QosKind::kLockstep));  // nothing else differs
+  eds::DomainParticipantQos qos;
+  ASSERT_EQ(eds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("shm.participant", qos),
+            ReturnCode_t::RETCODE_OK);
+  EXPECT_TRUE(qos.transport().use_builtin_transports);
+}
+
+TEST(Profiles, MissingFileIsNamed) {
+  const std::string file = "/nonexistent/fleet_profiles.xml";
+  const std::string error = ErrorOf(ProfileSource{file, ""});
+  EXPECT_NE(error.find(file), std::string::npos) << error;
+  EXPECT_NE(error.find("does not exist"), std::string::npos) << error;
+}
+
+TEST(Profiles, MalformedFileIsNamed) {
+  const std::string file = WriteTemp("malformed.xml", "<?xml version=\"1.0\"?>\n<dds><profiles>\n"
+                                                      "  <participant profile_name=\"broken\"><rtps>\n");
+  const std::string error = ErrorOf(ProfileSource{file, ""});
+  std::remove(file.c_str());
+  EXPECT_NE(error.find(file), std::string::npos) << error;
+  EXPECT_NE(error.find("not a valid Fast DDS XML profile file"), std::string::npos) << error;
+}
+
+TEST(Profiles, NotXmlAtAllIsNamed) {
+  const std::string file = WriteTemp("garbage.xml", "transport: shm\nthis is not XML\n");
+  const std::string error = ErrorOf(ProfileSource{file, ""});
+  std::remove(file.c_str());
+  EXPECT_NE(error.find(file), std::string::npos) << error;
+}
+
+TEST(Profiles, UnknownSetIsNamed) {
+  const std::string file = Profiles::Process().source().file;
+  const std::string error = ErrorOf(ProfileSource{file, "nosuchset"});
+  EXPECT_NE(error.find(file), std::string::npos) << error;
+  EXPECT_NE(error.find("'nosuchset'"), std::string::npos) << error;
+}
+
+TEST(Profiles, EnvironmentSelectsFileAndSet) {
+  ::setenv("FLEET_DDS_PROFILES_FILE", "/some/where.xml", 1);
+  ::setenv("FLEET_DDS_PROFILE", "shm", 1);
+  ProfileSource source = ResolveProfileSource();
+  EXPECT_EQ(source.file, "/some/where.xml");
+  EXPECT_EQ(source.set, "shm");
+  ::unsetenv("FLEET_DDS_PROFILE");
+  ::setenv("FLEET_TRANSPORT", "shm", 1);  // the older switch
+  EXPECT_EQ(ResolveProfileSource().set, "shm");
+  ::setenv("FLEET_TRANSPORT", "udp", 1);
+  EXPECT_EQ(ResolveProfileSource().set, "");
+  ::unsetenv("FLEET_TRANSPORT");
+  ::unsetenv("FLEET_DDS_PROFILES_FILE");
+  source = ResolveProfileSource();  // beside the build's bin/ (build/config/dds), or the source tree
+  EXPECT_EQ(fs::path(source.file).filename(), "fleet.xml");
+  EXPECT_TRUE(fs::is_regular_file(source.file));
+}
+
+}  // namespace
+}  // namespace fleet::dds_edge
