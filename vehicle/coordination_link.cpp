@@ -16,6 +16,8 @@ namespace fleet::vehicle {
 
 namespace {
 
+constexpr std::uint64_t kListenWindow = 10;  // mission ticks each side of now (UpdateListening)
+
 std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
   std::vector<std::uint16_t> ids;
   for (const auto& v : mission.vehicles) ids.push_back(v.id);
@@ -38,13 +40,31 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
       publish_event_(std::move(publish_event)),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
-      participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::Transport::kUdp),
+      participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
                                        : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
       fault_reader_(participant_, dds_edge::kFaultTopic, dds_edge::ValidateSample<fleet::FaultCommand>,
                     [this](const fleet::FaultCommand& c) { OnFault(c); }) {
   delivered_.reserve(4 * mission.vehicles.size());
   awaited_.reserve(mission.vehicles.size());
+  listen_.reserve(mission.vehicles.size());
+}
+
+void CoordinationLink::UpdateListening(std::uint64_t m) {
+  if (!radio_->Filters()) return;
+  const NetworkFaultModel& network = receiver_.network();
+  listen_.clear();
+  const std::uint64_t first = m > kListenWindow ? m - kListenWindow : 0;
+  for (const std::uint16_t j : network.vehicle_ids()) {
+    if (j == id_) continue;
+    for (std::uint64_t s = first; s <= m + kListenWindow; ++s) {
+      if (network.LinkUp(j, id_, s)) {
+        listen_.push_back(j);
+        break;
+      }
+    }
+  }
+  radio_->Listen(listen_, listen_.size() + 1 == network.vehicle_ids().size());
 }
 
 void CoordinationLink::OnFault(const fleet::FaultCommand& command) {
@@ -131,6 +151,7 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
     spdlog::info("fault command {} applied from t = {:.2f} s: {}", c.command_id(), at, what);
     publish_event_(std::max(t, at), "fault_applied", what);
   }
+  UpdateListening(m);
   std::sort(delivered_.begin(), delivered_.end(), [](const RadioMessage& a, const RadioMessage& b) {
     return a.tick != b.tick ? a.tick < b.tick : a.sender < b.sender;  // same order every run
   });

@@ -60,10 +60,17 @@ class CoordinationLink {
   /// The radio's one-way delivery latency report.
   std::string LatencyReport();
 
+  /// Realtime clock: the radio's delivery threads may run at realtime priority.
+  void SetRealtime() { radio_->SetRealtime(); }
+
  private:
   void OnFault(const fleet::FaultCommand& command);
   /// Applies one fault command to the model from mission tick m; returns what it did.
   std::string Apply(const fleet::FaultCommand& command, std::uint64_t m);
+  /// Tells a filtering radio the senders whose links into this vehicle are up at some mission
+  /// tick within kListenWindow of m (a margin for neighbours a tick ahead or behind, and for a
+  /// schedule's switch).
+  void UpdateListening(std::uint64_t m);
 
   const mission::Mission& mission_;
   const std::uint16_t id_;
@@ -72,6 +79,7 @@ class CoordinationLink {
   CoordinationReceiver receiver_;
   std::vector<RadioMessage> delivered_;    // this tick's messages (reserved: no allocation per tick)
   std::vector<std::uint16_t> awaited_;
+  std::vector<std::uint16_t> listen_;      // UpdateListening's scratch (reserved)
 
   std::mutex mutex_;  // guards the pending fault commands
   std::vector<fleet::FaultCommand> pending_faults_;

@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "fleet/coordinationTypeObject.h"
 #include "idl/dds/process.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/dds/validate.hpp"
@@ -19,6 +20,18 @@ namespace {
 // out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
 constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
 constexpr std::size_t kMaxLatencySamples = 1 << 20;
+constexpr std::size_t kMaxFilterParameters = 100;  // DDS-SQL parameters %0 … %99
+constexpr const char* kFilterName = "fleet/coordination/neighbours";
+// Never this vehicle's own samples: the reader shares the writer's participant, so Fast DDS
+// would deliver them intra-process, inside the write call (the listener on the sender's thread).
+constexpr const char* kEveryOther = "sender <> %0";
+
+eprosima::fastdds::dds::ContentFilteredTopic* MakeFilter(dds_edge::Participant& participant, std::uint16_t own_id) {
+  // The SQL filter reads the type's TypeObject, registered by the first sample constructed or here.
+  registercoordinationTypes();
+  return participant.GetFilteredTopic<fleet::CoordinationStatePubSubType>(
+      kFilterName, dds_edge::kCoordinationTopic, kEveryOther, {std::to_string(own_id)});
+}
 
 }  // namespace
 
@@ -26,14 +39,52 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
     : mission_(mission),
       id_(own_id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
+      // Every other vehicle until the first Listen narrows it.
+      filter_(MakeFilter(participant, own_id)),
       writer_(participant, dds_edge::kCoordinationTopic),
-      reader_(participant, dds_edge::kCoordinationTopic, dds_edge::ValidateSample<fleet::CoordinationState>,
+      reader_(participant, dds_edge::kCoordinationTopic, filter_, dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
   inbox_.reserve(4 * mission.vehicles.size());
+  listening_.reserve(mission.vehicles.size());
+  filter_parameters_.reserve(mission.vehicles.size());
+}
+
+void DdsRadio::Listen(const std::vector<std::uint16_t>& senders, bool all) {
+  if (all == listening_all_ && (all || senders == listening_)) return;
+  std::string expression;
+  filter_parameters_.clear();
+  if (all || senders.size() >= kMaxFilterParameters) {
+    expression = kEveryOther;
+    filter_parameters_.push_back(std::to_string(id_));
+  } else if (senders.empty()) {
+    expression = "sender = %0 AND sender <> %0";  // nobody
+    filter_parameters_.push_back(std::to_string(id_));
+  } else {
+    for (std::size_t i = 0; i < senders.size(); ++i) {
+      expression += (i == 0 ? "sender = %" : " OR sender = %") + std::to_string(i);
+      filter_parameters_.push_back(std::to_string(senders[i]));
+    }
+  }
+  if (filter_->set_filter_expression(expression, filter_parameters_) != ReturnCode_t::RETCODE_OK) {
+    spdlog::warn("{}: cannot set the filter '{}'; receiving as before", kFilterName, expression);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);  // LatencyReport reads them
+  listening_all_ = all;
+  listening_.assign(senders.begin(), senders.end());
+  spdlog::debug("coordination: receiving {} ({})", all ? "every other vehicle" : std::to_string(senders.size()) + " neighbour(s)", expression);
 }
 
 void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
-  if (message.sender() == id_) return;  // our own sample
+  const std::uint64_t arrived_ns = dds_edge::MonotonicNs();  // first: the figure is the network's, not ours
+  if (message.sender() == id_) return;  // our own sample (the filter keeps them out)
+  if (realtime_.load(std::memory_order_relaxed)) {
+    thread_local bool raised = false;  // per delivery thread (one per locator)
+    if (!raised) {
+      raised = true;
+      dds_edge::SetRealtimePriority(dds_edge::kRadioPriority, "coordination radio listener");
+    }
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   if (mission_.FindVehicle(message.sender()) == nullptr) {
     if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
@@ -41,7 +92,7 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
   }
   inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
   if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
-    latencies_us_.push_back(static_cast<double>(dds_edge::MonotonicNs() - message.sent_ns()) * 1e-3);
+    latencies_us_.push_back(static_cast<double>(arrived_ns - message.sent_ns()) * 1e-3);
   }
   auto& newest = newest_tick_[message.sender()];
   newest = std::max(newest, message.tick());
@@ -58,8 +109,13 @@ void DdsRadio::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleComm
   const std::int64_t m = static_cast<std::int64_t>(k) - start_tick_;
   message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, m)) * mission_.simulation.dt_ctrl);
   message.gamma_dot_d(1.0);
-  message.sent_ns(dds_edge::MonotonicNs());
+  const std::uint64_t sent_ns = dds_edge::MonotonicNs();
+  message.sent_ns(sent_ns);
   writer_.Write(message);
+  // What the write call itself costs (serialisation, the send): part of every latency figure.
+  const std::uint64_t written_ns = dds_edge::MonotonicNs();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (write_us_.size() < kMaxLatencySamples) write_us_.push_back(static_cast<double>(written_ns - sent_ns) * 1e-3);
 }
 
 void DdsRadio::Receive(std::uint64_t k, double t, const fleet::SimTick&, const std::vector<std::uint16_t>& awaited,
@@ -87,12 +143,21 @@ void DdsRadio::Receive(std::uint64_t k, double t, const fleet::SimTick&, const s
 std::string DdsRadio::LatencyReport() {
   std::lock_guard<std::mutex> lock(mutex_);
   if (latencies_us_.empty()) return "no messages";
-  std::vector<double> sorted = latencies_us_;
-  std::sort(sorted.begin(), sorted.end());
-  const auto at = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+  const auto quantiles = [](std::vector<double> sorted, std::ostringstream& out) {
+    std::sort(sorted.begin(), sorted.end());
+    const auto at = [&](double q) { return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+    out << "p50 = " << at(0.5) << " us, p99 = " << at(0.99) << " us";
+  };
   std::ostringstream out;
   out.precision(1);
-  out << std::fixed << "n = " << sorted.size() << ", p50 = " << at(0.5) << " us, p99 = " << at(0.99) << " us";
+  out << std::fixed << "n = " << latencies_us_.size() << ", ";
+  quantiles(latencies_us_, out);
+  if (!write_us_.empty()) {
+    out << " (the sender's write call: ";
+    quantiles(write_us_, out);
+    out << ")";
+  }
+  out << "; receiving from " << (listening_all_ ? "every vehicle" : std::to_string(listening_.size()) + " vehicle(s)");
   return out.str();
 }
 

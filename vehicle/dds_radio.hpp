@@ -1,6 +1,16 @@
 #pragma once
 /// The DDS radio (realtime, hardware): peer to peer on fleet/coordination. See radio.hpp.
+///
+/// Sent once: the coordination readers' profile (config/dds/fleet.xml) puts them on one multicast
+/// group, so a state goes out in one datagram whatever the number of neighbours. Received from
+/// neighbours only: the reader sits on a content filter on `sender` that Listen updates when the
+/// topology changes (every other vehicle when all are linked). Fast DDS evaluates the
+/// filter on the reader side for a multicast reader, before the listener (a non-neighbour's
+/// message wakes no listener), and on the writer side for a unicast one (nothing sent).
+/// Latency: the listener stamps the arrival first thing; in realtime its thread runs at
+/// dds_edge::kRadioPriority, above the vehicle's own tick handler.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
@@ -28,6 +38,9 @@ class DdsRadio final : public Radio {
                std::vector<RadioMessage>& out) override;
   bool Waits(bool lockstep) const override { return lockstep; }
   std::string LatencyReport() override;
+  bool Filters() const override { return true; }
+  void Listen(const std::vector<std::uint16_t>& senders, bool all) override;
+  void SetRealtime() override { realtime_.store(true); }
 
  private:
   void OnCoordination(const fleet::CoordinationState& message);
@@ -41,8 +54,17 @@ class DdsRadio final : public Radio {
   std::vector<RadioMessage> inbox_;
   std::map<std::uint16_t, std::uint64_t> newest_tick_;  // newest tick received per sender
   std::vector<double> latencies_us_;                    // bounded
+  std::vector<double> write_us_;                        // this vehicle's write calls, bounded
   std::uint64_t late_messages_ = 0;                     // awaited messages the real network lost
   std::uint64_t unknown_senders_ = 0;                   // messages from ids the mission does not name
+  std::atomic<bool> realtime_{false};
+
+  // The filter's current senders (Listen, on the tick thread).
+  bool listening_all_ = true;
+  std::vector<std::uint16_t> listening_;
+  std::vector<std::string> filter_parameters_;
+
+  eprosima::fastdds::dds::ContentFilteredTopic* filter_;  // owned by the participant
 
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;

@@ -44,6 +44,20 @@ class Radio {
 
   /// "n = …, p50 = … µs, p99 = … µs" of the one-way delivery latency, or why there is none.
   virtual std::string LatencyReport() = 0;
+
+  /// Whether the radio can stop receiving vehicles that are not neighbours (Listen).
+  virtual bool Filters() const { return false; }
+
+  /// The senders whose messages this vehicle may use in the ticks around now (every link into
+  /// it that the fault model has up: only those can be delivered); `all`: every other vehicle.
+  /// A radio that Filters() stops receiving the others; the fault model still decides delivery.
+  virtual void Listen(const std::vector<std::uint16_t>& senders, bool all) {
+    (void)senders;
+    (void)all;
+  }
+
+  /// Realtime clock: the radio's delivery threads may run at realtime priority.
+  virtual void SetRealtime() {}
 };
 
 }  // namespace fleet::vehicle

@@ -93,6 +93,14 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
   std::lock_guard<std::mutex> lock(guidance_mutex_);
   if (finished_.load()) return;
   ticking_.store(true);
+  if (!tick.lockstep() && !realtime_priority_) {
+    // Realtime: this thread, and the radio's listener above it, before compilers and the
+    // other vehicles on a loaded host (dds_edge::SetRealtimePriority). Lockstep never waits on
+    // the wall clock and keeps the default policy.
+    realtime_priority_ = true;
+    dds_edge::SetRealtimePriority(dds_edge::kTickPriority, "vehicle tick handler");
+    if (coordination_) coordination_->SetRealtime();
+  }
   int exit_code = 0;
   if (!Step(tick, exit_code)) {
     exit_code_.store(exit_code);

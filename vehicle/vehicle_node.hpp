@@ -70,6 +70,7 @@ class VehicleNode {
   bool warned_no_trajectory_ = false;
   bool warned_no_state_ = false;
   bool overrun_ = false;              // realtime: the tick being handled is older than the budget
+  bool realtime_priority_ = false;    // realtime: the tick thread's priority was set
   std::optional<double> stall_at_;    // test fault: sleep once at this simulation time
   double stall_for_ = 0.0;
   std::uint32_t plan_id_ = 0;
