@@ -6,11 +6,17 @@
 # Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
+#                               [--dds-profile NAME] [--discovery-server]
 # --radio: how coordination messages travel (default: world in lockstep, with the simulator's
 # ticks; dds in realtime, peer to peer). --stall ID AT SECONDS (a test fault): vehicle ID's tick
 # handler sleeps SECONDS at simulation time AT, as on an overloaded machine.
 # --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
 # planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
+# --dds-profile NAME: the Fast DDS profile set of config/dds/fleet.xml every process uses (sets
+# FLEET_DDS_PROFILE; e.g. shm); FLEET_DDS_PROFILES_FILE names another profile file.
+# --discovery-server: discovery through a Fast DDS Discovery Server (fast-discovery-server, the
+# program behind `fastdds discovery`) on 127.0.0.1, UDP port $FLEET_DISCOVERY_PORT or
+# 5100 + domain; every process is its client (ROS_DISCOVERY_SERVER). Stopped with the rest.
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
 #       3 completed, but a vehicle was lost; 130 interrupted.
 # Ctrl-C or SIGTERM stops every process this script started. RUNDIR/pids.txt lists them.
@@ -20,11 +26,11 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
 PYTHON=/usr/bin/python3
 
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
 MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
-GROUND_NS="" VEHICLE_NS=""
+GROUND_NS="" VEHICLE_NS="" DISCOVERY_SERVER=0
 while (($#)); do
   case "$1" in
     --out) OUT="${2:-}"; shift 2 ;;
@@ -38,6 +44,8 @@ while (($#)); do
     --wall-timeout) WALL_TIMEOUT="${2:-}"; shift 2 ;;
     --ground-netns) GROUND_NS="${2:-}"; shift 2 ;;
     --vehicle-netns) VEHICLE_NS="${2:-}"; shift 2 ;;
+    --dds-profile) [ -n "${2:-}" ] || die "--dds-profile needs a profile set name"; export FLEET_DDS_PROFILE="$2"; shift 2 ;;
+    --discovery-server) DISCOVERY_SERVER=1; shift ;;
     -h|--help) usage ;;
     -*) echo "run_mission: unknown option $1" >&2; usage ;;
     *) [ -z "$MISSION" ] || die "one mission file only (got $MISSION and $1)"; MISSION="$1"; shift ;;
@@ -57,7 +65,7 @@ IDS="$("$BIN/fleet_planner" --mission "$MISSION" --list-vehicles --log-level err
 mkdir -p "$OUT/logs" || die "cannot create $OUT"
 rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/pids.txt
 
-PIDS=()
+PIDS=() DS_PID=""
 start() {  # start NAME COMMAND... : a child process with its log in RUNDIR/logs/NAME.log
   local name="$1"; shift
   "$@" --log-level "$LOG_LEVEL" >"$OUT/logs/$name.log" 2>&1 &
@@ -75,10 +83,38 @@ stop_all() {  # TERM every child still running, KILL after 5 s
   done
   PIDS=()
 }
-trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; exit 130' INT TERM
-trap 'stop_all' EXIT
+stop_discovery_server() {  # its own process group (setsid): TERM the group, KILL after 5 s
+  [ -n "$DS_PID" ] || return 0
+  local deadline=$((SECONDS + 5))
+  kill -TERM -- "-$DS_PID" 2>/dev/null
+  while kill -0 -- "-$DS_PID" 2>/dev/null && ((SECONDS < deadline)); do sleep 0.1; done
+  kill -KILL -- "-$DS_PID" 2>/dev/null
+  wait "$DS_PID" 2>/dev/null
+  DS_PID=""
+}
+trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; stop_discovery_server; exit 130' INT TERM
+trap 'stop_all; stop_discovery_server' EXIT
 
-echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))"
+echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))${FLEET_DDS_PROFILE:+, DDS profile set $FLEET_DDS_PROFILE}"
+if ((DISCOVERY_SERVER)); then
+  DS_PORT="${FLEET_DISCOVERY_PORT:-$((5100 + DOMAIN))}"
+  DS_EXE="$(command -v fast-discovery-server || true)"
+  [ -n "$DS_EXE" ] || die "--discovery-server: fast-discovery-server (Debian fastdds-tools) is not installed"
+  # setsid: its own process group, so stopping it stops everything it started; pdeathsig: it
+  # also stops when this script dies, even by SIGKILL.
+  [ -z "$GROUND_NS$VEHICLE_NS" ] || die "--discovery-server with network namespaces is not supported (it listens on 127.0.0.1)"
+  setsid setpriv --pdeathsig TERM "$DS_EXE" -i 0 -l 127.0.0.1 -p "$DS_PORT" \
+    >"$OUT/logs/discovery_server.log" 2>&1 &
+  DS_PID=$!
+  echo "discovery_server $DS_PID" >>"$OUT/pids.txt"
+  for _ in $(seq 1 100); do
+    grep -q "Server is running" "$OUT/logs/discovery_server.log" 2>/dev/null && break
+    kill -0 "$DS_PID" 2>/dev/null || die "the discovery server failed: $(tail -n 5 "$OUT/logs/discovery_server.log")"
+    sleep 0.05
+  done
+  export ROS_DISCOVERY_SERVER="127.0.0.1:$DS_PORT"
+  echo "  discovery server on 127.0.0.1:$DS_PORT (pid $DS_PID)"
+fi
 # `ip netns exec` execs the program, so the pid stays the program's (a child of this script).
 GROUND=() VEHICLE_PREFIX=()
 [ -z "$GROUND_NS" ] || GROUND=(ip netns exec "$GROUND_NS")
@@ -142,6 +178,7 @@ while alive "$RECORDER_PID" && ((SECONDS < deadline)); do sleep 0.2; done
 alive "$RECORDER_PID" && kill -TERM "$RECORDER_PID" 2>/dev/null
 wait "$RECORDER_PID" 2>/dev/null
 stop_all
+stop_discovery_server
 
 if grep -qE "\] \[error\]" "$OUT"/logs/*.log 2>/dev/null; then
   echo "run_mission: errors logged:"

@@ -31,11 +31,11 @@ OFFSET_DELAY_MIN_S = 0.03     # Fig. 5: the offset vehicle makes everybody arriv
 OFFSET_SLOWDOWN_MIN = 0.02    # ... and every target slows down more than in the control
 
 
-def fly(args, mission, name, expect_rc=(0,), on_running=None):
+def fly(args, mission, name, expect_rc=(0,), on_running=None, extra=()):
     out = os.path.join(args.work, name)
     shutil.rmtree(out, ignore_errors=True)  # no stale states.csv / pids.txt from an earlier run
     cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
-           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S)]
+           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S), *extra]
     print("+", " ".join(cmd), flush=True)
     proc = subprocess.Popen(cmd)
     try:
@@ -418,6 +418,47 @@ def case_kill_vehicle(args):
     check_coordinated(summary)
 
 
+def pid_alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def case_discovery_server(args):
+    """run_mission.sh --discovery-server: every process a client of a Fast DDS Discovery Server
+    the script starts; the mission flies as with simple discovery (byte-identical states.csv,
+    lockstep) and the server is gone at the end."""
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    out, summary = fly(args, mission, "discovery_server", extra=["--discovery-server"])
+    check_flew_well(summary, vehicles=3)
+    with open(os.path.join(out, "logs", "discovery_server.log")) as f:
+        check("Server is running" in f.read(), "the discovery server log does not say it ran")
+    with open(os.path.join(out, "pids.txt")) as f:
+        pids = dict(line.split() for line in f if line.strip())
+    check("discovery_server" in pids, "pids.txt names no discovery server")
+    check(not pid_alive(int(pids["discovery_server"])), "the discovery server still runs after the mission")
+    reference, _ = fly(args, mission, "discovery_server_simple")
+    check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(reference, "states.csv"), shallow=False),
+          "states.csv differs between the Discovery Server and simple discovery")
+    print("flew through the discovery server, which stopped with the run; states.csv as with simple discovery")
+
+
+def case_shm_profile(args):
+    """run_mission.sh --dds-profile shm (shared memory and data-sharing on the lockstep topics):
+    the mission flies, byte-identical to the default UDP profile (lockstep)."""
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    out, summary = fly(args, mission, "shm_profile", extra=["--dds-profile", "shm"])
+    check_flew_well(summary, vehicles=3)
+    reference, _ = fly(args, mission, "shm_profile_udp")
+    check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(reference, "states.csv"), shallow=False),
+          "states.csv differs between the shm and the default profile")
+    print("shm profile: flew, states.csv byte-identical to the default (UDP) profile")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
@@ -442,6 +483,10 @@ def main():
         print("states.csv byte-identical across two runs")
     elif args.case == "kill_vehicle":
         case_kill_vehicle(args)
+    elif args.case == "discovery_server":
+        case_discovery_server(args)
+    elif args.case == "shm_profile":
+        case_shm_profile(args)
     elif args.case == "table1":
         case_table1(args)
     elif args.case == "fig5":
