@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|latency|planner|min_distance|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|latency|discovery|planner|min_distance|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -17,6 +17,10 @@ if [[ "$what" == all || "$what" == latency ]]; then
   out="$(mktemp -d)"
   scripts/run_mission.sh config/given_plan_three.yaml --out "$out" --realtime --no-plot --domain 231 >/dev/null || true
   grep -h "coordination latency" "$out"/logs/vehicle*.log | sed 's/.*\] \[\(vehicle[0-9]*\)\] \[info\] /  \1: /'
+fi
+if [[ "$what" == all || "$what" == discovery ]]; then
+  echo "== discovery time: launch to run_start, simple discovery vs Discovery Server (tests/bench/discovery_time.py)"
+  /usr/bin/python3 tests/bench/discovery_time.py --vehicles 10,25,50 --repeat 3
 fi
 if [[ "$what" == all || "$what" == planner ]] && [ -x build/bench/planner_bench ]; then
   echo "== planner solve times and success rates (tests/bench/planner_bench.cpp)"
