@@ -32,7 +32,7 @@ using Clock = std::chrono::steady_clock;
 using dds_edge::ToIdl;
 
 constexpr auto kPollPeriod = std::chrono::milliseconds(20);
-// Lockstep ticks and commands are best effort (topics.cpp): an unanswered tick is written again
+// Lockstep ticks and commands are best effort (config/dds/fleet.xml): an unanswered tick is written again
 // after this long; a vehicle answers a repeated tick with the command it already computed, so a
 // lost packet costs this much wall time and changes nothing in the run.
 constexpr auto kResendAfter = std::chrono::milliseconds(50);

@@ -68,6 +68,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                     [this](const fleet::Event& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       event_queue_.push_back(m);
+                      if (m.source() == "sim" && m.event() == "run_start") run_started_ = true;
                       if (m.source() == "sim" && m.event() == "run_end") {
                         run_end_ = m.t();
                         run_completed_ = m.detail() == "completed";
@@ -152,6 +153,10 @@ void RecorderNode::Drain() {
     }
   }
   for (const fleet::Event& e : events) {
+    if (e.source() == "recorder" && e.event() == "recorder_ready") {
+      if (ready_logged_) continue;  // repeated until the run starts
+      ready_logged_ = true;
+    }
     WriteEvent(e.t(), e.source().to_string(), e.event().to_string(), e.detail().to_string());
     if (e.event() == "vehicle_lost") {
       if (const auto id = LostVehicleId(e.detail().to_string())) summary_.AddLost(*id, e.t());
@@ -173,13 +178,18 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
-    if (!announced_ready_ && plan_ids_.size() == mission_.vehicles.size()) {
+    bool started = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      started = run_started_;
+    }
+    if (!started && plan_ids_.size() == mission_.vehicles.size()) {
       fleet::Event ready;
       ready.t(-1.0);
       ready.source("recorder");
       ready.event("recorder_ready");
       ready.detail("holds the plans of " + std::to_string(plan_ids_.size()) + " vehicle(s)");
-      announced_ready_ = event_writer_.Write(ready);
+      event_writer_.Write(ready);
     }
     const auto now = Clock::now();
     if (now >= next_flush) {

@@ -62,7 +62,10 @@ class RecorderNode {
   std::optional<double> run_end_;
   bool run_completed_ = false;
 
-  bool announced_ready_ = false;  // "recorder_ready" published: it holds every vehicle's plan
+  // "recorder_ready" (it holds every vehicle's plan) is repeated until the simulator's run_start:
+  // the event topic is VOLATILE, so a copy written before the simulator's reader matched is lost.
+  bool run_started_ = false;
+  bool ready_logged_ = false;  // events.csv gets the first copy only
 
   dds_edge::Participant participant_;
   // The simulator starts the clock only after this recorder says it holds every plan: a run

@@ -52,6 +52,7 @@ def main():
     parser.add_argument("--duration", type=float, default=20.0)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--work", default=None)
+    parser.add_argument("--domain-base", type=int, default=60, help="DDS domain = base + N %% 30 (tests use 100-140)")
     parser.add_argument("--coordination", choices=["on", "off"], default="off",
                         help="time coordination (Eq. 24) and its vehicle-to-vehicle traffic")
     args = parser.parse_args()
@@ -67,7 +68,7 @@ def main():
         for r in range(args.repeat):
             out = os.path.join(directory, f"run{r}")
             rc = subprocess.run([os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
-                                 "--domain", str(200 + n % 30), "--log-level", "warn"],
+                                 "--domain", str(args.domain_base + n % 30), "--log-level", "warn"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
             stats_path = os.path.join(out, "sim_stats.json")
             if rc != 0 or not os.path.exists(stats_path):
