@@ -131,9 +131,10 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
     // The tick k − 1 messages of the live neighbours that had set off and whose link delivers.
     const double t_sent = static_cast<double>(k - 1) * mission_.simulation.dt_ctrl;
     for (const std::uint16_t j : live) {
-      const mission::VehicleSpec* spec = mission_.FindVehicle(j);
-      if (j == id_ || spec == nullptr || !receiver_.Delivers(j, m - 1)) continue;
-      if (HasSetOff(t_sent, mission_.simulation.start_time, spec->start_delay)) awaited_.push_back(j);
+      const int index = receiver_.network().IndexOf(j);  // the network lists the mission's vehicles in order
+      if (j == id_ || index < 0 || !receiver_.Delivers(j, m - 1)) continue;
+      const double start_delay = mission_.vehicles[static_cast<std::size_t>(index)].start_delay;
+      if (HasSetOff(t_sent, mission_.simulation.start_time, start_delay)) awaited_.push_back(j);
     }
   }
   delivered_.clear();

@@ -167,7 +167,8 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     return false;
   }
   const auto& live = tick.live();
-  if (std::find(live.begin(), live.end(), id_) == live.end()) {
+  const std::optional<std::size_t> slot = OwnSlot(tick);
+  if (!slot) {
     spdlog::error("the simulator declared vehicle {} lost at t = {:.2f} s; stopping", id_, t);
     exit_code = 2;
     return false;
@@ -184,13 +185,12 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   input.t = t;
   input.mission_start = tick.mission_start();
   const auto& states = tick.states();
-  const auto it = std::find_if(states.begin(), states.end(),
-                               [&](const fleet::MeasuredState& s) { return s.vehicle_id() == id_; });
   VehicleState state;
-  if (it != states.end()) {
-    state = ToCore(*it);
+  if (*slot < states.size() && states[*slot].vehicle_id() == id_) {  // live and states: one entry per live vehicle
+    const fleet::MeasuredState& own = states[*slot];
+    state = ToCore(own);
     input.state = &state;
-    input.state_age = std::max(0.0, t - it->t_measured());
+    input.state_age = std::max(0.0, t - own.t_measured());
   }
   const bool started = core_.Started(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
@@ -214,6 +214,17 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   answered_tick_ = tick.tick();
   command_writer_.Write(command_);
   return true;
+}
+
+std::optional<std::size_t> VehicleNode::OwnSlot(const fleet::SimTick& tick) {
+  // The simulator lists the live vehicles in mission order: this vehicle's position changes only
+  // when another is lost, so the remembered one is checked first (O(1)) and searched only then.
+  const auto& live = tick.live();
+  if (own_slot_ < live.size() && live[own_slot_] == id_) return own_slot_;
+  const auto it = std::find(live.begin(), live.end(), id_);
+  if (it == live.end()) return std::nullopt;
+  own_slot_ = static_cast<std::size_t>(it - live.begin());
+  return own_slot_;
 }
 
 void VehicleNode::AnswerFinalTick(const fleet::SimTick& tick) {

@@ -48,6 +48,8 @@ class VehicleNode {
   void ApplyPendingTrajectory(double t);
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
+  /// This vehicle's position in the tick's live list (and states), or nullopt when it is not live.
+  std::optional<std::size_t> OwnSlot(const fleet::SimTick& tick);
   /// The final tick is answered (with its tick number) so the simulator knows it arrived.
   void AnswerFinalTick(const fleet::SimTick& tick);
   /// The guidance record sent with every command (the simulator forwards it to the recorder);
@@ -82,6 +84,7 @@ class VehicleNode {
   // simulator repeats that tick (the lockstep topics are best effort: the first copy was lost).
   fleet::VehicleCommand command_;
   std::optional<std::uint64_t> answered_tick_;
+  std::size_t own_slot_ = 0;  // this vehicle's position in the last tick's live list
 
   // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
   std::mutex mutex_;

@@ -23,6 +23,7 @@ CoordinationReceiver::CoordinationReceiver(const NetworkSpec& network, const std
                   compensation) {
   used_ids_.reserve(vehicle_ids.size());
   used_gammas_.reserve(vehicle_ids.size());
+  live_mask_.assign(vehicle_ids.size(), 0);
 }
 
 bool CoordinationReceiver::Offer(std::uint16_t from, double gamma, double gamma_dot, std::uint64_t s) {
@@ -34,11 +35,19 @@ GammaSpan CoordinationReceiver::Usable(std::uint64_t m, const std::vector<std::u
   const GammaSpan fresh = neighbours_.Fresh(m);
   used_ids_.clear();
   used_gammas_.clear();
+  // Membership by a mask over the mission's vehicles: O(N) per tick, not a scan per neighbour.
+  for (const std::uint16_t j : live) {
+    if (const int index = network_.IndexOf(j); index >= 0) live_mask_[static_cast<std::size_t>(index)] = 1;
+  }
   for (std::size_t i = 0; i < fresh.size(); ++i) {
     const std::uint16_t j = neighbours_.fresh_ids()[i];
-    if (std::find(live.begin(), live.end(), j) == live.end()) continue;  // lost: out of the sum at once
+    const int index = network_.IndexOf(j);
+    if (index < 0 || live_mask_[static_cast<std::size_t>(index)] == 0) continue;  // lost: out of the sum at once
     used_ids_.push_back(j);
     used_gammas_.push_back(fresh[i]);
+  }
+  for (const std::uint16_t j : live) {
+    if (const int index = network_.IndexOf(j); index >= 0) live_mask_[static_cast<std::size_t>(index)] = 0;
   }
   return GammaSpan(used_gammas_);
 }

@@ -54,6 +54,7 @@ class CoordinationReceiver {
   NeighbourTable neighbours_;
   std::vector<std::uint16_t> used_ids_;
   std::vector<double> used_gammas_;
+  std::vector<char> live_mask_;  // by mission index, set for the duration of Usable()
 };
 
 }  // namespace fleet::vehicle

@@ -40,18 +40,12 @@ NeighbourTable::NeighbourTable(std::vector<std::uint16_t> sender_ids, double dt_
       }
     }
   }
+  index_ = VehicleIndex(sender_ids_);
   timeout_ticks_ = static_cast<std::uint64_t>(std::floor(neighbor_timeout / dt_ctrl_ + kTickRounding));
   senders_.resize(sender_ids_.size());
   pending_.resize(sender_ids_.size() * max_pending_);
   fresh_gammas_.resize(sender_ids_.size());
   fresh_ids_.resize(sender_ids_.size());
-}
-
-int NeighbourTable::IndexOf(std::uint16_t id) const {
-  for (std::size_t i = 0; i < sender_ids_.size(); ++i) {
-    if (sender_ids_[i] == id) return static_cast<int>(i);
-  }
-  return -1;
 }
 
 RecordStatus NeighbourTable::Record(std::uint16_t from, double gamma, double gamma_dot,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vehicle/core/coordination_law.hpp"
+#include "vehicle/core/vehicle_index.hpp"
 
 namespace fleet::vehicle {
 
@@ -83,9 +84,10 @@ class NeighbourTable {
     std::uint64_t last_delivery = 0;    // latest usable tick of a promoted sample
     std::size_t pending_count = 0;      // samples in pending_[offset, offset + count)
   };
-  int IndexOf(std::uint16_t id) const;
+  int IndexOf(std::uint16_t id) const { return index_.Of(id); }
 
   std::vector<std::uint16_t> sender_ids_;
+  VehicleIndex index_;  // sender id → position in sender_ids_, O(1)
   double dt_ctrl_;
   std::uint64_t timeout_ticks_;
   std::size_t max_pending_;

@@ -57,6 +57,7 @@ NetworkFaultModel::NetworkFaultModel(const NetworkSpec& spec,
   if (auto why = CheckTopology(spec_.topology, vehicle_ids_)) {
     throw std::invalid_argument("network.topology: " + *why);
   }
+  index_ = VehicleIndex(vehicle_ids_);
   // The remaining checks (loss, schedule times and topologies, switch_period) are the graph
   // schedule's; building it once here keeps the two views of the network in step.
   (void)GraphScheduleFromNetwork(spec_, vehicle_ids_);
@@ -66,13 +67,6 @@ NetworkFaultModel::NetworkFaultModel(const NetworkSpec& spec,
     adjacency_.push_back(ToFlags(AdjacencyMatrix(entry.topology, vehicle_ids_)));
   }
   max_delay_ticks_ = spec_.delay_ticks;
-}
-
-int NetworkFaultModel::IndexOf(std::uint16_t id) const {
-  for (std::size_t i = 0; i < vehicle_ids_.size(); ++i) {
-    if (vehicle_ids_[i] == id) return static_cast<int>(i);
-  }
-  return -1;
 }
 
 int NetworkFaultModel::ScheduledTopology(std::uint64_t tick) const {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vehicle/core/network_spec.hpp"
+#include "vehicle/core/vehicle_index.hpp"
 
 namespace fleet::vehicle {
 
@@ -88,6 +89,8 @@ class NetworkFaultModel {
   bool SetDelay(int ticks, std::uint64_t from_tick);
 
   const std::vector<std::uint16_t>& vehicle_ids() const { return vehicle_ids_; }
+  /// Position of `id` in vehicle_ids() (O(1)), or -1 for an id the network does not know.
+  int IndexOf(std::uint16_t id) const { return index_.Of(id); }
   double dt_ctrl() const { return dt_ctrl_; }
   double neighbor_timeout() const { return spec_.neighbor_timeout; }
   std::uint64_t seed() const { return spec_.seed; }
@@ -108,7 +111,6 @@ class NetworkFaultModel {
     double loss = 0.0;
   };
 
-  int IndexOf(std::uint16_t id) const;
   int ScheduledTopology(std::uint64_t tick) const;  // index into adjacency_
   LinkState Link(int from, int to, std::uint64_t tick) const;
   void AddChange(const Change& change);
@@ -119,6 +121,7 @@ class NetworkFaultModel {
 
   NetworkSpec spec_;
   std::vector<std::uint16_t> vehicle_ids_;
+  VehicleIndex index_;  // id → position in vehicle_ids_, O(1)
   double dt_ctrl_;
   // adjacency_[0]: spec.topology; [1 + i]: schedule entry i; then SetTopology ones. N×N, 0/1.
   std::vector<std::vector<unsigned char>> adjacency_;
