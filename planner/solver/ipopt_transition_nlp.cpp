@@ -21,8 +21,9 @@ using Ipopt::Number;
 /// x, so the Jacobian (Danskin) uses the maximisers of the same point.
 class IpoptTransitionNlp : public Ipopt::TNLP {
  public:
-  IpoptTransitionNlp(const TransitionProblem& problem, const std::vector<double>& x0, bool exact_hessian)
-      : problem_(problem), x0_(x0), final_x_(x0), exact_hessian_(exact_hessian) {}
+  IpoptTransitionNlp(const TransitionProblem& problem, const std::vector<double>& x0, bool exact_hessian,
+                     const IpoptMultipliers* warm)
+      : problem_(problem), x0_(x0), final_x_(x0), exact_hessian_(exact_hessian), warm_(warm) {}
 
   bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index, Index* i_row, Index* j_col, Number* values) override {
@@ -58,10 +59,22 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
-                          bool init_lambda, Number*) override {
-    if (!init_x || init_z || init_lambda) return false;
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U, Index m,
+                          bool init_lambda, Number* lambda) override {
+    if (!init_x) return false;
+    if ((init_z || init_lambda) && warm_ == nullptr) return false;
     std::copy(x0_.begin(), x0_.begin() + n, x);
+    if (init_z) {
+      if (warm_->z_lower.size() != static_cast<std::size_t>(n) || warm_->z_upper.size() != static_cast<std::size_t>(n)) {
+        return false;
+      }
+      std::copy(warm_->z_lower.begin(), warm_->z_lower.end(), z_L);
+      std::copy(warm_->z_upper.begin(), warm_->z_upper.end(), z_U);
+    }
+    if (init_lambda) {
+      if (warm_->lambda.size() != static_cast<std::size_t>(m)) return false;
+      std::copy(warm_->lambda.begin(), warm_->lambda.end(), lambda);
+    }
     return true;
   }
 
@@ -96,10 +109,13 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*,
-                         Index m, const Number* g, const Number*, Number obj_value,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L, const Number* z_U,
+                         Index m, const Number* g, const Number* lambda, Number obj_value,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     final_x_.assign(x, x + n);
+    multipliers_.z_lower.assign(z_L, z_L + n);
+    multipliers_.z_upper.assign(z_U, z_U + n);
+    multipliers_.lambda.assign(lambda, lambda + m);
     final_cost_ = obj_value;
     max_violation_ = 0.0;
     for (Index r = 0; r < m && r < static_cast<Index>(lower_.size()); ++r) {
@@ -109,6 +125,7 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
   }
 
   const std::vector<double>& final_x() const { return final_x_; }
+  const IpoptMultipliers& multipliers() const { return multipliers_; }
   double final_cost() const { return final_cost_; }
   double max_violation() const { return max_violation_; }
 
@@ -130,12 +147,14 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
   double final_cost_ = 0.0;
   double max_violation_ = 0.0;
   bool exact_hessian_ = true;
+  const IpoptMultipliers* warm_ = nullptr;
+  IpoptMultipliers multipliers_;
 };
 
 }  // namespace
 
 IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x0,
-                  const IpoptSettings& settings) {
+                  const IpoptSettings& settings, const IpoptWarmStart* warm) {
   IpoptRun run;
   run.x = x0;
   try {
@@ -157,6 +176,15 @@ IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x
     options->SetNumericValue("acceptable_obj_change_tol", settings.acceptable_cost_change);
     options->SetIntegerValue("max_iter", settings.max_iterations);
     options->SetNumericValue("max_cpu_time", settings.max_cpu_time_s);
+    if (warm != nullptr) {
+      options->SetStringValue("warm_start_init_point", "yes");
+      options->SetNumericValue("mu_init", warm->mu_init);
+      options->SetNumericValue("warm_start_bound_push", warm->bound_push);
+      options->SetNumericValue("warm_start_bound_frac", warm->bound_push);
+      options->SetNumericValue("warm_start_slack_bound_push", warm->bound_push);
+      options->SetNumericValue("warm_start_slack_bound_frac", warm->bound_push);
+      options->SetNumericValue("warm_start_mult_bound_push", warm->mult_bound_push);
+    }
     for (const auto& [name, value] : settings.extra_options) {
       char* end = nullptr;
       const long integer = std::strtol(value.c_str(), &end, 10);
@@ -179,10 +207,11 @@ IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x
       run.status = IpoptStatus::kInvalidOption;
       return run;
     }
-    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings.exact_hessian);
+    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings.exact_hessian, warm != nullptr ? &warm->multipliers : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     run.status = IpoptStatusFromCode(static_cast<int>(status));
     run.x = nlp->final_x();
+    run.multipliers = nlp->multipliers();
     run.cost = nlp->final_cost();
     run.max_violation = nlp->max_violation();
     if (IsValid(app->Statistics())) run.iterations = app->Statistics()->IterationCount();

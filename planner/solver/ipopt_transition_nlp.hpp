@@ -34,17 +34,36 @@ struct IpoptSettings {
   int print_level = 0;                 ///< Ipopt `print_level` (0: silent; 5: per-iteration table)
 };
 
+/// Multipliers of a solve, for a warm start of a related problem: bound multipliers z_L, z_U
+/// (size num_variables) and constraint multipliers λ (size num_constraints), Ipopt's signs.
+struct IpoptMultipliers {
+  std::vector<double> z_lower;
+  std::vector<double> z_upper;
+  std::vector<double> lambda;
+};
+
 struct IpoptRun {
   IpoptStatus status = IpoptStatus::kInternalError;
   std::vector<double> x;  ///< the final iterate (the start point if Ipopt never evaluated)
+  IpoptMultipliers multipliers;  ///< at x (empty if Ipopt never reached finalize_solution)
   double cost = 0.0;      ///< scaled cost at x
   int iterations = 0;
   double max_violation = 0.0;  ///< largest constraint violation at x (scaled rows)
 };
 
-/// Solves the problem from x0 (size problem.num_variables()) with a limited-memory Hessian,
-/// silently (print_level 0, no banner). Never throws: Ipopt errors come back as the status.
+/// Warm start (Ipopt warm_start_init_point): the multipliers to start from and the barrier
+/// parameter to start with; the bound pushes are small so the start point stays where it is.
+struct IpoptWarmStart {
+  IpoptMultipliers multipliers;  ///< sizes must match the problem
+  double mu_init = 1e-4;          ///< Ipopt `mu_init`
+  double bound_push = 1e-6;       ///< Ipopt `warm_start_bound_push` and `warm_start_bound_frac`
+  double mult_bound_push = 1e-6;  ///< Ipopt `warm_start_mult_bound_push`
+};
+
+/// Solves the problem from x0 (size problem.num_variables()), silently unless
+/// settings.print_level > 0. With `warm`, from its multipliers too. Never throws: Ipopt errors
+/// come back as the status.
 IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x0,
-                  const IpoptSettings& settings = {});
+                  const IpoptSettings& settings = {}, const IpoptWarmStart* warm = nullptr);
 
 }  // namespace fleet::planner

@@ -289,6 +289,27 @@ std::vector<Candidate> VehicleCandidates(const TransitionProblem& problem, const
   return out;
 }
 
+// A re-solve with more pairs starts from the previous round's solution and multipliers: the
+// vehicles' rows and the pairs it had keep theirs, a new pair's rows start at 0 (inactive).
+IpoptWarmStart WarmStartFrom(const IpoptMultipliers& previous, const std::vector<std::pair<int, int>>& previous_pairs,
+                             const TransitionProblem& next) {
+  IpoptWarmStart warm;
+  warm.multipliers.z_lower = previous.z_lower;
+  warm.multipliers.z_upper = previous.z_upper;
+  std::vector<double>& lambda = warm.multipliers.lambda;
+  lambda.assign(static_cast<std::size_t>(next.num_constraints()), 0.0);
+  const int per_pair = next.rows_per_pair();
+  std::copy(previous.lambda.begin(), previous.lambda.begin() + next.pair_row(0), lambda.begin());
+  for (int p = 0; p < static_cast<int>(next.pairs().size()); ++p) {
+    const auto found = std::find(previous_pairs.begin(), previous_pairs.end(), next.pairs()[static_cast<std::size_t>(p)]);
+    if (found == previous_pairs.end()) continue;
+    const int old_row = next.pair_row(static_cast<int>(found - previous_pairs.begin()));
+    std::copy(previous.lambda.begin() + old_row, previous.lambda.begin() + old_row + per_pair,
+              lambda.begin() + next.pair_row(p));
+  }
+  return warm;
+}
+
 struct Attempt {
   mission::FleetPlan plan;
   std::vector<std::string> violations;
@@ -536,11 +557,19 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
       std::vector<double> x = x0;
       int iterations = 0;
       int rounds = 0;
+      std::vector<std::pair<int, int>> solved_pairs;  // the previous round's, for its multipliers
+      std::string per_round;  // iterations of each round, "131+12"
       for (;; ++rounds) {
         const TransitionProblem active_problem(mission, problem_options, active);
-        attempt.run = RunIpopt(active_problem, x, settings);
+        std::optional<IpoptWarmStart> warm;
+        if (rounds > 0 && !attempt.run.multipliers.lambda.empty()) {
+          warm = WarmStartFrom(attempt.run.multipliers, solved_pairs, active_problem);
+        }
+        attempt.run = RunIpopt(active_problem, x, settings, warm ? &*warm : nullptr);
         iterations += attempt.run.iterations;
+        per_round += (rounds > 0 ? "+" : "") + std::to_string(attempt.run.iterations);
         x = attempt.run.x;
+        solved_pairs = active;
         if (rounds >= kMaxPairRounds || activate(x) == 0) break;
       }
       attempt.run.iterations = iterations;
@@ -556,7 +585,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
                          " s, " + std::to_string(active.size()) + " of " + std::to_string(n * (n - 1) / 2) +
                          " pairs, " + std::to_string(rounds + 1) + " round(s)): Ipopt " +
                          ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
-                         " iterations, " + Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
+                         (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " + Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
                          Num(attempt.run.cost) + ", re-check ";
       line += attempt.violations.empty() ? std::string("ok")
                                          : std::to_string(attempt.violations.size()) + " violation(s): " +

@@ -207,13 +207,14 @@ TransitionProblem::TransitionProblem(const mission::Mission& mission, const Tran
     for (int k = 0; k < pieces; ++k) rows_.push_back({RowKind::kSpeed, i, 0, k, coordinates});
     for (int k = 0; k < pieces; ++k) rows_.push_back({RowKind::kAcceleration, i, 0, k, coordinates});
   }
+  vehicle_rows_ = static_cast<int>(rows_.size());
+  rows_per_pair_ = temporal() ? std::max(1, options_.separation_pieces) : kSpatialPieces * kSpatialPieces;
   for (int p = 0; p < static_cast<int>(pairs_.size()); ++p) {
     std::vector<Coordinate> coordinates;
     vehicle_coordinates(pairs_[static_cast<std::size_t>(p)].first, 0, &coordinates);
     vehicle_coordinates(pairs_[static_cast<std::size_t>(p)].second, 1, &coordinates);
     if (temporal()) coordinates.push_back({duration_index(), -1, -1});  // spatial paths do not depend on T_d
-    const int count = temporal() ? std::max(1, options_.separation_pieces) : kSpatialPieces * kSpatialPieces;
-    for (int k = 0; k < count; ++k) rows_.push_back({RowKind::kSeparation, 0, p, k, coordinates});
+    for (int k = 0; k < rows_per_pair_; ++k) rows_.push_back({RowKind::kSeparation, 0, p, k, coordinates});
   }
   hessian_position_.assign(static_cast<std::size_t>(num_variables_ * num_variables_), -1);
   const auto add_hessian = [&](int r, int c) {

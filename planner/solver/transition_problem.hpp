@@ -152,6 +152,10 @@ class TransitionProblem {
   double reference_length(int i) const { return vehicles_[static_cast<std::size_t>(i)].length; }
   double reference_duration() const { return reference_duration_; }
   const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
+  /// Rows of pair p (index into pairs()) are pair_row(p) .. pair_row(p) + rows_per_pair() − 1;
+  /// the rows before pair_row(0) are the vehicles' (the same for every choice of pairs).
+  int pair_row(int p) const { return vehicle_rows_ + p * rows_per_pair_; }
+  int rows_per_pair() const { return rows_per_pair_; }
   bool temporal() const { return deconfliction_ == mission::Deconfliction::kTemporal; }
 
   /// Variable bounds (x_l, x_u of size num_variables()).
@@ -252,6 +256,8 @@ class TransitionProblem {
   double reference_duration_ = 1.0;
   double total_length_ = 1.0;
   int num_variables_ = 1;
+  int vehicle_rows_ = 0;
+  int rows_per_pair_ = 0;
   TransitionProblemOptions options_;
 };
 
