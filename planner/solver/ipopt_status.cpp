@@ -49,6 +49,7 @@ std::string ToString(IpoptStatus status) {
     case IpoptStatus::kException: return "exception during the solve";
     case IpoptStatus::kInsufficientMemory: return "Insufficient_Memory";
     case IpoptStatus::kInternalError: return "Internal_Error";
+    case IpoptStatus::kStalledAtKink: return "Stalled_At_Kink (feasible, cost stationary at a minimax kink)";
   }
   return "unknown Ipopt status";
 }

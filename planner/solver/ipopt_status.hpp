@@ -25,6 +25,9 @@ enum class IpoptStatus {
   kException,               ///< an exception inside Ipopt or the callbacks
   kInsufficientMemory,
   kInternalError,
+  /// Not an Ipopt code: stopped by IpoptSettings' stall rule — the iterate is feasible and the
+  /// cost stationary while a minimax kink keeps the dual infeasibility above `tol`.
+  kStalledAtKink,
 };
 
 /// Maps Ipopt's integer ApplicationReturnStatus (IpReturnCodes_inc.h) to IpoptStatus;
@@ -36,7 +39,8 @@ std::string ToString(IpoptStatus status);
 
 /// True for the statuses whose final point Ipopt considers a (local) solution.
 inline bool IsConverged(IpoptStatus status) {
-  return status == IpoptStatus::kSolveSucceeded || status == IpoptStatus::kSolvedToAcceptableLevel;
+  return status == IpoptStatus::kSolveSucceeded || status == IpoptStatus::kSolvedToAcceptableLevel ||
+         status == IpoptStatus::kStalledAtKink;
 }
 
 }  // namespace fleet::planner

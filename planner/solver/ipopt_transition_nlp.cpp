@@ -7,6 +7,7 @@
 #include <exception>
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptCalculatedQuantities.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
@@ -21,9 +22,36 @@ using Ipopt::Number;
 /// x, so the Jacobian (Danskin) uses the maximisers of the same point.
 class IpoptTransitionNlp : public Ipopt::TNLP {
  public:
-  IpoptTransitionNlp(const TransitionProblem& problem, const std::vector<double>& x0, bool exact_hessian,
+  IpoptTransitionNlp(const TransitionProblem& problem, const std::vector<double>& x0, const IpoptSettings& settings,
                      const IpoptMultipliers* warm)
-      : problem_(problem), x0_(x0), final_x_(x0), exact_hessian_(exact_hessian), warm_(warm) {}
+      : problem_(problem), x0_(x0), final_x_(x0), exact_hessian_(settings.exact_hessian), settings_(settings),
+        warm_(warm) {}
+
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number obj_value, Number, Number inf_du,
+                             Number mu, Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override {
+    if (settings_.stall_iterations <= 0) return true;
+    if (mode != Ipopt::RegularMode) {  // the restoration phase's cost is another function
+      costs_.clear();
+      return true;
+    }
+    costs_.push_back(obj_value);
+    const std::size_t window = static_cast<std::size_t>(settings_.stall_iterations) + 1;
+    if (costs_.size() < window) return true;
+    const auto first = costs_.end() - static_cast<std::ptrdiff_t>(window);
+    const auto [low, high] = std::minmax_element(first, costs_.end());
+    const bool stationary = *high - *low <= settings_.stall_cost_change * std::max(1e-12, std::abs(obj_value));
+    if (!stationary || inf_du > settings_.stall_dual_infeasibility || mu > settings_.stall_mu) return true;
+    // The rows' violation of their bounds at the current iterate (not Ipopt's inf_pr, which
+    // measures d(x) − s with the slacks s).
+    if (ip_cq == nullptr) return true;
+    const Number violation = ip_cq->unscaled_curr_nlp_constraint_violation(Ipopt::NORM_MAX);
+    if (violation <= settings_.acceptable_constraint_violation) {
+      stalled_ = true;
+      return false;  // Ipopt ends with User_Requested_Stop at this (feasible) iterate
+    }
+    return true;
+  }
 
   bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index, Index* i_row, Index* j_col, Number* values) override {
@@ -126,6 +154,7 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
 
   const std::vector<double>& final_x() const { return final_x_; }
   const IpoptMultipliers& multipliers() const { return multipliers_; }
+  bool stalled() const { return stalled_; }
   double final_cost() const { return final_cost_; }
   double max_violation() const { return max_violation_; }
 
@@ -147,7 +176,10 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
   double final_cost_ = 0.0;
   double max_violation_ = 0.0;
   bool exact_hessian_ = true;
+  IpoptSettings settings_;
   const IpoptMultipliers* warm_ = nullptr;
+  std::vector<double> costs_;  // cost of every regular iteration (stall rule)
+  bool stalled_ = false;
   IpoptMultipliers multipliers_;
 };
 
@@ -207,9 +239,10 @@ IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x
       run.status = IpoptStatus::kInvalidOption;
       return run;
     }
-    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings.exact_hessian, warm != nullptr ? &warm->multipliers : nullptr);
+    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings, warm != nullptr ? &warm->multipliers : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     run.status = IpoptStatusFromCode(static_cast<int>(status));
+    if (run.status == IpoptStatus::kUserRequestedStop && nlp->stalled()) run.status = IpoptStatus::kStalledAtKink;
     run.x = nlp->final_x();
     run.multipliers = nlp->multipliers();
     run.cost = nlp->final_cost();

@@ -23,6 +23,17 @@ struct IpoptSettings {
   double acceptable_constraint_violation = 1e-6;    ///< Ipopt `acceptable_constr_viol_tol`
   double acceptable_cost_change = 1e-7;             ///< Ipopt `acceptable_obj_change_tol`
   int acceptable_iterations = 15;                   ///< Ipopt `acceptable_iter`
+  /// Stall rule (an intermediate callback; IpoptStatus::kStalledAtKink): stop at an iterate whose
+  /// constraint violation is at most `acceptable_constraint_violation` when over the last
+  /// `stall_iterations` iterations the cost stayed within `stall_cost_change` (relative), and the
+  /// dual infeasibility is below `stall_dual_infeasibility` with μ below `stall_mu`. At a minimax
+  /// optimum a row's maximum jumps between two equal local maxima; Newton steps then cycle
+  /// around the optimum (cost constant to 8 digits, dual infeasibility ~1e-5) instead of reaching
+  /// `tolerance`. 0 iterations: off.
+  int stall_iterations = 5;
+  double stall_cost_change = 1e-6;
+  double stall_dual_infeasibility = 1e-4;
+  double stall_mu = 1e-5;
   int max_iterations = 200;            ///< Ipopt `max_iter`
   double max_cpu_time_s = 30.0;        ///< Ipopt `max_cpu_time` [s]
   /// true: the finite-difference Lagrangian Hessian of TransitionProblem::LagrangianHessian;

@@ -502,6 +502,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     settings.max_cpu_time_s = options.max_time_per_start_s;
     settings.print_level = options.ipopt_print_level;
     settings.exact_hessian = options.exact_hessian;
+    settings.stall_iterations = options.stall_iterations;
     settings.extra_options = options.ipopt_options;
 
     // Certified separations of the transition segments of x, for every pair (i < j order).
@@ -594,7 +595,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
 
       if (attempt.violations.empty()) {
         const double cost = attempt.run.cost;
-        if (attempt.run.status == IpoptStatus::kSolveSucceeded) {
+        if (attempt.run.status == IpoptStatus::kSolveSucceeded || attempt.run.status == IpoptStatus::kStalledAtKink) {
           feasible = attempt;
           feasible->plan.status = mission::PlanStatus::kOptimal;
           break;

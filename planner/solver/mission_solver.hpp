@@ -22,7 +22,9 @@
 ///     without it.
 ///
 /// Status of the returned plan:
-///   kOptimal    Ipopt Solve_Succeeded and the re-check passed;
+///   kOptimal    Ipopt Solve_Succeeded, or the stall rule stopped it at a feasible point whose cost
+///               is stationary at a minimax kink (IpoptStatus::kStalledAtKink, IpoptSettings), and
+///               the re-check passed;
 ///   kFeasible   Ipopt stopped otherwise (e.g. acceptable level) but the re-check passed;
 ///   kInfeasible no start passed the re-check; `message` names the unmet constraints with numbers
 ///               (of the best attempt) and the plan has no vehicles;
@@ -54,6 +56,8 @@ struct SolverOptions {
   /// (TransitionProblem::LagrangianHessian); false: Ipopt's limited-memory quasi-Newton Hessian,
   /// which on these minimax constraints often stalls far from convergence (kept for comparison).
   bool exact_hessian = true;
+  /// IpoptSettings::stall_iterations: the stall rule's window (0: off, run to `tolerance`).
+  int stall_iterations = 5;
   int ipopt_print_level = 0;      ///< Ipopt `print_level` (debugging: 5 prints every iteration)
   /// Expert: further Ipopt options (name, value), e.g. {"mu_strategy", "monotone"}.
   std::vector<std::pair<std::string, std::string>> ipopt_options;

@@ -320,6 +320,18 @@ double TransitionProblem::Cost(const double* x) const {
 }
 
 void TransitionProblem::CostGradient(const double* x, double* gradient) const {
+  const double length_weight = cost_ == mission::Cost::kLength ? 1.0 : kTimeCostLengthWeight;
+  for (int i = 0; i < num_vehicles(); ++i) {
+    const generic::Dual arc = DualFlight(i, x).arc_length;  // exact, forward-mode AD
+    const auto& all = vehicles_[static_cast<std::size_t>(i)].index.all;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      gradient[all[k]] = length_weight * arc.derivatives()(static_cast<Eigen::Index>(k)) / total_length_;
+    }
+  }
+  gradient[duration_index()] = cost_ == mission::Cost::kLength ? kLengthCostTimeWeight : 1.0;
+}
+
+void TransitionProblem::CostGradientByDifferences(const double* x, double* gradient) const {
   std::vector<double> probe(x, x + num_variables_);
   const double length_weight = cost_ == mission::Cost::kLength ? 1.0 : kTimeCostLengthWeight;
   for (int i = 0; i < num_vehicles(); ++i) {
@@ -604,7 +616,91 @@ double TransitionProblem::RowValue(const Row& row, const ConstraintPoint& point,
   return (projected ? point.direction.dot(delta) : delta.norm()) / E_d_;
 }
 
+generic::FlightConstants TransitionProblem::Constants(int i) const {
+  const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
+  generic::FlightConstants k;
+  k.R_WL = v.R_WL;
+  k.p_start = v.p_start;
+  k.p_goal = v.p_goal;
+  k.v_start = v.v_start;
+  k.v_goal = v.v_goal;
+  k.flight_path_start = v.flight_path_start;
+  k.flight_path_goal = v.flight_path_goal;
+  k.length = v.length;
+  k.reference_duration = reference_duration_;
+  return k;
+}
+
+generic::Flight<generic::Dual> TransitionProblem::DualFlight(int i, const double* x) const {
+  const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
+  const auto& all = v.index.all;
+  // Local coordinate k of the vehicle is all[k]; T_d is the last one (FlightSet's order).
+  const auto local = [&](int index) {
+    const auto found = std::find(all.begin(), all.end(), index);
+    return found == all.end() ? -1 : static_cast<int>(found - all.begin());
+  };
+  const auto variable = [&](int index) { return generic::Seed(x[index], local(index)); };
+  using generic::Dual;
+  const Dual course_start = v.index.course_start >= 0 ? variable(v.index.course_start) : Dual(v.course_start);
+  const Dual course_goal = v.index.course_goal >= 0 ? variable(v.index.course_goal) : Dual(v.course_goal);
+  return generic::BuildFlight<Dual>(Constants(i), variable(v.index.d_i), variable(v.index.d_f), variable(v.index.phi_0),
+                                    variable(v.index.phi_2), course_start, course_goal,
+                                    generic::Seed(x[duration_index()], static_cast<int>(all.size())));
+}
+
 void TransitionProblem::Jacobian(const double* x, const std::vector<ConstraintPoint>& points, double* values) const {
+  // Forward-mode AD: each vehicle's flight once, with derivatives in its local coordinates; each
+  // row's pointwise function at its fixed extremiser (Danskin) then costs one evaluation.
+  std::vector<generic::Flight<generic::Dual>> flights;
+  flights.reserve(vehicles_.size());
+  for (int i = 0; i < num_vehicles(); ++i) flights.push_back(DualFlight(i, x));
+  const auto duration_local = [&](int i) { return static_cast<int>(vehicles_[static_cast<std::size_t>(i)].index.all.size()); };
+  std::size_t entry = 0;
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    const Row& row = rows_[r];
+    const ConstraintPoint& point = points[r];
+    if (row.kind != RowKind::kSeparation) {
+      const auto& f = flights[static_cast<std::size_t>(row.vehicle)];
+      const mission::Limits& limits = vehicles_[static_cast<std::size_t>(row.vehicle)].limits;
+      generic::Dual value;
+      if (row.kind == RowKind::kTheta) {
+        value = f.duration * (f.theta[0] + f.theta[2]) / 3.0;
+      } else if (row.kind == RowKind::kSpeed) {
+        value = generic::SpeedAt(f, point.s1) / limits.v_d_max;  // Eq. (9)
+      } else {
+        value = generic::AccelerationSquaredAt(f, point.s1) / (limits.a_d_max * limits.a_d_max);  // Eq. (10)
+      }
+      for (const Coordinate& c : row.coordinates) {
+        values[entry++] = value.derivatives()(c.slot == -1 ? duration_local(row.vehicle) : c.local);
+      }
+      continue;
+    }
+    // Danskin for a distance: d|Δ|/dx = u·dΔ/dx at the fixed closest parameters, Δ = p_i − p_j,
+    // each p depending on its own vehicle's coordinates (and T_d).
+    const auto [i, j] = pairs_[static_cast<std::size_t>(row.pair)];
+    const auto projected = [&](int vehicle, double parameter) {
+      const auto& f = flights[static_cast<std::size_t>(vehicle)];
+      const generic::Vec3<generic::Dual> p =
+          temporal() ? generic::PositionAtTime(f, parameter) : generic::PositionOnPath(f, parameter);
+      generic::Dual u_p = p(0) * point.direction(0) + p(1) * point.direction(1) + p(2) * point.direction(2);
+      return generic::Gradient(u_p.derivatives() / E_d_);
+    };
+    const generic::Gradient g_i = projected(i, point.s1);
+    const generic::Gradient g_j = projected(j, temporal() ? point.s1 : point.s2);
+    for (const Coordinate& c : row.coordinates) {
+      if (c.slot == 0) {
+        values[entry++] = g_i(c.local);
+      } else if (c.slot == 1) {
+        values[entry++] = -g_j(c.local);
+      } else {
+        values[entry++] = g_i(duration_local(i)) - g_j(duration_local(j));
+      }
+    }
+  }
+}
+
+void TransitionProblem::JacobianByDifferences(const double* x, const std::vector<ConstraintPoint>& points,
+                                              double* values) const {
   std::vector<FlightSet> sets;
   sets.reserve(vehicles_.size());
   for (int i = 0; i < num_vehicles(); ++i) sets.push_back(BuildFlightSet(i, x, kDifferenceStep, false));

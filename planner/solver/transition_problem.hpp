@@ -33,7 +33,9 @@
 /// instead of a kink of one.
 /// The extrema are certified values (MaxBernstein, MinDistanceToPoint, MinDistanceBetweenCurves);
 /// their gradients follow Danskin's theorem: d/dx max_τ f(τ; x) = ∂f/∂x (τ*; x) at the maximiser
-/// τ* (a fixed parameter), with ∂f/∂x by central differences of the cheap pointwise evaluation.
+/// τ* (a fixed parameter), with ∂f/∂x exact by forward-mode automatic differentiation of the
+/// pointwise evaluation (generic_flight.hpp: each vehicle's flight once per x with derivatives in
+/// its own few variables, then one evaluation per row).
 /// For a distance the derivative is u·∂Δ/∂x with u the unit vector between the closest points (a
 /// normal direction when they coincide), which stays informative at zero distance.
 /// Second derivatives (LagrangianHessian): second differences of each row's pointwise function in
@@ -60,6 +62,7 @@
 #include "planner/core/timing_law.hpp"
 #include "planner/core/trajectory.hpp"
 #include "planner/mission/mission.hpp"
+#include "planner/solver/generic_flight.hpp"
 
 namespace fleet::planner {
 
@@ -169,9 +172,11 @@ class TransitionProblem {
   /// Vehicle i's transition for the variables x (size num_variables()).
   TransitionFlight Flight(int i, const double* x) const;
 
-  /// Scaled cost J(x) and its gradient (size num_variables()).
+  /// Scaled cost J(x) and its gradient (size num_variables()), exact by forward-mode AD.
   double Cost(const double* x) const;
   void CostGradient(const double* x, double* gradient) const;
+  /// The same gradient by central differences (step 1e-6 · max(1, |x_k|)): a reference for tests.
+  void CostGradientByDifferences(const double* x, double* gradient) const;
 
   /// All constraint values and their extremisers at x.
   std::vector<ConstraintPoint> Constraints(const double* x) const;
@@ -180,7 +185,11 @@ class TransitionProblem {
   const std::vector<std::pair<int, int>>& jacobian_structure() const { return jacobian_structure_; }
   /// Jacobian values in jacobian_structure() order, at x with the extremisers `points` from
   /// Constraints(x) (Danskin: each row differentiated at its fixed extremiser).
+  /// Exact: forward-mode AD (generic_flight.hpp) of each row's pointwise function.
   void Jacobian(const double* x, const std::vector<ConstraintPoint>& points, double* values) const;
+  /// The same Jacobian by central differences of the pointwise functions (step 1e-6 ·
+  /// max(1, |x_k|)): a reference for tests.
+  void JacobianByDifferences(const double* x, const std::vector<ConstraintPoint>& points, double* values) const;
 
   /// Sparsity of the Hessian of the Lagrangian: (row ≥ column) entries.
   const std::vector<std::pair<int, int>>& hessian_structure() const { return hessian_structure_; }
@@ -238,6 +247,10 @@ class TransitionProblem {
     int sign = 0;
   };
 
+  generic::FlightConstants Constants(int i) const;
+  /// Vehicle i's flight with derivatives in its local coordinates (its variables in
+  /// VehicleVariables::all order, then T_d).
+  generic::Flight<generic::Dual> DualFlight(int i, const double* x) const;
   FlightSet BuildFlightSet(int i, const double* x, double step, bool pairs) const;
   Eigen::MatrixXd PairRowHessian(const Row& row, const ConstraintPoint& point, const std::vector<FlightSet>& sets,
                                  int parameters, const std::vector<double>& steps) const;

@@ -4,7 +4,7 @@
 //   build/bench/planner_bench [--seeds S] [--sizes 2,3,5,8,12,16] [--costs length,time]
 //                             [--deconfliction temporal|spatial] [--table1-runs R] [--pieces K]
 //                             [--separation-pieces K] [--ipopt name=value ...] [--limited-memory]
-//                             [--verbose]
+//                             [--stall ITERATIONS] [--verbose]
 //
 // Table I: the article's transition (config/table1_transition.yaml, built here in code too), median
 // over R runs for each cost. Scaling: N vehicles with goals on a line 3 m apart (speed 4 m/s,
@@ -157,6 +157,7 @@ int g_pieces = 4;             // --pieces: SolverOptions::pieces
 int g_separation_pieces = 2;  // --separation-pieces
 std::vector<std::pair<std::string, std::string>> g_ipopt;  // --ipopt name=value (repeatable)
 bool g_exact_hessian = true;  // --limited-memory: Ipopt's quasi-Newton Hessian instead
+int g_stall_iterations = fleet::planner::SolverOptions{}.stall_iterations;  // --stall (0: off)
 
 Outcome Run(const Mission& m, bool verbose) {
   fleet::planner::SolverOptions options;
@@ -164,6 +165,7 @@ Outcome Run(const Mission& m, bool verbose) {
   options.separation_pieces = g_separation_pieces;
   options.ipopt_options = g_ipopt;
   options.exact_hessian = g_exact_hessian;
+  options.stall_iterations = g_stall_iterations;
   if (verbose) options.progress = [](const std::string& line) { std::printf("      %s\n", line.c_str()); };
   const double cpu0 = CpuSeconds();
   const auto w0 = std::chrono::steady_clock::now();
@@ -210,6 +212,7 @@ int main(int argc, char** argv) {
     else if (arg == "--table1-runs") table1_runs = std::atoi(next().c_str());
     else if (arg == "--verbose") verbose = true;
     else if (arg == "--limited-memory") g_exact_hessian = false;
+    else if (arg == "--stall") g_stall_iterations = std::atoi(next().c_str());
     else if (arg == "--pieces") g_pieces = std::atoi(next().c_str());
     else if (arg == "--separation-pieces") g_separation_pieces = std::atoi(next().c_str());
     else if (arg == "--ipopt") {

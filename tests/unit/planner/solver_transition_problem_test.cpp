@@ -263,6 +263,73 @@ TEST(SolverTransitionProblemTest, SpatialDerivativesMatchFiniteDifferences) {
   CheckDerivatives(mission::Deconfliction::kSpatial, 3);
 }
 
+// The AD Jacobian and cost gradient against central differences of the same pointwise functions
+// (each row at its fixed extremiser) at random points, both deconflictions, free and given courses.
+void CheckAutomaticDerivatives(mission::Deconfliction deconfliction, unsigned seed) {
+  mission::Mission m = TableOne(deconfliction);
+  m.vehicles[2].goal.course_deg.reset();  // a free goal course too: 7 local coordinates
+  const TransitionProblem problem(m);
+  std::mt19937 rng(seed);
+  // Central differences with h = 1e-6 on O(1) quantities: ~1e-10 absolute; 1e-6 relative (floor
+  // 1e-6 absolute for entries that vanish) leaves room for that and nothing more.
+  constexpr double kRelative = 1e-6;
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::vector<double> x = GenericPoint(problem, rng);
+    const auto points = problem.Constraints(x.data());
+    std::vector<double> exact(problem.jacobian_structure().size());
+    std::vector<double> differences(exact.size());
+    problem.Jacobian(x.data(), points, exact.data());
+    problem.JacobianByDifferences(x.data(), points, differences.data());
+    for (std::size_t e = 0; e < exact.size(); ++e) {
+      const auto [row, col] = problem.jacobian_structure()[e];
+      EXPECT_NEAR(exact[e], differences[e], kRelative * std::max(1.0, std::abs(differences[e])))
+          << problem.DescribeRow(row) << ", column " << col << ", trial " << trial;
+    }
+    std::vector<double> gradient(static_cast<std::size_t>(problem.num_variables()));
+    std::vector<double> gradient_differences(gradient.size());
+    problem.CostGradient(x.data(), gradient.data());
+    problem.CostGradientByDifferences(x.data(), gradient_differences.data());
+    for (std::size_t c = 0; c < gradient.size(); ++c) {
+      EXPECT_NEAR(gradient[c], gradient_differences[c], kRelative * std::max(1.0, std::abs(gradient_differences[c])))
+          << "cost, column " << c << ", trial " << trial;
+    }
+  }
+}
+
+TEST(SolverTransitionProblemTest, AutomaticJacobianMatchesCentralDifferencesTemporal) {
+  CheckAutomaticDerivatives(mission::Deconfliction::kTemporal, 11);
+}
+
+TEST(SolverTransitionProblemTest, AutomaticJacobianMatchesCentralDifferencesSpatial) {
+  CheckAutomaticDerivatives(mission::Deconfliction::kSpatial, 12);
+}
+
+// Every variable a row's value moves with is in the row's structure: perturbing a variable outside
+// the structure leaves the row's certified value unchanged (bit for bit: it is not an input).
+TEST(SolverTransitionProblemTest, JacobianStructureCoversEveryNonZero) {
+  for (const auto deconfliction : {mission::Deconfliction::kTemporal, mission::Deconfliction::kSpatial}) {
+    mission::Mission m = TableOne(deconfliction);
+    m.vehicles[1].goal.course_deg.reset();
+    const TransitionProblem problem(m);
+    std::mt19937 rng(21);
+    const std::vector<double> x = GenericPoint(problem, rng);
+    const auto base = problem.Constraints(x.data());
+    std::vector<std::vector<char>> in(static_cast<std::size_t>(problem.num_constraints()),
+                                      std::vector<char>(static_cast<std::size_t>(problem.num_variables()), 0));
+    for (const auto& [row, col] : problem.jacobian_structure()) in[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)] = 1;
+    for (int col = 0; col < problem.num_variables(); ++col) {
+      std::vector<double> moved = x;
+      moved[static_cast<std::size_t>(col)] += 1e-3;
+      const auto values = problem.Constraints(moved.data());
+      for (int row = 0; row < problem.num_constraints(); ++row) {
+        if (in[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)]) continue;
+        EXPECT_EQ(values[static_cast<std::size_t>(row)].value, base[static_cast<std::size_t>(row)].value)
+            << problem.DescribeRow(row) << " moves with column " << col << " outside the structure";
+      }
+    }
+  }
+}
+
 TEST(SolverTransitionProblemTest, BoundsKeepTheBoundaryConditionsAttainable) {
   // Goals 2.001 m apart with E_d = 2: the tightened separation bound may not exceed what the
   // boundary conditions allow.
