@@ -15,6 +15,7 @@
 #include "planner/mission/mission.hpp"
 #include "planner/mission/plan_file.hpp"
 #include "planner/solver/ipopt_status.hpp"
+#include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"
 #include "planner/solver/transition_problem.hpp"
 
@@ -348,6 +349,41 @@ TEST(SolverMissionTest, SingleVehicleAndDeterminism) {
   EXPECT_EQ(a.vehicles[0].segments[0].timing, b.vehicles[0].segments[0].timing);
 }
 
+// A warm start from a converged solve and its multipliers is already at the solution: Ipopt
+// confirms it in a few iterations and ends at the same cost.
+TEST(SolverMissionTest, WarmStartFromASolutionConvergesAtOnce) {
+  const Mission m = TableOneFromFile();
+  const FleetPlan plan = SolveMission(m);
+  ASSERT_TRUE(Planned(plan)) << plan.message;
+  const TransitionProblem problem(m);
+  // The planned flights back as variables: the solver's start and a cold solve from it.
+  std::vector<double> x0(static_cast<std::size_t>(problem.num_variables()), 1.0);
+  for (int i = 0; i < problem.num_vehicles(); ++i) {
+    const VehicleVariables& v = problem.variables(i);
+    if (v.course_start >= 0) x0[static_cast<std::size_t>(v.course_start)] = problem.ChordCourse(i);
+    x0[static_cast<std::size_t>(v.phi_0)] = 0.3;
+    x0[static_cast<std::size_t>(v.phi_2)] = -0.3;
+  }
+  x0[static_cast<std::size_t>(problem.duration_index())] = 1.2;
+  IpoptSettings settings;
+  settings.stall_iterations = 0;  // run to `tol`, so both solves end by the same criterion
+  const IpoptRun cold = RunIpopt(problem, x0, settings);
+  ASSERT_EQ(cold.status, IpoptStatus::kSolveSucceeded) << ToString(cold.status);
+  ASSERT_EQ(cold.multipliers.lambda.size(), static_cast<std::size_t>(problem.num_constraints()));
+  ASSERT_EQ(cold.multipliers.z_lower.size(), static_cast<std::size_t>(problem.num_variables()));
+  IpoptWarmStart warm;
+  warm.multipliers = cold.multipliers;
+  const IpoptRun again = RunIpopt(problem, cold.x, settings, &warm);
+  EXPECT_TRUE(IsConverged(again.status)) << ToString(again.status);
+  constexpr int kWarmIterations = 10;  // a cold solve of this problem takes 30-60
+  EXPECT_LE(again.iterations, kWarmIterations) << "cold: " << cold.iterations;
+  EXPECT_NEAR(again.cost, cold.cost, 1e-6 * std::abs(cold.cost));
+  // Wrong sizes are refused rather than read out of bounds.
+  IpoptWarmStart bad = warm;
+  bad.multipliers.lambda.pop_back();
+  EXPECT_FALSE(IsConverged(RunIpopt(problem, cold.x, settings, &bad).status));
+}
+
 TEST(SolverMissionTest, IpoptStatusesMapToNames) {
   EXPECT_EQ(ToString(IpoptStatusFromCode(0)), "Solve_Succeeded (converged)");
   EXPECT_EQ(IpoptStatusFromCode(1), IpoptStatus::kSolvedToAcceptableLevel);
@@ -356,6 +392,8 @@ TEST(SolverMissionTest, IpoptStatusesMapToNames) {
   EXPECT_EQ(IpoptStatusFromCode(12345), IpoptStatus::kInternalError);
   EXPECT_TRUE(IsConverged(IpoptStatus::kSolvedToAcceptableLevel));
   EXPECT_FALSE(IsConverged(IpoptStatus::kMaximumIterationsExceeded));
+  EXPECT_TRUE(IsConverged(IpoptStatus::kStalledAtKink));
+  EXPECT_EQ(ToString(IpoptStatus::kStalledAtKink).rfind("Stalled_At_Kink", 0), 0u);
 }
 
 }  // namespace
