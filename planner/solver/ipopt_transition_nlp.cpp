@@ -239,7 +239,8 @@ IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x
       run.status = IpoptStatus::kInvalidOption;
       return run;
     }
-    Ipopt::SmartPtr<IpoptTransitionNlp> nlp = new IpoptTransitionNlp(problem, x0, settings, warm != nullptr ? &warm->multipliers : nullptr);
+    Ipopt::SmartPtr<IpoptTransitionNlp> nlp =
+        new IpoptTransitionNlp(problem, x0, settings, warm != nullptr ? &warm->multipliers : nullptr);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     run.status = IpoptStatusFromCode(static_cast<int>(status));
     if (run.status == IpoptStatus::kUserRequestedStop && nlp->stalled()) run.status = IpoptStatus::kStalledAtKink;

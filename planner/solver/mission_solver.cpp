@@ -301,7 +301,8 @@ IpoptWarmStart WarmStartFrom(const IpoptMultipliers& previous, const std::vector
   const int per_pair = next.rows_per_pair();
   std::copy(previous.lambda.begin(), previous.lambda.begin() + next.pair_row(0), lambda.begin());
   for (int p = 0; p < static_cast<int>(next.pairs().size()); ++p) {
-    const auto found = std::find(previous_pairs.begin(), previous_pairs.end(), next.pairs()[static_cast<std::size_t>(p)]);
+    const std::pair<int, int>& pair = next.pairs()[static_cast<std::size_t>(p)];
+    const auto found = std::find(previous_pairs.begin(), previous_pairs.end(), pair);
     if (found == previous_pairs.end()) continue;
     const int old_row = next.pair_row(static_cast<int>(found - previous_pairs.begin()));
     std::copy(previous.lambda.begin() + old_row, previous.lambda.begin() + old_row + per_pair,
@@ -586,7 +587,8 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
                          " s, " + std::to_string(active.size()) + " of " + std::to_string(n * (n - 1) / 2) +
                          " pairs, " + std::to_string(rounds + 1) + " round(s)): Ipopt " +
                          ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
-                         (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " + Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
+                         (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " +
+                         Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
                          Num(attempt.run.cost) + ", re-check ";
       line += attempt.violations.empty() ? std::string("ok")
                                          : std::to_string(attempt.violations.size()) + " violation(s): " +

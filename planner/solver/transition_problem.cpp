@@ -654,7 +654,9 @@ void TransitionProblem::Jacobian(const double* x, const std::vector<ConstraintPo
   std::vector<generic::Flight<generic::Dual>> flights;
   flights.reserve(vehicles_.size());
   for (int i = 0; i < num_vehicles(); ++i) flights.push_back(DualFlight(i, x));
-  const auto duration_local = [&](int i) { return static_cast<int>(vehicles_[static_cast<std::size_t>(i)].index.all.size()); };
+  const auto duration_local = [&](int i) {  // T_d's local coordinate: after the vehicle's variables
+    return static_cast<int>(vehicles_[static_cast<std::size_t>(i)].index.all.size());
+  };
   std::size_t entry = 0;
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const Row& row = rows_[r];

@@ -95,7 +95,9 @@ TEST(SolverGenericFlightTest, DualDerivativesAreCentralDifferences) {
             << what << ", variable " << var << ", trial " << trial;
       };
       for (int c = 0; c < 6; ++c) {
-        for (int r = 0; r < 3; ++r) check(f.control_points(r, c), plus.control_points(r, c), minus.control_points(r, c), "P");
+        for (int r = 0; r < 3; ++r) {
+          check(f.control_points(r, c), plus.control_points(r, c), minus.control_points(r, c), "P");
+        }
       }
       check(f.arc_length, plus.arc_length, minus.arc_length, "arc length");
       for (int t = 0; t < 3; ++t) check(f.theta[t], plus.theta[t], minus.theta[t], "theta");

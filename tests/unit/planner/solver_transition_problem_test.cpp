@@ -316,7 +316,9 @@ TEST(SolverTransitionProblemTest, JacobianStructureCoversEveryNonZero) {
     const auto base = problem.Constraints(x.data());
     std::vector<std::vector<char>> in(static_cast<std::size_t>(problem.num_constraints()),
                                       std::vector<char>(static_cast<std::size_t>(problem.num_variables()), 0));
-    for (const auto& [row, col] : problem.jacobian_structure()) in[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)] = 1;
+    for (const auto& [row, col] : problem.jacobian_structure()) {
+      in[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)] = 1;
+    }
     for (int col = 0; col < problem.num_variables(); ++col) {
       std::vector<double> moved = x;
       moved[static_cast<std::size_t>(col)] += 1e-3;
