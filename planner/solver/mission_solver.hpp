@@ -16,13 +16,16 @@
 ///     to find an optimal plan; the better of the two is kept.
 ///   * Pairs: only pairs closer than 3 E_d at the start get separation rows (the rest cannot
 ///     conflict without first coming that near); a pair that comes that near in the solution
-///     joins and the solve continues from there (up to 4 rounds). The re-check covers all pairs.
+///     joins and the solve continues from there (up to 4 rounds), warm-started from the previous
+///     round's multipliers (the new pair's rows from 0). The re-check covers all pairs.
 ///   * Constraints are solved tightened by `margin`, so a converged plan passes the exact
 ///     re-check (CheckPlanConstraints) against the true limits; no plan is called feasible
 ///     without it.
 ///
 /// Status of the returned plan:
-///   kOptimal    Ipopt Solve_Succeeded and the re-check passed;
+///   kOptimal    Ipopt Solve_Succeeded, or the stall rule stopped it at a feasible point whose cost
+///               is stationary at a minimax kink (IpoptStatus::kStalledAtKink, IpoptSettings), and
+///               the re-check passed;
 ///   kFeasible   Ipopt stopped otherwise (e.g. acceptable level) but the re-check passed;
 ///   kInfeasible no start passed the re-check; `message` names the unmet constraints with numbers
 ///               (of the best attempt) and the plan has no vehicles;
@@ -54,6 +57,8 @@ struct SolverOptions {
   /// (TransitionProblem::LagrangianHessian); false: Ipopt's limited-memory quasi-Newton Hessian,
   /// which on these minimax constraints often stalls far from convergence (kept for comparison).
   bool exact_hessian = true;
+  /// IpoptSettings::stall_iterations: the stall rule's window (0: off, run to `tolerance`).
+  int stall_iterations = 5;
   int ipopt_print_level = 0;      ///< Ipopt `print_level` (debugging: 5 prints every iteration)
   /// Expert: further Ipopt options (name, value), e.g. {"mu_strategy", "monotone"}.
   std::vector<std::pair<std::string, std::string>> ipopt_options;
