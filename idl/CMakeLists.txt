@@ -4,32 +4,50 @@
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(FLEET_IDL_NAMES common trajectory lockstep coordination world status)
+# Only the coordination types carry TypeObjects (-typeobject): Fast DDS's SQL content filter (the
+# DDS radio's neighbour filter) needs them. fastddsgen makes every constructor of such a type call
+# its register function, which builds strings and looks up a global factory under a mutex — per
+# construction; on the lockstep types that cost most of the real-time factor and allocated on
+# every tick. coordination.idl therefore includes nothing.
+set(FLEET_IDL_TYPEOBJECT_NAMES coordination)
 set(FLEET_IDL_OUT ${CMAKE_BINARY_DIR}/idl/fleet)
 file(MAKE_DIRECTORY ${FLEET_IDL_OUT})
 
-set(FLEET_IDL_FILES)
-set(FLEET_IDL_SOURCES)
+set(FLEET_IDL_PLAIN_FILES)
+set(FLEET_IDL_TYPEOBJECT_FILES)
+set(FLEET_IDL_PLAIN_OUTPUTS)
+set(FLEET_IDL_TYPEOBJECT_OUTPUTS)
 foreach(name ${FLEET_IDL_NAMES})
-  list(APPEND FLEET_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/fleet/${name}.idl)
-  list(APPEND FLEET_IDL_SOURCES ${FLEET_IDL_OUT}/${name}.cxx ${FLEET_IDL_OUT}/${name}PubSubTypes.cxx
-       ${FLEET_IDL_OUT}/${name}TypeObject.cxx)
-endforeach()
-set(FLEET_IDL_HEADERS)
-foreach(name ${FLEET_IDL_NAMES})
-  list(APPEND FLEET_IDL_HEADERS ${FLEET_IDL_OUT}/${name}.h ${FLEET_IDL_OUT}/${name}PubSubTypes.h
-       ${FLEET_IDL_OUT}/${name}TypeObject.h)
+  set(outputs ${FLEET_IDL_OUT}/${name}.cxx ${FLEET_IDL_OUT}/${name}PubSubTypes.cxx
+              ${FLEET_IDL_OUT}/${name}.h ${FLEET_IDL_OUT}/${name}PubSubTypes.h)
+  if(name IN_LIST FLEET_IDL_TYPEOBJECT_NAMES)
+    list(APPEND FLEET_IDL_TYPEOBJECT_FILES ${CMAKE_CURRENT_SOURCE_DIR}/fleet/${name}.idl)
+    list(APPEND FLEET_IDL_TYPEOBJECT_OUTPUTS ${outputs} ${FLEET_IDL_OUT}/${name}TypeObject.cxx
+         ${FLEET_IDL_OUT}/${name}TypeObject.h)
+  else()
+    list(APPEND FLEET_IDL_PLAIN_FILES ${CMAKE_CURRENT_SOURCE_DIR}/fleet/${name}.idl)
+    list(APPEND FLEET_IDL_PLAIN_OUTPUTS ${outputs})
+  endif()
 endforeach()
 
-# One fastddsgen run for all files (the JVM start dominates); -replace so nothing stale survives.
-# -typeobject: Fast DDS's SQL content filter (the DDS radio's neighbour filter) needs the types'
-# TypeObjects; each type registers them on first construction.
+# One fastddsgen run per kind (the JVM start dominates); -replace so nothing stale survives.
 add_custom_command(
-  OUTPUT ${FLEET_IDL_SOURCES} ${FLEET_IDL_HEADERS}
+  OUTPUT ${FLEET_IDL_PLAIN_OUTPUTS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${FLEET_IDL_OUT}
-  COMMAND ${FASTDDSGEN} -replace -typeobject -d ${FLEET_IDL_OUT} -I ${CMAKE_CURRENT_SOURCE_DIR}/fleet ${FLEET_IDL_FILES}
-  DEPENDS ${FLEET_IDL_FILES}
+  COMMAND ${FASTDDSGEN} -replace -d ${FLEET_IDL_OUT} -I ${CMAKE_CURRENT_SOURCE_DIR}/fleet ${FLEET_IDL_PLAIN_FILES}
+  DEPENDS ${FLEET_IDL_PLAIN_FILES}
   COMMENT "fastddsgen: generating DDS types"
   VERBATIM)
+add_custom_command(
+  OUTPUT ${FLEET_IDL_TYPEOBJECT_OUTPUTS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${FLEET_IDL_OUT}
+  COMMAND ${FASTDDSGEN} -replace -typeobject -d ${FLEET_IDL_OUT} -I ${CMAKE_CURRENT_SOURCE_DIR}/fleet
+          ${FLEET_IDL_TYPEOBJECT_FILES}
+  DEPENDS ${FLEET_IDL_TYPEOBJECT_FILES}
+  COMMENT "fastddsgen: generating DDS types with TypeObjects"
+  VERBATIM)
+set(FLEET_IDL_SOURCES ${FLEET_IDL_PLAIN_OUTPUTS} ${FLEET_IDL_TYPEOBJECT_OUTPUTS})
+list(FILTER FLEET_IDL_SOURCES INCLUDE REGEX "\\.cxx$")
 
 add_library(fleet_idl ${FLEET_IDL_SOURCES})
 target_include_directories(fleet_idl PUBLIC ${CMAKE_BINARY_DIR}/idl)

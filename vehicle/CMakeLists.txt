@@ -18,8 +18,12 @@ add_library(fleet_vehicle_config guidance_config.cpp)
 target_link_libraries(fleet_vehicle_config PUBLIC fleet_vehicle_core fleet_mission PRIVATE fleet_warnings)
 
 if(FLEET_BUILD_DDS)
-  add_executable(fleet_vehicle main.cpp vehicle_node.cpp coordination_link.cpp world_radio.cpp dds_radio.cpp)
-  target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_config fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
+  # fleet_vehicle_edge: the vehicle's DDS edge (a library so unit tests drive its tick path).
+  add_library(fleet_vehicle_edge vehicle_node.cpp coordination_link.cpp world_radio.cpp dds_radio.cpp)
+  target_link_libraries(fleet_vehicle_edge PUBLIC fleet_vehicle_config fleet_dds fleet_mission PRIVATE fleet_warnings)
+
+  add_executable(fleet_vehicle main.cpp)
+  target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_edge CLI11::CLI11 fleet_warnings)
 
   add_executable(fleet_fault tools/fault_main.cpp)
   target_link_libraries(fleet_fault PRIVATE fleet_dds CLI11::CLI11 fleet_warnings)

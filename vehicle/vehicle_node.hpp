@@ -37,14 +37,16 @@ class VehicleNode {
   /// declares this vehicle lost (2).
   int Run(const std::atomic<bool>& stop);
 
+  // The DDS listeners' entry points (tests call them directly): a trajectory, a tick.
+  void OnTrajectory(const fleet::Trajectory& message);
+  void OnTick(const fleet::SimTick& tick);
+
  private:
   struct PendingTrajectory {
     planner::Trajectory trajectory;
     std::uint32_t plan_id = 0;
   };
 
-  void OnTrajectory(const fleet::Trajectory& message);
-  void OnTick(const fleet::SimTick& tick);
   void ApplyPendingTrajectory(double t);
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);

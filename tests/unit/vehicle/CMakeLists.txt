@@ -19,3 +19,9 @@ fleet_unit_test(guidance_config_test
   SOURCES guidance_config_test.cpp LIBS fleet_vehicle_config)
 fleet_unit_test(coordination_receiver_test
   SOURCES coordination_receiver_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+if(FLEET_BUILD_DDS)
+  # The vehicle's real tick path, DDS edge included (it creates a participant: domain 137).
+  fleet_unit_test(vehicle_tick_test
+    SOURCES vehicle_tick_test.cpp allocation_counter.cpp LIBS fleet_vehicle_edge)
+  target_compile_definitions(vehicle_tick_test PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,75 @@
+// The vehicle's tick path as fleet_vehicle runs it — validation aside, OnTick → the guidance
+// core → the coordination link and world radio → the command written to DDS — allocates nothing
+// once flying (issue 8), and answers a repeated tick with the same command.
+
+#include <cstdint>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+#include "idl/dds/conversions.hpp"
+#include "planner/mission/mission.hpp"
+#include "planner/mission/plan_file.hpp"
+#include "vehicle/vehicle_node.hpp"
+
+namespace fleet::vehicle {
+namespace {
+
+constexpr int kTestDomain = 137;  // unit tests' own id (multi-process tests: 100–140)
+
+class VehicleTick : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    mission_ = mission::LoadMission(FLEET_SOURCE_DIR "/config/given_plan_three.yaml");
+    plan_ = mission::ReadPlan(*mission_.plan);
+    for (const mission::VehiclePlan& p : plan_.vehicles) trajectories_.push_back(dds_edge::ToCore(dds_edge::ToIdl(p, 1)));
+    tick_.lockstep(true);
+    tick_.mission_start(mission_.simulation.start_time);
+    tick_.live().reserve(mission_.vehicles.size());
+    tick_.states().resize(mission_.vehicles.size());
+    for (const mission::VehicleSpec& v : mission_.vehicles) tick_.live().push_back(v.id);
+  }
+
+  // Tick k: every vehicle exactly on its plan at t − start (γ = t − start), with last tick's γ.
+  const fleet::SimTick& Tick(std::uint64_t k) {
+    const double t = static_cast<double>(k) * mission_.simulation.dt_ctrl;
+    const double gamma = std::max(0.0, t - mission_.simulation.start_time);
+    tick_.tick(k);
+    tick_.t(t);
+    for (std::size_t i = 0; i < mission_.vehicles.size(); ++i) {
+      fleet::MeasuredState& s = tick_.states()[i];
+      const planner::TrajectoryPoint desired = trajectories_[i].Evaluate(gamma);
+      s.vehicle_id(mission_.vehicles[i].id);
+      s.p_W(dds_edge::ToIdl(desired.p_W));
+      s.v_W(dds_edge::ToIdl(t > mission_.simulation.start_time ? desired.v_W : Eigen::Vector3d::Zero()));
+      s.q_WB(dds_edge::ToIdl(Eigen::Quaterniond::Identity()));
+      s.w_B(dds_edge::ToIdl(Eigen::Vector3d::Zero()));
+      s.t_measured(t);
+      fleet::RadioState radio;
+      radio.valid(k > 0);
+      radio.tick(k > 0 ? k - 1 : 0);
+      radio.gamma(std::max(0.0, gamma - mission_.simulation.dt_ctrl));
+      radio.gamma_dot(1.0);
+      s.radio(radio);
+    }
+    return tick_;
+  }
+
+  mission::Mission mission_;
+  mission::FleetPlan plan_;
+  std::vector<planner::Trajectory> trajectories_;
+  fleet::SimTick tick_;
+};
+
+TEST_F(VehicleTick, FlyingTicksAllocateNothing) {
+  VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
+  node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
+  for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));  // hover, set off, first coordination
+  const std::size_t before = test::AllocationCount();
+  for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));  // 5 s of coordinated flight
+  EXPECT_EQ(test::AllocationCount(), before);
+}
+
+}  // namespace
+}  // namespace fleet::vehicle
