@@ -41,6 +41,11 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
       // Every other vehicle until the first Listen narrows it.
       filter_(MakeFilter(participant, own_id)),
+      senders_([&mission] {
+        std::vector<std::uint16_t> ids;
+        for (const mission::VehicleSpec& v : mission.vehicles) ids.push_back(v.id);
+        return ids;
+      }()),
       writer_(participant, dds_edge::kCoordinationTopic),
       reader_(participant, dds_edge::kCoordinationTopic, filter_, dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
@@ -86,7 +91,7 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  if (mission_.FindVehicle(message.sender()) == nullptr) {
+  if (!senders_.Contains(message.sender())) {
     if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
     return;
   }
@@ -100,7 +105,8 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
 }
 
 void DdsRadio::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand&) {
-  fleet::CoordinationState message;
+  // Reused: constructing a CoordinationState registers its TypeObject (idl/CMakeLists.txt).
+  fleet::CoordinationState& message = outgoing_;
   message.sender(id_);
   message.tick(k);
   message.gamma(time.gamma);

@@ -21,6 +21,7 @@
 #include "fleet/coordinationPubSubTypes.h"
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
+#include "vehicle/core/vehicle_index.hpp"
 #include "vehicle/radio.hpp"
 
 namespace fleet::vehicle {
@@ -66,6 +67,8 @@ class DdsRadio final : public Radio {
 
   eprosima::fastdds::dds::ContentFilteredTopic* filter_;  // owned by the participant
 
+  fleet::CoordinationState outgoing_;  // the tick's own state, reused
+  VehicleIndex senders_;               // the mission's vehicles, O(1) membership
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

@@ -71,12 +71,25 @@ def main():
                                  "--domain", str(args.domain_base + n % 30), "--log-level", "warn"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
             stats_path = os.path.join(out, "sim_stats.json")
+            if args.repeat > 3:  # start reliability: the clock started and ran to its end
+                started = completed = False
+                if os.path.exists(os.path.join(out, "events.csv")):
+                    with open(os.path.join(out, "events.csv")) as f:
+                        text = f.read()
+                    started, completed = ",sim,run_start," in text, ",sim,run_end,completed" in text
+                if started and completed:
+                    factors.append(0.0)
+                else:
+                    print(f"{n:>8}  run {r} did not start or complete; see {out}/logs", file=sys.stderr)
+                continue
             if rc != 0 or not os.path.exists(stats_path):
                 print(f"{n:>8}  run {r} failed (exit {rc}); see {out}/logs", file=sys.stderr)
                 continue
             with open(stats_path) as f:
                 factors.append(json.load(f)["real_time_factor"])
-        if factors:
+        if args.repeat > 3:
+            print(f"{n:>8}  {len(factors)} of {args.repeat} runs started and completed", flush=True)
+        elif factors:
             runs = " ".join(f"{x:.1f}" for x in factors)
             print(f"{n:>8}  {statistics.median(factors):>9.1f}x  {runs:>20}", flush=True)
 
