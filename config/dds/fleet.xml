@@ -184,9 +184,9 @@
     </data_reader>
 
     <!-- ===== profile set "shm" (FLEET_DDS_PROFILE=shm, or FLEET_TRANSPORT=shm): the built-in
-         transports (shared memory preferred, UDPv4) for every participant but the radio, and
-         data-sharing on the lockstep topics: about 20 % faster lockstep, for runs where no
-         process is killed ===== -->
+         transports (shared memory preferred, UDPv4) for every participant but the radio, for
+         runs where no process is killed. Data-sharing stays off: with the best-effort lockstep
+         topics it crashed the simulator once in a clean-clone CI run (segfault at start) ===== -->
     <participant profile_name="shm.participant">
       <rtps>
         <useBuiltinTransports>true</useBuiltinTransports>
@@ -200,7 +200,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
@@ -212,7 +212,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>

@@ -150,9 +150,8 @@ TEST(Profiles, ShmSetOverridesTheMainParticipantAndLockstepOnly) {
   Participant participant(kTestDomain, "profiles_test");
   eds::DataWriterQos writer;
   ASSERT_EQ(participant.publisher()->get_datawriter_qos_from_profile("shm.lockstep", writer), ReturnCode_t::RETCODE_OK);
-  EXPECT_EQ(writer.data_sharing().kind(), eds::AUTO);
-  writer.data_sharing().off();
-  EXPECT_TRUE(writer == LegacyWriterQos(QosKind::kLockstep));  // nothing else differs
+  EXPECT_EQ(writer.data_sharing().kind(), eds::OFF);
+  EXPECT_TRUE(writer == LegacyWriterQos(QosKind::kLockstep));  // the set changes the transport only
   eds::DomainParticipantQos qos;
   ASSERT_EQ(eds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("shm.participant", qos),
             ReturnCode_t::RETCODE_OK);
