@@ -5,7 +5,8 @@
 namespace fleet::dds_edge {
 
 namespace {
-constexpr std::size_t kMaxSegments = 64;  // bound of the IDL sequence
+constexpr std::size_t kMaxSegments = 64;  // bounds of the IDL sequences
+constexpr std::size_t kMaxDetours = 8;
 }
 
 fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id) {
@@ -26,6 +27,22 @@ fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id)
     for (std::size_t k = 0; k < 3; ++k) s.timing()[k] = segment.timing[k];
     message.segments().push_back(s);
   }
+  if (plan.detours.size() > kMaxDetours) {
+    throw std::length_error("vehicle " + std::to_string(plan.id) + ": " + std::to_string(plan.detours.size()) +
+                            " detours (at most " + std::to_string(kMaxDetours) + " fit a trajectory message)");
+  }
+  for (const planner::Detour& detour : plan.detours) {
+    if (detour.offset.cols() > planner::kMaxDetourPoints) {
+      throw std::length_error("vehicle " + std::to_string(plan.id) + ": a detour of " +
+                              std::to_string(detour.offset.cols()) + " control points (at most " +
+                              std::to_string(planner::kMaxDetourPoints) + ")");
+    }
+    fleet::TrajectoryDetour d;
+    d.start(detour.start);
+    d.duration(detour.duration);
+    for (Eigen::Index k = 0; k < detour.offset.cols(); ++k) d.offset().push_back(ToIdl(Eigen::Vector3d(detour.offset.col(k))));
+    message.detours().push_back(d);
+  }
   return message;
 }
 
@@ -45,7 +62,16 @@ planner::Trajectory ToCore(const fleet::Trajectory& message) {
     for (std::size_t k = 0; k < 3; ++k) segment.timing[k] = s.timing()[k];
     segments.push_back(segment);
   }
-  return planner::Trajectory(std::move(segments));
+  std::vector<planner::Detour> detours;
+  for (const fleet::TrajectoryDetour& d : message.detours()) {
+    planner::Detour detour;
+    detour.start = d.start();
+    detour.duration = d.duration();
+    detour.offset.resize(3, static_cast<Eigen::Index>(d.offset().size()));
+    for (std::size_t k = 0; k < d.offset().size(); ++k) detour.offset.col(static_cast<Eigen::Index>(k)) = ToEigen(d.offset()[k]);
+    detours.push_back(std::move(detour));
+  }
+  return planner::Trajectory(std::move(segments), std::move(detours));
 }
 
 }  // namespace fleet::dds_edge

@@ -27,7 +27,7 @@ inline constexpr TopicInfo kSimTruthTopic{"fleet/sim_truth", QosKind::kRecord};
 inline constexpr TopicInfo kVehicleStatusTopic{"fleet/vehicle_status", QosKind::kRecord};
 inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kRecord};
 inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
-inline constexpr TopicInfo kObstacleTopic{"fleet/obstacle", QosKind::kLockstep};
+inline constexpr TopicInfo kReplanTopic{"fleet/replan", QosKind::kRecord};
 inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};
 
 }  // namespace fleet::dds_edge

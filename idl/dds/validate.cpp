@@ -61,8 +61,9 @@ constexpr std::size_t kMaxNeighboursUsed = 256;  // the fleet's size bound (sequ
 std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
   if (!std::isfinite(g.t())) return std::string("t is not finite");
   if (!std::isfinite(g.gamma()) || !std::isfinite(g.gamma_dot()) || !std::isfinite(g.gamma_dot_d()) ||
-      !std::isfinite(g.path_error()) || !std::isfinite(g.gamma_ddot())) {
-    return std::string("gamma, gamma_dot, gamma_ddot, gamma_dot_d or path_error is not finite");
+      !std::isfinite(g.path_error()) || !std::isfinite(g.gamma_ddot()) || !std::isfinite(g.gamma_d()) ||
+      !std::isfinite(g.gamma_ddot_d())) {
+    return std::string("gamma, gamma_dot, gamma_ddot, gamma_d, gamma_dot_d, gamma_ddot_d or path_error is not finite");
   }
   if (g.mode() < fleet::MODE_WAITING || g.mode() > fleet::MODE_FAILSAFE) return std::string("mode out of range");
   // Unbounded on the wire (a 256-element bound made every truth batch's preallocated buffers
@@ -75,6 +76,20 @@ std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
 std::optional<std::string> Prefixed(const std::string& prefix, std::optional<std::string> why) {
   if (why) return prefix + ": " + *why;
   return std::nullopt;
+}
+
+// A speed-adjustment request (PaceShare, or its flat copy in CoordinationState); origin 0: none.
+std::optional<std::string> CheckPace(unsigned origin, double t0, double accel, double ramp, double hold) {
+  if (origin == 0) return std::nullopt;
+  if (!std::isfinite(t0) || !std::isfinite(accel) || !std::isfinite(ramp) || !std::isfinite(hold) || ramp < 0.0 ||
+      hold < 0.0) {
+    return std::string("pace request not finite, or a negative ramp or hold");
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> CheckPace(const fleet::PaceShare& p) {
+  return CheckPace(p.origin(), p.t0(), p.accel(), p.ramp(), p.hold());
 }
 
 }  // namespace
@@ -98,6 +113,12 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
     const fleet::RadioState& radio = sample.states()[i].radio();
     if (radio.valid() && (!std::isfinite(radio.gamma()) || !std::isfinite(radio.gamma_dot()) || radio.tick() >= sample.tick())) {
       return "states[" + std::to_string(i) + "]: radio state not finite or not of an earlier tick";
+    }
+    if (auto why = CheckPace(radio.pace())) return "states[" + std::to_string(i) + "]: radio: " + *why;
+    for (std::size_t o = 0; o < sample.states()[i].obstacles().size(); ++o) {
+      if (auto why = Validate(sample.states()[i].obstacles()[o])) {
+        return "states[" + std::to_string(i) + "].obstacles[" + std::to_string(o) + "]: " + *why;
+      }
     }
     // A measurement from the future, or of no time at all, cannot be aged.
     if (!std::isfinite(sample.states()[i].t_measured()) || sample.states()[i].t_measured() > sample.t()) {
@@ -129,6 +150,7 @@ std::optional<std::string> Validate(const fleet::VehicleCommand& sample) {
   if (radio.valid() && (!std::isfinite(radio.gamma()) || !std::isfinite(radio.gamma_dot()) || radio.tick() != sample.tick())) {
     return std::string("radio state not finite or not of the command's tick");
   }
+  if (auto why = CheckPace(radio.pace())) return "radio: " + *why;
   return Prefixed("guidance", CheckGuidance(sample.guidance()));
 }
 
@@ -138,7 +160,7 @@ std::optional<std::string> Validate(const fleet::CoordinationState& sample) {
       !std::isfinite(sample.gamma_d()) || !std::isfinite(sample.gamma_dot_d())) {
     return std::string("gamma, gamma_dot, gamma_d or gamma_dot_d is not finite");
   }
-  return std::nullopt;
+  return CheckPace(sample.pace_origin(), sample.pace_t0(), sample.pace_accel(), sample.pace_ramp(), sample.pace_hold());
 }
 
 std::optional<std::string> Validate(const fleet::ObstacleTrack& sample) {

@@ -74,12 +74,38 @@ std::optional<std::string> CheckSegment(const Segment& segment) {
   return std::nullopt;
 }
 
-Trajectory::Trajectory(std::vector<Segment> segments) : segments_(std::move(segments)) {
+void AddDetour(const Detour& detour, double t_d, Eigen::Vector3d& p, Eigen::Vector3d& v, Eigen::Vector3d& a) {
+  const int cols = static_cast<int>(detour.offset.cols());
+  if (cols == 0 || !(detour.duration > 0.0) || t_d <= detour.start || t_d >= detour.start + detour.duration) return;
+  if (cols > kMaxDetourPoints) return;  // Check refuses it
+  const double T = detour.duration;
+  const double s = (t_d - detour.start) / T;
+  std::array<double, kMaxDetourPoints> row{};
+  std::array<double, kMaxDetourPoints> scratch{};
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < cols; ++k) row[static_cast<std::size_t>(k)] = detour.offset(axis, k);
+    double f = 0.0, f1 = 0.0, f2 = 0.0;
+    detail::EvaluateBernsteinDerivatives(row.data(), cols, s, scratch.data(), &f, &f1, &f2);
+    p[axis] += f;
+    v[axis] += f1 / T;
+    a[axis] += f2 / (T * T);
+  }
+}
+
+Trajectory::Trajectory(std::vector<Segment> segments, std::vector<Detour> detours)
+    : segments_(std::move(segments)), detours_(std::move(detours)) {
   start_times_.reserve(segments_.size());
   for (const Segment& s : segments_) {
     start_times_.push_back(duration_);
     duration_ += s.duration;
   }
+  std::stable_sort(detours_.begin(), detours_.end(), [](const Detour& x, const Detour& y) { return x.start < y.start; });
+}
+
+Trajectory Trajectory::WithDetour(Detour detour) const {
+  std::vector<Detour> detours = detours_;
+  detours.push_back(std::move(detour));
+  return Trajectory(segments_, std::move(detours));
 }
 
 TrajectoryPoint Trajectory::Evaluate(double t_d) const {
@@ -89,20 +115,64 @@ TrajectoryPoint Trajectory::Evaluate(double t_d) const {
   const std::size_t index = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - start_times_.begin()) - 1));
   TrajectoryPoint point = EvaluateSegment(segments_[index], t - start_times_[index]);
   point.segment = index;
+  for (const Detour& detour : detours_) AddDetour(detour, t, point.p_W, point.v_W, point.a_W);
   return point;
 }
 
-std::optional<std::string> Trajectory::Check() const {
+std::optional<std::string> Trajectory::Check(Continuity joins) const {
   if (segments_.empty()) return std::string("no segments");
   for (std::size_t i = 0; i < segments_.size(); ++i) {
     if (auto why = CheckSegment(segments_[i])) {
       return "segment " + std::to_string(i) + ": " + *why;
     }
-    if (i > 0) {
-      const double jump = (segments_[i].spatial[0] - segments_[i - 1].spatial[5]).norm();
-      if (jump > kJoinTolerance) {
-        std::ostringstream why;
-        why << "segment " << i << " starts " << jump << " m from the end of segment " << i - 1;
+    if (i == 0) continue;
+    std::ostringstream why;
+    const double jump = (segments_[i].spatial[0] - segments_[i - 1].spatial[5]).norm();
+    if (jump > kJoinTolerance) {
+      why << "segment " << i << " starts " << jump << " m from the end of segment " << i - 1;
+      return why.str();
+    }
+    const TrajectoryPoint end = EvaluateSegment(segments_[i - 1], segments_[i - 1].duration);
+    const TrajectoryPoint begin = EvaluateSegment(segments_[i], 0.0);
+    const double v_jump = (begin.v_W - end.v_W).norm();
+    if (joins != Continuity::kC0 && v_jump > kVelocityJoinTolerance) {
+      why << "segment " << i << " starts with a velocity " << v_jump << " m/s from the end of segment " << i - 1
+          << " (not C1)";
+      return why.str();
+    }
+    const double a_jump = (begin.a_W - end.a_W).norm();
+    if (joins == Continuity::kC2 && a_jump > kAccelerationJoinTolerance) {
+      why << "segment " << i << " starts with an acceleration " << a_jump << " m/s^2 from the end of segment "
+          << i - 1 << " (not C2)";
+      return why.str();
+    }
+  }
+  for (std::size_t i = 0; i < detours_.size(); ++i) {
+    const Detour& d = detours_[i];
+    std::ostringstream why;
+    why << "detour " << i << ": ";
+    const auto cols = d.offset.cols();
+    if (cols < 6 || cols > kMaxDetourPoints) {
+      why << cols << " control points (must be 6 to " << kMaxDetourPoints << ")";
+      return why.str();
+    }
+    if (!std::isfinite(d.start) || !std::isfinite(d.duration) || !d.offset.allFinite()) {
+      why << "not finite";
+      return why.str();
+    }
+    if (d.duration <= 0.0 || d.start < 0.0 || d.start + d.duration > duration_ + 1e-9) {
+      why << "[" << d.start << ", " << d.start + d.duration << "] s is not a non-empty interval inside [0, "
+          << duration_ << "] s";
+      return why.str();
+    }
+    if (i + 1 < detours_.size() && detours_[i + 1].start < d.start + d.duration) {
+      why << "overlaps detour " << i + 1;
+      return why.str();
+    }
+    for (const Eigen::Index k : {Eigen::Index{0}, Eigen::Index{1}, Eigen::Index{2}, cols - 3, cols - 2, cols - 1}) {
+      if (d.offset.col(k).norm() > kDetourEndTolerance) {
+        why << "control point " << k << " is " << d.offset.col(k).norm()
+            << " m from zero (the first and last three must be 0: C2 joins)";
         return why.str();
       }
     }

@@ -352,6 +352,29 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
   return n;
 }
 
+AvoidanceSpec ParseAvoidance(const Reader& r, const YAML::Node& node) {
+  AvoidanceSpec a;
+  const MapView m(r, node, "avoidance",
+                  {"enabled", "detection_range", "d_safe", "t_sep", "horizon", "max_deviation", "pace_accel_fraction",
+                   "pace_range_fraction", "replan_lead", "track_noise"});
+  m.Bool("enabled", a.enabled);
+  m.Number("detection_range", a.detection_range, kPositive);
+  m.Number("d_safe", a.d_safe, kPositive);
+  m.Number("t_sep", a.t_sep, kPositive);
+  m.Number("horizon", a.horizon, kPositive);
+  const MapView deviation(r, m.Get("max_deviation"), m.Path("max_deviation"), {"position", "velocity", "acceleration"});
+  deviation.Number("position", a.max_deviation.position, kPositive);
+  deviation.Number("velocity", a.max_deviation.velocity, kPositive);
+  deviation.Number("acceleration", a.max_deviation.acceleration, kPositive);
+  m.Number("pace_accel_fraction", a.pace_accel_fraction, Bound{0.0, true, 1.0, false});
+  m.Number("pace_range_fraction", a.pace_range_fraction, Bound{0.0, true, 1.0, true});
+  m.Number("replan_lead", a.replan_lead, kPositive);
+  const MapView noise(r, m.Get("track_noise"), m.Path("track_noise"), {"position", "velocity"});
+  noise.Number("position", a.track_noise_position, kNonNegative);
+  noise.Number("velocity", a.track_noise_velocity, kNonNegative);
+  return a;
+}
+
 std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node) {
   std::vector<ObstacleSpec> obstacles;
   std::map<std::uint16_t, std::size_t> seen;
@@ -562,10 +585,16 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   mission.obstacles = ParseObstacles(r, top.Get("obstacles"));
   mission.disturbances = ParseDisturbances(r, top.Get("disturbances"), ids);
 
-  const MapView avoidance(r, top.Get("avoidance"), "avoidance", {"detection_range", "d_safe", "t_sep"});
-  avoidance.Number("detection_range", mission.avoidance.detection_range, kPositive);
-  avoidance.Number("d_safe", mission.avoidance.d_safe, kPositive);
-  avoidance.Number("t_sep", mission.avoidance.t_sep, kPositive);
+  mission.avoidance = ParseAvoidance(r, top.Get("avoidance"));
+  // A detour may move a vehicle Δp off its plan without telling the others: the plan's margin
+  // must cover it (the article's E_d ≥ E + Δp).
+  if (!mission.obstacles.empty() && mission.avoidance.enabled &&
+      !(mission.E_d >= mission.E + mission.avoidance.max_deviation.position - 1e-12)) {
+    r.Fail("avoidance.max_deviation.position", " = " + FormatNumber(mission.avoidance.max_deviation.position) +
+                                                   " (must be <= mission.separation.planning - required = " +
+                                                   FormatNumber(mission.E_d - mission.E) +
+                                                   ": a detour must keep E from the others)");
+  }
 
   mission.simulation = ParseSimulation(r, top.Get("simulation"));
   mission.airframe = ParseAirframe(r, top.Get("airframe"));

@@ -76,10 +76,31 @@ struct ObstacleSpec {
 };
 
 
+/// Bounds on how far a replanned detour may deviate from the original trajectory (Eq. 31):
+/// |p_new − p_d| < Δp, |v_new − v_d| < Δv, |a_new − a_d| < Δa. Planning with E_d ≥ E + Δp keeps
+/// the other vehicles safe without telling them.
+struct DeviationSpec {
+  double position = 1.0;      ///< Δp [m], > 0
+  double velocity = 2.0;      ///< Δv [m/s], > 0
+  double acceleration = 2.0;  ///< Δa [m/s²], > 0
+};
+
+/// Collision avoidance ("Collision Avoidance Strategies", Eqs. 27–31).
 struct AvoidanceSpec {
-  double detection_range = 15.0;  ///< d_s [m]
-  double d_safe = 1.0;            ///< [m]
-  double t_sep = 2.0;             ///< [s]
+  bool enabled = true;            ///< false: no detection (a control run flies into the obstacles)
+  double detection_range = 15.0;  ///< d_s [m] (Eq. 27): obstacles sensed within it
+  double d_safe = 1.0;            ///< clearance required between a vehicle and an obstacle's surface [m]
+  double t_sep = 2.0;             ///< desired minimum virtual-time separation at the collision point [s] (Eq. 28)
+  double horizon = 20.0;          ///< obstacle prediction horizon [s]
+  DeviationSpec max_deviation;    ///< Δp, Δv, Δa of a detour
+  /// Speed adjustment flies γ̈_d = ± this fraction of γ̈_max (Eq. 30), so that the consensus
+  /// term keeps the rest of the saturation band; in (0, 1].
+  double pace_accel_fraction = 0.7;
+  /// γ̇_d moves at most this fraction of the way from 1 to γ̇_min or γ̇_max; in (0, 1).
+  double pace_range_fraction = 0.8;
+  double replan_lead = 0.5;       ///< a detour is applied this long after its detection [s], > 0
+  double track_noise_position = 0.05;  ///< σ of a sensed obstacle position [m], ≥ 0
+  double track_noise_velocity = 0.05;  ///< σ of a sensed obstacle velocity [m/s], ≥ 0
 };
 
 

@@ -151,7 +151,26 @@ VehiclePlan ParseVehicle(const Reader& r, const Json& value, const std::string& 
   for (std::size_t s = 0; s < segments.size(); ++s) {
     vehicle.segments.push_back(ParseSegment(r, segments[s], Index(segments_path, s)));
   }
-  if (auto why = planner::Trajectory(vehicle.segments).Check()) r.Fail(segments_path, ": " + *why);
+  if (value.contains("detours")) {
+    const std::string detours_path = Key(path, "detours");
+    const Json& detours = r.Array(value.at("detours"), detours_path, "a list of detours");
+    for (std::size_t d = 0; d < detours.size(); ++d) {
+      const std::string detour_path = Index(detours_path, d);
+      r.ExpectObject(detours[d], detour_path);
+      planner::Detour detour;
+      detour.start = r.Number(r.Require(detours[d], detour_path, "start"), Key(detour_path, "start"));
+      detour.duration = r.Number(r.Require(detours[d], detour_path, "duration"), Key(detour_path, "duration"));
+      const std::string offset_path = Key(detour_path, "offset");
+      const Json& offset = r.Array(r.Require(detours[d], detour_path, "offset"), offset_path, "a list of points");
+      detour.offset.resize(3, static_cast<Eigen::Index>(offset.size()));
+      for (std::size_t k = 0; k < offset.size(); ++k) {
+        const auto q = r.Numbers<3>(offset[k], Index(offset_path, k));
+        detour.offset.col(static_cast<Eigen::Index>(k)) = Eigen::Vector3d(q[0], q[1], q[2]);
+      }
+      vehicle.detours.push_back(std::move(detour));
+    }
+  }
+  if (auto why = vehicle.trajectory().Check()) r.Fail(segments_path, ": " + *why);
   return vehicle;
 }
 
@@ -292,7 +311,25 @@ std::string PlanToJson(const FleetPlan& plan) {
       }
       out += "]}";
     }
-    out += v.segments.empty() ? "]}" : "\n     ]}";
+    out += v.segments.empty() ? "]" : "\n     ]";
+    if (!v.detours.empty()) {
+      out += ",\n     \"detours\": [";
+      for (std::size_t d = 0; d < v.detours.size(); ++d) {
+        const planner::Detour& detour = v.detours[d];
+        const std::string detour_path = Index(path + ".detours", d);
+        out += d == 0 ? "\n" : ",\n";
+        out += "      {\"start\": " + Dump(detour.start, detour_path + ".start") + ", \"duration\": " +
+               Dump(detour.duration, detour_path + ".duration") + ", \"offset\": [";
+        for (Eigen::Index k = 0; k < detour.offset.cols(); ++k) {
+          const std::string q = Index(detour_path + ".offset", static_cast<std::size_t>(k));
+          out += (k == 0 ? "[" : ", [") + Dump(detour.offset(0, k), q) + ", " + Dump(detour.offset(1, k), q) + ", " +
+                 Dump(detour.offset(2, k), q) + "]";
+        }
+        out += "]}";
+      }
+      out += "\n     ]";
+    }
+    out += "}";
   }
   out += plan.vehicles.empty() ? "]\n}\n" : "\n  ]\n}\n";
   return out;
@@ -349,7 +386,7 @@ std::vector<std::string> CheckPlanAgainstMission(const FleetPlan& plan, const Mi
     }
     if (entries > 1) problems.push_back(name + ": " + std::to_string(entries) + " plan entries (expected one)");
 
-    const planner::Trajectory trajectory(entry->segments);
+    const planner::Trajectory trajectory = entry->trajectory();
     if (auto why = trajectory.Check()) {
       problems.push_back(name + ": " + *why);
       continue;

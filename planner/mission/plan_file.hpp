@@ -20,6 +20,9 @@ struct VehiclePlan {
   std::uint16_t id = 0;
   Limits limits;  ///< only v_d_max and a_d_max are stored in the file
   std::vector<planner::Segment> segments;
+  std::vector<planner::Detour> detours;  ///< a replan's detours (plan_<k>.json); usually none
+
+  planner::Trajectory trajectory() const { return planner::Trajectory(segments, detours); }
 };
 
 struct FleetPlan {
