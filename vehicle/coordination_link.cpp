@@ -34,11 +34,12 @@ std::string LinksText(const fleet::FaultCommand& command) {
 }  // namespace
 
 CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
-                                   EventSink publish_event)
+                                   SharedPace& pace, EventSink publish_event)
     : mission_(mission),
       id_(id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
       publish_event_(std::move(publish_event)),
+      pace_(pace),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
@@ -159,14 +160,16 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
   for (const RadioMessage& msg : delivered_) {
     const std::int64_t sent = MissionTick(msg.tick);
     if (sent < 0) continue;  // before the mission: γ is 0 anyway
+    // The relayed pace request rides on the message: it arrives when the fault model delivers it.
+    if (msg.pace.valid() && receiver_.Delivers(msg.sender, static_cast<std::uint64_t>(sent))) pace_.Offer(msg.pace, t);
     if (receiver_.Stale(static_cast<std::uint64_t>(sent), m)) continue;  // could not be used any more
     receiver_.Offer(msg.sender, msg.gamma, msg.gamma_dot, static_cast<std::uint64_t>(sent));
   }
   return receiver_.Usable(m, live);
 }
 
-void CoordinationLink::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) {
-  radio_->Send(k, time, command);
+void CoordinationLink::Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) {
+  radio_->Send(k, state, command);
 }
 
 void CoordinationLink::Idle(std::uint64_t k, double t, const fleet::SimTick& tick) {

@@ -34,8 +34,10 @@ class CoordinationLink {
   /// topic for the DDS radio), so a dead neighbour cannot stall it. Throws std::invalid_argument
   /// when the mission's network section cannot make a fault model, dds_edge::DdsError when DDS
   /// entities cannot be made.
+  /// `pace`: the vehicle's shared pace, offered every delivered neighbour's request (it must
+  /// outlive the link).
   CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
-                   EventSink publish_event);
+                   SharedPace& pace, EventSink publish_event);
 
   /// Before the law runs at simulation tick k (mission tick m = k − k_start ≥ 0): applies the
   /// fault commands due, takes the neighbours' messages of earlier ticks from the radio (the
@@ -46,9 +48,9 @@ class CoordinationLink {
   GammaSpan Gather(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& live);
   const std::vector<std::uint16_t>& used_ids() const { return receiver_.used_ids(); }
 
-  /// This vehicle's virtual time for tick k, to the radio (the world radio puts it in `command`,
-  /// the command of tick k, not yet written).
-  void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command);
+  /// This vehicle's virtual time and shared pace for tick k, to the radio (the world radio puts
+  /// it in `command`, the command of tick k, not yet written).
+  void Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command);
 
   /// At a tick before this vehicle sets off (start_delay): what the radio brought is dropped,
   /// so the first Gather files the neighbours' newest messages rather than a backlog.
@@ -76,6 +78,7 @@ class CoordinationLink {
   const std::uint16_t id_;
   const std::int64_t start_tick_;
   EventSink publish_event_;
+  SharedPace& pace_;
   CoordinationReceiver receiver_;
   std::vector<RadioMessage> delivered_;    // this tick's messages (reserved: no allocation per tick)
   std::vector<std::uint16_t> awaited_;

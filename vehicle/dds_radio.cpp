@@ -95,7 +95,10 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
     if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
     return;
   }
-  inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot()});
+  inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot(),
+                                PaceRequest{message.pace_origin(), message.pace_epoch(),
+                                            PaceProfile{message.pace_t0(), message.pace_accel(), message.pace_ramp(),
+                                                        message.pace_hold()}}});
   if (latencies_us_.size() < kMaxLatencySamples && message.sent_ns() > 0) {
     latencies_us_.push_back(static_cast<double>(arrived_ns - message.sent_ns()) * 1e-3);
   }
@@ -104,17 +107,21 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
   arrived_.notify_one();
 }
 
-void DdsRadio::Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand&) {
+void DdsRadio::Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand&) {
   // Reused: constructing a CoordinationState registers its TypeObject (idl/CMakeLists.txt).
   fleet::CoordinationState& message = outgoing_;
   message.sender(id_);
   message.tick(k);
-  message.gamma(time.gamma);
-  message.gamma_dot(time.gamma_dot);
-  // γ_d: the mission's planned pace (γ̇_d = 1) since the start.
-  const std::int64_t m = static_cast<std::int64_t>(k) - start_tick_;
-  message.gamma_d(static_cast<double>(std::max<std::int64_t>(0, m)) * mission_.simulation.dt_ctrl);
-  message.gamma_dot_d(1.0);
+  message.gamma(state.time.gamma);
+  message.gamma_dot(state.time.gamma_dot);
+  message.gamma_d(state.gamma_d);
+  message.gamma_dot_d(state.gamma_dot_d);
+  message.pace_origin(state.pace.origin);
+  message.pace_epoch(state.pace.epoch);
+  message.pace_t0(state.pace.profile.t0);
+  message.pace_accel(state.pace.profile.accel);
+  message.pace_ramp(state.pace.profile.ramp);
+  message.pace_hold(state.pace.profile.hold);
   const std::uint64_t sent_ns = dds_edge::MonotonicNs();
   message.sent_ns(sent_ns);
   writer_.Write(message);

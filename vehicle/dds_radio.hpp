@@ -32,7 +32,7 @@ class DdsRadio final : public Radio {
   /// dds_edge::DdsError when they cannot be made.
   DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id);
 
-  void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) override;
+  void Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) override;
   /// In lockstep waits up to kNeighbourWait for the awaited tick k − 1 messages (BEST_EFFORT:
   /// one may be lost, it then counts as dropped); in realtime takes what has arrived.
   void Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,

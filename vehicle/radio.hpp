@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fleet/lockstep.h"
+#include "vehicle/core/shared_pace.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {
@@ -22,6 +23,15 @@ struct RadioMessage {
   std::uint64_t tick = 0;  ///< simulation tick it is of
   double gamma = 0.0;      ///< [s]
   double gamma_dot = 1.0;  ///< [-]
+  PaceRequest pace;        ///< the speed-adjustment request the sender holds (relayed)
+};
+
+/// What a vehicle sends once a tick: its virtual time and the shared pace it holds.
+struct OutgoingState {
+  VirtualTime time;
+  double gamma_d = 0.0;      ///< [s]
+  double gamma_dot_d = 1.0;  ///< [-]
+  PaceRequest pace;
 };
 
 class Radio {
@@ -30,7 +40,7 @@ class Radio {
 
   /// Hands this vehicle's state of tick k to the network; `command` is the command of tick k,
   /// not yet written (the world radio carries the state in it).
-  virtual void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) = 0;
+  virtual void Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) = 0;
 
   /// Appends to `out` the neighbours' messages of ticks before k that reached this vehicle by
   /// tick k. `awaited`: in lockstep, the neighbours whose tick k − 1 message the fault model

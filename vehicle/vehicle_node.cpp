@@ -65,7 +65,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
-                        ? std::make_unique<CoordinationLink>(domain_id, mission, id, radio,
+                        ? std::make_unique<CoordinationLink>(domain_id, mission, id, radio, pace_,
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
@@ -184,6 +184,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   GuidanceInput input;
   input.t = t;
   input.mission_start = tick.mission_start();
+  mission_start_ = tick.mission_start();
   const auto& states = tick.states();
   VehicleState state;
   if (*slot < states.size() && states[*slot].vehicle_id() == id_) {  // live and states: one entry per live vehicle
@@ -194,10 +195,15 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   }
   const bool started = core_.Started(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
+  const PaceRequest pace_before = pace_.held();
   if (coordination_) {
     if (started) input.neighbours = coordination_->Gather(tick.tick(), t, tick, live_);
     else coordination_->Idle(tick.tick(), t, tick);
   }
+  pace_.Expire(t);
+  ReportPace(t, pace_before);
+  input.gamma_dot_d = pace_.GammaDotD(t);
+  input.gamma_ddot_d = pace_.GammaDDotD(t);
 
   const GuidanceOutput out = core_.Step(input);
   ReportTransitions(t, out);
@@ -209,7 +215,14 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   // Own state of tick k to the neighbours (they use it at tick k + 1): the world radio carries
   // it in this command.
   command_.radio(fleet::RadioState{});
-  if (started && coordination_) coordination_->Send(tick.tick(), out.time, command_);
+  if (started && coordination_) {
+    OutgoingState own;
+    own.time = out.time;
+    own.gamma_d = pace_.GammaD(t, tick.mission_start());
+    own.gamma_dot_d = input.gamma_dot_d;
+    own.pace = pace_.held();
+    coordination_->Send(tick.tick(), own, command_);
+  }
   FillGuidance(command_.guidance(), tick.tick(), t, &out);
   answered_tick_ = tick.tick();
   command_writer_.Write(command_);
@@ -272,7 +285,9 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   g.tick(tick);
   g.t(t);
   g.plan_id(plan_id_);
-  g.gamma_dot_d(1.0);
+  g.gamma_dot_d(pace_.GammaDotD(t));
+  g.gamma_ddot_d(pace_.GammaDDotD(t));
+  g.gamma_d(t >= 0.0 ? pace_.GammaD(t, mission_start_) : 0.0);
   if (out == nullptr) {
     g.mode(fleet::MODE_WAITING);
     g.gamma(0.0);
@@ -292,6 +307,23 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
     g.neighbours_used(coordination_->used_ids());  // copy-assigned: reuses the record's capacity
   } else {
     g.neighbours_used().clear();
+  }
+}
+
+void VehicleNode::ReportPace(double t, const PaceRequest& before) {
+  const PaceRequest& now = pace_.held();
+  if (now.origin == before.origin && now.epoch == before.epoch) return;
+  if (!now.valid()) {
+    spdlog::info("t = {:.2f} s: speed adjustment of vehicle {} (epoch {}) ended", t, before.origin, before.epoch);
+    return;
+  }
+  const PaceProfile& p = now.profile;
+  spdlog::info("t = {:.2f} s: pace of vehicle {} (epoch {}): gamma_ddot_d = {:+.3f} 1/s from t = {:.2f} s, ramp {:.2f} s, "
+               "hold {:.2f} s", t, now.origin, now.epoch, p.accel, p.t0, p.ramp, p.hold);
+  if (now.origin != id_) {
+    PublishEvent(t, "pace_adopted",
+                 "speed adjustment of vehicle " + std::to_string(now.origin) + " epoch " + std::to_string(now.epoch) +
+                     ": gamma_dot_d to " + std::to_string(1.0 + p.accel * p.ramp) + " from t = " + std::to_string(p.t0));
   }
 }
 

@@ -20,6 +20,7 @@
 #include "planner/mission/mission.hpp"
 #include "vehicle/coordination_link.hpp"
 #include "vehicle/core/guidance_core.hpp"
+#include "vehicle/core/shared_pace.hpp"
 
 namespace fleet::vehicle {
 
@@ -63,6 +64,8 @@ class VehicleNode {
   void ReportTransitions(double t, const GuidanceOutput& out);
   /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
   void PublishReadiness();
+  /// Logs (and, for another vehicle's request, an event) when the pace request held changed.
+  void ReportPace(double t, const PaceRequest& before);
   void PublishEvent(double t, const std::string& event, const std::string& detail);
 
   const mission::Mission& mission_;
@@ -73,6 +76,7 @@ class VehicleNode {
   // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
   std::mutex guidance_mutex_;
   GuidanceCore core_;
+  SharedPace pace_;  // the fleet's desired pace (speed adjustment, Eq. 30), relayed by the link
   bool warned_no_trajectory_ = false;
   bool warned_no_state_ = false;
   bool overrun_ = false;              // realtime: the tick being handled is older than the budget
@@ -80,6 +84,7 @@ class VehicleNode {
   std::optional<double> stall_at_;    // test fault: sleep once at this simulation time
   double stall_for_ = 0.0;
   std::uint32_t plan_id_ = 0;
+  double mission_start_ = 0.0;        // of the current tick (γ_d in the record)
   GuidanceMode last_mode_ = GuidanceMode::kWaiting;
   std::vector<std::uint16_t> live_;   // live vehicles of the current tick
   // The answer to the newest tick, reused every tick (no allocation) and written again when the

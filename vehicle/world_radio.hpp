@@ -11,7 +11,7 @@ class WorldRadio final : public Radio {
  public:
   explicit WorldRadio(std::uint16_t own_id) : own_id_(own_id) {}
 
-  void Send(std::uint64_t k, const VirtualTime& time, fleet::VehicleCommand& command) override;
+  void Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) override;
   void Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,
                std::vector<RadioMessage>& out) override;
   bool Waits(bool) const override { return false; }

@@ -17,6 +17,8 @@ fleet_unit_test(guidance_core_test
   SOURCES guidance_core_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(guidance_config_test
   SOURCES guidance_config_test.cpp LIBS fleet_vehicle_config)
+fleet_unit_test(shared_pace_test
+  SOURCES shared_pace_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(coordination_receiver_test
   SOURCES coordination_receiver_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 if(FLEET_BUILD_DDS)
