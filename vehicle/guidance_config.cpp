@@ -1,5 +1,6 @@
 #include "vehicle/guidance_config.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace fleet::vehicle {
@@ -46,6 +47,42 @@ GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t 
   params.coordination = CoordinationParamsFrom(mission.coordination, spec->limits);
   params.dt_ctrl = mission.simulation.dt_ctrl;
   params.start_delay = spec->start_delay;
+  return params;
+}
+
+AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_t id) {
+  const mission::VehicleSpec* spec = mission.FindVehicle(id);
+  if (spec == nullptr) {
+    throw mission::MissionError(mission.file.string() + ": no vehicle with id " + std::to_string(id));
+  }
+  const mission::AvoidanceSpec& a = mission.avoidance;
+  AvoidanceParams params;
+  params.enabled = a.enabled;
+  params.dt_ctrl = mission.simulation.dt_ctrl;
+  params.replan_lead = a.replan_lead;
+  params.collision.detection_range = a.detection_range;
+  params.collision.d_safe = a.d_safe;
+  params.collision.t_sep = a.t_sep;
+  params.collision.horizon = a.horizon;
+  VirtualTimeLimits fleet = VirtualTimeLimits::FromLimits(spec->limits);
+  for (const mission::VehicleSpec& v : mission.vehicles) {
+    const VirtualTimeLimits own = VirtualTimeLimits::FromLimits(v.limits);
+    fleet.gamma_dot_min = std::max(fleet.gamma_dot_min, own.gamma_dot_min);
+    fleet.gamma_dot_max = std::min(fleet.gamma_dot_max, own.gamma_dot_max);
+    fleet.gamma_ddot_max = std::min(fleet.gamma_ddot_max, own.gamma_ddot_max);
+  }
+  params.speed.limits = fleet;
+  params.speed.accel_fraction = a.pace_accel_fraction;
+  params.speed.range_fraction = a.pace_range_fraction;
+  params.speed.t_sep = a.t_sep;
+  params.detour.max_position = a.max_deviation.position;
+  params.detour.max_velocity = a.max_deviation.velocity;
+  params.detour.max_acceleration = a.max_deviation.acceleration;
+  params.detour.d_safe = a.d_safe;
+  params.detour.v_limit = spec->limits.v_d_max;
+  params.detour.a_limit = spec->limits.a_d_max;
+  params.detour.E_d = mission.E_d;
+  params.detour.E = mission.E;
   return params;
 }
 

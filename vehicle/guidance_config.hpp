@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "planner/mission/mission.hpp"
+#include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle {
@@ -21,5 +22,10 @@ CoordinationParams CoordinationParamsFrom(const mission::CoordinationSpec& spec,
 /// Everything vehicle `id` flies with. Throws mission::MissionError naming the file when the
 /// mission has no such vehicle.
 GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t id);
+
+/// Collision avoidance of vehicle `id` from `avoidance:` and `separation:`. A speed adjustment
+/// changes every vehicle's pace, so its γ̇ and γ̈ limits are the fleet's tightest (Eqs. 17, 19
+/// for each vehicle); a detour keeps to this vehicle's planning limits v_d_max, a_d_max.
+AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_t id);
 
 }  // namespace fleet::vehicle

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -55,12 +56,14 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       id_(id),
       name_("vehicle" + std::to_string(id)),
       core_(GuidanceParamsFor(mission, id)),
+      avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
       stall_for_(stall_for),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
+      replan_writer_(participant_, dds_edge::kReplanTopic),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
@@ -187,8 +190,10 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   mission_start_ = tick.mission_start();
   const auto& states = tick.states();
   VehicleState state;
+  const fleet::MeasuredState* own_measurement = nullptr;
   if (*slot < states.size() && states[*slot].vehicle_id() == id_) {  // live and states: one entry per live vehicle
     const fleet::MeasuredState& own = states[*slot];
+    own_measurement = &own;
     state = ToCore(own);
     input.state = &state;
     input.state_age = std::max(0.0, t - own.t_measured());
@@ -200,6 +205,7 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     if (started) input.neighbours = coordination_->Gather(tick.tick(), t, tick, live_);
     else coordination_->Idle(tick.tick(), t, tick);
   }
+  if (!mission_.obstacles.empty()) StepAvoidance(tick, own_measurement, started);
   pace_.Expire(t);
   ReportPace(t, pace_before);
   input.gamma_dot_d = pace_.GammaDotD(t);
@@ -288,6 +294,7 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   g.gamma_dot_d(pace_.GammaDotD(t));
   g.gamma_ddot_d(pace_.GammaDDotD(t));
   g.gamma_d(t >= 0.0 ? pace_.GammaD(t, mission_start_) : 0.0);
+  g.avoiding(avoidance_.avoiding());
   if (out == nullptr) {
     g.mode(fleet::MODE_WAITING);
     g.gamma(0.0);
@@ -308,6 +315,80 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   } else {
     g.neighbours_used().clear();
   }
+}
+
+void VehicleNode::StepAvoidance(const fleet::SimTick& tick, const fleet::MeasuredState* own, bool started) {
+  const double t = tick.t();
+  if (own != nullptr) {
+    for (const fleet::ObstacleTrack& o : own->obstacles()) {
+      if (!o.present()) continue;
+      avoidance_.Track(ObstacleTrack{o.obstacle_id(), o.t(), dds_edge::ToEigen(o.p_W()), dds_edge::ToEigen(o.v_W()),
+                                     o.radius()});
+    }
+  }
+  ApplyDueReplan(tick);
+  if (started && core_.has_trajectory() && !replan_future_.valid()) {
+    std::optional<ReplanJob> job =
+        avoidance_.Step(tick.tick(), t, core_.virtual_time().gamma, core_.target().trajectory(), pace_);
+    if (job) {
+      replan_apply_tick_ = job->apply_tick;
+      replan_obstacle_ = job->obstacle;
+      replan_late_reported_ = false;
+      // Off the control path: the detour's certified checks take milliseconds.
+      replan_future_ = std::async(std::launch::async, [job = std::move(*job)] { return job.Run(); });
+    }
+  }
+  for (const AvoidanceNotice& n : avoidance_.TakeNotices()) {
+    spdlog::info("t = {:.2f} s: {}: {}", n.t, n.event, n.detail);
+    PublishEvent(n.t, n.event, n.detail);
+  }
+}
+
+void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
+  if (!replan_future_.valid() || tick.tick() < replan_apply_tick_) return;
+  const double t = tick.t();
+  if (!tick.lockstep() && replan_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+    if (!replan_late_reported_) {
+      spdlog::warn("t = {:.2f} s: the detour due at tick {} is not computed yet; flying the current trajectory", t,
+                   replan_apply_tick_);
+      PublishEvent(t, "replan_late", "detour due at tick " + std::to_string(replan_apply_tick_) + " not ready");
+      replan_late_reported_ = true;
+    }
+    return;
+  }
+  // Lockstep waits here for the worker: the detour is applied at its stated tick in every run.
+  DetourPlan plan = replan_future_.get();
+  if (!plan.trajectory) {
+    spdlog::error("t = {:.2f} s: no detour around obstacle {}: {}", t, replan_obstacle_, plan.why);
+    avoidance_.ReplanDone(replan_obstacle_, t, false, plan.why);
+    return;
+  }
+  if (!(core_.virtual_time().gamma < plan.detour.start)) {
+    const std::string why = "the target passed the detour's start (gamma " + std::to_string(core_.virtual_time().gamma) +
+                            " s, detour from " + std::to_string(plan.detour.start) + " s)";
+    avoidance_.ReplanDone(replan_obstacle_, t, false, why);
+    return;
+  }
+  const planner::Trajectory& replanned = *plan.trajectory;
+  mission::VehiclePlan record{id_, spec_.limits, replanned.segments(), replanned.detours()};
+  if (auto why = core_.SetTrajectory(*plan.trajectory)) {
+    avoidance_.ReplanDone(replan_obstacle_, t, false, "the detour was refused: " + *why);
+    return;
+  }
+  ++replans_;
+  std::ostringstream detail;
+  detail.precision(4);
+  detail << "obstacle " << replan_obstacle_ << ": detour " << replans_ << " applied at tick " << tick.tick()
+         << " over trajectory time [" << plan.detour.start << ", " << plan.detour.start + plan.detour.duration
+         << "] s; certified: clearance >= " << plan.clearance_lower << " m, |dp| <= " << plan.deviation_bound
+         << " m, |dv| <= " << plan.velocity_deviation_bound << " m/s, |da| <= " << plan.acceleration_deviation_bound
+         << " m/s^2, speed <= " << plan.speed_bound << " m/s, acceleration <= " << plan.acceleration_bound << " m/s^2";
+  spdlog::info("t = {:.2f} s: replan: {}", t, detail.str());
+  PublishEvent(t, "replan", detail.str());
+  avoidance_.ReplanDone(replan_obstacle_, t, true, detail.str());
+  // For the record (plan_<k>.json): the trajectory now flown, numbered by this vehicle's replans.
+  fleet::Trajectory message = dds_edge::ToIdl(record, replans_);
+  replan_writer_.Write(message);
 }
 
 void VehicleNode::ReportPace(double t, const PaceRequest& before) {

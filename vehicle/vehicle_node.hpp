@@ -5,6 +5,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/coordination_link.hpp"
+#include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/shared_pace.hpp"
 
@@ -64,6 +66,12 @@ class VehicleNode {
   void ReportTransitions(double t, const GuidanceOutput& out);
   /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
   void PublishReadiness();
+  /// Collision avoidance at one tick: files the tracks this vehicle senses, applies a detour that
+  /// is due, runs the supervisor (which may start a detour job), publishes its notices.
+  void StepAvoidance(const fleet::SimTick& tick, const fleet::MeasuredState* own, bool started);
+  /// A detour due at this tick: waits for it in lockstep (the same tick every run), applies it if
+  /// the target has not reached its start, announces it (event, fleet/replan).
+  void ApplyDueReplan(const fleet::SimTick& tick);
   /// Logs (and, for another vehicle's request, an event) when the pace request held changed.
   void ReportPace(double t, const PaceRequest& before);
   void PublishEvent(double t, const std::string& event, const std::string& detail);
@@ -77,6 +85,13 @@ class VehicleNode {
   std::mutex guidance_mutex_;
   GuidanceCore core_;
   SharedPace pace_;  // the fleet's desired pace (speed adjustment, Eq. 30), relayed by the link
+  AvoidanceSupervisor avoidance_;
+  // The detour being computed off the control path, applied at replan_apply_tick_.
+  std::future<DetourPlan> replan_future_;
+  std::uint64_t replan_apply_tick_ = 0;
+  std::uint16_t replan_obstacle_ = 0;
+  bool replan_late_reported_ = false;
+  std::uint32_t replans_ = 0;
   bool warned_no_trajectory_ = false;
   bool warned_no_state_ = false;
   bool overrun_ = false;              // realtime: the tick being handled is older than the budget
@@ -107,6 +122,7 @@ class VehicleNode {
   dds_edge::Writer<fleet::VehicleCommand, fleet::VehicleCommandPubSubType> command_writer_;
   dds_edge::Writer<fleet::VehicleStatus, fleet::VehicleStatusPubSubType> status_writer_;
   dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
+  dds_edge::Writer<fleet::Trajectory, fleet::TrajectoryPubSubType> replan_writer_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
   std::unique_ptr<CoordinationLink> coordination_;  // null when coordination is off
   dds_edge::Reader<fleet::SimTick, fleet::SimTickPubSubType> tick_reader_;

@@ -70,14 +70,18 @@ def check_flew_well(summary, vehicles, path_limit=PATH_ERROR_LIMIT_M):
         check(e < path_limit, f"vehicle {x['id']}: path-following error {e:.3f} m >= {path_limit} m")
 
 
-def variant(args, mission, name, append="", remove=()):
+def variant(args, mission, name, append="", remove=(), replace=()):
     """A copy of `mission` in the work folder named `name`: `plan:` made absolute, the strings in
-    `remove` taken out (each must be there), `append` (top-level YAML sections) added."""
+    `remove` taken out and the (old, new) pairs of `replace` replaced (each must be there),
+    `append` (top-level YAML sections) added."""
     with open(mission) as f:
         text = f.read()
     for r in remove:
         check(r in text, f"{mission}: cannot make the {name} variant, no {r!r}")
         text = text.replace(r, "")
+    for old, new in replace:
+        check(old in text, f"{mission}: cannot make the {name} variant, no {old!r}")
+        text = text.replace(old, new)
     lines = []
     for line in text.splitlines():
         stripped = line.strip()
@@ -476,6 +480,95 @@ def case_shm_profile(args):
     print("shm profile: flew, states.csv byte-identical to the default (UDP) profile")
 
 
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def obstacle_clearances(out):
+    """Per vehicle id, the smallest clearance to any obstacle's surface over the run, from the true
+    states (states.csv) against the true obstacles (obstacles.csv) at the same t — computed here,
+    independently of the recorder's summary."""
+    obstacles = {}
+    for r in read_rows(os.path.join(out, "obstacles.csv")):
+        obstacles.setdefault(round(float(r["t"]), 6), []).append(
+            (float(r["px"]), float(r["py"]), float(r["pz"]), float(r["radius"])))
+    check(obstacles, f"{out}: obstacles.csv has no rows")
+    best = {}
+    for r in read_rows(os.path.join(out, "states.csv")):
+        at = obstacles.get(round(float(r["t"]), 6))
+        if not at:
+            continue
+        p = (float(r["px"]), float(r["py"]), float(r["pz"]))
+        for (x, y, z, radius) in at:
+            d = ((p[0] - x) ** 2 + (p[1] - y) ** 2 + (p[2] - z) ** 2) ** 0.5 - radius
+            vid = int(r["id"])
+            best[vid] = min(best.get(vid, float("inf")), d)
+    return best
+
+
+def events(out, name=None):
+    rows = read_rows(os.path.join(out, "events.csv"))
+    return [r for r in rows if name is None or r["event"] == name]
+
+
+def fly_avoidance_control(args, mission, name):
+    """The same mission with collision avoidance off: it shows the collision that was avoided."""
+    return fly(args, variant(args, mission, name + "_control",
+                             replace=(("\navoidance:\n", "\navoidance:\n  enabled: false\n"),)), name + "_control")
+
+
+def check_obstacle_avoided(out, control_out, vehicle, d_safe):
+    clear, control = obstacle_clearances(out), obstacle_clearances(control_out)
+    print("obstacle clearance with avoidance:", {k: round(v, 3) for k, v in sorted(clear.items())},
+          "without:", {k: round(v, 3) for k, v in sorted(control.items())})
+    check(control[vehicle] < d_safe, f"control run: vehicle {vehicle} kept {control[vehicle]:.3f} m from the "
+                                     f"obstacle without avoidance, so the case shows no collision course")
+    for vid, c in clear.items():
+        check(c > d_safe, f"vehicle {vid}: clearance {c:.3f} m to an obstacle, not more than d_safe = {d_safe} m")
+
+
+def case_fig9(args):
+    mission = os.path.join(args.root, "config", "fig9_moving_obstacle.yaml")
+    out, summary = fly(args, mission, "fig9")
+    control_out, _ = fly_avoidance_control(args, mission, "fig9")
+    check_obstacle_avoided(out, control_out, vehicle=2, d_safe=1.0)
+    started = events(out, "avoidance_started")
+    print("avoidance_started:", [(e["t"], e["source"], e["detail"][:80]) for e in started])
+    check(any(e["source"] == "vehicle2" and "speed_adjustment asked by vehicle 2" in e["detail"] for e in started),
+          "vehicle 2 did not ask for a speed adjustment")
+    check(not events(out, "replan"), "a vehicle replanned: the moving obstacle should be avoided by speed adjustment")
+    adopted = {e["source"] for e in events(out, "pace_adopted")}
+    check({"vehicle1", "vehicle3"} <= adopted, f"the request did not reach every vehicle: adopted by {adopted}")
+    # Every vehicle flew the changed pace (guidance.csv), and the fleet stayed coordinated.
+    top = {}
+    for r in read_rows(os.path.join(out, "guidance.csv")):
+        top[r["id"]] = max(top.get(r["id"], 0.0), float(r["gamma_dot_d"]))
+    print("max gamma_dot_d per vehicle:", top)
+    check(all(v > 1.05 for v in top.values()) and len(top) == 3, f"gamma_dot_d did not change everywhere: {top}")
+    check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated during the manoeuvre")
+    check(summary["max_coordination_error"] < 0.1,
+          f"coordination error {summary['max_coordination_error']} during the speed adjustment")
+    check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
+
+
+def case_fig10(args):
+    mission = os.path.join(args.root, "config", "fig10_static_obstacle.yaml")
+    out, summary = fly(args, mission, "fig10")
+    control_out, control = fly_avoidance_control(args, mission, "fig10")
+    check_obstacle_avoided(out, control_out, vehicle=3, d_safe=1.0)
+    replans = events(out, "replan")
+    print("replan:", [(e["t"], e["source"], e["detail"][:120]) for e in replans])
+    check([e["source"] for e in replans] == ["vehicle3"], f"expected one replan, by vehicle 3: {replans}")
+    check(os.path.exists(os.path.join(out, "plan_1.json")), "no plan_1.json for the replan")
+    check(not events(out, "pace_adopted"), "a speed adjustment for a static obstacle")
+    check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated")
+    check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
+    spread, cspread = summary["arrival_spread"], control["arrival_spread"]
+    print(f"arrival spread {spread} s (control without avoidance {cspread} s)")
+    check(spread is not None and spread < ARRIVAL_SPREAD_LIMIT_S, f"arrival spread {spread} s: not on schedule")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
@@ -510,6 +603,10 @@ def main():
         case_table1(args)
     elif args.case == "fig5":
         case_fig5(args)
+    elif args.case == "fig9":
+        case_fig9(args)
+    elif args.case == "fig10":
+        case_fig10(args)
     elif args.case == "inject_faults":
         case_inject_faults(args)
     elif args.case == "infeasible":

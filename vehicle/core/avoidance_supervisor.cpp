@@ -1,0 +1,203 @@
+#include "vehicle/core/avoidance_supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace fleet::vehicle {
+
+namespace {
+
+std::string Describe(const CollisionPrediction& c) {
+  std::ostringstream text;
+  text.precision(3);
+  text << "collision point at gamma " << c.gamma_col << " s, obstacle there at t " << c.t_col << " s, distance "
+       << c.distance_upper << " m, virtual-time separation " << c.delta_t_v << " s";
+  return text.str();
+}
+
+}  // namespace
+
+const char* ToString(AvoidanceMethod method) {
+  return method == AvoidanceMethod::kSpeedAdjustment ? "speed_adjustment" : "replanning";
+}
+
+AvoidanceSupervisor::AvoidanceSupervisor(std::uint16_t own_id, const AvoidanceParams& params)
+    : own_id_(own_id), params_(params) {
+  episodes_.reserve(8);
+  notices_.reserve(8);
+}
+
+AvoidanceSupervisor::Episode* AvoidanceSupervisor::Find(std::uint16_t obstacle) {
+  for (Episode& e : episodes_) {
+    if (e.obstacle == obstacle) return &e;
+  }
+  return nullptr;
+}
+
+void AvoidanceSupervisor::Notice(double t, std::string event, std::string detail) {
+  notices_.push_back(AvoidanceNotice{t, std::move(event), std::move(detail)});
+}
+
+std::vector<AvoidanceNotice> AvoidanceSupervisor::TakeNotices() {
+  std::vector<AvoidanceNotice> out;
+  out.swap(notices_);
+  notices_.reserve(8);
+  return out;
+}
+
+std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma,
+                                                   const planner::Trajectory& trajectory, SharedPace& pace) {
+  if (!params_.enabled || trajectory.empty()) return std::nullopt;
+  tracker_.Forget(t);
+  std::optional<ReplanJob> job;
+  for (const std::uint16_t id : tracker_.ids()) {
+    const std::optional<ObstaclePrediction> prediction = tracker_.Predict(id, t, params_.collision.horizon);
+    if (!prediction) continue;
+    const CollisionPrediction collision = DetectCollision(trajectory, gamma, t, *prediction, params_.collision);
+    Episode* episode = Find(id);
+    if (!collision.must_avoid) {
+      if (episode != nullptr && episode->phase != Phase::kReplanPending) {
+        Notice(t, "avoidance_ended",
+               "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): clear, minimum distance " +
+                   std::to_string(collision.distance_upper) + " m ahead");
+        episodes_.erase(episodes_.begin() + (episode - episodes_.data()));
+      }
+      continue;
+    }
+    if (job) continue;  // one replan job per tick; the next tick looks again
+    if (episode == nullptr) {
+      episodes_.push_back(Episode{id});
+      job = Avoid(episodes_.back(), k, t, gamma, trajectory, *prediction, collision, pace, true);
+    } else {
+      job = Avoid(*episode, k, t, gamma, trajectory, *prediction, collision, pace, false);
+    }
+  }
+  // Episodes of obstacles no longer tracked (out of range, forgotten) end too.
+  for (auto it = episodes_.begin(); it != episodes_.end();) {
+    const auto& ids = tracker_.ids();
+    if (it->phase != Phase::kReplanPending && std::find(ids.begin(), ids.end(), it->obstacle) == ids.end()) {
+      Notice(t, "avoidance_ended", "obstacle " + std::to_string(it->obstacle) + " no longer sensed");
+      it = episodes_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  return job;
+}
+
+std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint64_t k, double t, double gamma,
+                                                    const planner::Trajectory& trajectory,
+                                                    const ObstaclePrediction& prediction,
+                                                    const CollisionPrediction& collision, SharedPace& pace,
+                                                    bool first) {
+  const std::string obstacle = "obstacle " + std::to_string(episode.obstacle);
+  switch (episode.phase) {
+    case Phase::kReplanPending:
+    case Phase::kGaveUp:
+      return std::nullopt;  // the job is out; or nothing more can be done (reported once)
+    case Phase::kReplanned:
+      // The detour flown still meets the obstacle (it moved, or its track changed): once more.
+      if (episode.replans >= params_.max_replans_per_obstacle) {
+        episode.phase = Phase::kGaveUp;
+        Notice(t, "replan_failed", obstacle + ": still on a collision course after " +
+                                       std::to_string(episode.replans) + " detours; " + Describe(collision));
+        return std::nullopt;
+      }
+      return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                           "the detour flown still meets it");
+    case Phase::kSpeedAdjusting:
+      break;
+  }
+
+  if (collision.is_static) {
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                         "static: speed adjustment cannot separate it");
+  }
+  const bool other_in_force = pace.Holds(t) && pace.held().origin != own_id_;
+  if (!first && episode.relied_on.valid()) {
+    const PaceRequest& held = pace.held();
+    const bool same = held.origin == episode.relied_on.origin && held.epoch == episode.relied_on.epoch;
+    if (same && pace.Holds(t)) return std::nullopt;  // the adjustment is under way
+    if (!pace.Holds(t) && ProfileResolves(episode.relied_on.profile, collision, t, gamma, params_.speed.t_sep)) {
+      return std::nullopt;  // its shift is flown; Δt_v grows past t_sep as the obstacle goes by
+    }
+  }
+  if (other_in_force) {
+    // Another vehicle's request is in force: it is the fleet's pace until it ends.
+    const PaceRequest& held = pace.held();
+    if (ProfileResolves(held.profile, collision, t, gamma, params_.speed.t_sep)) {
+      const bool news = !(episode.relied_on.origin == held.origin && episode.relied_on.epoch == held.epoch);
+      episode.method = AvoidanceMethod::kSpeedAdjustment;
+      episode.relied_on = held;
+      if (news) {
+        Notice(t, first ? "avoidance_started" : "avoidance_update",
+               obstacle + ": speed_adjustment by the request of vehicle " + std::to_string(held.origin) +
+                   " (epoch " + std::to_string(held.epoch) + "), which separates this vehicle too; " +
+                   Describe(collision));
+      }
+      return std::nullopt;
+    }
+    Notice(t, "avoidance_conflict",
+           obstacle + ": the request of vehicle " + std::to_string(held.origin) + " in force does not separate it (" +
+               (held.profile.accel * collision.sign < 0.0 ? "opposite needs" : "not enough") + "); replanning");
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                         "conflicting speed adjustment of vehicle " + std::to_string(held.origin));
+  }
+
+  const SpeedAdjustmentPlan plan = PlanSpeedAdjustment(collision, t, gamma, params_.speed);
+  if (!plan.feasible || !plan.preferable) {
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                         "speed adjustment " + std::string(plan.feasible ? "not preferable" : "infeasible") + ": " +
+                             plan.why);
+  }
+  PaceRequest request{own_id_, ++epoch_, plan.profile};
+  pace.Offer(request, t);
+  episode.method = AvoidanceMethod::kSpeedAdjustment;
+  episode.relied_on = request;
+  std::ostringstream detail;
+  detail.precision(3);
+  detail << obstacle << ": speed_adjustment asked by vehicle " << own_id_ << " (epoch " << request.epoch
+         << "): gamma_dot_d to " << 1.0 + plan.profile.accel * plan.profile.ramp << " (ramp " << plan.profile.ramp
+         << " s, hold " << plan.profile.hold << " s), separation at the collision point " << plan.separation_after
+         << " s; " << Describe(collision);
+  Notice(t, first ? "avoidance_started" : "avoidance_update", detail.str());
+  return std::nullopt;
+}
+
+ReplanJob AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
+                                             const planner::Trajectory& trajectory,
+                                             const ObstaclePrediction& prediction,
+                                             const CollisionPrediction& collision, const std::string& reason) {
+  const auto lead_ticks = static_cast<std::uint64_t>(std::max(1.0, std::ceil(params_.replan_lead / params_.dt_ctrl - 1e-9)));
+  ReplanJob job;
+  job.apply_tick = k + lead_ticks;
+  job.obstacle = episode.obstacle;
+  job.trajectory = trajectory;
+  // By the apply tick the target can have advanced at most γ̇_max per second; a small margin on top.
+  job.gamma_start_min = gamma + (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl *
+                                    params_.speed.limits.gamma_dot_max;
+  job.gamma_now = gamma;
+  job.t_now = t;
+  job.prediction = prediction;
+  job.collision = collision;
+  job.params = params_.detour;
+  const bool first = episode.replans == 0 && episode.phase == Phase::kSpeedAdjusting;
+  episode.method = AvoidanceMethod::kReplanning;
+  episode.phase = Phase::kReplanPending;
+  ++episode.replans;
+  Notice(t, first ? "avoidance_started" : "avoidance_update",
+         "obstacle " + std::to_string(episode.obstacle) + ": replanning asked by vehicle " + std::to_string(own_id_) +
+             " (" + reason + "), detour applied at tick " + std::to_string(job.apply_tick) + "; " + Describe(collision));
+  return job;
+}
+
+void AvoidanceSupervisor::ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail) {
+  Episode* episode = Find(obstacle);
+  if (!applied) Notice(t, "replan_failed", "obstacle " + std::to_string(obstacle) + ": " + detail);
+  if (episode == nullptr) return;
+  episode->phase = applied ? Phase::kReplanned : Phase::kGaveUp;
+}
+
+}  // namespace fleet::vehicle

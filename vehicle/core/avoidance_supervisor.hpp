@@ -1,0 +1,116 @@
+#pragma once
+/// One vehicle's collision avoidance ("Collision Avoidance Strategies", Eqs. 27–31), without
+/// DDS: every tick it files the obstacle tracks the vehicle senses, predicts each obstacle
+/// (ObstacleTracker), detects a collision course with the desired trajectory (Eqs. 27–28),
+/// analyses it (Eq. 29 and the γ̇, γ̈ limits) and avoids it —
+///   by speed adjustment: a pace request of its own, offered to the fleet's shared pace and
+///     relayed by the coordination link; or, when another vehicle's request is already in
+///     force, by that one if it also separates this vehicle (otherwise the needs conflict);
+///   by replanning: a detour job (DetourPlanner), computed off the control path by the edge and
+///     applied at a stated tick, k + replan_lead / dt_ctrl, the same in every lockstep run.
+/// Static obstacles are always avoided by replanning. Notices (events for events.csv) are
+/// collected for the edge to publish.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planner/core/trajectory.hpp"
+#include "vehicle/core/collision_detector.hpp"
+#include "vehicle/core/detour_planner.hpp"
+#include "vehicle/core/obstacle_tracker.hpp"
+#include "vehicle/core/shared_pace.hpp"
+#include "vehicle/core/speed_adjustment.hpp"
+
+namespace fleet::vehicle {
+
+struct AvoidanceParams {
+  bool enabled = true;
+  CollisionParams collision;
+  SpeedAdjustmentParams speed;
+  DetourParams detour;
+  double replan_lead = 0.5;  ///< detection → the tick a detour is applied at [s], > 0
+  double dt_ctrl = 0.01;     ///< [s]
+  int max_replans_per_obstacle = 2;
+};
+
+enum class AvoidanceMethod { kSpeedAdjustment, kReplanning };
+const char* ToString(AvoidanceMethod method);
+
+/// A detour to compute off the control path; the edge applies its result at apply_tick.
+struct ReplanJob {
+  std::uint64_t apply_tick = 0;
+  std::uint16_t obstacle = 0;
+  planner::Trajectory trajectory;  ///< the trajectory flown when it was asked (the job owns a copy)
+  double gamma_start_min = 0.0;    ///< the detour starts after the target can have got to [s]
+  double gamma_now = 0.0;          ///< [s]
+  double t_now = 0.0;              ///< [s]
+  ObstaclePrediction prediction;
+  CollisionPrediction collision;
+  DetourParams params;
+
+  DetourPlan Run() const {
+    return PlanDetour(trajectory, gamma_start_min, gamma_now, t_now, prediction, collision, params);
+  }
+};
+
+/// Something worth a line in events.csv.
+struct AvoidanceNotice {
+  double t = 0.0;
+  std::string event;   ///< avoidance_started, avoidance_ended, avoidance_conflict, replan_failed, …
+  std::string detail;
+};
+
+class AvoidanceSupervisor {
+ public:
+  AvoidanceSupervisor(std::uint16_t own_id, const AvoidanceParams& params);
+
+  /// Files one sensed track of this tick (non-finite ones are ignored by the tracker).
+  void Track(const ObstacleTrack& track) { tracker_.Update(track); }
+
+  /// One control tick k at time t with the target at virtual time γ on `trajectory`: detection
+  /// and analysis for every tracked obstacle. A speed adjustment is offered to `pace`; a replan
+  /// is returned as a job. Does nothing when disabled or without a trajectory.
+  std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, const planner::Trajectory& trajectory,
+                                SharedPace& pace);
+
+  /// The outcome of a replan job at its tick: `applied`, or why not.
+  void ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail);
+
+  /// The notices since the last call.
+  std::vector<AvoidanceNotice> TakeNotices();
+
+  /// The obstacle this vehicle is avoiding now (the first episode's), 0 when none.
+  std::uint16_t avoiding() const { return episodes_.empty() ? 0 : episodes_.front().obstacle; }
+  const AvoidanceParams& params() const { return params_; }
+
+ private:
+  enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp };
+  struct Episode {
+    std::uint16_t obstacle = 0;
+    AvoidanceMethod method = AvoidanceMethod::kSpeedAdjustment;
+    Phase phase = Phase::kSpeedAdjusting;
+    PaceRequest relied_on;  ///< speed adjustment: the request (own or another's) that separates it
+    int replans = 0;
+  };
+
+  Episode* Find(std::uint16_t obstacle);
+  /// Starts (or re-starts) avoidance of an obstacle on course; may return a replan job.
+  std::optional<ReplanJob> Avoid(Episode& episode, std::uint64_t k, double t, double gamma,
+                                 const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
+                                 const CollisionPrediction& collision, SharedPace& pace, bool first);
+  ReplanJob MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
+                          const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
+                          const CollisionPrediction& collision, const std::string& reason);
+  void Notice(double t, std::string event, std::string detail);
+
+  std::uint16_t own_id_;
+  AvoidanceParams params_;
+  ObstacleTracker tracker_;
+  std::uint32_t epoch_ = 0;
+  std::vector<Episode> episodes_;
+  std::vector<AvoidanceNotice> notices_;
+};
+
+}  // namespace fleet::vehicle
