@@ -1,5 +1,6 @@
 # fleet_vehicle_core: the guidance core (virtual target, path following, coordination law),
-# the coordination receiver (fault model, neighbour table), connectivity. No DDS, no mission file.
+# the coordination receiver (fault model, neighbour table), connectivity, collision avoidance
+# (obstacle tracker, detection, speed adjustment, detours). No DDS, no mission file.
 add_library(fleet_vehicle_core
   core/virtual_target.cpp
   core/path_following_controller.cpp
@@ -9,6 +10,7 @@ add_library(fleet_vehicle_core
   core/coordination_receiver.cpp
   core/guidance_core.cpp
   core/connectivity.cpp
+  core/obstacle_tracker.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)

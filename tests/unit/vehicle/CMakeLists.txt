@@ -25,3 +25,6 @@ if(FLEET_BUILD_DDS)
     SOURCES vehicle_tick_test.cpp allocation_counter.cpp LIBS fleet_vehicle_edge)
   target_compile_definitions(vehicle_tick_test PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# collision avoidance (issue 9)
+fleet_unit_test(obstacle_tracker_test
+  SOURCES obstacle_tracker_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
