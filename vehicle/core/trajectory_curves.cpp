@@ -1,0 +1,86 @@
+#include "vehicle/core/trajectory_curves.hpp"
+
+#include <algorithm>
+
+#include "planner/core/timing_law.hpp"
+
+namespace fleet::vehicle {
+
+Eigen::Vector3d LinearAt(const Eigen::Matrix<double, 3, 2>& curve, double t0, double t1, double t) {
+  if (!(t1 > t0)) return curve.col(0);
+  const double s = (t - t0) / (t1 - t0);
+  return curve.col(0) + s * (curve.col(1) - curve.col(0));
+}
+
+TrajectoryCurves::TrajectoryCurves(const planner::Trajectory& trajectory) : trajectory_(trajectory) {
+  double t = 0.0;
+  for (const planner::Segment& segment : trajectory_.segments()) {
+    start_times_.push_back(t);
+    t += segment.duration;
+  }
+  for (auto& cache : cache_) cache.resize(trajectory_.segments().size());
+}
+
+std::size_t TrajectoryCurves::SegmentAt(double t) const {
+  const auto it = std::upper_bound(start_times_.begin(), start_times_.end(), t);
+  return static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - start_times_.begin()) - 1));
+}
+
+void TrajectoryCurves::Breakpoints(double t_a, double t_b, const planner::Detour* extra,
+                                   std::vector<double>& out) const {
+  out.clear();
+  out.push_back(t_a);
+  const auto add = [&](double t) {
+    if (t > t_a && t < t_b) out.push_back(t);
+  };
+  for (const double t : start_times_) add(t);
+  for (const planner::Detour& d : trajectory_.detours()) {
+    add(d.start);
+    add(d.start + d.duration);
+  }
+  if (extra != nullptr) {
+    add(extra->start);
+    add(extra->start + extra->duration);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  out.push_back(t_b);
+}
+
+const Eigen::Matrix3Xd& TrajectoryCurves::SegmentCurve(std::size_t segment, int order) const {
+  Eigen::Matrix3Xd& cached = cache_[order][segment];
+  if (cached.cols() == 0) {
+    const planner::Segment& s = trajectory_.segments()[segment];
+    Eigen::Matrix<double, 3, 6> spatial;
+    for (int k = 0; k < 6; ++k) spatial.col(k) = s.spatial[static_cast<std::size_t>(k)];
+    if (order == 0) cached = planner::TrajectoryCurve(spatial, s.timing, s.duration);
+    if (order == 1) cached = planner::VelocityCurve(spatial, s.timing, s.duration);
+    if (order == 2) cached = planner::AccelerationCurve(spatial, s.timing, s.duration);
+  }
+  return cached;
+}
+
+Eigen::Matrix3Xd DetourCurve(const planner::Detour& detour, int order, double t_a, double t_b) {
+  Eigen::Matrix3Xd c = detour.offset;
+  for (int k = 0; k < order; ++k) c = planner::DerivativeBezier(c) / detour.duration;  // d/dt_d = (1/T) d/ds
+  return RestrictBezier(c, (t_a - detour.start) / detour.duration, (t_b - detour.start) / detour.duration);
+}
+
+Eigen::Matrix3Xd TrajectoryCurves::Curve(int order, double t_a, double t_b, const planner::Detour* extra) const {
+  const std::size_t index = SegmentAt(0.5 * (t_a + t_b));
+  const double T = trajectory_.segments()[index].duration;
+  const double start = start_times_[index];
+  Eigen::Matrix3Xd curve =
+      RestrictBezier(SegmentCurve(index, order), std::clamp((t_a - start) / T, 0.0, 1.0),
+                     std::clamp((t_b - start) / T, 0.0, 1.0));
+  const double mid = 0.5 * (t_a + t_b);
+  const auto add_detour = [&](const planner::Detour& d) {
+    if (d.offset.cols() == 0 || !(d.duration > 0.0) || mid <= d.start || mid >= d.start + d.duration) return;
+    curve = planner::AddBezier(curve, DetourCurve(d, order, t_a, t_b));
+  };
+  for (const planner::Detour& d : trajectory_.detours()) add_detour(d);
+  if (extra != nullptr) add_detour(*extra);
+  return curve;
+}
+
+}  // namespace fleet::vehicle
