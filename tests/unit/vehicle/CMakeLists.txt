@@ -30,3 +30,5 @@ fleet_unit_test(obstacle_tracker_test
   SOURCES obstacle_tracker_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(collision_detector_test
   SOURCES collision_detector_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(speed_adjustment_test
+  SOURCES speed_adjustment_test.cpp LIBS fleet_vehicle_core)
