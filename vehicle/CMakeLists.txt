@@ -14,6 +14,7 @@ add_library(fleet_vehicle_core
   core/obstacle_tracker.cpp
   core/collision_detector.cpp
   core/speed_adjustment.cpp
+  core/detour_planner.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)

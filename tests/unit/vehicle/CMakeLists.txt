@@ -32,3 +32,5 @@ fleet_unit_test(collision_detector_test
   SOURCES collision_detector_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(speed_adjustment_test
   SOURCES speed_adjustment_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(detour_planner_test
+  SOURCES detour_planner_test.cpp LIBS fleet_vehicle_core)

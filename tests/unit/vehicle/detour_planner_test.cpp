@@ -1,0 +1,237 @@
+#include "vehicle/core/detour_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "avoidance_scenes.hpp"
+#include "curved_trajectory.hpp"
+
+namespace fleet::vehicle {
+namespace {
+
+using test::MovingObstacle;
+using test::StaticObstacle;
+using test::StraightTrajectory;
+
+constexpr double kStep = 1e-3;            // [s] between dense samples
+constexpr double kJoinStep = 1e-7;        // [s] either side of a join
+constexpr double kRounding = 1e-9;
+// Sampled maxima/minima lie inside the certified bounds; nothing to allow for but rounding.
+
+CollisionParams Detection() {
+  CollisionParams p;
+  p.detection_range = 40.0;  // the scenes start some way off
+  return p;
+}
+
+DetourParams Params() {
+  DetourParams p;
+  p.max_position = 3.0;
+  p.max_velocity = 2.0;
+  p.max_acceleration = 2.0;
+  p.E_d = 4.5;  // ≥ E + Δp
+  p.E = 1.0;
+  return p;
+}
+
+// Independent checks of a returned plan by dense sampling of the new and the original trajectory.
+void ExpectCertifiedDetour(const DetourPlan& plan, const planner::Trajectory& original, double gamma_start_min,
+                           double gamma_now, double t_now, const ObstaclePrediction& o, const DetourParams& p) {
+  ASSERT_TRUE(plan.trajectory.has_value()) << plan.why;
+  const planner::Trajectory& fresh = *plan.trajectory;
+  const planner::Detour& d = plan.detour;
+  EXPECT_FALSE(fresh.Check(planner::Trajectory::Continuity::kC2).has_value()) << *fresh.Check(planner::Trajectory::Continuity::kC2);
+  EXPECT_GE(d.start, gamma_start_min);
+  EXPECT_LE(d.start + d.duration, original.duration() + kRounding);
+  ASSERT_EQ(fresh.detours().size(), original.detours().size() + 1);
+
+  const double end = std::max(d.start + d.duration, std::min(original.duration(), gamma_now + p.horizon));
+  double min_clearance = std::numeric_limits<double>::infinity();
+  double max_deviation = 0, max_velocity_deviation = 0, max_acceleration_deviation = 0;
+  double max_speed_in_window = 0, max_acceleration_in_window = 0;
+  for (double gamma = gamma_now; gamma <= end; gamma += kStep) {
+    const planner::TrajectoryPoint a = fresh.Evaluate(gamma);
+    const planner::TrajectoryPoint b = original.Evaluate(gamma);
+    const double t = t_now + (gamma - gamma_now);  // γ̇ = 1
+    const Eigen::Vector3d p_o = o.curve.col(0) + (t - o.t0) * (o.is_static ? Eigen::Vector3d::Zero() : o.v_W);
+    min_clearance = std::min(min_clearance, (a.p_W - p_o).norm() - o.radius);  // Eq. (31) at γ̇ = 1
+    max_deviation = std::max(max_deviation, (a.p_W - b.p_W).norm());
+    max_velocity_deviation = std::max(max_velocity_deviation, (a.v_W - b.v_W).norm());
+    max_acceleration_deviation = std::max(max_acceleration_deviation, (a.a_W - b.a_W).norm());
+    if (gamma >= d.start && gamma <= d.start + d.duration) {
+      max_speed_in_window = std::max(max_speed_in_window, a.v_W.norm());
+      max_acceleration_in_window = std::max(max_acceleration_in_window, a.a_W.norm());
+    }
+  }
+  EXPECT_GT(min_clearance, p.d_safe) << "sampled clearance to the surface";
+  EXPECT_GE(min_clearance, plan.clearance_lower - kRounding) << "certified bound above a sampled value";
+  EXPECT_GE(plan.clearance_lower, p.d_safe + p.margin);
+  EXPECT_LE(max_deviation, plan.deviation_bound + kRounding);
+  EXPECT_LE(plan.deviation_bound, p.max_position);
+  EXPECT_LE(max_velocity_deviation, plan.velocity_deviation_bound + kRounding);
+  EXPECT_LE(plan.velocity_deviation_bound, p.max_velocity);
+  EXPECT_LE(max_acceleration_deviation, plan.acceleration_deviation_bound + kRounding);
+  EXPECT_LE(plan.acceleration_deviation_bound, p.max_acceleration);
+  EXPECT_LE(max_speed_in_window, plan.speed_bound + kRounding);
+  EXPECT_LE(plan.speed_bound, p.v_limit);
+  EXPECT_LE(max_acceleration_in_window, plan.acceleration_bound + kRounding);
+  EXPECT_LE(plan.acceleration_bound, p.a_limit);
+  EXPECT_GT(max_deviation, 0.1) << "the detour does deviate";
+
+  // C² joins: position, velocity and acceleration just before and after each end of the detour.
+  for (const double join : {d.start, d.start + d.duration}) {
+    if (join >= original.duration()) continue;
+    const planner::TrajectoryPoint before = fresh.Evaluate(join - kJoinStep);
+    const planner::TrajectoryPoint after = fresh.Evaluate(join + kJoinStep);
+    EXPECT_LT((after.p_W - before.p_W).norm(), 1e-5) << "position jump at " << join;
+    EXPECT_LT((after.v_W - before.v_W).norm(), 1e-5) << "velocity jump at " << join;
+    EXPECT_LT((after.a_W - before.a_W).norm(), 1e-4) << "acceleration jump at " << join;
+  }
+}
+
+TEST(DetourPlannerTest, StaticObstacleNearThePathIsAvoided) {
+  const planner::Trajectory original = StraightTrajectory();
+  const double t_now = 8.0, gamma_now = 8.0, start_min = 8.5;
+  const ObstaclePrediction o = StaticObstacle({60, 0.5, 2}, t_now, 20.0, 0.5);
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+  ASSERT_TRUE(c.must_avoid);
+  const DetourParams p = Params();
+  const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p);
+  ExpectCertifiedDetour(plan, original, start_min, gamma_now, t_now, o, p);
+  // Away from the obstacle (it is at +y): the detour goes to −y.
+  EXPECT_LT(plan.trajectory->Evaluate(12.0).p_W.y(), -0.5);
+  // The planned trajectory no longer meets the obstacle.
+  EXPECT_FALSE(DetectCollision(*plan.trajectory, gamma_now, t_now, o, Detection()).must_avoid);
+}
+
+TEST(DetourPlannerTest, CrossingObstacleIsAvoided) {
+  const planner::Trajectory original = StraightTrajectory();
+  const double t_now = 6.0, gamma_now = 6.0, start_min = 6.5;
+  const ObstaclePrediction o = MovingObstacle({50, 0, 2}, 10.0, {0, 2, 0}, t_now, 20.0, 0.5);
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+  ASSERT_TRUE(c.must_avoid);
+  const DetourParams p = Params();
+  const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p);
+  ExpectCertifiedDetour(plan, original, start_min, gamma_now, t_now, o, p);
+}
+
+TEST(DetourPlannerTest, CrossingsFromManyDirectionsAreAvoided) {
+  // Obstacles crossing x = 50 at t = 10 (with the vehicle) at various velocities; some need
+  // more than the first candidate (a fast crossing leaves the disc late).
+  const planner::Trajectory original = StraightTrajectory();
+  const DetourParams p = Params();
+  int needed_more = 0;
+  for (const double vx : {-4.0, 0.0, 4.0}) {
+    for (const double vy : {0.5, 4.0}) {
+      SCOPED_TRACE(testing::Message() << "v = (" << vx << ", " << vy << ")");
+      const ObstaclePrediction o = MovingObstacle({50, 0, 2}, 10.0, {vx, vy, 0}, 6.0, 20.0, 0.5);
+      const CollisionPrediction c = DetectCollision(original, 6.0, 6.0, o, Detection());
+      ASSERT_TRUE(c.must_avoid);
+      const DetourPlan plan = PlanDetour(original, 6.5, 6.0, 6.0, o, c, p);
+      ExpectCertifiedDetour(plan, original, 6.5, 6.0, 6.0, o, p);
+      needed_more += plan.candidates_tried > 1 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(needed_more, 0) << "the search beyond the first candidate is exercised";
+}
+
+TEST(DetourPlannerTest, CurvedTrajectoryStaticObstacleIsAvoided) {
+  const planner::Trajectory original = test::CurvedTrajectory();
+  const double t_now = 0.5, gamma_now = 0.5, start_min = 1.0;
+  const Eigen::Vector3d p_mid = original.Evaluate(3.5).p_W;
+  const ObstaclePrediction o = StaticObstacle(p_mid + Eigen::Vector3d(0.2, -0.2, 0.0), t_now, 20.0, 0.3);
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+  ASSERT_TRUE(c.must_avoid);
+  const DetourParams p = Params();
+  const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p);
+  ExpectCertifiedDetour(plan, original, start_min, gamma_now, t_now, o, p);
+}
+
+TEST(DetourPlannerTest, TooSmallDeviationBoundFindsNoDetour) {
+  const planner::Trajectory original = StraightTrajectory();
+  const ObstaclePrediction o = StaticObstacle({60, 0.0, 2}, 8.0, 20.0, 0.5);  // on the path: needs 1.6 m
+  const CollisionPrediction c = DetectCollision(original, 8.0, 8.0, o, Detection());
+  DetourParams p = Params();
+  p.max_position = 1.0;
+  const DetourPlan plan = PlanDetour(original, 8.5, 8.0, 8.0, o, c, p);
+  EXPECT_FALSE(plan.trajectory.has_value());
+  EXPECT_NE(plan.why.find("no detour"), std::string::npos) << plan.why;
+  EXPECT_NE(plan.why.find("clearance"), std::string::npos) << plan.why;
+  EXPECT_GT(plan.candidates_tried, 0);
+  // With Δp = 3 the same obstacle is avoided: it is the bound that refuses.
+  EXPECT_TRUE(PlanDetour(original, 8.5, 8.0, 8.0, o, c, Params()).trajectory.has_value());
+}
+
+TEST(DetourPlannerTest, RefusesWhenInterVehicleMarginDoesNotCoverTheDeviation) {
+  const planner::Trajectory original = StraightTrajectory();
+  const ObstaclePrediction o = StaticObstacle({60, 0.5, 2}, 8.0, 20.0, 0.5);
+  const CollisionPrediction c = DetectCollision(original, 8.0, 8.0, o, Detection());
+  DetourParams p = Params();
+  p.E_d = 3.0;  // < E + Δp = 4
+  const DetourPlan plan = PlanDetour(original, 8.5, 8.0, 8.0, o, c, p);
+  EXPECT_FALSE(plan.trajectory.has_value());
+  EXPECT_NE(plan.why.find("E_d"), std::string::npos) << plan.why;
+}
+
+TEST(DetourPlannerTest, ConflictBeforeTheDetourCanStartIsRefused) {
+  const planner::Trajectory original = StraightTrajectory();
+  const ObstaclePrediction o = StaticObstacle({42, 0.0, 2}, 8.0, 20.0, 0.5);  // 2 m ahead
+  const CollisionPrediction c = DetectCollision(original, 8.0, 8.0, o, Detection());
+  const DetourPlan plan = PlanDetour(original, 9.0, 8.0, 8.0, o, c, Params());
+  EXPECT_FALSE(plan.trajectory.has_value());
+  EXPECT_NE(plan.why.find("before the detour"), std::string::npos) << plan.why;
+}
+
+TEST(DetourPlannerTest, SpeedAndAccelerationLimitsWidenTheWindowOrRefuse) {
+  // The straight trajectory flies at 5 m/s with no acceleration: a detour's lateral velocity
+  // and acceleration are all the headroom below v_d,max and a_d,max there is.
+  const planner::Trajectory original = StraightTrajectory();
+  const ObstaclePrediction o = StaticObstacle({60, 0.0, 2}, 8.0, 20.0, 0.5);
+  const CollisionPrediction c = DetectCollision(original, 8.0, 8.0, o, Detection());
+  const DetourPlan loose = PlanDetour(original, 8.5, 8.0, 8.0, o, c, Params());
+  ASSERT_TRUE(loose.trajectory.has_value()) << loose.why;
+
+  DetourParams slow = Params();
+  slow.v_limit = 5.1;
+  const DetourPlan wide_for_speed = PlanDetour(original, 8.5, 8.0, 8.0, o, c, slow);
+  ExpectCertifiedDetour(wide_for_speed, original, 8.5, 8.0, 8.0, o, slow);
+  EXPECT_GT(wide_for_speed.detour.duration, loose.detour.duration);
+  EXPECT_GT(loose.speed_bound, slow.v_limit) << "the first choice would have been too fast";
+
+  DetourParams gentle = Params();
+  gentle.a_limit = 1.0;
+  const DetourPlan wide_for_acceleration = PlanDetour(original, 8.5, 8.0, 8.0, o, c, gentle);
+  ExpectCertifiedDetour(wide_for_acceleration, original, 8.5, 8.0, 8.0, o, gentle);
+  EXPECT_GT(loose.acceleration_bound, gentle.a_limit) << "the first choice would have accelerated too hard";
+
+  DetourParams too_slow = Params();
+  too_slow.v_limit = 5.001;
+  const DetourPlan none = PlanDetour(original, 8.5, 8.0, 8.0, o, c, too_slow);
+  EXPECT_FALSE(none.trajectory.has_value());
+  EXPECT_NE(none.why.find("speed"), std::string::npos) << none.why;
+}
+
+TEST(DetourPlannerTest, OriginalTrajectoryIsUntouched) {
+  const planner::Trajectory original = StraightTrajectory();
+  const ObstaclePrediction o = StaticObstacle({60, 0.5, 2}, 8.0, 20.0, 0.5);
+  const DetourPlan plan =
+      PlanDetour(original, 8.5, 8.0, 8.0, o, DetectCollision(original, 8.0, 8.0, o, Detection()), Params());
+  ASSERT_TRUE(plan.trajectory.has_value());
+  EXPECT_TRUE(original.detours().empty());
+  ASSERT_EQ(plan.trajectory->segments().size(), original.segments().size());
+  for (std::size_t i = 0; i < original.segments().size(); ++i) {
+    for (std::size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(plan.trajectory->segments()[i].spatial[k], original.segments()[i].spatial[k]);
+    }
+  }
+  // Outside the detour window the new trajectory is the original.
+  const double before = plan.detour.start - 0.5, after = plan.detour.start + plan.detour.duration + 0.5;
+  EXPECT_EQ(plan.trajectory->Evaluate(before).p_W, original.Evaluate(before).p_W);
+  EXPECT_EQ(plan.trajectory->Evaluate(after).p_W, original.Evaluate(after).p_W);
+}
+
+}  // namespace
+}  // namespace fleet::vehicle

@@ -1,0 +1,314 @@
+#include "vehicle/core/detour_planner.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "planner/core/bernstein_bounds.hpp"
+#include "planner/core/bezier.hpp"
+#include "planner/core/min_distance.hpp"
+#include "vehicle/core/trajectory_curves.hpp"
+
+namespace fleet::vehicle {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Bump degrees tried: a higher degree has a wider plateau for its window but steeper ramps.
+constexpr std::array<int, 3> kDegrees = {10, 16, 22};
+// Window widths, relative to the narrowest (1.5 × the time the obstacle spends within the
+// required distance, or the least the Δv, Δa bounds allow), tried in turn.
+constexpr std::array<double, 4> kWindowFactors = {1.5, 2.5, 4.0, 6.0};
+constexpr int kHeightSteps = 6;  // peak deviations from the estimate up to Δp
+constexpr double kEstimateFactor = 1.1;  // the bump is not flat at its peak: aim a little wider
+constexpr double kSlowestRelativeSpeed = 0.1;  // [m/s], floors the conflict-duration estimate
+constexpr double kBoundTolerance = 1e-4;       // relative, of the Bernstein maxima
+
+// b(s) = Σ_{k=3}^{n−3} b^n_k(s) and certified max |b|, |b'|, |b''| on [0, 1] (s-derivatives).
+struct BumpShape {
+  int degree = 0;
+  planner::BernsteinPolynomial b;
+  std::array<double, 3> max_abs{};
+};
+
+double MaxAbs(const planner::BernsteinPolynomial& f) {
+  const double scale = std::max(1.0, f.cwiseAbs().maxCoeff());
+  const double tol = kBoundTolerance * scale;
+  return std::max(planner::MaxBernstein(f, tol).upper, -planner::MinBernstein(f, tol).lower);
+}
+
+BumpShape MakeShape(int degree) {
+  BumpShape shape;
+  shape.degree = degree;
+  shape.b = planner::BernsteinPolynomial::Zero(1, degree + 1);
+  for (int k = 3; k <= degree - 3; ++k) shape.b(0, k) = 1.0;
+  planner::BernsteinPolynomial f = shape.b;
+  for (int order = 0; order < 3; ++order) {
+    shape.max_abs[static_cast<std::size_t>(order)] = MaxAbs(f);
+    f = planner::DerivativeBezier(f);
+  }
+  return shape;
+}
+
+struct Context {
+  const TrajectoryCurves& curves;
+  const ObstaclePrediction& obstacle;
+  double gamma_now;
+  double t_now;
+  double tolerance;
+
+  Eigen::Vector3d ObstacleAtGamma(double gamma) const {  // γ̇ = 1: t = t_now + (γ − γ_now)
+    if (obstacle.is_static) return obstacle.curve.col(0);
+    return LinearAt(obstacle.curve, obstacle.t0, obstacle.t1, t_now + (gamma - gamma_now));
+  }
+
+  // Certified lower bound of min |p(γ) − p_o(t(γ))| over [a, b] (centre to centre), and where
+  // the best attained value lies.
+  double ClearanceLower(double a, double b, const planner::Detour* extra, double* gamma_best = nullptr,
+                        Eigen::Vector3d* d_best = nullptr) const {
+    std::vector<double> cuts;
+    curves.Breakpoints(a, b, extra, cuts);
+    double lower = kInfinity;
+    double upper = kInfinity;
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+      const double ta = cuts[i];
+      const double tb = cuts[i + 1];
+      Eigen::Matrix<double, 3, 2> line;
+      line.col(0) = ObstacleAtGamma(ta);
+      line.col(1) = ObstacleAtGamma(tb);
+      const Eigen::Matrix3Xd relative = planner::SubtractBezier(curves.Curve(0, ta, tb, extra), line);
+      const planner::PointDistance d = planner::MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), tolerance);
+      lower = std::min(lower, d.distance_lower);
+      if (d.distance_upper < upper) {
+        upper = d.distance_upper;
+        if (gamma_best != nullptr) *gamma_best = ta + d.s * (tb - ta);
+        if (d_best != nullptr) *d_best = planner::EvaluateBezier(relative, d.s);
+      }
+    }
+    return lower;
+  }
+
+  // Certified upper bound of max |d^order p/dt_d^order| over [a, b] (p with `extra`).
+  double MaxNorm(int order, double a, double b, const planner::Detour* extra, double limit) const {
+    std::vector<double> cuts;
+    curves.Breakpoints(a, b, extra, cuts);
+    double upper = 0.0;
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+      const Eigen::Matrix3Xd c = curves.Curve(order, cuts[i], cuts[i + 1], extra);
+      const planner::BernsteinPolynomial squared = planner::DotBezier(c, c);
+      upper = std::max(upper, planner::MaxBernstein(squared, kBoundTolerance * limit * limit).upper);
+    }
+    return std::sqrt(std::max(upper, 0.0));
+  }
+};
+
+// Unit directions ⟂ the tangent to try, best first: away from the obstacle, the horizontal
+// perpendicular (signed away), the perpendicular to tangent and relative velocity, then the
+// opposite senses.
+std::vector<Eigen::Vector3d> Directions(const Eigen::Vector3d& tangent, const Eigen::Vector3d& away,
+                                        const Eigen::Vector3d& v_relative, double degenerate) {
+  std::vector<Eigen::Vector3d> out;
+  const auto add = [&](Eigen::Vector3d n) {
+    n -= n.dot(tangent) * tangent;
+    if (n.norm() < 1e-6) return;
+    n.normalize();
+    for (const Eigen::Vector3d& m : out) {
+      if (m.dot(n) > 0.99) return;
+    }
+    out.push_back(n);
+  };
+  const auto signed_away = [&](Eigen::Vector3d n) { return n.dot(away) < 0.0 ? Eigen::Vector3d(-n) : n; };
+  const Eigen::Vector3d perp = away - away.dot(tangent) * tangent;
+  if (perp.norm() > degenerate) add(perp);
+  Eigen::Vector3d horizontal = Eigen::Vector3d::UnitZ().cross(tangent);
+  if (horizontal.norm() < 1e-6) horizontal = Eigen::Vector3d::UnitX();  // a vertical path
+  Eigen::Vector3d across = tangent.cross(v_relative);
+  if (across.norm() < 1e-6) across = tangent.cross(horizontal);
+  if (across.dot(away) == 0.0 && across.z() < 0.0) across = -across;  // up rather than down
+  add(signed_away(horizontal));
+  add(signed_away(across));
+  add(-signed_away(horizontal));
+  add(-signed_away(across));
+  return out;
+}
+
+}  // namespace
+
+DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min, double gamma_now,
+                      double t_now, const ObstaclePrediction& obstacle, const CollisionPrediction& collision,
+                      const DetourParams& params) {
+  DetourPlan plan;
+  std::ostringstream why;
+  if (original.empty()) {
+    plan.why = "no trajectory";
+    return plan;
+  }
+  if (!(params.max_position > 0.0) || !(params.max_velocity > 0.0) || !(params.max_acceleration > 0.0) ||
+      !(params.v_limit > 0.0) || !(params.a_limit > 0.0) || !(params.tolerance > 0.0) ||
+      !(params.margin >= 0.0) || !(params.d_safe >= 0.0) || !(params.horizon > 0.0)) {
+    plan.why = "bad parameters (deviation bounds, limits, tolerance, horizon must be > 0)";
+    return plan;
+  }
+  if (!std::isfinite(gamma_now) || !std::isfinite(t_now) || !std::isfinite(gamma_start_min) ||
+      !obstacle.curve.allFinite() || !std::isfinite(obstacle.radius)) {
+    plan.why = "non-finite input";
+    return plan;
+  }
+  if (params.E_d < params.E + params.max_position) {
+    why << "E_d = " << params.E_d << " m < E + dp = " << params.E << " + " << params.max_position
+        << " m: a detour could bring another vehicle closer than E";
+    plan.why = why.str();
+    return plan;
+  }
+  const double duration = original.duration();
+  const double gamma_0 = std::clamp(gamma_now, 0.0, duration);
+  const double gamma_low = std::clamp(std::max(gamma_start_min, gamma_now), 0.0, duration);
+  const double check_end = std::min(duration, gamma_0 + params.horizon);
+  if (!(check_end > gamma_low)) {
+    plan.why = "no trajectory left to detour on";
+    return plan;
+  }
+  const double required = params.d_safe + obstacle.radius + params.margin;  // centre distance
+
+  TrajectoryCurves curves(original);
+  const Context context{curves, obstacle, gamma_0, t_now, params.tolerance};
+
+  // Nothing can be changed before gamma_low: it must already be clear there.
+  if (gamma_low > gamma_0) {
+    const double before = context.ClearanceLower(gamma_0, gamma_low, nullptr);
+    if (before < required) {
+      why << "conflict before the detour can begin (gamma " << gamma_low << " s): clearance " << before - obstacle.radius
+          << " m < " << params.d_safe + params.margin << " m";
+      plan.why = why.str();
+      return plan;
+    }
+  }
+
+  // Time-aligned closest approach γ* of the original (Eq. 31 at γ̇ = 1).
+  double gamma_star = std::clamp(collision.gamma_col, gamma_low, check_end);
+  Eigen::Vector3d d_star = Eigen::Vector3d::Zero();
+  context.ClearanceLower(gamma_0, check_end, nullptr, &gamma_star, &d_star);
+  plan.gamma_closest = gamma_star;
+  const planner::TrajectoryPoint at_star = original.Evaluate(gamma_star);
+  Eigen::Vector3d tangent = at_star.v_W;
+  if (tangent.norm() < 1e-6) tangent = original.Evaluate(std::min(duration, gamma_star + 0.1)).v_W;
+  if (tangent.norm() < 1e-6) tangent = Eigen::Vector3d::UnitX();
+  tangent.normalize();
+  const Eigen::Vector3d v_relative = at_star.v_W - (obstacle.is_static ? Eigen::Vector3d::Zero() : obstacle.v_W);
+  const Eigen::Vector3d perp = d_star - d_star.dot(tangent) * tangent;
+  const std::vector<Eigen::Vector3d> directions =
+      Directions(tangent, d_star, v_relative, 1e-3 + 0.02 * required);
+
+  // The obstacle stays within `required` for about 2 required / |v_rel|: the plateau must cover it.
+  const double conflict_half = required / std::max(v_relative.norm(), kSlowestRelativeSpeed);
+  // Searched by the bump's peak deviation D = h max b (≤ Δp), from the lateral distance
+  // missing at γ* up to Δp.
+  const double deviation_estimate = std::clamp(kEstimateFactor * (required - perp.norm()) + params.tolerance,
+                                               0.1 * params.max_position, params.max_position);
+  std::vector<double> deviations;
+  for (int j = 0; j < kHeightSteps; ++j) {
+    const double D = deviation_estimate + (params.max_position - deviation_estimate) * j / (kHeightSteps - 1);
+    if (deviations.empty() || D > deviations.back() + 1e-9) deviations.push_back(D);
+  }
+  std::vector<BumpShape> shapes;
+  for (const int degree : kDegrees) shapes.push_back(MakeShape(degree));
+  const bool original_c2 = !original.Check(planner::Trajectory::Continuity::kC2).has_value();
+
+  int fail_deviation = 0, fail_overlap = 0, fail_clearance = 0, fail_speed = 0, fail_accel = 0, fail_check = 0;
+  double best_clearance = -kInfinity;
+  for (const double peak : deviations) {
+    for (const Eigen::Vector3d& n : directions) {
+      for (const double factor : kWindowFactors) {
+        for (const BumpShape& shape : shapes) {
+          ++plan.candidates_tried;
+          // The peak within Δp up to the Bernstein bound's tolerance.
+          const double h = std::min(peak, params.max_position) / shape.max_abs[0] * (1.0 - kBoundTolerance);
+          // Widest window the deviation bounds need: h B1/T ≤ Δv, h B2/T² ≤ Δa.
+          const double t_dynamic = std::max(h * shape.max_abs[1] / params.max_velocity,
+                                            std::sqrt(h * shape.max_abs[2] / params.max_acceleration));
+          // Wider windows trade a wider plateau and gentler ramps for a longer detour; they
+          // also make room below v_d,max and a_d,max.
+          const double width =
+              factor / kWindowFactors[0] * std::max(kWindowFactors[0] * 2.0 * conflict_half, 1.001 * t_dynamic);
+          double gamma_a = std::max(gamma_low, gamma_star - 0.5 * width);
+          double gamma_b = gamma_a + width;
+          if (gamma_b > duration) {
+            gamma_b = duration;
+            gamma_a = std::max(gamma_low, duration - width);
+          }
+          const double T = gamma_b - gamma_a;
+          if (!(T > 0.0)) continue;
+          const double deviation = h * shape.max_abs[0];
+          const double velocity_deviation = h * shape.max_abs[1] / T;
+          const double acceleration_deviation = h * shape.max_abs[2] / (T * T);
+          if (deviation > params.max_position || velocity_deviation > params.max_velocity ||
+              acceleration_deviation > params.max_acceleration) {
+            ++fail_deviation;
+            continue;
+          }
+          bool overlaps = false;
+          for (const planner::Detour& d : original.detours()) {
+            overlaps = overlaps || (d.start < gamma_b && d.start + d.duration > gamma_a);
+          }
+          if (overlaps) {
+            ++fail_overlap;
+            continue;
+          }
+          planner::Detour detour;
+          detour.start = gamma_a;
+          detour.duration = T;
+          detour.offset = (h * n) * shape.b;  // 3 × (n+1): zero first/last three columns
+          const double clearance =
+              context.ClearanceLower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
+          best_clearance = std::max(best_clearance, clearance);
+          if (clearance < params.d_safe + params.margin) {
+            ++fail_clearance;
+            continue;
+          }
+          const double speed = context.MaxNorm(1, gamma_a, gamma_b, &detour, params.v_limit);
+          if (speed > params.v_limit) {
+            ++fail_speed;
+            continue;
+          }
+          const double acceleration = context.MaxNorm(2, gamma_a, gamma_b, &detour, params.a_limit);
+          if (acceleration > params.a_limit) {
+            ++fail_accel;
+            continue;
+          }
+          planner::Trajectory replanned = original.WithDetour(detour);
+          if (replanned.Check(original_c2 ? planner::Trajectory::Continuity::kC2
+                                          : planner::Trajectory::Continuity::kC0)) {
+            ++fail_check;
+            continue;
+          }
+          plan.trajectory = std::move(replanned);
+          plan.detour = std::move(detour);
+          plan.clearance_lower = clearance;
+          plan.deviation_bound = deviation;
+          plan.velocity_deviation_bound = velocity_deviation;
+          plan.acceleration_deviation_bound = acceleration_deviation;
+          plan.speed_bound = speed;
+          plan.acceleration_bound = acceleration;
+          return plan;
+        }
+      }
+    }
+  }
+  why << "no detour found in " << plan.candidates_tried << " candidates (dp " << params.max_position << " m, dv "
+      << params.max_velocity << " m/s, da " << params.max_acceleration << " m/s^2): ";
+  if (best_clearance > -kInfinity) {
+    why << "best certified clearance " << best_clearance << " m (needs " << params.d_safe + params.margin << " m); ";
+  }
+  why << "rejected for deviation bounds " << fail_deviation << ", overlap with a detour " << fail_overlap
+      << ", clearance " << fail_clearance << ", speed " << fail_speed << ", acceleration " << fail_accel
+      << ", trajectory check " << fail_check;
+  plan.why = why.str();
+  return plan;
+}
+
+}  // namespace fleet::vehicle

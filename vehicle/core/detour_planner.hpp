@@ -1,0 +1,70 @@
+#pragma once
+/// Collision avoidance by trajectory replanning ("Avoidance", Eq. 31): an additive Bézier
+/// detour p_new(t_d) = p_d(t_d) + Δ(s), s = (t_d − γ_a)/(γ_b − γ_a), over a window [γ_a, γ_b].
+///
+/// Δ(s) = h n̂ Σ_{k=3}^{n−3} b^n_k(s): a bump whose first and last three control points are
+/// zero (position, velocity and acceleration unchanged at both joins: C²) and whose interior
+/// points are equal (a plateau at h n̂). n̂ ⟂ the path's tangent at the time-aligned closest
+/// approach γ*, pointing away from the obstacle (or, when the path runs through it, a
+/// horizontal perpendicular, or the perpendicular to both the tangent and the relative
+/// velocity). With the time map γ = γ_now + (t − t_now) (γ̇ = 1, as the article assumes), the
+/// separation curve d(t_d) = p_new(t_d) − p_o(t_d) (Eq. 31) must leave the disc of radius
+/// d_safe + radius + margin.
+///
+/// A bounded search over h ≤ Δp, n̂, the window width and the bump degree; each candidate is
+/// certified before it is returned, nothing sampled:
+///   |Δ| ≤ Δp, |Δ'| ≤ Δv, |Δ''| ≤ Δa — h/Tⁱ × the certified max of |b⁽ⁱ⁾| (Bernstein bounds);
+///   |p_new'| ≤ v_d_max, |p_new''| ≤ a_d_max on the window — MaxBernstein of the squared norm
+///     of (segment velocity/acceleration curve + Δ's derivative), per piece;
+///   clearance ≥ d_safe + margin to the surface on [γ_now, max(γ_b, γ_now + horizon)] —
+///     MinDistanceSolver::ToPoint of the relative curve to the origin, per piece;
+///   E_d ≥ E + Δp (so the other vehicles stay ≥ E away: their trajectories are untouched);
+///   the new trajectory passes Trajectory::Check (at kC2 if the original does).
+
+#include <optional>
+#include <string>
+
+#include "planner/core/trajectory.hpp"
+#include "vehicle/core/collision_detector.hpp"
+#include "vehicle/core/obstacle_tracker.hpp"
+
+namespace fleet::vehicle {
+
+struct DetourParams {
+  double max_position = 1.0;      ///< Δp [m], > 0
+  double max_velocity = 2.0;      ///< Δv [m/s], > 0
+  double max_acceleration = 2.0;  ///< Δa [m/s²], > 0
+  double d_safe = 1.0;            ///< clearance required to the obstacle's surface [m]
+  double v_limit = 6.76;          ///< v_d,max [m/s] the new trajectory must respect
+  double a_limit = 4.28;          ///< a_d,max [m/s²]
+  double tolerance = 0.01;        ///< of the certified distances [m]
+  double E_d = 2.0;               ///< inter-vehicle distance the plan was made with [m]
+  double E = 1.0;                 ///< inter-vehicle distance to keep [m]: E_d ≥ E + Δp
+  double margin = 0.1;            ///< clearance aimed for beyond d_safe [m], ≥ 0
+  double horizon = 20.0;          ///< clearance certified at least this far past γ_now [s]
+};
+
+struct DetourPlan {
+  std::optional<planner::Trajectory> trajectory;  ///< original + detour, or empty (see why)
+  planner::Detour detour;
+  /// Certified lower bound of the new trajectory's clearance to the obstacle's surface over
+  /// [γ_now, max(γ_b, γ_now + horizon)] at γ̇ = 1 [m].
+  double clearance_lower = 0.0;
+  double deviation_bound = 0.0;               ///< certified max |Δ| [m]
+  double velocity_deviation_bound = 0.0;      ///< certified max |dΔ/dt_d| [m/s]
+  double acceleration_deviation_bound = 0.0;  ///< certified max |d²Δ/dt_d²| [m/s²]
+  double speed_bound = 0.0;                   ///< certified max |p_new'| on the window [m/s]
+  double acceleration_bound = 0.0;            ///< certified max |p_new''| on the window [m/s²]
+  double gamma_closest = 0.0;  ///< γ* the detour was centred on [s]
+  int candidates_tried = 0;
+  std::string why;  ///< why none, when trajectory is empty
+};
+
+/// Plans a detour of `original` around `obstacle`. The detour begins no earlier than
+/// gamma_start_min (it is applied at a later tick) nor than γ_now; `collision` supplies the
+/// fallback centre γ_col. Allocates; meant for the replanning step, not every tick.
+DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min,
+                      double gamma_now, double t_now, const ObstaclePrediction& obstacle,
+                      const CollisionPrediction& collision, const DetourParams& params);
+
+}  // namespace fleet::vehicle
