@@ -1,10 +1,11 @@
-# fleet_sim_core: rigid-body quadrotor, rotors, mixer, autopilot, integrator, sensors. No DDS.
+# fleet_sim_core: rigid-body quadrotor, rotors, mixer, autopilot, integrator, sensors, obstacles. No DDS.
 add_library(fleet_sim_core
   core/rigid_body.cpp
   core/mixer.cpp
   core/rate_autopilot.cpp
   core/quadrotor.cpp
   core/sensor_model.cpp
+  core/obstacle_field.cpp
 )
 target_include_directories(fleet_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
