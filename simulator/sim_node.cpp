@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <stdexcept>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -39,12 +40,38 @@ constexpr auto kResendAfter = std::chrono::milliseconds(50);
 constexpr auto kFinalAckTimeout = std::chrono::seconds(2);
 constexpr double kSteadyAfter = 1.0;  // [s] of mission time: the real-time factor ignores start-up
 constexpr std::size_t kTruthBatchCapacity = 256;  // the IDL bound of SimTruth.states
+constexpr std::size_t kTruthObstacleCapacity = 1024;  // the IDL bound of SimTruth.obstacles
+constexpr std::size_t kMaxObstacleTracks = 16;        // the IDL bound of MeasuredState.obstacles
 constexpr int kTruthBatchTicks = 10;              // at most 0.1 s of a default run per batch: stays live
 
 std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {
   if (simulation.record_period <= 0.0) return 1;
   return std::max<std::uint64_t>(
       1, static_cast<std::uint64_t>(std::llround(simulation.record_period / simulation.dt_ctrl)));
+}
+
+// The mission's obstacles as the world's core takes them.
+ObstacleField MakeObstacleField(const mission::Mission& mission) {
+  std::vector<ObstacleSpec> obstacles;
+  obstacles.reserve(mission.obstacles.size());
+  for (const mission::ObstacleSpec& o : mission.obstacles) {
+    obstacles.push_back(ObstacleSpec{o.id, o.radius, o.position, o.velocity, o.appear_at});
+  }
+  if (obstacles.size() > kTruthObstacleCapacity) {
+    throw std::invalid_argument(mission.file.string() + ": obstacles: " + std::to_string(obstacles.size()) +
+                                " obstacles (at most " + std::to_string(kTruthObstacleCapacity) +
+                                " fit a truth message)");
+  }
+  return ObstacleField(std::move(obstacles));
+}
+
+ObstacleSensingSpec ObstacleSensing(const mission::AvoidanceSpec& avoidance) {
+  ObstacleSensingSpec spec;
+  spec.detection_range = avoidance.detection_range;
+  spec.noise_position = avoidance.track_noise_position;
+  spec.noise_velocity = avoidance.track_noise_velocity;
+  spec.max_tracks = kMaxObstacleTracks;
+  return spec;
 }
 
 std::string Join(const std::vector<std::uint16_t>& ids) {
@@ -58,6 +85,7 @@ std::string Join(const std::vector<std::uint16_t>& ids) {
 SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions options)
     : mission_(mission),
       options_(std::move(options)),
+      obstacle_field_(MakeObstacleField(mission)),
       record_every_(RecordEvery(mission.simulation)),
       participant_(domain_id, "sim"),
       tick_writer_(participant_, dds_edge::kSimTickTopic),
@@ -85,8 +113,12 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
                                 ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                 fleet::RadioState{}, vehicle::PathFollowingController(FailsafeParams(spec.airframe)),
-                                std::nullopt, 0});
+                                std::nullopt, 0, std::nullopt});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
+    if (!obstacle_field_.empty()) {
+      vehicles_.back().obstacle_sensor.emplace(ObstacleSensing(mission.avoidance), sim.seed, spec.id,
+                                               obstacle_field_.size());
+    }
   }
   live_count_ = vehicles_.size();
   {
@@ -96,9 +128,18 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     awaiting_.assign(vehicles_.size(), false);
     final_acked_.assign(vehicles_.size(), false);
   }
-  tick_message_.states().reserve(vehicles_.size());
+  // The tick is filled in place (PublishTick): one state per vehicle, each with room for its tracks.
+  tick_message_.states().resize(vehicles_.size());
   tick_message_.live().reserve(vehicles_.size());
   truth_message_.states().reserve(kTruthBatchCapacity);
+  if (!obstacle_field_.empty()) {
+    for (fleet::MeasuredState& s : tick_message_.states()) s.obstacles().reserve(kMaxObstacleTracks);
+    truth_message_.obstacles().reserve(kTruthObstacleCapacity);
+    obstacle_states_.reserve(obstacle_field_.size());
+    spdlog::info("{} obstacle(s); each vehicle senses those whose centre is within {} m of it (track noise "
+                 "sigma {} m, {} m/s)", obstacle_field_.size(), mission.avoidance.detection_range,
+                 mission.avoidance.track_noise_position, mission.avoidance.track_noise_velocity);
+  }
 }
 
 void SimNode::OnCommand(const fleet::VehicleCommand& command) {
@@ -358,12 +399,15 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
   tick_message_.lockstep(mission_.simulation.mode == mission::ClockMode::kLockstep);
   tick_message_.sent_ns(dds_edge::MonotonicNs());
   tick_message_.live().clear();
-  tick_message_.states().clear();
+  // Filled in place: a state's obstacle sequence keeps its capacity from tick to tick.
+  auto& states = tick_message_.states();
+  std::size_t n = 0;
   for (Vehicle& v : vehicles_) {
     if (!v.alive) continue;
     tick_message_.live().push_back(v.id);
     const MeasuredState m = v.sensors.Measure(v.body.state());
-    fleet::MeasuredState s;
+    if (n == states.size()) states.emplace_back();  // not after the constructor's resize
+    fleet::MeasuredState& s = states[n++];
     s.vehicle_id(v.id);
     s.p_W(ToIdl(m.p_W));
     s.v_W(ToIdl(m.v_W));
@@ -371,8 +415,21 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     s.w_B(ToIdl(m.w_B));
     s.t_measured(t - static_cast<double>(m.age_ticks) * mission_.simulation.dt_ctrl);
     s.radio(v.radio);
-    tick_message_.states().push_back(s);
+    s.obstacles().clear();
+    if (v.obstacle_sensor) {
+      // Sensed from the TRUE position at the tick's time (no sensor delay on the tracks).
+      for (const ObstacleTrack& track : v.obstacle_sensor->Sense(obstacle_field_, v.body.state().p_W, t)) {
+        fleet::ObstacleTrack& out = s.obstacles().emplace_back();
+        out.obstacle_id(track.id);
+        out.t(track.t);
+        out.p_W(ToIdl(track.p_W));
+        out.v_W(ToIdl(track.v_W));
+        out.radius(track.radius);
+        out.present(true);
+      }
+    }
   }
+  states.resize(n);  // a lost vehicle leaves the tick
   clock_.sent_at = Clock::now();
   if (!options_.drop_ticks.empty() && DropOnce(options_.drop_ticks, k, std::string::npos)) {
     spdlog::info("test fault: tick {} lost", k);
@@ -426,8 +483,21 @@ void SimNode::RecordTruth(std::uint64_t k, double t) {
     if (s.has_guidance()) s.guidance(*v.guidance);
     truth_message_.states().push_back(s);
   }
+  if (!obstacle_field_.empty()) {
+    obstacle_field_.PresentAt(t, &obstacle_states_);
+    for (const ObstacleState& o : obstacle_states_) {
+      fleet::ObstacleTruth& out = truth_message_.obstacles().emplace_back();
+      out.tick(k);
+      out.t(t);
+      out.obstacle_id(o.id);
+      out.p_W(ToIdl(o.p_W));
+      out.v_W(ToIdl(o.v_W));
+      out.radius(o.radius);
+    }
+  }
   if (++truth_batch_ticks_ >= kTruthBatchTicks ||
-      truth_message_.states().size() + vehicles_.size() > kTruthBatchCapacity) {
+      truth_message_.states().size() + vehicles_.size() > kTruthBatchCapacity ||
+      truth_message_.obstacles().size() + obstacle_field_.size() > kTruthObstacleCapacity) {
     FlushTruth();
   }
 }
@@ -436,6 +506,7 @@ void SimNode::FlushTruth() {
   if (truth_message_.states().empty()) return;
   truth_writer_.Write(truth_message_);
   truth_message_.states().clear();
+  truth_message_.obstacles().clear();
   truth_batch_ticks_ = 0;
 }
 

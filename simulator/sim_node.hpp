@@ -22,6 +22,7 @@
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/dds/participant.hpp"
 #include "planner/mission/mission.hpp"
+#include "simulator/core/obstacle_field.hpp"
 #include "simulator/core/quadrotor.hpp"
 #include "simulator/core/sensor_model.hpp"
 #include "vehicle/core/path_following_controller.hpp"
@@ -58,6 +59,8 @@ class SimNode {
     vehicle::PathFollowingController failsafe;        ///< the autopilot's position hold (overrun)
     std::optional<Eigen::Vector3d> hold_point_W;      ///< held while its commands are stale
     std::uint64_t overruns = 0;
+    /// Its obstacle sensor; only when the mission has obstacles (else nothing changes).
+    std::optional<ObstacleSensor> obstacle_sensor;
   };
 
   // Listener side (guarded by mutex_).
@@ -84,7 +87,8 @@ class SimNode {
   void ResendTick(std::chrono::steady_clock::time_point now);
   /// After the final tick: resends it until every live vehicle answered it, or a timeout.
   void AwaitFinalAcks(std::unique_lock<std::mutex>& lock, const std::atomic<bool>& stop);
-  /// Appends every vehicle's state at tick k to the truth batch; writes the batch when full.
+  /// Appends every vehicle's state at tick k to the truth batch, and the true state of every
+  /// obstacle present at t; writes the batch when full.
   void RecordTruth(std::uint64_t k, double t);
   void FlushTruth();
   void PublishEvent(double t, const std::string& event, const std::string& detail);
@@ -92,6 +96,8 @@ class SimNode {
 
   const mission::Mission& mission_;
   SimOptions options_;
+  ObstacleField obstacle_field_;                  ///< the mission's obstacles (may be empty)
+  std::vector<ObstacleState> obstacle_states_;    ///< RecordTruth's scratch, reserved
   std::vector<Vehicle> vehicles_;
   std::map<std::uint16_t, std::size_t> index_of_;
   std::uint64_t record_every_ = 1;

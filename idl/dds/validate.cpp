@@ -137,6 +137,15 @@ std::optional<std::string> Validate(const fleet::SimTruth& sample) {
     if (!why && s.has_guidance()) why = Prefixed("guidance", CheckGuidance(s.guidance()));
     if (why) return "states[" + std::to_string(i) + "]: " + *why;
   }
+  for (std::size_t i = 0; i < sample.obstacles().size(); ++i) {
+    const auto& o = sample.obstacles()[i];
+    auto why = CheckId(o.obstacle_id(), "obstacle_id");
+    if (!why && !std::isfinite(o.t())) why = std::string("t is not finite");
+    if (!why) why = CheckVector(o.p_W(), "p_W");
+    if (!why) why = CheckVector(o.v_W(), "v_W");
+    if (!why && !(std::isfinite(o.radius()) && o.radius() > 0.0)) why = std::string("radius must be finite and > 0");
+    if (why) return "obstacles[" + std::to_string(i) + "]: " + *why;
+  }
   return std::nullopt;
 }
 
