@@ -56,7 +56,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
       guidance_(Open("guidance.csv", "t,id,gamma,gamma_dot,gamma_dot_d,pcx,pcy,pcz,vcx,vcy,vcz,mode,path_error,plan_id,"
                           "gamma_ddot,neighbours")),
       events_(Open("events.csv", "t,source,event,detail")),
-      obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius")),
+      obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius,vx,vy,vz")),
       participant_(domain_id, "recorder"),
       event_writer_(participant_, dds_edge::kEventTopic),
       truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::ValidateSample<fleet::SimTruth>,
@@ -150,6 +150,14 @@ void RecorderNode::Drain() {
       summary_.AddTruth(TruthRow{s.tick(), s.t(), s.vehicle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
                                  dds_edge::ToEigen(a), s.alive()});
       if (s.has_guidance()) WriteGuidance(s.vehicle_id(), s.guidance());
+    }
+    // The obstacles' true states at the same (recorded) ticks: one row per obstacle present.
+    for (const fleet::ObstacleTruth& o : m.obstacles()) {
+      const auto& p = o.p_W(); const auto& v = o.v_W();
+      std::fprintf(obstacles_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", o.t(), o.obstacle_id(), p.x(),
+                   p.y(), p.z(), o.radius(), v.x(), v.y(), v.z());
+      summary_.AddObstacle(ObstacleRow{o.tick(), o.t(), o.obstacle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
+                                       o.radius()});
     }
   }
   for (const fleet::Event& e : events) {
