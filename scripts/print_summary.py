@@ -32,6 +32,15 @@ def main(path):
               f" measured {fmt(n['measured_rate'], ' 1/s', 4)}")
     print(f"  max speed {fmt(s['max_speed'], ' m/s', 2)}, max acceleration {fmt(s['max_acceleration'], ' m/s2', 2)}"
           f" (simulation time {fmt(w.get('from'), '', 2)} to {fmt(w.get('to'), ' s', 2)})")
+    if s.get("obstacles"):
+        at = s.get("min_obstacle_distance_at") or {}
+        where = (f" (UAV {at['vehicle']}, obstacle {at['obstacle']}, t = {at['t']:.2f} s)" if at else "")
+        counted = "" if s.get("avoidance_enabled", True) else "; avoidance off: a control run, not in mission_ok"
+        print(f"  min obstacle clearance (to the surface) {fmt(s.get('min_obstacle_distance'), ' m')}{where}"
+              f" (d_safe {s.get('d_safe')} m{counted})")
+        for o in s["obstacles"]:
+            per = ", ".join(f"UAV {b['vehicle']} {fmt(b['min_clearance'], ' m', 2)}" for b in o["by_vehicle"])
+            print(f"    obstacle {o['id']} (radius {o['radius']} m): {per or 'never present'}")
     print("  vehicle  arrival[s]  delay[s]  gamma arrival[s]  gamma delay[s]  closest[m]  max e_p[s>settle]  final e_p  lost")
     for x in s["vehicles"]:
         print(f"  {x['id']:>7}  {fmt(x['arrival_time'], '', 2):>10}  {fmt(x['arrival_delay'], '', 2):>8}"
@@ -39,10 +48,13 @@ def main(path):
               f"  {fmt(x.get('closest_to_final_point'), '', 2):>10}"
               f"  {fmt(x['max_path_error_after_settle']):>17}  {fmt(x['final_path_error']):>9}"
               f"  {'at %.2f s' % x['lost_at'] if x['lost'] else '-'}")
-    print("  verdicts: " + ", ".join(f"{k}={'yes' if ok else 'NO'}" for k, ok in v.items()))
+    print("  verdicts: " + ", ".join(f"{k}={'n/a' if ok is None else 'yes' if ok else 'NO'}" for k, ok in v.items()))
     if v["mission_ok"]:
         return 0
-    only_loss = v["completed"] and v["separation_ok"] and v["all_arrived"] and not v["no_vehicle_lost"]
+    # obstacle_clearance_ok: None without obstacles; counted only with avoidance on (summary.json)
+    clearance_ok = v.get("obstacle_clearance_ok") is not False or not s.get("avoidance_enabled", True)
+    only_loss = (v["completed"] and v["separation_ok"] and v["all_arrived"] and clearance_ok
+                 and not v["no_vehicle_lost"])
     return 3 if only_loss else 1
 
 

@@ -173,6 +173,7 @@ RunSummary::RunSummary(const mission::Mission& mission) : mission_(mission) {}
 
 void RunSummary::AddTruth(const TruthRow& row) { truth_.push_back(row); }
 void RunSummary::AddGuidance(const GuidanceRow& row) { guidance_.push_back(row); }
+void RunSummary::AddObstacle(const ObstacleRow& row) { obstacles_.push_back(row); }
 
 void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory) {
   if (trajectory.empty()) {
@@ -278,6 +279,88 @@ nlohmann::json RunSummary::ToJson() const {
     }
     i = j;
   }
+  // Obstacle clearance: each truth row against every obstacle row of the same tick, to the
+  // obstacle's surface. Obstacle rows in (tick, id) order, duplicates dropped, merged with the
+  // truth rows (already in tick order).
+  std::vector<const ObstacleRow*> obstacle_rows;
+  obstacle_rows.reserve(obstacles_.size());
+  for (const ObstacleRow& o : obstacles_) obstacle_rows.push_back(&o);
+  std::stable_sort(obstacle_rows.begin(), obstacle_rows.end(), [](const ObstacleRow* a, const ObstacleRow* b) {
+    return a->tick != b->tick ? a->tick < b->tick : a->id < b->id;
+  });
+  obstacle_rows.erase(std::unique(obstacle_rows.begin(), obstacle_rows.end(),
+                                  [](const ObstacleRow* a, const ObstacleRow* b) {
+                                    return a->tick == b->tick && a->id == b->id;
+                                  }),
+                      obstacle_rows.end());
+  struct Clearance {
+    double value = kInfinity;  // min |p − p_o| − r [m]
+    double t = 0.0;            // simulation time of it [s]
+    std::uint16_t vehicle = 0, obstacle = 0;
+    double centre_distance = kInfinity;  // |p − p_o| there [m]
+    void Offer(double c, double d, double at, std::uint16_t v, std::uint16_t o) {
+      if (!(c < value)) return;
+      value = c;
+      centre_distance = d;
+      t = at;
+      vehicle = v;
+      obstacle = o;
+    }
+  };
+  Clearance min_clearance;
+  std::map<std::uint16_t, Clearance> clearance_of_vehicle;
+  std::map<std::uint16_t, std::map<std::uint16_t, Clearance>> clearance_of_obstacle;  // obstacle → vehicle
+  std::map<std::uint16_t, double> radius_of;
+  std::uint64_t last_clearance_tick = 0;
+  int clearance_ticks = 0;
+  for (std::size_t o = 0, r = 0; r < rows.size() && !obstacle_rows.empty(); ++r) {
+    const TruthRow& row = *rows[r];
+    while (o < obstacle_rows.size() && obstacle_rows[o]->tick < row.tick) ++o;
+    for (std::size_t q = o; q < obstacle_rows.size() && obstacle_rows[q]->tick == row.tick; ++q) {
+      const ObstacleRow& ob = *obstacle_rows[q];
+      const double d = (row.p_W - ob.p_W).norm();
+      const double c = d - ob.radius;  // to the surface
+      min_clearance.Offer(c, d, row.t, row.id, ob.id);
+      clearance_of_vehicle[row.id].Offer(c, d, row.t, row.id, ob.id);
+      clearance_of_obstacle[ob.id][row.id].Offer(c, d, row.t, row.id, ob.id);
+      radius_of.emplace(ob.id, ob.radius);
+      if (clearance_ticks == 0 || row.tick != last_clearance_tick) {
+        ++clearance_ticks;
+        last_clearance_tick = row.tick;
+      }
+    }
+  }
+  const double d_safe = mission_.avoidance.d_safe;
+  const bool clearance_measured = std::isfinite(min_clearance.value);
+  const bool clearance_ok = !clearance_measured || !(min_clearance.value < d_safe);
+  nlohmann::json obstacles = nlohmann::json::array();
+  {
+    std::vector<std::uint16_t> obstacle_ids;
+    for (const auto& o : mission_.obstacles) obstacle_ids.push_back(o.id);
+    for (const auto& [id, by_vehicle] : clearance_of_obstacle) {
+      if (std::find(obstacle_ids.begin(), obstacle_ids.end(), id) == obstacle_ids.end()) obstacle_ids.push_back(id);
+    }
+    for (const std::uint16_t id : obstacle_ids) {
+      nlohmann::json entry = {{"id", id}, {"min_clearance", nullptr}, {"vehicle", nullptr}, {"t", nullptr}};
+      const auto spec = std::find_if(mission_.obstacles.begin(), mission_.obstacles.end(),
+                                     [&](const mission::ObstacleSpec& o) { return o.id == id; });
+      entry["radius"] = spec != mission_.obstacles.end() ? spec->radius : radius_of.at(id);
+      nlohmann::json by_vehicle = nlohmann::json::array();
+      if (const auto it = clearance_of_obstacle.find(id); it != clearance_of_obstacle.end()) {
+        Clearance least;
+        for (const auto& [vehicle, c] : it->second) {
+          by_vehicle.push_back({{"vehicle", vehicle}, {"min_clearance", c.value}, {"t", c.t}});
+          least.Offer(c.value, c.centre_distance, c.t, c.vehicle, c.obstacle);
+        }
+        entry["min_clearance"] = least.value;
+        entry["vehicle"] = least.vehicle;
+        entry["t"] = least.t;
+      }
+      entry["by_vehicle"] = by_vehicle;
+      obstacles.push_back(entry);
+    }
+  }
+
   for (auto& [id, vehicle_rows] : rows_of) {
     std::stable_sort(vehicle_rows.begin(), vehicle_rows.end(),
                      [](const TruthRow* a, const TruthRow* b) { return a->t < b->t; });
@@ -440,6 +523,13 @@ nlohmann::json RunSummary::ToJson() const {
       v["final_point"] = nullptr;
     }
     if (lost) v["lost_at"] = lost_.at(id);
+    if (const auto c = clearance_of_vehicle.find(id); c != clearance_of_vehicle.end()) {
+      v["min_obstacle_distance"] = c->second.value;
+      v["min_obstacle_distance_at"] = {{"t", c->second.t}, {"obstacle", c->second.obstacle}};
+    } else {
+      v["min_obstacle_distance"] = nullptr;
+      v["min_obstacle_distance_at"] = nullptr;
+    }
     vehicles.push_back(v);
     if (lost) continue;  // the spreads and verdicts are the fleet's that still flies its mission
     if (f.arrival_time) {
@@ -484,7 +574,18 @@ nlohmann::json RunSummary::ToJson() const {
       {"max_path_error_after_settle", max_path_error_settled},
       {"max_speed", max_speed},
       {"max_acceleration", max_acceleration},
-      {"min_obstacle_distance", nullptr},
+      {"min_obstacle_distance", NumberOrNull(min_clearance.value)},
+      {"min_obstacle_distance_at",
+       clearance_measured ? nlohmann::json{{"t", min_clearance.t},
+                                           {"vehicle", min_clearance.vehicle},
+                                           {"obstacle", min_clearance.obstacle},
+                                           {"centre_distance", min_clearance.centre_distance}}
+                          : nlohmann::json(nullptr)},
+      {"obstacle_distance_measure", "surface"},
+      {"d_safe", d_safe},
+      {"avoidance_enabled", mission_.avoidance.enabled},
+      {"obstacle_ticks_used", clearance_ticks},
+      {"obstacles", obstacles},
       {"vehicles_lost", lost},
       {"vehicles", vehicles},
   };
@@ -493,11 +594,16 @@ nlohmann::json RunSummary::ToJson() const {
   network["measured_interval"] = NumberOrNull(measured_interval);
   network["measured_graph_pieces"] = measured_pieces;
   summary["network"] = network;
+  // A control run (avoidance off) reports its clearance without failing on it.
+  const bool clearance_counts = !mission_.avoidance.enabled || clearance_ok;
   summary["verdicts"] = {{"separation_ok", separation_ok},
                          {"all_arrived", all_arrived},
                          {"no_vehicle_lost", lost_.empty()},
                          {"completed", completed_},
-                         {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_}};
+                         {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok)
+                                                                      : nlohmann::json(nullptr)},
+                         {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_ &&
+                                            clearance_counts}};
   return summary;
 }
 

@@ -3,7 +3,8 @@
 /// Plain C++: fed rows, asked for the JSON at the end.
 ///
 /// Times in the JSON are mission time (t − mission start) unless a field says otherwise
-/// ("run_end", "lost_at", "min_inter_vehicle_distance_at.t" are simulation time).
+/// ("run_end", "lost_at", "min_inter_vehicle_distance_at.t" and every "t" of the obstacle
+/// clearance figures are simulation time).
 
 #include <cstdint>
 #include <map>
@@ -29,6 +30,16 @@ struct TruthRow {
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    ///< [m/s], world
   Eigen::Vector3d a_W = Eigen::Vector3d::Zero();    ///< [m/s²], world
   bool alive = true;
+};
+
+/// One obstacle's true state at a recorded tick (a row of obstacles.csv); only while it exists.
+struct ObstacleRow {
+  std::uint64_t tick = 0;
+  double t = 0.0;                                   ///< simulation time [s]
+  std::uint16_t id = 0;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();    ///< centre [m], world
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();    ///< [m/s], world
+  double radius = 0.0;                              ///< [m]
 };
 
 /// One vehicle's guidance state at a tick.
@@ -67,6 +78,7 @@ class RunSummary {
 
   void AddTruth(const TruthRow& row);
   void AddGuidance(const GuidanceRow& row);
+  void AddObstacle(const ObstacleRow& row);
   /// The plan vehicle `id` flies (the newest one: a later call replaces an earlier one).
   /// Its final point p_f = trajectory.Evaluate(duration).p_W defines the vehicle's arrival;
   /// its curves define the vehicle's progress τ_i. An empty trajectory clears the plan.
@@ -89,6 +101,15 @@ class RunSummary {
   ///    mission start with ≥ 2 vehicles flying (alive, before their loss) at which every plan
   ///    is under way (kProgressMinPlannedSpeed);
   ///  • max speed and acceleration over figures_window = [mission start, run end];
+  ///  • obstacle clearance: at every tick with truth rows and obstacle rows, the distance from
+  ///    each vehicle's TRUE position to each obstacle's SURFACE, |p − p_o| − r (negative: inside
+  ///    it), over every truth row alive or not (a lost vehicle still flies): the minimum per
+  ///    vehicle ("vehicles"[].min_obstacle_distance), per obstacle and vehicle ("obstacles"[]),
+  ///    and overall (min_obstacle_distance, _at: simulation time, vehicle, obstacle). Sampled
+  ///    at the recorded ticks only (a closer approach between two rows is not seen). Verdict
+  ///    obstacle_clearance_ok: min ≥ avoidance.d_safe; null without obstacle rows. It counts
+  ///    in mission_ok only with avoidance.enabled: a control run (avoidance off) exists to show
+  ///    the collision, and reports it without failing;
   ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from the tick
   ///    after every vehicle follows its plan (measured_from) to the first loss, A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
   ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
@@ -103,6 +124,7 @@ class RunSummary {
   const mission::Mission& mission_;
   std::vector<TruthRow> truth_;
   std::vector<GuidanceRow> guidance_;
+  std::vector<ObstacleRow> obstacles_;
   std::map<std::uint16_t, planner::Trajectory> trajectories_;
   std::map<std::uint16_t, double> lost_;
   std::optional<double> run_end_;

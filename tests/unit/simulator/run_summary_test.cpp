@@ -1,8 +1,10 @@
 // RunSummary (summary.json) on small hand-made runs whose figures are known by hand: vehicle
 // arrival against γ arrival, separation with a lost vehicle, the coordination (Eq. 26) and
-// progress errors, the figures' window and the measured PE-like connectivity (Eq. 23).
+// progress errors, the figures' window, the measured PE-like connectivity (Eq. 23) and the
+// clearance to the obstacles.
 #include "simulator/recorder/run_summary.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -447,6 +449,123 @@ TEST(RunSummaryTest, MeasuredMuIsNullWithoutGuidanceAfterMissionStart) {
     after.AddGuidance(Guidance(2, k * kDt, k * kDt, {1}));
   }
   EXPECT_NEAR(after.ToJson()["network"]["measured_mu"].get<double>(), 1.0, kExact);
+}
+
+ObstacleRow Obstacle(std::uint16_t id, double mission_time, const Eigen::Vector3d& p, double radius) {
+  ObstacleRow o;
+  o.tick = TickAt(mission_time);
+  o.t = kStart + mission_time;
+  o.id = id;
+  o.p_W = p;
+  o.radius = radius;
+  return o;
+}
+
+mission::ObstacleSpec ObstacleSpecOf(std::uint16_t id, double radius) {
+  mission::ObstacleSpec o;
+  o.id = id;
+  o.radius = radius;
+  return o;
+}
+
+const nlohmann::json& ObstacleEntry(const nlohmann::json& summary, int id) {
+  for (const auto& o : summary["obstacles"]) {
+    if (o["id"] == id) return o;
+  }
+  ADD_FAILURE() << "no obstacle " << id << " in " << summary.dump();
+  static const nlohmann::json none;
+  return none;
+}
+
+// Two vehicles along y = 0 and y = 10, a static obstacle beside the first, one that crosses
+// near the second. Clearance = centre distance − radius at the SAME tick only: rows of an
+// obstacle at other ticks, placed right on a vehicle's position of another tick, never count.
+TEST(RunSummaryTest, ObstacleClearanceIsToTheSurfaceAtTheSameTick) {
+  mission::Mission mission = MakeMission({1, 2});
+  mission.obstacles = {ObstacleSpecOf(1, 0.5), ObstacleSpecOf(2, 1.0), ObstacleSpecOf(3, 0.2)};
+  mission.avoidance.d_safe = 1.0;
+  RunSummary summary(mission);
+  for (int k = 0; k < 3; ++k) {
+    const double t = 4.0 + k, x = 8.0 + 2.0 * k;
+    summary.AddTruth(Truth(1, t, {x, 0, 2}));
+    summary.AddTruth(Truth(2, t, {x, 10, 2}));
+    summary.AddObstacle(Obstacle(1, t, {10, 2, 2}, 0.5));
+  }
+  summary.AddObstacle(Obstacle(2, 4.0, {12, 0, 2}, 1.0));    // vehicle 1's position at 6 s
+  summary.AddObstacle(Obstacle(2, 5.0, {10, 8.2, 2}, 1.0));  // 1.8 m from vehicle 2: 0.8 m clear
+  summary.AddObstacle(Obstacle(2, 5.0, {10, 8.2, 2}, 1.0));  // a duplicate row changes nothing
+  summary.AddObstacle(Obstacle(2, 6.0, {20, 20, 2}, 1.0));
+  summary.AddObstacle(Obstacle(2, 7.0, {12, 10, 2}, 1.0));   // vehicle 2's position at 6 s, no truth at 7 s
+  const nlohmann::json s = summary.ToJson();
+
+  ASSERT_TRUE(s["min_obstacle_distance"].is_number()) << s.dump(2);
+  EXPECT_NEAR(s["min_obstacle_distance"].get<double>(), 0.8, kExact);
+  EXPECT_EQ(s["min_obstacle_distance_at"]["vehicle"], 2);
+  EXPECT_EQ(s["min_obstacle_distance_at"]["obstacle"], 2);
+  EXPECT_NEAR(s["min_obstacle_distance_at"]["t"].get<double>(), kStart + 5.0, kExact);
+  EXPECT_NEAR(s["min_obstacle_distance_at"]["centre_distance"].get<double>(), 1.8, kExact);
+  EXPECT_EQ(s["obstacle_distance_measure"], "surface");
+  EXPECT_EQ(s["obstacle_ticks_used"], 3);
+  EXPECT_FALSE(s["verdicts"]["obstacle_clearance_ok"].get<bool>()) << "0.8 m < d_safe = 1 m";
+
+  // Per vehicle: vehicle 1's nearest is the static obstacle, 2 m centre to centre at 5 s.
+  EXPECT_NEAR(Vehicle(s, 1)["min_obstacle_distance"].get<double>(), 1.5, kExact);
+  EXPECT_EQ(Vehicle(s, 1)["min_obstacle_distance_at"]["obstacle"], 1);
+  EXPECT_NEAR(Vehicle(s, 1)["min_obstacle_distance_at"]["t"].get<double>(), kStart + 5.0, kExact);
+  EXPECT_NEAR(Vehicle(s, 2)["min_obstacle_distance"].get<double>(), 0.8, kExact);
+
+  // Per obstacle and vehicle.
+  const nlohmann::json& o1 = ObstacleEntry(s, 1);
+  EXPECT_NEAR(o1["min_clearance"].get<double>(), 1.5, kExact);
+  EXPECT_EQ(o1["vehicle"], 1);
+  EXPECT_EQ(o1["radius"], 0.5);
+  ASSERT_EQ(o1["by_vehicle"].size(), 2u);
+  EXPECT_EQ(o1["by_vehicle"][1]["vehicle"], 2);
+  EXPECT_NEAR(o1["by_vehicle"][1]["min_clearance"].get<double>(), 7.5, kExact);  // 8 m at 5 s
+  const nlohmann::json& o2 = ObstacleEntry(s, 2);
+  ASSERT_EQ(o2["by_vehicle"].size(), 2u);
+  EXPECT_NEAR(o2["by_vehicle"][0]["min_clearance"].get<double>(), 3.0, kExact);  // 4 m at 4 s
+  EXPECT_NEAR(o2["by_vehicle"][1]["min_clearance"].get<double>(), 0.8, kExact);
+  // Obstacle 3 never appeared: listed without figures.
+  EXPECT_TRUE(ObstacleEntry(s, 3)["min_clearance"].is_null());
+  EXPECT_TRUE(ObstacleEntry(s, 3)["by_vehicle"].empty());
+}
+
+// One vehicle that arrives, and an obstacle it flies through (inside it: negative clearance).
+// The verdict fails the mission with avoidance on; a control run (avoidance off) reports it
+// without failing.
+TEST(RunSummaryTest, ObstacleClearanceVerdictCountsOnlyWithAvoidanceOn) {
+  const auto run = [](bool avoidance, bool with_obstacle) {
+    mission::Mission mission = MakeMission({1});
+    if (with_obstacle) mission.obstacles = {ObstacleSpecOf(4, 0.5)};
+    mission.avoidance.enabled = avoidance;
+    mission.avoidance.d_safe = 1.0;
+    RunSummary summary(mission);
+    summary.SetTrajectory(1, Straight(kFrom, kTo, kT, Uniform(kT)));
+    for (int k = 0; k <= 101; ++k) {
+      const double t = 0.1 * k;
+      summary.AddTruth(Truth(1, t, kFrom + (kTo - kFrom) * std::min(1.0, t / kT)));
+      if (with_obstacle) summary.AddObstacle(Obstacle(4, t, {10, 0.2, 2}, 0.5));
+    }
+    summary.SetRunEnd(kStart + 10.1, true);
+    return summary.ToJson();
+  };
+  const nlohmann::json on = run(true, true), off = run(false, true), none = run(true, false);
+  EXPECT_NEAR(on["min_obstacle_distance"].get<double>(), 0.2 - 0.5, kExact) << "through it at 5 s";
+  EXPECT_NEAR(on["min_obstacle_distance_at"]["t"].get<double>(), kStart + 5.0, kExact);
+  EXPECT_FALSE(on["verdicts"]["obstacle_clearance_ok"].get<bool>());
+  EXPECT_TRUE(on["verdicts"]["all_arrived"].get<bool>()) << on.dump(2);
+  EXPECT_FALSE(on["verdicts"]["mission_ok"].get<bool>());
+  EXPECT_FALSE(off["verdicts"]["obstacle_clearance_ok"].get<bool>());
+  EXPECT_TRUE(off["verdicts"]["mission_ok"].get<bool>()) << "a control run reports, does not fail";
+  EXPECT_FALSE(off["avoidance_enabled"].get<bool>());
+  // No obstacles: no figures, no verdict, the mission as before.
+  EXPECT_TRUE(none["min_obstacle_distance"].is_null());
+  EXPECT_TRUE(none["min_obstacle_distance_at"].is_null());
+  EXPECT_TRUE(none["verdicts"]["obstacle_clearance_ok"].is_null());
+  EXPECT_TRUE(none["obstacles"].empty());
+  EXPECT_TRUE(Vehicle(none, 1)["min_obstacle_distance"].is_null());
+  EXPECT_TRUE(none["verdicts"]["mission_ok"].get<bool>());
 }
 
 }  // namespace
