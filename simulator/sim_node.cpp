@@ -113,11 +113,12 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
                                 ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                 fleet::RadioState{}, vehicle::PathFollowingController(FailsafeParams(spec.airframe)),
-                                std::nullopt, 0, std::nullopt});
+                                std::nullopt, 0, std::nullopt, {}});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
     if (!obstacle_field_.empty()) {
       vehicles_.back().obstacle_sensor.emplace(ObstacleSensing(mission.avoidance), sim.seed, spec.id,
                                                obstacle_field_.size());
+      vehicles_.back().sensed_ids.reserve(kMaxObstacleTracks);
     }
   }
   live_count_ = vehicles_.size();
@@ -418,7 +419,10 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     s.obstacles().clear();
     if (v.obstacle_sensor) {
       // Sensed from the TRUE position at the tick's time (no sensor delay on the tracks).
-      for (const ObstacleTrack& track : v.obstacle_sensor->Sense(obstacle_field_, v.body.state().p_W, t)) {
+      const auto& tracks = v.obstacle_sensor->Sense(obstacle_field_, v.body.state().p_W, t);
+      bool changed = tracks.size() != v.sensed_ids.size();
+      for (std::size_t i = 0; i < tracks.size(); ++i) {
+        const ObstacleTrack& track = tracks[i];
         fleet::ObstacleTrack& out = s.obstacles().emplace_back();
         out.obstacle_id(track.id);
         out.t(track.t);
@@ -426,7 +430,9 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
         out.v_W(ToIdl(track.v_W));
         out.radius(track.radius);
         out.present(true);
+        changed = changed || v.sensed_ids[i] != track.id;
       }
+      if (changed) ReportSensed(v, tracks, t);  // rare: strings only then
     }
   }
   states.resize(n);  // a lost vehicle leaves the tick
@@ -436,6 +442,18 @@ void SimNode::PublishTick(std::uint64_t k, double t, bool final_tick) {
     return;
   }
   tick_writer_.Write(tick_message_);
+}
+
+void SimNode::ReportSensed(Vehicle& v, const std::vector<ObstacleTrack>& tracks, double t) {
+  v.sensed_ids.clear();
+  std::string ids;
+  for (const ObstacleTrack& track : tracks) {
+    v.sensed_ids.push_back(track.id);
+    ids += (ids.empty() ? "" : ", ") + std::to_string(track.id);
+  }
+  const std::string detail = "vehicle " + std::to_string(v.id) + ": " + (ids.empty() ? std::string("none") : ids);
+  spdlog::info("t = {:.2f} s: obstacles sensed by {}", t, detail);
+  PublishEvent(t, "obstacles_sensed", detail);
 }
 
 bool SimNode::DropOnce(const std::vector<std::uint64_t>& ticks, std::uint64_t k, std::size_t index) {

@@ -61,6 +61,7 @@ class SimNode {
     std::uint64_t overruns = 0;
     /// Its obstacle sensor; only when the mission has obstacles (else nothing changes).
     std::optional<ObstacleSensor> obstacle_sensor;
+    std::vector<std::uint16_t> sensed_ids;  ///< the obstacles it sensed at the last tick (an event on change)
   };
 
   // Listener side (guarded by mutex_).
@@ -83,6 +84,8 @@ class SimNode {
   void DeclareLongSilentLost(double t);
   void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
   void PublishTick(std::uint64_t k, double t, bool final_tick);
+  /// The set of obstacles vehicle v senses changed: remembered, logged and an `obstacles_sensed` event.
+  void ReportSensed(Vehicle& v, const std::vector<ObstacleTrack>& tracks, double t);
   /// Writes the current tick message again, unchanged (the lockstep topics are best effort).
   void ResendTick(std::chrono::steady_clock::time_point now);
   /// After the final tick: resends it until every live vehicle answered it, or a timeout.
