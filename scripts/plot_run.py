@@ -1,17 +1,23 @@
 #!/usr/bin/python3
 """Draws a run directory's plots as PNG files in RUNDIR/plots/.
 
-Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR
+Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
 
-  paths_3d.png         planned paths (plan.json) and flown paths (states.csv), 3D and top view
+  paths_3d.png         planned paths (plan.json) and flown paths (states.csv), 3D and top view,
+                       with the obstacles (obstacles.csv): a sphere / circle where each was first,
+                       its track when it moves
   path_error.png       path-following error |p_c - p| per vehicle over time
   speeds.png           commanded (virtual target) and actual speed per vehicle
   coordination.png     gamma_dot per vehicle and the coordination error (Eq. 26)
   separation.png       minimum inter-vehicle distance over time against the required E
+  obstacle_distance.png  when obstacles.csv has rows: each vehicle's clearance to each obstacle's
+                       surface (|p - p_o| - r, at the same t) over time against d_safe (the
+                       article's Figs. 9a, 10a); --control adds the clearance of a control run
+                       (e.g. avoidance off) dashed
 """
+import argparse
 import json
 import os
-import sys
 from math import comb
 
 import matplotlib
@@ -65,15 +71,108 @@ def save(fig, out_dir, name):
     print(f"plot_run: wrote {path}")
 
 
-def main(run_dir):
+def read_summary(run_dir):
+    path = os.path.join(run_dir, "summary.json")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
+def read_obstacles(run_dir):
+    """obstacles.csv by obstacle id, or {} when the file is absent or has no rows."""
+    path = os.path.join(run_dir, "obstacles.csv")
+    if not os.path.exists(path):
+        return {}
+    columns = read_csv(path)
+    if not len(columns.get("t", [])):
+        return {}
+    return by_vehicle(columns)  # keyed by its id column: the obstacle's
+
+
+def clearances(states, obstacles):
+    """{(vehicle, obstacle): (t, |p - p_o| - r)} at the times both were recorded."""
+    out = {}
+    for oid, o in obstacles.items():
+        at = {round(t, 3): k for k, t in enumerate(o["t"])}
+        for vid, s in states.items():
+            pairs = [(k, at[round(t, 3)]) for k, t in enumerate(s["t"]) if round(t, 3) in at]
+            if not pairs:
+                continue
+            i = np.array([a for a, _ in pairs])
+            j = np.array([b for _, b in pairs])
+            p = np.column_stack([s["px"][i], s["py"][i], s["pz"][i]])
+            q = np.column_stack([o["px"][j], o["py"][j], o["pz"][j]])
+            out[(vid, oid)] = (s["t"][i], np.linalg.norm(p - q, axis=1) - o["radius"][j])
+    return out
+
+
+def draw_obstacles(ax3, ax2, obstacles):
+    """Each obstacle: a wire sphere (3D) and a circle (top view) where it first was; a moving one's track."""
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    for k, (oid, o) in enumerate(obstacles.items()):
+        r = o["radius"][0]
+        c = np.array([o["px"][0], o["py"][0], o["pz"][0]])
+        color = "dimgray"
+        ax3.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                           color=color, lw=0.5, alpha=0.6)
+        label = f"obstacle {oid} (r {r:g} m)"
+        ax2.add_patch(plt.Circle((c[0], c[1]), r, color=color, alpha=0.35, label=label))
+        moved = np.ptp(o["px"]) + np.ptp(o["py"]) + np.ptp(o["pz"]) > 1e-9
+        if moved:
+            ax3.plot(o["px"], o["py"], o["pz"], ":", color=color, lw=1.2)
+            ax2.plot(o["px"], o["py"], ":", color=color, lw=1.2)
+            ax2.add_patch(plt.Circle((o["px"][-1], o["py"][-1]), r, color=color, fill=False, ls="--"))
+        ax3.text(c[0], c[1], c[2] + r, f"O{oid}", color=color, fontsize=8)
+        ax2.annotate(f"O{oid} t={o['t'][0]:.1f}s", (c[0], c[1]), fontsize=7, color=color)
+
+
+def plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control=None):
+    """Clearance to each obstacle's surface per vehicle (one panel per obstacle), d_safe as a line."""
+    pairs = clearances(states, obstacles)
+    if not pairs:
+        return
+    control_pairs, control_start = {}, 0.0
+    if control is not None:
+        control_states = by_vehicle(read_csv(os.path.join(control, "states.csv")))
+        control_pairs = clearances(control_states, read_obstacles(control))
+        control_start = read_summary(control).get("mission_start", 0.0)
+    ids = list(obstacles)
+    fig, axes = plt.subplots(len(ids), 1, figsize=(10, 3.6 * len(ids) + 0.6), sharex=True, squeeze=False)
+    d_safe = summary.get("d_safe")
+    for ax, oid in zip(axes[:, 0], ids):
+        lowest = []
+        for (vid, o), (t, c) in sorted(pairs.items()):
+            if o != oid:
+                continue
+            ax.plot(t - start, c, color=colors.get(vid, "k"), lw=1.5, label=f"UAV {vid}")
+            lowest.append(c.min())
+        for (vid, o), (t, c) in sorted(control_pairs.items()):
+            if o != oid:
+                continue
+            ax.plot(t - control_start, c, "--", color=colors.get(vid, "k"), lw=1, label=f"UAV {vid} (control)")
+            lowest.append(c.min())
+        if d_safe is not None:
+            ax.axhline(d_safe, color="r", ls=":", label="d_safe")
+        ax.axhline(0.0, color="k", lw=0.6)
+        # Close range is what matters: the axis stops at 20 m above the nearest approach.
+        if lowest:
+            low = min(lowest)
+            ax.set_ylim(min(-0.5, low - 0.5), max(low, d_safe or 0.0) + 20.0)
+        ax.set_ylabel("clearance [m]")
+        ax.set_title(f"obstacle {oid}: distance to its surface |p - p_o| - r")
+        ax.grid(True, alpha=0.3), ax.legend(fontsize=8, ncol=2)
+    axes[-1, 0].set_xlabel("mission time [s]")
+    save(fig, out_dir, "obstacle_distance.png")
+
+
+def main(run_dir, control=None):
     out_dir = os.path.join(run_dir, "plots")
     os.makedirs(out_dir, exist_ok=True)
     states = by_vehicle(read_csv(os.path.join(run_dir, "states.csv")))
     guidance = by_vehicle(read_csv(os.path.join(run_dir, "guidance.csv")))
-    summary = {}
-    if os.path.exists(os.path.join(run_dir, "summary.json")):
-        with open(os.path.join(run_dir, "summary.json")) as f:
-            summary = json.load(f)
+    summary = read_summary(run_dir)
+    obstacles = read_obstacles(run_dir)
     start = summary.get("mission_start", 0.0)
     planned = planned_paths(os.path.join(run_dir, "plan.json"))
     colors = {vid: f"C{k % 10}" for k, vid in enumerate(sorted(set(states) | set(planned)))}
@@ -89,6 +188,7 @@ def main(run_dir):
         ax3.plot(s["px"], s["py"], s["pz"], color=colors[vid], lw=1.5, label=f"UAV {vid}")
         ax2.plot(s["px"], s["py"], color=colors[vid], lw=1.5, label=f"UAV {vid}")
         ax2.plot(s["px"][0], s["py"][0], "o", color=colors[vid])
+    draw_obstacles(ax3, ax2, obstacles)
     ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
     ax3.set_title("flown (solid) and planned (dashed) paths")
     ax2.set_xlabel("x [m]"), ax2.set_ylabel("y [m]"), ax2.set_aspect("equal", adjustable="datalim")
@@ -168,8 +268,14 @@ def main(run_dir):
         ax.set_title("inter-vehicle separation"), ax.grid(True, alpha=0.3), ax.legend()
         save(fig, out_dir, "separation.png")
 
+    if obstacles:
+        plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control)
+
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit(__doc__)
-    main(sys.argv[1])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", metavar="RUNDIR")
+    parser.add_argument("--control", metavar="CONTROL_RUNDIR",
+                        help="a control run of the same mission (e.g. avoidance off): its clearance drawn dashed")
+    args = parser.parse_args()
+    main(args.run_dir, args.control)
