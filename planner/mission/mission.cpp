@@ -382,7 +382,7 @@ std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node
   for (std::size_t i = 0; i < items.size(); ++i) {
     const MapView m(r, items[i], Index("obstacles", i), {"id", "radius", "position", "velocity", "appear_at"});
     ObstacleSpec o;
-    o.id = static_cast<std::uint16_t>(r.Integer(m.Require("id"), m.Path("id"), 0, 65535));
+    o.id = static_cast<std::uint16_t>(r.Integer(m.Require("id"), m.Path("id"), 1, 65535));
     const auto [it, inserted] = seen.emplace(o.id, i);
     if (!inserted) {
       r.FailValue(m.Path("id"), m.Get("id"), "must be unique: obstacles[" + std::to_string(it->second) + "] has it too");

@@ -434,6 +434,8 @@ std::vector<BadCase> BadCases() {
       {"ObstacleIdDuplicate",
        kBase + "obstacles:\n  - {id: 3, radius: 1, position: [0, 0, 0]}\n  - {id: 3, radius: 1, position: [1, 0, 0]}\n",
        "obstacles[1].id = 3 (must be unique: obstacles[0] has it too)"},
+      {"ObstacleIdZero", kBase + "obstacles: [{id: 0, radius: 1, position: [0, 0, 0]}]\n",
+       "obstacles[0].id = 0 (must be an integer in [1, 65535])"},
       {"ObstacleAppearNegative", kBase + "obstacles: [{id: 1, radius: 1, position: [0, 0, 0], appear_at: -2}]\n",
        "obstacles[0].appear_at = -2 (must be >= 0)"},
       {"ObstacleWithoutPosition", kBase + "obstacles: [{id: 1, radius: 1}]\n",
