@@ -54,6 +54,7 @@ double ArrivalTime(const PaceProfile& profile, double t_now, double gamma_now, d
 bool ProfileResolves(const PaceProfile& active, const CollisionPrediction& c, double t_now,
                      double gamma_now, double t_sep) {
   if (c.is_static) return false;
+  if (c.time_aligned_conflict && c.delta_t_v >= t_sep) return false;  // not a crossing: see PlanSpeedAdjustment
   return std::abs(ArrivalTime(active, t_now, gamma_now, c.gamma_col) - c.t_col) >= t_sep;
 }
 
@@ -77,6 +78,12 @@ SpeedAdjustmentPlan PlanSpeedAdjustment(const CollisionPrediction& c, double t_n
   // (γ_col − γ) − (t_col − t): > 0 the vehicle passes p_col after the obstacle.
   const double separation_now = (c.gamma_col - gamma_now) - (c.t_col - t_now);
   const double target = p.t_sep + p.margin;
+  if (std::abs(separation_now) >= target && c.time_aligned_conflict) {
+    plan.why = "the paths' crossing is already t_sep apart, yet at gamma_dot = 1 the obstacle comes within "
+               "d_safe (it moves along or beside the path): a time separation at the crossing does not "
+               "clear it (replan)";
+    return plan;
+  }
   if (std::abs(separation_now) >= target) {
     plan.feasible = plan.preferable = true;
     plan.separation_after = std::abs(separation_now);

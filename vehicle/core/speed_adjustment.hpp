@@ -13,7 +13,9 @@
 ///
 /// Feasible: such a profile exists with γ̇_d inside [γ̇_min, γ̇_max] (at most range_fraction of
 /// the way from 1) and the separation is accrued by the time the vehicle reaches γ_col; never
-/// for a static obstacle (time separation cannot help). Preferable (Eq. 29): t_sep ≥ Δt_vpref,
+/// for a static obstacle (time separation cannot help), nor when the crossing is already t_sep
+/// apart but the time-aligned distance is in conflict (an obstacle along or beside the path,
+/// which the crossing-point model does not describe). Preferable (Eq. 29): t_sep ≥ Δt_vpref,
 /// Δt_vpref = t_sep − s·((γ_col − γ) − (t_col − t)) the change of the vehicle's arrival time
 /// the direction s (+1 slow, −1 speed up) must bring — so only the direction given by the sign
 /// of Eq. (30) is ever preferable; the other is tried only to report it.
@@ -60,7 +62,8 @@ SpeedAdjustmentPlan PlanSpeedAdjustment(const CollisionPrediction& c, double t_n
 double ArrivalTime(const PaceProfile& profile, double t_now, double gamma_now, double gamma_target);
 
 /// Whether a pace request already in force (`active`, perhaps another vehicle's) also gives this
-/// vehicle |t_arrive − t_col| ≥ t_sep at its own collision point; never for a static obstacle.
+/// vehicle |t_arrive − t_col| ≥ t_sep at its own collision point; never for a static obstacle
+/// nor for the non-crossing conflicts PlanSpeedAdjustment refuses.
 bool ProfileResolves(const PaceProfile& active, const CollisionPrediction& c, double t_now,
                      double gamma_now, double t_sep);
 

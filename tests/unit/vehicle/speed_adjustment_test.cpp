@@ -120,6 +120,20 @@ TEST(SpeedAdjustmentTest, StaticObstacleIsNeverFeasible) {
   EXPECT_NE(plan.why.find("static"), std::string::npos) << plan.why;
 }
 
+TEST(SpeedAdjustmentTest, ObstacleBesideThePathIsNotASpeedAdjustmentCase) {
+  // It creeps across 7 s after the vehicle passes the crossing, but is 1.4 m from the path
+  // when the vehicle goes by (collision_detector_test: SlowObstacleBeside...).
+  CollisionParams params;
+  const ObstaclePrediction o = MovingObstacle({50, -1.4, 2}, 10.0, {0, 0.2, 0}, 8.0, params.horizon, 0.5);
+  const CollisionPrediction c = DetectCollision(StraightTrajectory(), 8.0, 8.0, o, params);
+  ASSERT_TRUE(c.must_avoid);
+  ASSERT_GE(c.delta_t_v, 2.2);
+  const SpeedAdjustmentPlan plan = PlanSpeedAdjustment(c, 8.0, 8.0, SpeedAdjustmentParams{});
+  EXPECT_FALSE(plan.feasible);
+  EXPECT_NE(plan.why.find("replan"), std::string::npos) << plan.why;
+  EXPECT_FALSE(ProfileResolves(PaceProfile{}, c, 8.0, 8.0, 2.0));
+}
+
 TEST(SpeedAdjustmentTest, TightLimitsAreInfeasible) {
   const CollisionPrediction c = Crossing(7.0, 9.5);
   SpeedAdjustmentParams p;
