@@ -6,3 +6,7 @@ set_target_properties(min_distance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${C
 add_executable(planner_bench planner_bench.cpp)
 target_link_libraries(planner_bench PRIVATE fleet_planner_solver fleet_warnings)
 set_target_properties(planner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+# collision avoidance: detection per tick and obstacle, speed adjustment, detour (issue 9)
+add_executable(collision_avoidance_bench collision_avoidance_bench.cpp)
+target_link_libraries(collision_avoidance_bench PRIVATE fleet_vehicle_core benchmark::benchmark fleet_warnings)
+set_target_properties(collision_avoidance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
