@@ -62,7 +62,10 @@ struct DetourPlan {
 
 /// Plans a detour of `original` around `obstacle`. The detour begins no earlier than
 /// gamma_start_min (it is applied at a later tick) nor than γ_now; `collision` supplies the
-/// fallback centre γ_col. Allocates; meant for the replanning step, not every tick.
+/// fallback centre γ_col. A detour is returned even if the original already clears the obstacle
+/// at γ̇ = 1 (it then only widens the margin); the clearance assumes γ̇ = 1 from (t_now, γ_now).
+/// Refuses when the original trajectory already carries a detour overlapping the window.
+/// Allocates; meant for the replanning step (tens of µs to ~1 ms), not every tick.
 DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min,
                       double gamma_now, double t_now, const ObstaclePrediction& obstacle,
                       const CollisionPrediction& collision, const DetourParams& params);
