@@ -28,10 +28,10 @@ network: {topology: all_to_all, loss: 0.0, delay_ticks: 0, seed: 1}
 obstacles:
   - {id: 1, radius: 0.5, position: [40, 65.8, 10]}     # on UAV 3's lane, a little on the fleet's side
 avoidance:
-  detection_range: 15.0
+  detection_range: 25.0
   d_safe: 1.0
   t_sep: 2.0
-  max_deviation: {position: 1.8, velocity: 2.0, acceleration: 2.0}
+  max_deviation: {position: 1.8, velocity: 3.0, acceleration: 3.0}
 simulation:
   mode: lockstep
   seed: 1

@@ -66,7 +66,7 @@ export FLEET_DOMAIN="$DOMAIN"
 # Validate the mission before anything starts; the planner names the bad field.
 IDS="$("$BIN/fleet_planner" --mission "$MISSION" --list-vehicles --log-level error)" || die "invalid mission $MISSION"
 mkdir -p "$OUT/logs" || die "cannot create $OUT"
-rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/pids.txt
+rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/plan_*.json "$OUT"/pids.txt
 
 PIDS=() DS_PID=""
 start() {  # start NAME COMMAND... : a child process with its log in RUNDIR/logs/NAME.log

@@ -76,10 +76,47 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                     }),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) {
-                           ReceivedPlan plan{m.vehicle_id(), m.plan_id(), dds_edge::ToCore(m)};
+                           ReceivedPlan plan = FromMessage(m, false);
                            std::lock_guard<std::mutex> lock(mutex_);
                            plan_queue_.push_back(std::move(plan));
-                         }) {}
+                         }),
+      replan_reader_(participant_, dds_edge::kReplanTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+                     [this](const fleet::Trajectory& m) {
+                       ReceivedPlan plan = FromMessage(m, true);
+                       std::lock_guard<std::mutex> lock(mutex_);
+                       plan_queue_.push_back(std::move(plan));
+                     }) {}
+
+RecorderNode::ReceivedPlan RecorderNode::FromMessage(const fleet::Trajectory& m, bool replan) {
+  ReceivedPlan plan;
+  plan.id = m.vehicle_id();
+  plan.plan_id = m.plan_id();
+  plan.trajectory = dds_edge::ToCore(m);
+  plan.limits.v_d_max = m.v_d_max();
+  plan.limits.a_d_max = m.a_d_max();
+  plan.replan = replan;
+  return plan;
+}
+
+void RecorderNode::WriteReplan(const ReceivedPlan& plan) {
+  mission::FleetPlan fleet_plan;
+  fleet_plan.status = mission::PlanStatus::kFeasible;
+  fleet_plan.deconfliction = mission_.deconfliction;
+  ++replans_written_;
+  fleet_plan.message = "replan " + std::to_string(replans_written_) + ": vehicle " + std::to_string(plan.id) +
+                       " (its detour " + std::to_string(plan.plan_id) + "), the other vehicles' plans unchanged";
+  for (const mission::VehicleSpec& v : mission_.vehicles) {
+    const auto it = flown_.find(v.id);
+    if (it != flown_.end()) fleet_plan.vehicles.push_back(it->second);
+  }
+  const std::filesystem::path file = run_dir_ / ("plan_" + std::to_string(replans_written_) + ".json");
+  try {
+    mission::WritePlan(fleet_plan, file);
+    spdlog::info("{}: {}", file.string(), fleet_plan.message);
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write {}: {}", file.string(), e.what());
+  }
+}
 
 RecorderNode::~RecorderNode() {
   for (File* f : {&states_, &guidance_, &events_, &obstacles_}) {
@@ -134,10 +171,19 @@ void RecorderNode::Drain() {
     plans.swap(plan_queue_);
   }
   for (ReceivedPlan& plan : plans) {
+    mission::VehiclePlan flown{plan.id, plan.limits, plan.trajectory.segments(), plan.trajectory.detours()};
+    if (plan.replan) {
+      // A vehicle's detour: the trajectory it flies from now; the figures follow it.
+      flown_[plan.id] = std::move(flown);
+      WriteReplan(plan);
+      summary_.SetTrajectory(plan.id, std::move(plan.trajectory));
+      continue;
+    }
     // Keep the newest plan per vehicle (TRANSIENT_LOCAL may deliver an older one late).
     const auto known = plan_ids_.find(plan.id);
     if (known != plan_ids_.end() && known->second >= plan.plan_id) continue;
     plan_ids_[plan.id] = plan.plan_id;
+    flown_[plan.id] = std::move(flown);
     summary_.SetTrajectory(plan.id, std::move(plan.trajectory));
   }
   for (const fleet::SimTruth& m : truths) {

@@ -20,6 +20,7 @@
 #include "idl/dds/participant.hpp"
 #include "planner/core/trajectory.hpp"
 #include "planner/mission/mission.hpp"
+#include "planner/mission/plan_file.hpp"
 #include "simulator/recorder/run_summary.hpp"
 
 namespace fleet::sim {
@@ -56,9 +57,16 @@ class RecorderNode {
     std::uint16_t id = 0;
     std::uint32_t plan_id = 0;
     planner::Trajectory trajectory;
+    mission::Limits limits;  ///< v_d_max, a_d_max of the message
+    bool replan = false;     ///< a vehicle's own detour (fleet/replan), not the planner's plan
   };
+  /// A replan: the fleet's flown plans with this vehicle's replaced, as plan_<n>.json.
+  void WriteReplan(const ReceivedPlan& plan);
+  static ReceivedPlan FromMessage(const fleet::Trajectory& m, bool replan);
   std::vector<ReceivedPlan> plan_queue_;
   std::map<std::uint16_t, std::uint32_t> plan_ids_;  // newest plan given to the summary, per vehicle
+  std::map<std::uint16_t, mission::VehiclePlan> flown_;  // the plan each vehicle flies now
+  int replans_written_ = 0;
   std::optional<double> run_end_;
   bool run_completed_ = false;
 
@@ -74,6 +82,7 @@ class RecorderNode {
   dds_edge::Reader<fleet::SimTruth, fleet::SimTruthPubSubType> truth_reader_;
   dds_edge::Reader<fleet::Event, fleet::EventPubSubType> event_reader_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+  dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> replan_reader_;
 };
 
 }  // namespace fleet::sim

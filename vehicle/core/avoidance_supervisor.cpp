@@ -60,15 +60,17 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     if (!collision.must_avoid) {
       if (episode != nullptr && episode->phase != Phase::kReplanPending) {
         Notice(t, "avoidance_ended",
-               "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): clear, minimum distance " +
-                   std::to_string(collision.distance_upper) + " m ahead");
+               "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): no collision course any more; " +
+                   Describe(collision));
         episodes_.erase(episodes_.begin() + (episode - episodes_.data()));
       }
       continue;
     }
     if (job) continue;  // one replan job per tick; the next tick looks again
     if (episode == nullptr) {
-      episodes_.push_back(Episode{id});
+      Episode fresh;
+      fresh.obstacle = id;
+      episodes_.push_back(fresh);
       job = Avoid(episodes_.back(), k, t, gamma, trajectory, *prediction, collision, pace, true);
     } else {
       job = Avoid(*episode, k, t, gamma, trajectory, *prediction, collision, pace, false);
@@ -147,6 +149,12 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   }
 
   const SpeedAdjustmentPlan plan = PlanSpeedAdjustment(collision, t, gamma, params_.speed);
+  if (plan.feasible && plan.preferable && plan.profile.ramp <= 0.0 && plan.profile.hold <= 0.0) {
+    // Already t_sep apart at the crossing, yet on course (e.g. beside the path at the same time):
+    // a change of pace cannot help.
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                         "on course although the crossing is t_sep apart: speed adjustment cannot separate it");
+  }
   if (!plan.feasible || !plan.preferable) {
     return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
                          "speed adjustment " + std::string(plan.feasible ? "not preferable" : "infeasible") + ": " +
