@@ -8,7 +8,9 @@ Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
                        its track when it moves
   path_error.png       path-following error |p_c - p| per vehicle over time
   speeds.png           commanded (virtual target) and actual speed per vehicle
-  coordination.png     gamma_dot per vehicle and the coordination error (Eq. 26)
+  coordination.png     gamma_dot per vehicle against gamma_dot_d and the coordination error (Eq. 26)
+  replan.png           each replan (plan_<n>.json): the replanned vehicle's original and new path
+                       (its Bezier detour, Eq. 31) from above and from the side, with the obstacles
   separation.png       minimum inter-vehicle distance over time against the required E
   obstacle_distance.png  when obstacles.csv has rows: each vehicle's clearance to each obstacle's
                        surface (|p - p_o| - r, at the same t) over time against d_safe (the
@@ -61,6 +63,62 @@ def planned_paths(plan_path):
         plan = json.load(f)
     s = np.linspace(0.0, 1.0, 200)
     return {v["id"]: np.vstack([bezier(seg["spatial"], s) for seg in v["segments"]]) for v in plan.get("vehicles", [])}
+
+
+def sample_in_time(vehicle, per_segment=400):
+    """A plan entry sampled in trajectory time: its segments through their timing laws
+    (zeta(tau) = T/3 (0, th0, th0+th1, th0+th1+th2) in cubic Bernstein form) plus its detours."""
+    times, points = [], []
+    start = 0.0
+    for seg in vehicle["segments"]:
+        T, th = seg["duration"], seg["timing"]
+        tau = np.linspace(0.0, 1.0, per_segment)
+        zeta = np.clip(bezier(np.array([[0.0], [th[0]], [th[0] + th[1]], [th[0] + th[1] + th[2]]]) * T / 3.0, tau)[:, 0],
+                       0.0, 1.0)
+        times.append(start + tau * T)
+        points.append(bezier(seg["spatial"], zeta))
+        start += T
+    t, p = np.concatenate(times), np.vstack(points)
+    for d in vehicle.get("detours", []):
+        inside = (t > d["start"]) & (t < d["start"] + d["duration"])
+        p[inside] += bezier(d["offset"], (t[inside] - d["start"]) / d["duration"])
+    return t, p
+
+
+def plot_replans(run_dir, out_dir, obstacles, colors):
+    """Fig. 10b: original against replanned path of each vehicle that replanned."""
+    original = os.path.join(run_dir, "plan.json")
+    replans = sorted(f for f in os.listdir(run_dir) if f.startswith("plan_") and f.endswith(".json"))
+    if not replans or not os.path.exists(original):
+        return
+    with open(original) as f:
+        before = {v["id"]: v for v in json.load(f)["vehicles"]}
+    changed = {}
+    for name in replans:
+        with open(os.path.join(run_dir, name)) as f:
+            for v in json.load(f)["vehicles"]:
+                if v.get("detours"):
+                    changed[v["id"]] = (name, v)
+    if not changed:
+        return
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7))
+    for vid, (name, v) in sorted(changed.items()):
+        _, p0 = sample_in_time(before[vid])
+        _, p1 = sample_in_time(v)
+        color = colors.get(vid, "k")
+        for ax, (i, j) in zip(axes, ((0, 1), (0, 2))):
+            ax.plot(p0[:, i], p0[:, j], "--", color=color, lw=1, label=f"UAV {vid} original")
+            ax.plot(p1[:, i], p1[:, j], color=color, lw=1.8, label=f"UAV {vid} replanned ({name})")
+    for oid, o in obstacles.items():
+        for ax, (i, j) in zip(axes, ((0, 1), (0, 2))):
+            keys = ("px", "py", "pz")
+            ax.plot(o[keys[i]], o[keys[j]], color="0.4", lw=0.8)
+            ax.add_patch(plt.Circle((o[keys[i]][0], o[keys[j]][0]), o["radius"][0], color="0.4", alpha=0.5))
+    axes[0].set_ylabel("y [m]"), axes[1].set_ylabel("z [m]"), axes[1].set_xlabel("x [m]")
+    for ax in axes:
+        ax.set_aspect("equal", adjustable="datalim"), ax.grid(True, alpha=0.3), ax.legend(fontsize=8)
+    axes[0].set_title("trajectory replanning: original and replanned paths (top, side)")
+    save(fig, out_dir, "replan.png")
 
 
 def save(fig, out_dir, name):
@@ -270,6 +328,7 @@ def main(run_dir, control=None):
 
     if obstacles:
         plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control)
+    plot_replans(run_dir, out_dir, obstacles, colors)
 
 
 if __name__ == "__main__":

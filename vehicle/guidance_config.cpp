@@ -75,10 +75,16 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.speed.accel_fraction = a.pace_accel_fraction;
   params.speed.range_fraction = a.pace_range_fraction;
   params.speed.t_sep = a.t_sep;
+  // Aimed for beyond t_sep: the predicted t_col of an obstacle moving at 1 m/s errs by tenths of
+  // a second, seconds ahead (tracks σ 0.05 m/s), and γ̇ follows γ̇_d only approximately.
+  params.speed.margin = 0.5;
   params.detour.max_position = a.max_deviation.position;
   params.detour.max_velocity = a.max_deviation.velocity;
   params.detour.max_acceleration = a.max_deviation.acceleration;
   params.detour.d_safe = a.d_safe;
+  // Beyond d_safe: the prediction of a tracked obstacle and the path following both err by
+  // decimetres (tracks σ 0.05 m, |e_p| < 0.1 m here).
+  params.detour.margin = 0.3;
   params.detour.v_limit = spec->limits.v_d_max;
   params.detour.a_limit = spec->limits.a_d_max;
   params.detour.E_d = mission.E_d;

@@ -47,18 +47,45 @@ std::vector<AvoidanceNotice> AvoidanceSupervisor::TakeNotices() {
   return out;
 }
 
+bool AvoidanceSupervisor::Settled(std::uint16_t obstacle, double t) {
+  for (const auto& [id, since] : first_seen_) {
+    if (id == obstacle) return t - since >= params_.settle_time - 1e-9;
+  }
+  first_seen_.emplace_back(obstacle, t);
+  return params_.settle_time <= 0.0;
+}
+
 std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma,
                                                    const planner::Trajectory& trajectory, SharedPace& pace) {
   if (!params_.enabled || trajectory.empty()) return std::nullopt;
   tracker_.Forget(t);
+  // Obstacles forgotten by the tracker are sighted afresh when they come back.
+  first_seen_.erase(std::remove_if(first_seen_.begin(), first_seen_.end(),
+                                   [&](const auto& seen) {
+                                     const auto& ids = tracker_.ids();
+                                     return std::find(ids.begin(), ids.end(), seen.first) == ids.end();
+                                   }),
+                    first_seen_.end());
   std::optional<ReplanJob> job;
   for (const std::uint16_t id : tracker_.ids()) {
+    if (!Settled(id, t)) continue;
     const std::optional<ObstaclePrediction> prediction = tracker_.Predict(id, t, params_.collision.horizon);
     if (!prediction) continue;
     const CollisionPrediction collision = DetectCollision(trajectory, gamma, t, *prediction, params_.collision);
     Episode* episode = Find(id);
-    if (!collision.must_avoid) {
-      if (episode != nullptr && episode->phase != Phase::kReplanPending) {
+    // Once a detour is flown, the paths may still cross (a moving obstacle's line crosses the
+    // detour too); what counts then is whether they meet in time (γ̇ = 1), the detour's criterion.
+    const bool conflict = episode != nullptr && episode->phase == Phase::kReplanned
+                              ? collision.time_aligned_conflict
+                              : collision.must_avoid;
+    if (!conflict) {
+      // A speed adjustment lasts as long as its request is in force (its ramp back still adds
+      // separation); then, or once a detour is flown, the episode ends.
+      const bool adjusting = episode != nullptr && episode->phase == Phase::kSpeedAdjusting &&
+                             episode->relied_on.valid() && pace.Holds(t) &&
+                             pace.held().origin == episode->relied_on.origin &&
+                             pace.held().epoch == episode->relied_on.epoch;
+      if (episode != nullptr && episode->phase != Phase::kReplanPending && !adjusting) {
         Notice(t, "avoidance_ended",
                "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): no collision course any more; " +
                    Describe(collision));
@@ -182,10 +209,16 @@ ReplanJob AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, 
   ReplanJob job;
   job.apply_tick = k + lead_ticks;
   job.obstacle = episode.obstacle;
-  job.trajectory = trajectory;
   // By the apply tick the target can have advanced at most γ̇_max per second; a small margin on top.
   job.gamma_start_min = gamma + (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl *
                                     params_.speed.limits.gamma_dot_max;
+  // A detour of this vehicle's that the target has not entered yet is replaced, not stacked: the
+  // new one is planned on the trajectory without it.
+  std::vector<planner::Detour> kept;
+  for (const planner::Detour& d : trajectory.detours()) {
+    if (d.start < job.gamma_start_min) kept.push_back(d);
+  }
+  job.trajectory = planner::Trajectory(trajectory.segments(), std::move(kept));
   job.gamma_now = gamma;
   job.t_now = t;
   job.prediction = prediction;

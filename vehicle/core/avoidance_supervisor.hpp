@@ -33,6 +33,9 @@ struct AvoidanceParams {
   double replan_lead = 0.5;  ///< detection → the tick a detour is applied at [s], > 0
   double dt_ctrl = 0.01;     ///< [s]
   int max_replans_per_obstacle = 2;
+  /// An obstacle is acted on only once it has been tracked this long [s]: the first tracks give
+  /// a noisy velocity, and a static obstacle would be predicted to drift.
+  double settle_time = 0.25;
 };
 
 enum class AvoidanceMethod { kSpeedAdjustment, kReplanning };
@@ -96,6 +99,8 @@ class AvoidanceSupervisor {
   };
 
   Episode* Find(std::uint16_t obstacle);
+  /// Whether the obstacle has been tracked for settle_time (first sighting remembered).
+  bool Settled(std::uint16_t obstacle, double t);
   /// Starts (or re-starts) avoidance of an obstacle on course; may return a replan job.
   std::optional<ReplanJob> Avoid(Episode& episode, std::uint64_t k, double t, double gamma,
                                  const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
@@ -110,6 +115,7 @@ class AvoidanceSupervisor {
   ObstacleTracker tracker_;
   std::uint32_t epoch_ = 0;
   std::vector<Episode> episodes_;
+  std::vector<std::pair<std::uint16_t, double>> first_seen_;  // obstacle id, time of its first track
   std::vector<AvoidanceNotice> notices_;
 };
 
