@@ -28,6 +28,10 @@ vehicles:
 network: {topology: all_to_all, loss: 0.0, delay_ticks: 0, seed: 1}
 obstacles:
   - {id: 1, radius: 0.5, position: [36, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 5.0}
+  # Never a threat, so nothing may react to them: one crosses UAV 1's lane seconds after UAV 1
+  # has passed (Δt_v ≥ t_sep), one stays far out of detection range.
+  - {id: 2, radius: 0.5, position: [26, 60, 22], velocity: [0, 0, -1.0], appear_at: 5.0}
+  - {id: 3, radius: 1.0, position: [30, 110, 10]}
 avoidance:
   detection_range: 35.0
   d_safe: 1.0

@@ -535,6 +535,11 @@ def case_fig9(args):
     check_obstacle_avoided(out, control_out, vehicle=2, d_safe=1.0)
     started = events(out, "avoidance_started")
     print("avoidance_started:", [(e["t"], e["source"], e["detail"][:80]) for e in started])
+    # Obstacles 2 (crosses UAV 1's lane t_sep after it) and 3 (out of range) are no threat.
+    for e in events(out):
+        if e["event"].startswith("avoidance") or e["event"].startswith("replan"):
+            check(not e["detail"].startswith(("obstacle 2", "obstacle 3")),
+                  f"an obstacle that is never a threat triggered {e['event']}: {e['detail'][:100]}")
     check(any(e["source"] == "vehicle2" and "speed_adjustment asked by vehicle 2" in e["detail"] for e in started),
           "vehicle 2 did not ask for a speed adjustment")
     check(not events(out, "replan"), "a vehicle replanned: the moving obstacle should be avoided by speed adjustment")
@@ -549,6 +554,29 @@ def case_fig9(args):
     check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated during the manoeuvre")
     check(summary["max_coordination_error"] < 0.1,
           f"coordination error {summary['max_coordination_error']} during the speed adjustment")
+    check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
+
+
+def case_fig9_loss(args):
+    """Fig. 9 under 30 % coordination loss, vehicle 3 hearing vehicle 2 only through vehicle 1
+    (edges 1-2, 1-3): the request is relayed and reaches everybody in time."""
+    mission = variant(args, os.path.join(args.root, "config", "fig9_moving_obstacle.yaml"), "fig9_loss",
+                      replace=(("network: {topology: all_to_all, loss: 0.0, delay_ticks: 0, seed: 1}",
+                                "network: {topology: {edges: [[1, 2], [1, 3]]}, loss: 0.3, delay_ticks: 0, seed: 7}"),))
+    out, summary = fly(args, mission, "fig9_loss")
+    clear = obstacle_clearances(out)
+    print("obstacle clearance:", {k: round(v, 3) for k, v in sorted(clear.items())})
+    for vid, c in clear.items():
+        check(c > 1.0, f"vehicle {vid}: clearance {c:.3f} m, not more than d_safe")
+    asked = [float(e["t"]) for e in events(out, "avoidance_started") if "speed_adjustment asked by vehicle 2" in e["detail"]]
+    check(asked, "vehicle 2 did not ask for a speed adjustment")
+    adopted = {e["source"]: float(e["t"]) for e in reversed(events(out, "pace_adopted"))}
+    print(f"asked at {asked[0]:.2f} s; adopted: {adopted}")
+    check({"vehicle1", "vehicle3"} <= set(adopted), f"the request did not reach every vehicle: {adopted}")
+    late = max(adopted[v] for v in ("vehicle1", "vehicle3")) - asked[0]
+    check(late < 0.5, f"the request took {late:.2f} s to reach every vehicle")
+    check(not events(out, "replan"), "a vehicle replanned")
+    check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated")
     check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
 
 
@@ -607,6 +635,8 @@ def main():
         case_fig9(args)
     elif args.case == "fig10":
         case_fig10(args)
+    elif args.case == "fig9_loss":
+        case_fig9_loss(args)
     elif args.case == "inject_faults":
         case_inject_faults(args)
     elif args.case == "infeasible":
