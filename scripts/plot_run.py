@@ -11,6 +11,8 @@ Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
   coordination.png     gamma_dot per vehicle against gamma_dot_d and the coordination error (Eq. 26)
   replan.png           each replan (plan_<n>.json): the replanned vehicle's original and new path
                        (its Bezier detour, Eq. 31) from above and from the side, with the obstacles
+  separation_curve.png the separation curve d(t) = p_d(t) - p_o(t) of each replan before and after,
+                       against the collision disc (the article's Fig. 6)
   separation.png       minimum inter-vehicle distance over time against the required E
   obstacle_distance.png  when obstacles.csv has rows: each vehicle's clearance to each obstacle's
                        surface (|p - p_o| - r, at the same t) over time against d_safe (the
@@ -119,6 +121,37 @@ def plot_replans(run_dir, out_dir, obstacles, colors):
         ax.set_aspect("equal", adjustable="datalim"), ax.grid(True, alpha=0.3), ax.legend(fontsize=8)
     axes[0].set_title("trajectory replanning: original and replanned paths (top, side)")
     save(fig, out_dir, "replan.png")
+
+    # The article's Fig. 6: the separation curve d(t) = p_d(t) - p_o(t) (Eq. 31), at gamma_dot = 1,
+    # before and after the detour, against the collision disc of radius d_safe + r.
+    summary = read_summary(run_dir)
+    start, d_safe = summary.get("mission_start", 0.0), summary.get("d_safe", 0.0) or 0.0
+    fig, ax = plt.subplots(figsize=(7, 7))
+    drawn = False
+    for vid, (name, v) in sorted(changed.items()):
+        for oid, o in obstacles.items():
+            for plan, style, label in ((before[vid], "--", "original"), (v, "-", "replanned")):
+                t, p = sample_in_time(plan)
+                t_sim = t + start
+                inside = (t_sim >= o["t"][0]) & (t_sim <= o["t"][-1])
+                if not inside.any():
+                    continue
+                p_o = np.column_stack([np.interp(t_sim[inside], o["t"], o[k]) for k in ("px", "py", "pz")])
+                d = p[inside] - p_o
+                ax.plot(d[:, 0], d[:, 1], style, color=colors.get(vid, "k"), lw=1.5,
+                        label=f"UAV {vid} - obstacle {oid}, {label}")
+                drawn = True
+            ax.add_patch(plt.Circle((0, 0), o["radius"][0] + d_safe, color="r", alpha=0.25))
+    if drawn:
+        ax.plot([], [], color="r", alpha=0.4, lw=6, label="collision disc d_safe + r")
+        ax.set_xlabel("d_x [m]"), ax.set_ylabel("d_y [m]"), ax.set_aspect("equal", adjustable="datalim")
+        lim = 12.0
+        ax.set_xlim(-lim, lim), ax.set_ylim(-lim, lim)
+        ax.grid(True, alpha=0.3), ax.legend(fontsize=8)
+        ax.set_title("separation curve d(t) = p_d(t) - p_o(t) (Eq. 31, top view)")
+        save(fig, out_dir, "separation_curve.png")
+    else:
+        plt.close(fig)
 
 
 def save(fig, out_dir, name):
