@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|starts|latency|discovery|planner|min_distance|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|starts|latency|discovery|planner|min_distance|avoidance|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -33,4 +33,12 @@ fi
 if [[ "$what" == all || "$what" == min_distance ]]; then
   echo "== certified minimum distance vs dense sampling (tests/bench/min_distance_bench.cpp)"
   build/bench/min_distance_bench --benchmark_min_time=0.2
+fi
+if [[ "$what" == all || "$what" == avoidance ]]; then
+  echo "== collision avoidance: detection per obstacle per tick, one certified detour (tests/bench/collision_avoidance_bench.cpp)"
+  out="$(mktemp -d)"
+  build/bin/fleet_planner --mission config/fig10_static_obstacle.yaml --export "$out/plan.json" --no-publish \
+    --log-level warn
+  FLEET_FIG10_MISSION=config/fig10_static_obstacle.yaml FLEET_FIG10_PLAN="$out/plan.json" \
+    build/bench/collision_avoidance_bench --benchmark_min_time=0.2
 fi

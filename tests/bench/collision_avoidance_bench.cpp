@@ -3,11 +3,17 @@
 //
 //   build/bench/collision_avoidance_bench [--benchmark_filter=...]
 
+#include <cstdlib>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "planner/core/trajectory.hpp"
+#include "planner/mission/mission.hpp"
+#include "planner/mission/plan_file.hpp"
+#include "vehicle/guidance_config.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
@@ -91,6 +97,66 @@ void BM_PlanDetourStatic(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(PlanDetour(path, 8.5, 8.0, 8.0, o, c, p));
 }
 BENCHMARK(BM_PlanDetourStatic)->Unit(benchmark::kMicrosecond);
+
+// The Fig. 10 case as flown (scripts/bench.sh avoidance plans it first): UAV 3's planned
+// trajectory, its avoidance parameters from config/fig10_static_obstacle.yaml, the static
+// obstacle as its tracker predicts it. FLEET_FIG10_MISSION, FLEET_FIG10_PLAN name the files.
+struct Fig10Case {
+  planner::Trajectory trajectory;
+  AvoidanceParams params;
+  ObstaclePrediction obstacle;
+};
+
+const Fig10Case* LoadFig10() {
+  static const std::optional<Fig10Case> scene = []() -> std::optional<Fig10Case> {
+    const char* mission_file = std::getenv("FLEET_FIG10_MISSION");
+    const char* plan_file = std::getenv("FLEET_FIG10_PLAN");
+    if (mission_file == nullptr || plan_file == nullptr) return std::nullopt;
+    const mission::Mission m = mission::LoadMission(mission_file);
+    const mission::FleetPlan plan = mission::ReadPlan(plan_file);
+    const mission::VehiclePlan* uav3 = plan.Find(3);
+    if (uav3 == nullptr || m.obstacles.empty()) return std::nullopt;
+    Fig10Case c;
+    c.trajectory = uav3->trajectory();
+    c.params = AvoidanceParamsFor(m, 3);
+    c.obstacle = Moving(m.obstacles.front().position, Eigen::Vector3d::Zero(), 0.0);
+    c.obstacle.id = m.obstacles.front().id;
+    c.obstacle.radius = m.obstacles.front().radius;
+    c.obstacle.is_static = true;
+    return c;
+  }();
+  return scene ? &*scene : nullptr;
+}
+
+// Detection per obstacle per tick over the approach: the target at trajectory time γ = t.
+void BM_Fig10Detect(benchmark::State& state) {
+  const Fig10Case* c = LoadFig10();
+  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
+  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(DetectCollision(c->trajectory, gamma, gamma, c->obstacle, c->params.collision));
+  }
+}
+BENCHMARK(BM_Fig10Detect)->DenseRange(20, 120, 20);  // γ = 2 … 12 s
+
+// One detour, built and certified, asked at the detection moments of the flights (γ ≈ 6 … 9 s:
+// where the obstacle comes into range, settles, and later); the worst of them must stay under
+// one control period.
+void BM_Fig10PlanDetour(benchmark::State& state) {
+  const Fig10Case* c = LoadFig10();
+  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
+  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  const CollisionPrediction collision = DetectCollision(c->trajectory, gamma, gamma, c->obstacle, c->params.collision);
+  const double start_min = gamma + c->params.replan_lead * c->params.speed.limits.gamma_dot_max + 0.05;
+  bool found = true;
+  for (auto _ : state) {
+    const DetourPlan plan = PlanDetour(c->trajectory, start_min, gamma, gamma, c->obstacle, collision, c->params.detour);
+    found = plan.trajectory.has_value();
+    benchmark::DoNotOptimize(plan);
+  }
+  state.counters["found"] = found ? 1.0 : 0.0;
+}
+BENCHMARK(BM_Fig10PlanDetour)->DenseRange(60, 90, 5)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace fleet::vehicle
