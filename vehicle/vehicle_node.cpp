@@ -129,6 +129,7 @@ void VehicleNode::ApplyPendingTrajectory(double t) {
     return;
   }
   plan_id_ = pending->plan_id;
+  if (!mission_.obstacles.empty()) avoidance_.SetTrajectory(core_.target().trajectory());
   spdlog::info("trajectory {} received: {} s", plan_id_, duration);
   PublishEvent(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
 }
@@ -328,8 +329,7 @@ void VehicleNode::StepAvoidance(const fleet::SimTick& tick, const fleet::Measure
   }
   ApplyDueReplan(tick);
   if (started && core_.has_trajectory() && !replan_future_.valid()) {
-    std::optional<ReplanJob> job =
-        avoidance_.Step(tick.tick(), t, core_.virtual_time().gamma, core_.target().trajectory(), pace_);
+    std::optional<ReplanJob> job = avoidance_.Step(tick.tick(), t, core_.virtual_time().gamma, pace_);
     if (job) {
       replan_apply_tick_ = job->apply_tick;
       replan_obstacle_ = job->obstacle;
@@ -376,6 +376,7 @@ void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
     return;
   }
   ++replans_;
+  avoidance_.SetTrajectory(core_.target().trajectory());
   std::ostringstream detail;
   detail.precision(4);
   detail << "obstacle " << replan_obstacle_ << ": detour " << replans_ << " applied at tick " << tick.tick()

@@ -41,6 +41,7 @@ void AvoidanceSupervisor::Notice(double t, std::string event, std::string detail
 }
 
 std::vector<AvoidanceNotice> AvoidanceSupervisor::TakeNotices() {
+  if (notices_.empty()) return {};  // the usual tick: nothing, and no allocation
   std::vector<AvoidanceNotice> out;
   out.swap(notices_);
   notices_.reserve(8);
@@ -55,9 +56,15 @@ bool AvoidanceSupervisor::Settled(std::uint16_t obstacle, double t) {
   return params_.settle_time <= 0.0;
 }
 
-std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma,
-                                                   const planner::Trajectory& trajectory, SharedPace& pace) {
-  if (!params_.enabled || trajectory.empty()) return std::nullopt;
+void AvoidanceSupervisor::SetTrajectory(const planner::Trajectory& trajectory) {
+  curves_.reset();
+  trajectory_ = trajectory;
+  curves_ = std::make_unique<TrajectoryCurves>(trajectory_);
+}
+
+std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma, SharedPace& pace) {
+  const planner::Trajectory& trajectory = trajectory_;
+  if (!params_.enabled || trajectory.empty() || !curves_) return std::nullopt;
   tracker_.Forget(t);
   // Obstacles forgotten by the tracker are sighted afresh when they come back.
   first_seen_.erase(std::remove_if(first_seen_.begin(), first_seen_.end(),
@@ -71,7 +78,8 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     if (!Settled(id, t)) continue;
     const std::optional<ObstaclePrediction> prediction = tracker_.Predict(id, t, params_.collision.horizon);
     if (!prediction) continue;
-    const CollisionPrediction collision = DetectCollision(trajectory, gamma, t, *prediction, params_.collision);
+    const CollisionPrediction collision =
+        DetectCollision(*curves_, trajectory, gamma, t, *prediction, params_.collision);
     Episode* episode = Find(id);
     // Once a detour is flown, the paths may still cross (a moving obstacle's line crosses the
     // detour too); what counts then is whether they meet in time (γ̇ = 1), the detour's criterion.

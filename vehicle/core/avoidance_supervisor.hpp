@@ -12,6 +12,7 @@
 /// collected for the edge to publish.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,14 +70,17 @@ class AvoidanceSupervisor {
  public:
   AvoidanceSupervisor(std::uint16_t own_id, const AvoidanceParams& params);
 
+  /// The trajectory the vehicle flies from now (a new plan, a detour): copied, its Bézier pieces
+  /// composed once for the per-tick detection. Allocates; not every tick.
+  void SetTrajectory(const planner::Trajectory& trajectory);
+
   /// Files one sensed track of this tick (non-finite ones are ignored by the tracker).
   void Track(const ObstacleTrack& track) { tracker_.Update(track); }
 
-  /// One control tick k at time t with the target at virtual time γ on `trajectory`: detection
-  /// and analysis for every tracked obstacle. A speed adjustment is offered to `pace`; a replan
-  /// is returned as a job. Does nothing when disabled or without a trajectory.
-  std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, const planner::Trajectory& trajectory,
-                                SharedPace& pace);
+  /// One control tick k at time t with the target at virtual time γ on the trajectory last set:
+  /// detection and analysis for every tracked obstacle. A speed adjustment is offered to `pace`;
+  /// a replan is returned as a job. Does nothing when disabled or without a trajectory.
+  std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, SharedPace& pace);
 
   /// The outcome of a replan job at its tick: `applied`, or why not.
   void ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail);
@@ -112,6 +116,8 @@ class AvoidanceSupervisor {
 
   std::uint16_t own_id_;
   AvoidanceParams params_;
+  planner::Trajectory trajectory_;                 // the one flown (SetTrajectory)
+  std::unique_ptr<TrajectoryCurves> curves_;       // its pieces, composed once (refers to trajectory_)
   ObstacleTracker tracker_;
   std::uint32_t epoch_ = 0;
   std::vector<Episode> episodes_;

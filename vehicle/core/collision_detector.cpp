@@ -13,6 +13,13 @@ namespace fleet::vehicle {
 CollisionPrediction DetectCollision(const planner::Trajectory& desired, double gamma_now,
                                     double t_now, const ObstaclePrediction& obstacle,
                                     const CollisionParams& params) {
+  const TrajectoryCurves curves(desired);
+  return DetectCollision(curves, desired, gamma_now, t_now, obstacle, params);
+}
+
+CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planner::Trajectory& desired,
+                                    double gamma_now, double t_now, const ObstaclePrediction& obstacle,
+                                    const CollisionParams& params) {
   CollisionPrediction out;
   out.is_static = obstacle.is_static;
   if (desired.empty() || !std::isfinite(gamma_now) || !std::isfinite(t_now) ||
@@ -40,14 +47,19 @@ CollisionPrediction DetectCollision(const planner::Trajectory& desired, double g
   obstacle_line.col(1) = obstacle_at(t_now + params.horizon);
   const double collision_distance = params.d_safe + obstacle.radius;
 
-  TrajectoryCurves curves(desired);
-  std::vector<double> cuts;
+  thread_local std::vector<double> cuts;  // reused: no allocation once grown
   curves.Breakpoints(gamma_0, gamma_1, nullptr, cuts);
   double best_time_aligned_upper = kInfinity;
   for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
     const double a = cuts[i];
     const double b = cuts[i + 1];
-    const Eigen::Matrix3Xd path = curves.Curve(0, a, b);
+    thread_local PieceCurve piece;  // fixed buffers: the per-tick detection does not allocate
+    thread_local PieceCurve relative;
+    thread_local Eigen::Matrix3Xd fallback;
+    const bool bounded = curves.CurveInto(0, a, b, piece);
+    if (!bounded) fallback = curves.Curve(0, a, b);
+    const Eigen::Ref<const Eigen::Matrix3Xd> path = bounded ? Eigen::Ref<const Eigen::Matrix3Xd>(piece)
+                                                            : Eigen::Ref<const Eigen::Matrix3Xd>(fallback);
     if (obstacle.is_static) {
       const planner::PointDistance d = planner::MinDistanceToPoint(path, p_o_now, params.tolerance);
       out.distance_lower = std::min(out.distance_lower, d.distance_lower);
@@ -69,8 +81,15 @@ CollisionPrediction DetectCollision(const planner::Trajectory& desired, double g
     Eigen::Matrix<double, 3, 2> aligned;
     aligned.col(0) = obstacle_at(t_now + (a - gamma_0));
     aligned.col(1) = obstacle_at(t_now + (b - gamma_0));
-    const planner::PointDistance d = planner::MinDistanceToPoint(
-        planner::SubtractBezier(path, aligned), Eigen::Vector3d::Zero(), params.tolerance);
+    // p_d − p_o on the piece: the obstacle's line elevated to the path's degree, Q_k = P_0 + (k/n)(P_1 − P_0).
+    relative.resize(3, path.cols());
+    const Eigen::Index n = std::max<Eigen::Index>(path.cols() - 1, 1);
+    for (Eigen::Index k = 0; k < path.cols(); ++k) {
+      const double w = static_cast<double>(k) / static_cast<double>(n);
+      relative.col(k) = path.col(k) - ((1.0 - w) * aligned.col(0) + w * aligned.col(1));
+    }
+    const planner::PointDistance d =
+        planner::MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), params.tolerance);
     out.time_aligned_distance_lower = std::min(out.time_aligned_distance_lower, d.distance_lower);
     if (d.distance_upper < best_time_aligned_upper) {
       best_time_aligned_upper = d.distance_upper;

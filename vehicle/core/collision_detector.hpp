@@ -21,6 +21,7 @@
 
 #include "planner/core/trajectory.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
+#include "vehicle/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 
@@ -59,6 +60,12 @@ struct CollisionPrediction {
 /// Returns all-false for an empty trajectory or non-finite inputs.
 CollisionPrediction DetectCollision(const planner::Trajectory& desired, double gamma_now,
                                     double t_now, const ObstaclePrediction& obstacle,
+                                    const CollisionParams& params);
+
+/// The same with the trajectory's Bézier pieces composed once and kept (`curves` of `desired`):
+/// what the control tick calls, so the segments are not composed again every tick.
+CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planner::Trajectory& desired,
+                                    double gamma_now, double t_now, const ObstaclePrediction& obstacle,
                                     const CollisionParams& params);
 
 }  // namespace fleet::vehicle

@@ -11,11 +11,12 @@
 /// degree. Breakpoints() lists where the pieces must be cut.
 ///
 /// The segment curves are composed lazily and cached, so a caller that only looks at a short
-/// window pays for the segments in it. Allocates (Bézier algebra); not for the allocation-free
-/// part of the tick.
+/// window pays for the segments in it. Curve() allocates (Bézier algebra); CurveInto() works in
+/// a fixed buffer and does not, once a segment's curve is composed: the per-tick detection.
 
 #include <algorithm>
 #include <cstddef>
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,7 +26,7 @@
 
 namespace fleet::vehicle {
 
-/// The Bézier curve c restricted to [a, b] ⊆ [0, 1], reparametrised to [0, 1].
+/// The Bézier curve c restricted to [a, b] ⊆ [0, 1], reparametrised to [0, 1]. Allocates.
 template <typename Derived>
 planner::detail::CurveOf<Derived> RestrictBezier(const Eigen::MatrixBase<Derived>& c, double a,
                                                  double b) {
@@ -43,6 +44,18 @@ planner::detail::CurveOf<Derived> RestrictBezier(const Eigen::MatrixBase<Derived
   if (split < 1.0) right = planner::SubdivideBezier(right, std::max(split, 0.0)).first;
   return right;
 }
+
+/// A Bézier piece of bounded degree in a fixed buffer (no heap): what the per-tick detection works on.
+inline constexpr int kMaxPieceColumns = 40;
+using PieceCurve = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxPieceColumns>;
+
+/// `out` = c restricted to [a, b] ⊆ [0, 1] and reparametrised, by de Casteljau in place (the
+/// right part at a, then the left part of that at (b − a)/(1 − a)). Does not allocate.
+/// Precondition: c has at most kMaxPieceColumns columns.
+void RestrictInto(const Eigen::Ref<const Eigen::Matrix3Xd>& c, double a, double b, PieceCurve& out);
+
+/// Raises c's degree to `degree` (≥ its own) in place, one degree at a time. Does not allocate.
+void ElevateInPlace(PieceCurve& c, int degree);
 
 /// Position p_d(t_d) of a degree-1 Bézier obstacle prediction `curve` over [t0, t1] at time t,
 /// extrapolated linearly outside (constant velocity); a constant when t1 ≤ t0.
@@ -65,6 +78,11 @@ class TrajectoryCurves {
   Eigen::Matrix3Xd Curve(int order, double t_a, double t_b,
                          const planner::Detour* extra = nullptr) const;
 
+  /// Curve(order, t_a, t_b) into a fixed buffer: no allocation once the segment's curve is
+  /// composed (the first call for it). Returns false, leaving `out` unspecified, when the piece
+  /// would exceed kMaxPieceColumns (then use Curve).
+  bool CurveInto(int order, double t_a, double t_b, PieceCurve& out) const;
+
   /// Index of the segment that holds trajectory time t (the last one whose start is ≤ t).
   std::size_t SegmentAt(double t) const;
 
@@ -74,6 +92,7 @@ class TrajectoryCurves {
   const planner::Trajectory& trajectory_;
   std::vector<double> start_times_;
   mutable std::vector<Eigen::Matrix3Xd> cache_[3];  // per order, per segment; empty until used
+  std::vector<std::array<Eigen::Matrix3Xd, 3>> detour_curves_;  // per detour: Δ, Δ', Δ'' in s (t_d-scaled)
 };
 
 /// The `order`-th t_d-derivative of a detour's Δ on [t_a, t_b] (inside the detour) as a

@@ -36,3 +36,5 @@ fleet_unit_test(speed_adjustment_test
   SOURCES speed_adjustment_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(detour_planner_test
   SOURCES detour_planner_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(avoidance_supervisor_test
+  SOURCES avoidance_supervisor_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)

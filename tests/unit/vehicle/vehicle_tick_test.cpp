@@ -52,9 +52,21 @@ class VehicleTick : public ::testing::Test {
       radio.gamma(std::max(0.0, gamma - mission_.simulation.dt_ctrl));
       radio.gamma_dot(1.0);
       s.radio(radio);
+      if (i == 0 && sense_obstacle_) {
+        // The obstacle vehicle 1 senses (the simulator's track), refilled in place.
+        s.obstacles().resize(1);
+        fleet::ObstacleTrack& o = s.obstacles()[0];
+        o.obstacle_id(1);
+        o.t(t);
+        o.p_W(dds_edge::ToIdl(Eigen::Vector3d(15.0, -8.0, 4.0)));
+        o.v_W(dds_edge::ToIdl(Eigen::Vector3d::Zero()));
+        o.radius(0.5);
+        o.present(true);
+      }
     }
     return tick_;
   }
+  bool sense_obstacle_ = false;
 
   mission::Mission mission_;
   mission::FleetPlan plan_;
@@ -68,6 +80,20 @@ TEST_F(VehicleTick, FlyingTicksAllocateNothing) {
   for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));  // hover, set off, first coordination
   const std::size_t before = test::AllocationCount();
   for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));  // 5 s of coordinated flight
+  EXPECT_EQ(test::AllocationCount(), before);
+}
+
+TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
+  // Collision avoidance on the tick: the track filed, the obstacle predicted, the certified
+  // detection against the remaining trajectory, every tick (beside the path: no manoeuvre).
+  mission_.obstacles.push_back(mission::ObstacleSpec{1, 0.5, Eigen::Vector3d(15.0, -8.0, 4.0)});
+  mission_.avoidance.detection_range = 40.0;
+  sense_obstacle_ = true;
+  VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
+  node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
+  for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));
+  const std::size_t before = test::AllocationCount();
+  for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));
   EXPECT_EQ(test::AllocationCount(), before);
 }
 
