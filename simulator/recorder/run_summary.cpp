@@ -332,7 +332,7 @@ nlohmann::json RunSummary::ToJson() const {
   }
   const double d_safe = mission_.avoidance.d_safe;
   const bool clearance_measured = std::isfinite(min_clearance.value);
-  const bool clearance_ok = !clearance_measured || !(min_clearance.value < d_safe);
+  const bool clearance_ok = !clearance_measured || min_clearance.value > d_safe;  // more than d_safe, strictly
   nlohmann::json obstacles = nlohmann::json::array();
   {
     std::vector<std::uint16_t> obstacle_ids;
