@@ -116,6 +116,36 @@ TEST(PlanFileTest, RoundTripThroughTextIsExact) {
   EXPECT_EQ(PlanToJson(back), PlanToJson(plan));
 }
 
+TEST(PlanFileTest, DetoursRoundTripExactly) {
+  // A replan's plan_<n>.json: a detour (C² bump) on one vehicle's segments.
+  FleetPlan plan = RandomPlan();
+  VehiclePlan& v = plan.vehicles.front();
+  const double duration = v.trajectory().duration();
+  planner::Detour detour;
+  detour.start = 0.25 * duration;
+  detour.duration = 0.5 * duration;
+  detour.offset = Eigen::Matrix3Xd::Zero(3, 10);
+  for (int k = 3; k < 7; ++k) detour.offset.col(k) = Eigen::Vector3d(0.1 * k, -1.0 / 3.0, 2.0 / 7.0);
+  v.detours.push_back(detour);
+  ASSERT_FALSE(v.trajectory().Check().has_value());
+  const FleetPlan back = ParsePlan(PlanToJson(plan), "plan_1.json");
+  ASSERT_EQ(back.vehicles.front().detours.size(), 1u);
+  const planner::Detour& read = back.vehicles.front().detours.front();
+  EXPECT_EQ(read.start, detour.start);
+  EXPECT_EQ(read.duration, detour.duration);
+  EXPECT_EQ(read.offset, detour.offset);
+  EXPECT_TRUE(back.vehicles[1].detours.empty());
+  EXPECT_EQ(PlanToJson(back), PlanToJson(plan));
+  // A detour that breaks its C² joins is refused with its path.
+  v.detours.front().offset.col(0) = Eigen::Vector3d(1.0, 0.0, 0.0);
+  try {
+    ParsePlan(PlanToJson(plan), "plan_1.json");
+    FAIL() << "a detour with a nonzero end control point was accepted";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("detour 0: control point 0"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PlanFileTest, TextHasTheDesignLayout) {
   // Read with a plain JSON parser, independent of ParsePlan.
   const Json j = Json::parse(PlanToJson(RandomPlan()));
