@@ -595,6 +595,14 @@ def case_fig10(args):
     spread, cspread = summary["arrival_spread"], control["arrival_spread"]
     print(f"arrival spread {spread} s (control without avoidance {cspread} s)")
     check(spread is not None and spread < ARRIVAL_SPREAD_LIMIT_S, f"arrival spread {spread} s: not on schedule")
+    # The detour is computed on a worker thread; lockstep applies it at its stated tick, so a
+    # second run of the seed is the same, byte for byte, detour included.
+    again, _ = fly(args, mission, "fig10_again")
+    check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(again, "states.csv"), shallow=False),
+          "two lockstep runs of fig10 gave different states.csv")
+    check(filecmp.cmp(os.path.join(out, "plan_1.json"), os.path.join(again, "plan_1.json"), shallow=False),
+          "two lockstep runs of fig10 replanned differently")
+    print("fig10 flown twice: states.csv and plan_1.json byte-identical")
 
 
 def main():
