@@ -10,4 +10,8 @@ namespace fleet::vehicle::test {
 /// Number of calls to malloc since the program started.
 std::size_t AllocationCount();
 
+/// Number of calls to malloc made by the calling thread: what a path run on that thread costs,
+/// whatever other threads (Fast DDS's discovery and event threads) do meanwhile.
+std::size_t ThreadAllocationCount();
+
 }  // namespace fleet::vehicle::test

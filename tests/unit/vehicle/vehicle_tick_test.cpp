@@ -74,13 +74,16 @@ class VehicleTick : public ::testing::Test {
   fleet::SimTick tick_;
 };
 
+// Counted on this thread (the tick handler's, as on the DDS delivery thread): Fast DDS's own
+// threads allocate on their own schedule (discovery, heartbeats), and a loaded CI machine once
+// caught 8 of theirs in the window.
 TEST_F(VehicleTick, FlyingTicksAllocateNothing) {
   VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
   node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
   for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));  // hover, set off, first coordination
-  const std::size_t before = test::AllocationCount();
+  const std::size_t before = test::ThreadAllocationCount();
   for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));  // 5 s of coordinated flight
-  EXPECT_EQ(test::AllocationCount(), before);
+  EXPECT_EQ(test::ThreadAllocationCount(), before);
 }
 
 TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
@@ -92,9 +95,9 @@ TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
   VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
   node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
   for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));
-  const std::size_t before = test::AllocationCount();
+  const std::size_t before = test::ThreadAllocationCount();
   for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));
-  EXPECT_EQ(test::AllocationCount(), before);
+  EXPECT_EQ(test::ThreadAllocationCount(), before);
 }
 
 }  // namespace
