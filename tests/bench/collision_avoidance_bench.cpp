@@ -17,6 +17,7 @@
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
+#include "vehicle/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 namespace {
@@ -138,6 +139,19 @@ void BM_Fig10Detect(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Fig10Detect)->DenseRange(20, 120, 20);  // γ = 2 … 12 s
+
+// The same as the control tick runs it: the trajectory's pieces composed once (the supervisor
+// keeps them per trajectory), restricted in fixed buffers.
+void BM_Fig10DetectOnTheTick(benchmark::State& state) {
+  const Fig10Case* c = LoadFig10();
+  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
+  const TrajectoryCurves curves(c->trajectory);
+  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(DetectCollision(curves, c->trajectory, gamma, gamma, c->obstacle, c->params.collision));
+  }
+}
+BENCHMARK(BM_Fig10DetectOnTheTick)->DenseRange(20, 120, 20);
 
 // One detour, built and certified, asked at the detection moments of the flights (γ ≈ 6 … 9 s:
 // where the obstacle comes into range, settles, and later); the worst of them must stay under
