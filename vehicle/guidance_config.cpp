@@ -72,6 +72,7 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
     fleet.gamma_ddot_max = std::min(fleet.gamma_ddot_max, own.gamma_ddot_max);
   }
   params.speed.limits = fleet;
+  params.own_gamma_dot_max = VirtualTimeLimits::FromLimits(spec->limits).gamma_dot_max;
   params.speed.accel_fraction = a.pace_accel_fraction;
   params.speed.range_fraction = a.pace_range_fraction;
   params.speed.t_sep = a.t_sep;

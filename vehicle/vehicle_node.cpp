@@ -129,7 +129,8 @@ void VehicleNode::ApplyPendingTrajectory(double t) {
     return;
   }
   plan_id_ = pending->plan_id;
-  if (!mission_.obstacles.empty()) avoidance_.SetTrajectory(core_.target().trajectory());
+  ++plan_generation_;  // a detour still being computed on the old plan is dropped when due
+  if (!mission_.obstacles.empty()) avoidance_.SetTrajectory(core_.target().trajectory(), true);
   spdlog::info("trajectory {} received: {} s", plan_id_, duration);
   PublishEvent(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
 }
@@ -333,9 +334,15 @@ void VehicleNode::StepAvoidance(const fleet::SimTick& tick, const fleet::Measure
     if (job) {
       replan_apply_tick_ = job->apply_tick;
       replan_obstacle_ = job->obstacle;
+      replan_gamma_start_min_ = job->gamma_start_min;
+      replan_generation_ = plan_generation_;
       replan_late_reported_ = false;
-      // Off the control path: the detour's certified checks take milliseconds.
-      replan_future_ = std::async(std::launch::async, [job = std::move(*job)] { return job.Run(); });
+      // Off the control path: the detour's certified checks take up to a millisecond.
+      try {
+        replan_future_ = std::async(std::launch::async, [job = std::move(*job)] { return job.Run(); });
+      } catch (const std::exception& e) {  // no thread to be had: nothing flies differently
+        avoidance_.ReplanDone(replan_obstacle_, t, false, std::string("cannot start the detour job: ") + e.what());
+      }
     }
   }
   for (const AvoidanceNotice& n : avoidance_.TakeNotices()) {
@@ -357,15 +364,27 @@ void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
     return;
   }
   // Lockstep waits here for the worker: the detour is applied at its stated tick in every run.
-  DetourPlan plan = replan_future_.get();
+  DetourPlan plan;
+  try {
+    plan = replan_future_.get();
+  } catch (const std::exception& e) {
+    avoidance_.ReplanDone(replan_obstacle_, t, false, std::string("the detour job failed: ") + e.what());
+    return;
+  }
+  if (replan_generation_ != plan_generation_) {
+    avoidance_.ReplanDone(replan_obstacle_, t, false, "a new plan arrived while the detour was computed on the old one");
+    return;
+  }
   if (!plan.trajectory) {
     spdlog::error("t = {:.2f} s: no detour around obstacle {}: {}", t, replan_obstacle_, plan.why);
     avoidance_.ReplanDone(replan_obstacle_, t, false, plan.why);
     return;
   }
-  if (!(core_.virtual_time().gamma < plan.detour.start)) {
-    const std::string why = "the target passed the detour's start (gamma " + std::to_string(core_.virtual_time().gamma) +
-                            " s, detour from " + std::to_string(plan.detour.start) + " s)";
+  if (!(core_.virtual_time().gamma < plan.detour.start) || !(core_.virtual_time().gamma < replan_gamma_start_min_)) {
+    const std::string why = "the target passed the detour's start or the point it was planned from (gamma " +
+                            std::to_string(core_.virtual_time().gamma) + " s, detour from " +
+                            std::to_string(plan.detour.start) + " s, planned for gamma < " +
+                            std::to_string(replan_gamma_start_min_) + " s)";
     avoidance_.ReplanDone(replan_obstacle_, t, false, why);
     return;
   }
@@ -376,7 +395,7 @@ void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
     return;
   }
   ++replans_;
-  avoidance_.SetTrajectory(core_.target().trajectory());
+  avoidance_.SetTrajectory(core_.target().trajectory(), false);
   std::ostringstream detail;
   detail.precision(4);
   detail << "obstacle " << replan_obstacle_ << ": detour " << replans_ << " applied at tick " << tick.tick()
@@ -386,9 +405,10 @@ void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
          << " m/s^2, speed <= " << plan.speed_bound << " m/s, acceleration <= " << plan.acceleration_bound << " m/s^2";
   spdlog::info("t = {:.2f} s: replan: {}", t, detail.str());
   PublishEvent(t, "replan", detail.str());
-  avoidance_.ReplanDone(replan_obstacle_, t, true, detail.str());
-  // For the record (plan_<k>.json): the trajectory now flown, numbered by this vehicle's replans.
-  fleet::Trajectory message = dds_edge::ToIdl(record, replans_);
+  avoidance_.ReplanDone(replan_obstacle_, t, true, detail.str(), &plan.detour);
+  // For the record (plan_<k>.json, k the tick it applies from: the same every lockstep run): the
+  // trajectory now flown.
+  fleet::Trajectory message = dds_edge::ToIdl(record, static_cast<std::uint32_t>(tick.tick()));
   replan_writer_.Write(message);
 }
 

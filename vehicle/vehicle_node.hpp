@@ -90,6 +90,9 @@ class VehicleNode {
   std::future<DetourPlan> replan_future_;
   std::uint64_t replan_apply_tick_ = 0;
   std::uint16_t replan_obstacle_ = 0;
+  double replan_gamma_start_min_ = 0.0;   // the target must not have passed this when it is applied
+  std::uint32_t plan_generation_ = 0;     // counts the planner's plans applied
+  std::uint32_t replan_generation_ = 0;   // the plan the pending detour was computed on
   bool replan_late_reported_ = false;
   std::uint32_t replans_ = 0;
   bool warned_no_trajectory_ = false;

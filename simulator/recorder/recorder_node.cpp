@@ -103,13 +103,19 @@ void RecorderNode::WriteReplan(const ReceivedPlan& plan) {
   fleet_plan.status = mission::PlanStatus::kFeasible;
   fleet_plan.deconfliction = mission_.deconfliction;
   ++replans_written_;
-  fleet_plan.message = "replan " + std::to_string(replans_written_) + ": vehicle " + std::to_string(plan.id) +
-                       " (its detour " + std::to_string(plan.plan_id) + "), the other vehicles' plans unchanged";
+  // Named by the tick the detour applies from (the message's plan_id), so a lockstep run names
+  // its files the same way every time; two replans at one tick share the file (written again).
+  auto& replanned = replanned_at_[plan.plan_id];
+  replanned.insert(plan.id);
+  std::string who;
+  for (const std::uint16_t id : replanned) who += (who.empty() ? "" : ", ") + std::to_string(id);
+  fleet_plan.message = "replan at tick " + std::to_string(plan.plan_id) + ": vehicle " + who +
+                       " (detours), the other vehicles' plans unchanged";
   for (const mission::VehicleSpec& v : mission_.vehicles) {
     const auto it = flown_.find(v.id);
     if (it != flown_.end()) fleet_plan.vehicles.push_back(it->second);
   }
-  const std::filesystem::path file = run_dir_ / ("plan_" + std::to_string(replans_written_) + ".json");
+  const std::filesystem::path file = run_dir_ / ("plan_" + std::to_string(plan.plan_id) + ".json");
   try {
     mission::WritePlan(fleet_plan, file);
     spdlog::info("{}: {}", file.string(), fleet_plan.message);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -67,6 +68,7 @@ class RecorderNode {
   std::map<std::uint16_t, std::uint32_t> plan_ids_;  // newest plan given to the summary, per vehicle
   std::map<std::uint16_t, mission::VehiclePlan> flown_;  // the plan each vehicle flies now
   int replans_written_ = 0;
+  std::map<std::uint32_t, std::set<std::uint16_t>> replanned_at_;  // apply tick → vehicles replanned
   std::optional<double> run_end_;
   bool run_completed_ = false;
 

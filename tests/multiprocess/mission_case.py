@@ -588,7 +588,8 @@ def case_fig10(args):
     replans = events(out, "replan")
     print("replan:", [(e["t"], e["source"], e["detail"][:120]) for e in replans])
     check([e["source"] for e in replans] == ["vehicle3"], f"expected one replan, by vehicle 3: {replans}")
-    check(os.path.exists(os.path.join(out, "plan_1.json")), "no plan_1.json for the replan")
+    replan_files = sorted(f for f in os.listdir(out) if f.startswith("plan_") and f.endswith(".json"))
+    check(len(replan_files) == 1, f"expected one plan_<tick>.json for the replan, got {replan_files}")
     check(not events(out, "pace_adopted"), "a speed adjustment for a static obstacle")
     check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated")
     check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
@@ -600,9 +601,9 @@ def case_fig10(args):
     again, _ = fly(args, mission, "fig10_again")
     check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(again, "states.csv"), shallow=False),
           "two lockstep runs of fig10 gave different states.csv")
-    check(filecmp.cmp(os.path.join(out, "plan_1.json"), os.path.join(again, "plan_1.json"), shallow=False),
+    check(filecmp.cmp(os.path.join(out, replan_files[0]), os.path.join(again, replan_files[0]), shallow=False),
           "two lockstep runs of fig10 replanned differently")
-    print("fig10 flown twice: states.csv and plan_1.json byte-identical")
+    print(f"fig10 flown twice: states.csv and {replan_files[0]} byte-identical")
 
 
 def main():

@@ -56,7 +56,16 @@ bool AvoidanceSupervisor::Settled(std::uint16_t obstacle, double t) {
   return params_.settle_time <= 0.0;
 }
 
-void AvoidanceSupervisor::SetTrajectory(const planner::Trajectory& trajectory) {
+int& AvoidanceSupervisor::Replans(std::uint16_t obstacle) {
+  for (auto& [id, count] : replans_) {
+    if (id == obstacle) return count;
+  }
+  replans_.emplace_back(obstacle, 0);
+  return replans_.back().second;
+}
+
+void AvoidanceSupervisor::SetTrajectory(const planner::Trajectory& trajectory, bool new_plan) {
+  if (new_plan) detour_owners_.clear();
   curves_.reset();
   trajectory_ = trajectory;
   curves_ = std::make_unique<TrajectoryCurves>(trajectory_);
@@ -83,9 +92,13 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     Episode* episode = Find(id);
     // Once a detour is flown, the paths may still cross (a moving obstacle's line crosses the
     // detour too); what counts then is whether they meet in time (γ̇ = 1), the detour's criterion.
-    const bool conflict = episode != nullptr && episode->phase == Phase::kReplanned
-                              ? collision.time_aligned_conflict
-                              : collision.must_avoid;
+    bool conflict = episode != nullptr && episode->phase == Phase::kReplanned ? collision.time_aligned_conflict
+                                                                              : collision.must_avoid;
+    // A moving obstacle whose closest crossing lies at now (the start of its prediction) has
+    // crossed the path already: only meeting it in time still counts.
+    if (!collision.is_static && collision.t_col <= t + params_.dt_ctrl && !collision.time_aligned_conflict) {
+      conflict = false;
+    }
     if (!conflict) {
       // A speed adjustment lasts as long as its request is in force (its ramp back still adds
       // separation); then, or once a detour is flown, the episode ends.
@@ -136,12 +149,6 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
       return std::nullopt;  // the job is out; or nothing more can be done (reported once)
     case Phase::kReplanned:
       // The detour flown still meets the obstacle (it moved, or its track changed): once more.
-      if (episode.replans >= params_.max_replans_per_obstacle) {
-        episode.phase = Phase::kGaveUp;
-        Notice(t, "replan_failed", obstacle + ": still on a collision course after " +
-                                       std::to_string(episode.replans) + " detours; " + Describe(collision));
-        return std::nullopt;
-      }
       return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
                            "the detour flown still meets it");
     case Phase::kSpeedAdjusting:
@@ -152,7 +159,11 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
     return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
                          "static: speed adjustment cannot separate it");
   }
-  const bool other_in_force = pace.Holds(t) && pace.held().origin != own_id_;
+  // A request in force that this episode does not rely on — another vehicle's, or this vehicle's
+  // own for another obstacle: it is the fleet's pace until it ends (a second one of ours would
+  // lose to it everywhere).
+  const bool other_in_force =
+      pace.Holds(t) && !(pace.held().origin == episode.relied_on.origin && pace.held().epoch == episode.relied_on.epoch);
   if (!first && episode.relied_on.valid()) {
     const PaceRequest& held = pace.held();
     const bool same = held.origin == episode.relied_on.origin && held.epoch == episode.relied_on.epoch;
@@ -178,7 +189,8 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
     }
     Notice(t, "avoidance_conflict",
            obstacle + ": the request of vehicle " + std::to_string(held.origin) + " in force does not separate it (" +
-               (held.profile.accel * collision.sign < 0.0 ? "opposite needs" : "not enough") + "); replanning");
+               // This vehicle needs γ̈_d of sign −sign (Eq. 30): the same sign as the request's is opposite needs.
+               (held.profile.accel * collision.sign > 0.0 ? "opposite needs" : "not enough") + "); replanning");
     return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
                          "conflicting speed adjustment of vehicle " + std::to_string(held.origin));
   }
@@ -196,7 +208,10 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
                              plan.why);
   }
   PaceRequest request{own_id_, ++epoch_, plan.profile};
-  pace.Offer(request, t);
+  if (!pace.Offer(request, t)) {
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+                         "the speed adjustment was not taken up by the shared pace");
+  }
   episode.method = AvoidanceMethod::kSpeedAdjustment;
   episode.relied_on = request;
   std::ostringstream detail;
@@ -209,22 +224,34 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   return std::nullopt;
 }
 
-ReplanJob AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
+std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
                                              const planner::Trajectory& trajectory,
                                              const ObstaclePrediction& prediction,
                                              const CollisionPrediction& collision, const std::string& reason) {
+  if (Replans(episode.obstacle) >= params_.max_replans_per_obstacle) {
+    if (episode.phase != Phase::kGaveUp) {
+      Notice(t, "replan_failed", "obstacle " + std::to_string(episode.obstacle) + ": " +
+                                     std::to_string(Replans(episode.obstacle)) + " detours asked already (" + reason +
+                                     "); " + Describe(collision));
+    }
+    episode.phase = Phase::kGaveUp;
+    return std::nullopt;
+  }
   const auto lead_ticks = static_cast<std::uint64_t>(std::max(1.0, std::ceil(params_.replan_lead / params_.dt_ctrl - 1e-9)));
   ReplanJob job;
   job.apply_tick = k + lead_ticks;
   job.obstacle = episode.obstacle;
   // By the apply tick the target can have advanced at most γ̇_max per second; a small margin on top.
   job.gamma_start_min = gamma + (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl *
-                                    params_.speed.limits.gamma_dot_max;
-  // A detour of this vehicle's that the target has not entered yet is replaced, not stacked: the
-  // new one is planned on the trajectory without it.
+                                    std::max(params_.own_gamma_dot_max, params_.speed.limits.gamma_dot_max);
+  // A detour for this same obstacle that the target has not entered yet is replaced, not
+  // stacked; detours around other obstacles stay.
   std::vector<planner::Detour> kept;
   for (const planner::Detour& d : trajectory.detours()) {
-    if (d.start < job.gamma_start_min) kept.push_back(d);
+    const auto owner = std::find_if(detour_owners_.begin(), detour_owners_.end(),
+                                    [&](const auto& o) { return o.first == d.start; });
+    const bool same_obstacle = owner != detour_owners_.end() && owner->second == episode.obstacle;
+    if (!(same_obstacle && d.start >= job.gamma_start_min)) kept.push_back(d);
   }
   job.trajectory = planner::Trajectory(trajectory.segments(), std::move(kept));
   job.gamma_now = gamma;
@@ -236,13 +263,16 @@ ReplanJob AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, 
   episode.method = AvoidanceMethod::kReplanning;
   episode.phase = Phase::kReplanPending;
   ++episode.replans;
+  ++Replans(episode.obstacle);
   Notice(t, first ? "avoidance_started" : "avoidance_update",
          "obstacle " + std::to_string(episode.obstacle) + ": replanning asked by vehicle " + std::to_string(own_id_) +
              " (" + reason + "), detour applied at tick " + std::to_string(job.apply_tick) + "; " + Describe(collision));
   return job;
 }
 
-void AvoidanceSupervisor::ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail) {
+void AvoidanceSupervisor::ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail,
+                                     const planner::Detour* detour) {
+  if (applied && detour != nullptr) detour_owners_.emplace_back(detour->start, obstacle);
   Episode* episode = Find(obstacle);
   if (!applied) Notice(t, "replan_failed", "obstacle " + std::to_string(obstacle) + ": " + detail);
   if (episode == nullptr) return;

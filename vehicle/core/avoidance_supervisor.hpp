@@ -33,7 +33,10 @@ struct AvoidanceParams {
   DetourParams detour;
   double replan_lead = 0.5;  ///< detection → the tick a detour is applied at [s], > 0
   double dt_ctrl = 0.01;     ///< [s]
-  int max_replans_per_obstacle = 2;
+  int max_replans_per_obstacle = 3;
+  /// This vehicle's own γ̇_max (the speed limits above are the fleet's): how far its target can
+  /// run ahead before a detour is applied.
+  double own_gamma_dot_max = 1.479;
   /// An obstacle is acted on only once it has been tracked this long [s]: the first tracks give
   /// a noisy velocity, and a static obstacle would be predicted to drift.
   double settle_time = 0.25;
@@ -69,10 +72,14 @@ struct AvoidanceNotice {
 class AvoidanceSupervisor {
  public:
   AvoidanceSupervisor(std::uint16_t own_id, const AvoidanceParams& params);
+  // Not copied or moved: curves_ refers to this object's trajectory_.
+  AvoidanceSupervisor(const AvoidanceSupervisor&) = delete;
+  AvoidanceSupervisor& operator=(const AvoidanceSupervisor&) = delete;
 
-  /// The trajectory the vehicle flies from now (a new plan, a detour): copied, its Bézier pieces
-  /// composed once for the per-tick detection. Allocates; not every tick.
-  void SetTrajectory(const planner::Trajectory& trajectory);
+  /// The trajectory the vehicle flies from now: copied, its Bézier pieces composed once for the
+  /// per-tick detection. `new_plan`: the planner's (this vehicle's detours are forgotten), not a
+  /// detour of its own. Allocates; not every tick.
+  void SetTrajectory(const planner::Trajectory& trajectory, bool new_plan = true);
 
   /// Files one sensed track of this tick (non-finite ones are ignored by the tracker).
   void Track(const ObstacleTrack& track) { tracker_.Update(track); }
@@ -82,8 +89,10 @@ class AvoidanceSupervisor {
   /// a replan is returned as a job. Does nothing when disabled or without a trajectory.
   std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, SharedPace& pace);
 
-  /// The outcome of a replan job at its tick: `applied`, or why not.
-  void ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail);
+  /// The outcome of a replan job at its tick: `applied` (the detour, now part of the trajectory
+  /// set next), or why not.
+  void ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail,
+                  const planner::Detour* detour = nullptr);
 
   /// The notices since the last call.
   std::vector<AvoidanceNotice> TakeNotices();
@@ -109,7 +118,9 @@ class AvoidanceSupervisor {
   std::optional<ReplanJob> Avoid(Episode& episode, std::uint64_t k, double t, double gamma,
                                  const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
                                  const CollisionPrediction& collision, SharedPace& pace, bool first);
-  ReplanJob MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
+  /// A detour job, or none when this obstacle has had max_replans_per_obstacle (then it gives up,
+  /// with a replan_failed notice).
+  std::optional<ReplanJob> MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
                           const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
                           const CollisionPrediction& collision, const std::string& reason);
   void Notice(double t, std::string event, std::string detail);
@@ -122,6 +133,9 @@ class AvoidanceSupervisor {
   std::uint32_t epoch_ = 0;
   std::vector<Episode> episodes_;
   std::vector<std::pair<std::uint16_t, double>> first_seen_;  // obstacle id, time of its first track
+  std::vector<std::pair<double, std::uint16_t>> detour_owners_;  // detour start → the obstacle it avoids
+  std::vector<std::pair<std::uint16_t, int>> replans_;           // detours asked per obstacle (kept)
+  int& Replans(std::uint16_t obstacle);
   std::vector<AvoidanceNotice> notices_;
 };
 

@@ -82,14 +82,21 @@ CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planne
     aligned.col(0) = obstacle_at(t_now + (a - gamma_0));
     aligned.col(1) = obstacle_at(t_now + (b - gamma_0));
     // p_d − p_o on the piece: the obstacle's line elevated to the path's degree, Q_k = P_0 + (k/n)(P_1 − P_0).
-    relative.resize(3, path.cols());
+    // (In the fixed buffer when the piece fits it; the rare larger piece takes a dynamic one.)
+    thread_local Eigen::Matrix3Xd relative_fallback;
     const Eigen::Index n = std::max<Eigen::Index>(path.cols() - 1, 1);
-    for (Eigen::Index k = 0; k < path.cols(); ++k) {
-      const double w = static_cast<double>(k) / static_cast<double>(n);
-      relative.col(k) = path.col(k) - ((1.0 - w) * aligned.col(0) + w * aligned.col(1));
-    }
-    const planner::PointDistance d =
-        planner::MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), params.tolerance);
+    const auto fill = [&](auto& out) {
+      out.resize(3, path.cols());
+      for (Eigen::Index k = 0; k < path.cols(); ++k) {
+        const double w = static_cast<double>(k) / static_cast<double>(n);
+        out.col(k) = path.col(k) - ((1.0 - w) * aligned.col(0) + w * aligned.col(1));
+      }
+    };
+    if (bounded) fill(relative);
+    else fill(relative_fallback);
+    const planner::PointDistance d = planner::MinDistanceToPoint(
+        bounded ? Eigen::Ref<const Eigen::Matrix3Xd>(relative) : Eigen::Ref<const Eigen::Matrix3Xd>(relative_fallback),
+        Eigen::Vector3d::Zero(), params.tolerance);
     out.time_aligned_distance_lower = std::min(out.time_aligned_distance_lower, d.distance_lower);
     if (d.distance_upper < best_time_aligned_upper) {
       best_time_aligned_upper = d.distance_upper;

@@ -22,12 +22,19 @@ bool SharedPace::Offer(const PaceRequest& request, double t) {
   if (!request.valid() || !Finite(request.profile) || t >= request.profile.End()) return false;
   Expire(t);
   if (held_.valid() && !Precedes(request, held_)) return false;
+  const bool same_as_last = request.origin == last_winner_.origin && request.epoch == last_winner_.epoch;
+  const bool overlaps_last = request.profile.t0 < last_winner_.profile.End() && last_winner_.profile.t0 < request.profile.End();
+  if (last_winner_.valid() && !same_as_last && overlaps_last && Precedes(last_winner_, request)) {
+    return false;  // it lost to the last winner while both were in force
+  }
+  if (same_as_last && !held_.valid()) return false;  // that one has ended here already
   if (held_.valid()) {
     // Replaced while in force: the part of its shift already flown is kept in γ_d (the new one
     // starts from plain time at its t0; a jump in γ_d, which nothing integrates).
     past_shift_ += held_.profile.Offset(t);
   }
   held_ = request;
+  last_winner_ = request;
   return true;
 }
 

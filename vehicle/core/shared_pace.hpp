@@ -6,7 +6,8 @@
 /// Merge rule (one total order, so every vehicle settles on the same request whatever the order
 /// messages arrive in): among the requests in force, the least by (t0, origin, epoch) wins — the
 /// earliest to act. A request whose profile has ended is dropped, and a stale copy relayed after
-/// its end is ignored. A vehicle asks only while it holds no request of its own in force, so two
+/// its end is ignored; so is a request that lost to the last winner while both were in force
+/// (a relayed copy of it must not come back once the winner ends). A vehicle asks only while it holds no request of its own in force, so two
 /// requests of one origin are never in force together. A vehicle whose request loses checks
 /// whether the winner also separates it from its obstacle; if not (conflicting needs), it
 /// replans instead (AvoidanceSupervisor).
@@ -52,6 +53,7 @@ class SharedPace {
 
  private:
   PaceRequest held_;
+  PaceRequest last_winner_;  // the newest request held, kept after it ends
   double past_shift_ = 0.0;  // shifts of the requests that ended
 };
 

@@ -57,6 +57,9 @@ TrajectoryCurves::TrajectoryCurves(const planner::Trajectory& trajectory) : traj
     t += segment.duration;
   }
   for (auto& cache : cache_) cache.resize(trajectory_.segments().size());
+  // Positions composed now: the per-tick detection reaches every segment in turn and must not
+  // compose (allocate) when a new one enters its horizon. Derivatives stay lazy (detours only).
+  for (std::size_t i = 0; i < trajectory_.segments().size(); ++i) SegmentCurve(i, 0);
   for (const planner::Detour& d : trajectory_.detours()) {
     std::array<Eigen::Matrix3Xd, 3> curves;
     curves[0] = d.offset;

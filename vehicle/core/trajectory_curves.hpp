@@ -55,6 +55,7 @@ using PieceCurve = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, 
 void RestrictInto(const Eigen::Ref<const Eigen::Matrix3Xd>& c, double a, double b, PieceCurve& out);
 
 /// Raises c's degree to `degree` (≥ its own) in place, one degree at a time. Does not allocate.
+/// Precondition: degree < kMaxPieceColumns.
 void ElevateInPlace(PieceCurve& c, int degree);
 
 /// Position p_d(t_d) of a degree-1 Bézier obstacle prediction `curve` over [t0, t1] at time t,
@@ -63,8 +64,10 @@ Eigen::Vector3d LinearAt(const Eigen::Matrix<double, 3, 2>& curve, double t0, do
 
 class TrajectoryCurves {
  public:
-  /// Keeps a reference to `trajectory`: it must outlive this object.
+  /// Keeps a reference to `trajectory`: it must outlive this object. Composes every segment's
+  /// position curve at once (allocates).
   explicit TrajectoryCurves(const planner::Trajectory& trajectory);
+  TrajectoryCurves(planner::Trajectory&&) = delete;  // a temporary would dangle
 
   /// Sorted cut points in (t_a, t_b) — segment starts and the boundaries of the trajectory's
   /// detours and of `extra` (if not null) — framed by t_a and t_b. Preconditions: t_a < t_b.

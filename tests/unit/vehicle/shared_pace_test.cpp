@@ -88,5 +88,24 @@ TEST(SharedPaceTest, ExpiresAndKeepsTheShiftInGammaD) {
   EXPECT_TRUE(pace.Offer(Request(3, 1, 10.0), 10.0)) << "a new request once the old one ended";
 }
 
+TEST(SharedPaceTest, ARequestThatLostDoesNotComeBackWhenTheWinnerEnds) {
+  // Y (t0 = 2) is held, then X (t0 = 1) wins; X ends at 1 + 2 + 1 = 4 while Y would run to 6. A
+  // relayed copy of Y after that must be refused here as on a vehicle that got X first.
+  const PaceRequest x = Request(1, 1, 1.0, -0.2, 1.0, 1.0);
+  const PaceRequest y = Request(3, 1, 2.0, 0.2, 1.0, 2.0);
+  SharedPace replaced, direct;
+  ASSERT_TRUE(replaced.Offer(y, 2.0));
+  ASSERT_TRUE(replaced.Offer(x, 2.1));
+  ASSERT_TRUE(direct.Offer(x, 2.1));
+  EXPECT_FALSE(direct.Offer(y, 2.2));
+  for (SharedPace* pace : {&replaced, &direct}) {
+    pace->Expire(4.5);
+    EXPECT_FALSE(pace->held().valid());
+    EXPECT_FALSE(pace->Offer(y, 4.5)) << "Y lost to X while both were in force";
+    EXPECT_FALSE(pace->Offer(x, 3.9)) << "X has ended here";
+    EXPECT_TRUE(pace->Offer(Request(2, 1, 5.0), 5.0)) << "a request after X's end is a new one";
+  }
+}
+
 }  // namespace
 }  // namespace fleet::vehicle
