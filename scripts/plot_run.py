@@ -9,7 +9,7 @@ Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
   path_error.png       path-following error |p_c - p| per vehicle over time
   speeds.png           commanded (virtual target) and actual speed per vehicle
   coordination.png     gamma_dot per vehicle against gamma_dot_d and the coordination error (Eq. 26)
-  replan.png           each replan (plan_<n>.json): the replanned vehicle's original and new path
+  replan.png           each replan (plan_<k>.json): the replanned vehicle's original and new path
                        (its Bezier detour, Eq. 31) from above and from the side, with the obstacles
   separation_curve.png the separation curve d(t) = p_d(t) - p_o(t) of each replan before and after,
                        against the collision disc (the article's Fig. 6)
