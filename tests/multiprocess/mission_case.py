@@ -580,6 +580,26 @@ def case_fig9_loss(args):
     check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
 
 
+def case_fig10_hold(args):
+    """Fig. 10 with a detour bound too small to clear the obstacle (Δp = 0.5 m): no detour exists,
+    so UAV 3 asks the fleet to stop on its paths and hold — the safe state. Nobody reaches the
+    obstacle, the fleet stays separated, and the run reports that it did not arrive (exit 1)."""
+    mission = variant(args, os.path.join(args.root, "config", "fig10_static_obstacle.yaml"), "fig10_hold",
+                      replace=(("max_deviation: {position: 1.8,", "max_deviation: {position: 0.5,"),))
+    out, summary = fly(args, mission, "fig10_hold", expect_rc=(1,))
+    check(events(out, "replan_failed"), "the detour was expected to be refused")
+    held = [e for e in events(out, "avoidance_hold") if e["source"] == "vehicle3"]
+    check(held, "vehicle 3 did not ask the fleet to hold")
+    adopted = {e["source"] for e in events(out, "pace_adopted")}
+    check({"vehicle1", "vehicle2"} <= adopted, f"the hold did not reach every vehicle: {adopted}")
+    clear = obstacle_clearances(out)
+    print("obstacle clearance:", {k: round(v, 3) for k, v in sorted(clear.items())})
+    for vid, c in clear.items():
+        check(c > 1.0, f"vehicle {vid}: clearance {c:.3f} m, not more than d_safe")
+    check(summary["verdicts"]["separation_ok"], "inter-vehicle separation violated while holding")
+    check(not summary["verdicts"]["all_arrived"], "the fleet arrived: it did not hold")
+
+
 def case_fig10(args):
     mission = os.path.join(args.root, "config", "fig10_static_obstacle.yaml")
     out, summary = fly(args, mission, "fig10")
@@ -646,6 +666,8 @@ def main():
         case_fig10(args)
     elif args.case == "fig9_loss":
         case_fig9_loss(args)
+    elif args.case == "fig10_hold":
+        case_fig10_hold(args)
     elif args.case == "inject_faults":
         case_inject_faults(args)
     elif args.case == "infeasible":

@@ -106,6 +106,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
                              episode->relied_on.valid() && pace.Holds(t) &&
                              pace.held().origin == episode->relied_on.origin &&
                              pace.held().epoch == episode->relied_on.epoch;
+      if (episode != nullptr && episode->phase == Phase::kHolding) Release(*episode, t, pace);
       if (episode != nullptr && episode->phase != Phase::kReplanPending && !adjusting) {
         Notice(t, "avoidance_ended",
                "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): no collision course any more; " +
@@ -128,6 +129,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
   for (auto it = episodes_.begin(); it != episodes_.end();) {
     const auto& ids = tracker_.ids();
     if (it->phase != Phase::kReplanPending && std::find(ids.begin(), ids.end(), it->obstacle) == ids.end()) {
+      if (it->phase == Phase::kHolding) Release(*it, t, pace);
       Notice(t, "avoidance_ended", "obstacle " + std::to_string(it->obstacle) + " no longer sensed");
       it = episodes_.erase(it);
     } else {
@@ -145,8 +147,11 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   const std::string obstacle = "obstacle " + std::to_string(episode.obstacle);
   switch (episode.phase) {
     case Phase::kReplanPending:
+    case Phase::kHolding:
+      return std::nullopt;  // the job is out; or the fleet holds
     case Phase::kGaveUp:
-      return std::nullopt;  // the job is out; or nothing more can be done (reported once)
+      Hold(episode, t, collision, pace);
+      return std::nullopt;
     case Phase::kReplanned:
       // The detour flown still meets the obstacle (it moved, or its track changed): once more.
       return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
@@ -268,6 +273,38 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
          "obstacle " + std::to_string(episode.obstacle) + ": replanning asked by vehicle " + std::to_string(own_id_) +
              " (" + reason + "), detour applied at tick " + std::to_string(job.apply_tick) + "; " + Describe(collision));
   return job;
+}
+
+void AvoidanceSupervisor::Hold(Episode& episode, double t, const CollisionPrediction& collision, SharedPace& pace) {
+  episode.phase = Phase::kHolding;  // asked once; released (or refused) below
+  const double g = params_.speed.accel_fraction * params_.speed.limits.gamma_ddot_max;
+  PaceRequest hold{own_id_, ++epoch_, PaceProfile{t, -g, 1.0 / g, params_.hold_time}};
+  if (pace.Offer(hold, t)) {
+    episode.relied_on = hold;
+    Notice(t, "avoidance_hold",
+           "obstacle " + std::to_string(episode.obstacle) + ": no detour; vehicle " + std::to_string(own_id_) +
+               " asks the fleet to stop on its paths (gamma_dot_d to 0 in " + std::to_string(hold.profile.ramp) +
+               " s) and hold until the obstacle is no threat; " + Describe(collision));
+  } else {
+    episode.relied_on = PaceRequest{};
+    Notice(t, "avoidance_hold_refused",
+           "obstacle " + std::to_string(episode.obstacle) + ": no detour, and the request of vehicle " +
+               std::to_string(pace.held().origin) + " in force keeps the fleet's pace; " + Describe(collision));
+  }
+}
+
+void AvoidanceSupervisor::Release(Episode& episode, double t, SharedPace& pace) {
+  const PaceRequest& held = pace.held();
+  if (!episode.relied_on.valid() || held.origin != own_id_ || held.epoch != episode.relied_on.epoch) return;
+  // The same request, its hold cut to now: the fleet ramps back to γ̇_d = 1 from here.
+  PaceRequest release = held;
+  release.epoch = ++epoch_;
+  release.profile.hold = std::max(0.0, t - (held.profile.t0 + held.profile.ramp));
+  if (pace.Offer(release, t)) {
+    Notice(t, "avoidance_hold_released",
+           "obstacle " + std::to_string(episode.obstacle) + ": no threat any more; the fleet resumes its pace");
+  }
+  episode.relied_on = PaceRequest{};
 }
 
 void AvoidanceSupervisor::ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail,

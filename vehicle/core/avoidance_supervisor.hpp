@@ -37,6 +37,10 @@ struct AvoidanceParams {
   /// This vehicle's own γ̇_max (the speed limits above are the fleet's): how far its target can
   /// run ahead before a detour is applied.
   double own_gamma_dot_max = 1.479;
+  /// When no detour exists, the safe state: the vehicle asks the fleet to stop on its paths
+  /// (γ̇_d → 0 at accel_fraction γ̈_max; the paths are deconflicted at every common γ) and to hold
+  /// this long [s], released as soon as the obstacle is no longer a threat.
+  double hold_time = 3600.0;
   /// An obstacle is acted on only once it has been tracked this long [s]: the first tracks give
   /// a noisy velocity, and a static obstacle would be predicted to drift.
   double settle_time = 0.25;
@@ -102,7 +106,7 @@ class AvoidanceSupervisor {
   const AvoidanceParams& params() const { return params_; }
 
  private:
-  enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp };
+  enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp, kHolding };
   struct Episode {
     std::uint16_t obstacle = 0;
     AvoidanceMethod method = AvoidanceMethod::kSpeedAdjustment;
@@ -124,6 +128,10 @@ class AvoidanceSupervisor {
                           const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
                           const CollisionPrediction& collision, const std::string& reason);
   void Notice(double t, std::string event, std::string detail);
+  /// No detour: the fleet-wide hold (the safe state), or why it cannot be had.
+  void Hold(Episode& episode, double t, const CollisionPrediction& collision, SharedPace& pace);
+  /// The obstacle is no threat any more: the hold this vehicle asked for is released.
+  void Release(Episode& episode, double t, SharedPace& pace);
 
   std::uint16_t own_id_;
   AvoidanceParams params_;

@@ -15,7 +15,9 @@ bool Finite(const PaceProfile& p) {
 }  // namespace
 
 bool Precedes(const PaceRequest& a, const PaceRequest& b) {
-  return std::make_tuple(a.profile.t0, a.origin, a.epoch) < std::make_tuple(b.profile.t0, b.origin, b.epoch);
+  // For one (t0, origin) the newer epoch wins: how its origin shortens a request (a release).
+  return std::make_tuple(a.profile.t0, a.origin, -static_cast<std::int64_t>(a.epoch)) <
+         std::make_tuple(b.profile.t0, b.origin, -static_cast<std::int64_t>(b.epoch));
 }
 
 bool SharedPace::Offer(const PaceRequest& request, double t) {

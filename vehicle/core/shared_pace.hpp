@@ -4,8 +4,9 @@
 /// holds and relays in its coordination message, so it crosses topology-limited, lossy links.
 ///
 /// Merge rule (one total order, so every vehicle settles on the same request whatever the order
-/// messages arrive in): among the requests in force, the least by (t0, origin, epoch) wins — the
-/// earliest to act. A request whose profile has ended is dropped, and a stale copy relayed after
+/// messages arrive in): among the requests in force, the least by (t0, origin, −epoch) wins — the
+/// earliest to act; for one t0 and origin the newer epoch, which is how a vehicle releases the
+/// fleet from a hold it asked for (the same profile, its hold cut short). A request whose profile has ended is dropped, and a stale copy relayed after
 /// its end is ignored; so is a request that lost to the last winner while both were in force
 /// (a relayed copy of it must not come back once the winner ends). A vehicle asks only while it holds no request of its own in force, so two
 /// requests of one origin are never in force together. A vehicle whose request loses checks
@@ -26,7 +27,7 @@ struct PaceRequest {
   bool valid() const { return origin != 0; }
 };
 
-/// Whether a wins over b (both valid): least (t0, origin, epoch).
+/// Whether a wins over b (both valid): least (t0, origin, −epoch).
 bool Precedes(const PaceRequest& a, const PaceRequest& b);
 
 class SharedPace {

@@ -5,6 +5,7 @@
 // request's profile is integrated, the detour's clearance sampled.
 
 #include <algorithm>
+#include <optional>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -127,6 +128,44 @@ TEST(AvoidanceSupervisorTest, StaticObstacleGetsADetourJobAtItsStatedTick) {
   f.Run(obstacle, Eigen::Vector3d::Zero(), 0.5, 6.0, 6.5);
   EXPECT_EQ(f.jobs.size(), 1u) << "no second job once the detour clears it";
   EXPECT_TRUE(f.Noticed("avoidance_ended"));
+}
+
+TEST(AvoidanceSupervisorTest, NoDetourMakesTheFleetHoldUntilTheObstacleIsGone) {
+  AvoidanceParams params = Params();
+  params.detour.max_position = 0.3;  // no detour can clear d_safe + r = 1.5 m
+  params.detour.E_d = 1.3;
+  AvoidanceSupervisor supervisor(kOwnId, params);
+  supervisor.SetTrajectory(test::StraightTrajectory());
+  SharedPace pace;
+  const Eigen::Vector3d obstacle(50, 0.2, 2);
+  std::vector<AvoidanceNotice> notices;
+  const auto tick = [&](std::uint64_t k, bool sensed) {
+    const double t = static_cast<double>(k) * kDt;
+    if (sensed) supervisor.Track(ObstacleTrack{1, t, obstacle, Eigen::Vector3d::Zero(), 0.5});
+    std::optional<ReplanJob> job = supervisor.Step(k, t, t, pace);
+    if (job) {
+      const DetourPlan plan = job->Run();
+      EXPECT_FALSE(plan.trajectory) << "the case needs a refused detour";
+      supervisor.ReplanDone(job->obstacle, t, false, plan.why);
+    }
+    for (auto& n : supervisor.TakeNotices()) notices.push_back(std::move(n));
+  };
+  for (std::uint64_t k = 400; k < 600; ++k) tick(k, true);
+  const auto noticed = [&](const char* event) {
+    return std::any_of(notices.begin(), notices.end(), [&](const AvoidanceNotice& n) { return n.event == event; });
+  };
+  ASSERT_TRUE(noticed("replan_failed"));
+  ASSERT_TRUE(noticed("avoidance_hold"));
+  ASSERT_TRUE(pace.held().valid());
+  EXPECT_EQ(pace.held().origin, kOwnId);
+  const PaceProfile hold = pace.held().profile;
+  EXPECT_NEAR(hold.GammaDotD(hold.t0 + hold.ramp + 1.0), 0.0, 1e-12) << "the fleet stops on its paths";
+  EXPECT_GT(hold.End(), 1000.0) << "and holds while the obstacle is there";
+  // The obstacle goes (no more tracks): once forgotten, the hold is released.
+  for (std::uint64_t k = 600; k < 800; ++k) tick(k, false);
+  ASSERT_TRUE(noticed("avoidance_hold_released"));
+  ASSERT_TRUE(pace.held().valid());
+  EXPECT_LT(pace.held().profile.End(), 8.0 + hold.ramp + 1.0) << "back to gamma_dot_d = 1 one ramp after the release";
 }
 
 TEST(AvoidanceSupervisorTest, ConflictingRequestInForceMakesItReplan) {

@@ -88,6 +88,25 @@ TEST(SharedPaceTest, ExpiresAndKeepsTheShiftInGammaD) {
   EXPECT_TRUE(pace.Offer(Request(3, 1, 10.0), 10.0)) << "a new request once the old one ended";
 }
 
+TEST(SharedPaceTest, AReleaseOfAHoldWinsInEveryOrder) {
+  // The same t0 and origin, a newer epoch, the hold cut short: the release wins and the hold
+  // does not come back, whichever arrives first.
+  const PaceRequest hold = Request(2, 1, 1.0, -0.25, 4.0, 3600.0);
+  PaceRequest release = hold;
+  release.epoch = 2;
+  release.profile.hold = 5.0;
+  SharedPace a, b;
+  ASSERT_TRUE(a.Offer(hold, 2.0));
+  EXPECT_TRUE(a.Offer(release, 10.0));
+  ASSERT_TRUE(b.Offer(release, 10.0));
+  EXPECT_FALSE(b.Offer(hold, 10.1));
+  for (SharedPace* pace : {&a, &b}) {
+    EXPECT_EQ(pace->held().epoch, 2u);
+    pace->Expire(20.0);
+    EXPECT_FALSE(pace->Offer(hold, 20.0)) << "the released hold is not taken up again";
+  }
+}
+
 TEST(SharedPaceTest, ARequestThatLostDoesNotComeBackWhenTheWinnerEnds) {
   // Y (t0 = 2) is held, then X (t0 = 1) wins; X ends at 1 + 2 + 1 = 4 while Y would run to 6. A
   // relayed copy of Y after that must be refused here as on a vehicle that got X first.
