@@ -414,7 +414,7 @@ void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
 
 void VehicleNode::ReportPace(double t, const PaceRequest& before) {
   const PaceRequest& now = pace_.held();
-  if (now.origin == before.origin && now.epoch == before.epoch) return;
+  if (SameRequest(now, before)) return;
   if (!now.valid()) {
     spdlog::info("t = {:.2f} s: speed adjustment of vehicle {} (epoch {}) ended", t, before.origin, before.epoch);
     return;

@@ -104,8 +104,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
       // separation); then, or once a detour is flown, the episode ends.
       const bool adjusting = episode != nullptr && episode->phase == Phase::kSpeedAdjusting &&
                              episode->relied_on.valid() && pace.Holds(t) &&
-                             pace.held().origin == episode->relied_on.origin &&
-                             pace.held().epoch == episode->relied_on.epoch;
+                             SameRequest(pace.held(), episode->relied_on);
       if (episode != nullptr && episode->phase == Phase::kHolding) Release(*episode, t, pace);
       if (episode != nullptr && episode->phase != Phase::kReplanPending && !adjusting) {
         Notice(t, "avoidance_ended",
@@ -168,10 +167,10 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   // own for another obstacle: it is the fleet's pace until it ends (a second one of ours would
   // lose to it everywhere).
   const bool other_in_force =
-      pace.Holds(t) && !(pace.held().origin == episode.relied_on.origin && pace.held().epoch == episode.relied_on.epoch);
+      pace.Holds(t) && !SameRequest(pace.held(), episode.relied_on);
   if (!first && episode.relied_on.valid()) {
     const PaceRequest& held = pace.held();
-    const bool same = held.origin == episode.relied_on.origin && held.epoch == episode.relied_on.epoch;
+    const bool same = SameRequest(held, episode.relied_on);
     if (same && pace.Holds(t)) return std::nullopt;  // the adjustment is under way
     if (!pace.Holds(t) && ProfileResolves(episode.relied_on.profile, collision, t, gamma, params_.speed.t_sep)) {
       return std::nullopt;  // its shift is flown; Δt_v grows past t_sep as the obstacle goes by
@@ -181,7 +180,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
     // Another vehicle's request is in force: it is the fleet's pace until it ends.
     const PaceRequest& held = pace.held();
     if (ProfileResolves(held.profile, collision, t, gamma, params_.speed.t_sep)) {
-      const bool news = !(episode.relied_on.origin == held.origin && episode.relied_on.epoch == held.epoch);
+      const bool news = !SameRequest(episode.relied_on, held);
       episode.method = AvoidanceMethod::kSpeedAdjustment;
       episode.relied_on = held;
       if (news) {
@@ -295,7 +294,7 @@ void AvoidanceSupervisor::Hold(Episode& episode, double t, const CollisionPredic
 
 void AvoidanceSupervisor::Release(Episode& episode, double t, SharedPace& pace) {
   const PaceRequest& held = pace.held();
-  if (!episode.relied_on.valid() || held.origin != own_id_ || held.epoch != episode.relied_on.epoch) return;
+  if (!episode.relied_on.valid() || !SameRequest(held, episode.relied_on)) return;  // relied_on: this vehicle's hold
   // The same request, its hold cut to now: the fleet ramps back to γ̇_d = 1 from here.
   PaceRequest release = held;
   release.epoch = ++epoch_;

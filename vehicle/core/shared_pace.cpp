@@ -24,7 +24,7 @@ bool SharedPace::Offer(const PaceRequest& request, double t) {
   if (!request.valid() || !Finite(request.profile) || t >= request.profile.End()) return false;
   Expire(t);
   if (held_.valid() && !Precedes(request, held_)) return false;
-  const bool same_as_last = request.origin == last_winner_.origin && request.epoch == last_winner_.epoch;
+  const bool same_as_last = SameRequest(request, last_winner_);
   const bool overlaps_last = request.profile.t0 < last_winner_.profile.End() && last_winner_.profile.t0 < request.profile.End();
   if (last_winner_.valid() && !same_as_last && overlaps_last && Precedes(last_winner_, request)) {
     return false;  // it lost to the last winner while both were in force

@@ -27,6 +27,11 @@ struct PaceRequest {
   bool valid() const { return origin != 0; }
 };
 
+/// Whether a and b are the same request: one origin's epoch names it.
+inline bool SameRequest(const PaceRequest& a, const PaceRequest& b) {
+  return a.origin == b.origin && a.epoch == b.epoch;
+}
+
 /// Whether a wins over b (both valid): least (t0, origin, −epoch).
 bool Precedes(const PaceRequest& a, const PaceRequest& b);
 
