@@ -32,6 +32,9 @@ struct BoundaryState {
   double speed = 0.0;                                  ///< [m/s], ≥ 0
   std::optional<double> course_deg;                    ///< heading in x–y, CCW from +x; absent: free
   double flight_path_deg = 0.0;                        ///< angle above the x–y plane, (−90, 90)
+  /// The state is reached with zero acceleration (straight and at constant speed), as the road
+  /// sweep begins: the planner holds a(T_d) = 0 exactly (C² join with the sweep's first segment).
+  bool zero_acceleration = false;
 };
 
 /// Dynamic limits (Eq. 8): the planner's and the guidance's own type.
