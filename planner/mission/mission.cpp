@@ -244,13 +244,14 @@ BoundaryState ParseBoundary(const Reader& r, const YAML::Node& node, const std::
   return state;
 }
 
-VehicleSpec ParseVehicle(const Reader& r, const YAML::Node& node, const std::string& path) {
+VehicleSpec ParseVehicle(const Reader& r, const YAML::Node& node, const std::string& path, bool has_road) {
   const MapView m(r, node, path,
                   {"id", "start", "goal", "limits", "initial_position", "route", "airframe", "start_delay"});
   VehicleSpec v;
   v.id = static_cast<std::uint16_t>(r.Integer(m.Require("id"), m.Path("id"), 1, 65535));
   v.start = ParseBoundary(r, m.Require("start"), m.Path("start"));
-  v.goal = ParseBoundary(r, m.Require("goal"), m.Path("goal"));
+  // A road-search mission derives the goal from the vehicle's lane (checked against it in Parse).
+  if (!has_road || m.Has("goal")) v.goal = ParseBoundary(r, m.Require("goal"), m.Path("goal"));
 
   const MapView limits(r, m.Get("limits"), m.Path("limits"), {"v_d_max", "a_d_max", "v_max", "a_max"});
   limits.Number("v_d_max", v.limits.v_d_max, kPositive);
@@ -535,10 +536,126 @@ CoordinationSpec ParseCoordination(const Reader& r, const YAML::Node& node) {
   return c;
 }
 
+RoadSpec ParseRoad(const Reader& r, const YAML::Node& node) {
+  const MapView m(r, node, "road",
+                  {"centreline", "altitude", "speed", "lateral_spacing", "footprint_width", "width", "max_turn_deg"});
+  RoadSpec road;
+  const auto points = r.List(m.Require("centreline"), m.Path("centreline"));
+  if (points.size() < 2) r.Fail(m.Path("centreline"), ": expected at least 2 points [x, y], got " + std::to_string(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::string path = Index(m.Path("centreline"), i);
+    if (!points[i].IsSequence() || points[i].size() != 2) {
+      r.Fail(path, ": expected a ground point [x, y] (the sweep height is road.altitude), got " +
+                       (points[i].IsSequence() ? std::to_string(points[i].size()) + " numbers" : Describe(points[i])));
+    }
+    const Eigen::Vector2d p(r.Number(points[i][0], Index(path, 0)), r.Number(points[i][1], Index(path, 1)));
+    if (i > 0 && (p - road.centreline.back()).norm() < 1e-3) {
+      r.Fail(path, " = [" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) + "] (repeats the previous point)");
+    }
+    road.centreline.push_back(p);
+  }
+  m.Number("altitude", road.altitude);
+  m.Number("speed", road.speed, kPositive);
+  m.Number("lateral_spacing", road.lateral_spacing, kPositive);
+  m.Number("footprint_width", road.footprint_width, kPositive);
+  m.Number("width", road.width, kNonNegative);
+  m.Number("max_turn_deg", road.max_turn_deg, Bound{0.0, true, 170.0, false});
+  for (std::size_t k = 1; k + 1 < road.centreline.size(); ++k) {
+    const double turn = std::abs(std::atan2(RoadDirection(road, k - 1).x() * RoadDirection(road, k).y() -
+                                                RoadDirection(road, k - 1).y() * RoadDirection(road, k).x(),
+                                            RoadDirection(road, k - 1).dot(RoadDirection(road, k)))) *
+                        180.0 / 3.14159265358979323846;
+    if (turn > road.max_turn_deg) {
+      r.Fail(Index(m.Path("centreline"), k), ": the road turns " + FormatNumber(std::round(turn * 10.0) / 10.0) +
+                                                 " deg here (must be <= road.max_turn_deg = " +
+                                                 FormatNumber(road.max_turn_deg) + ")");
+    }
+  }
+  return road;
+}
+
+std::vector<PointOfInterestSpec> ParsePointsOfInterest(const Reader& r, const YAML::Node& node,
+                                                       const std::set<std::uint16_t>& vehicle_ids) {
+  std::vector<PointOfInterestSpec> out;
+  std::map<std::uint16_t, std::size_t> seen;
+  const auto items = r.List(node, "points_of_interest");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const MapView m(r, items[i], Index("points_of_interest", i), {"id", "vehicle", "position", "radius"});
+    PointOfInterestSpec p;
+    p.id = static_cast<std::uint16_t>(r.Integer(m.Require("id"), m.Path("id"), 1, 65535));
+    const auto [it, inserted] = seen.emplace(p.id, i);
+    if (!inserted) {
+      r.FailValue(m.Path("id"), m.Get("id"),
+                  "must be unique: points_of_interest[" + std::to_string(it->second) + "] has it too");
+    }
+    p.vehicle = static_cast<std::uint16_t>(r.Integer(m.Require("vehicle"), m.Path("vehicle"), 1, 65535));
+    if (vehicle_ids.count(p.vehicle) == 0) r.FailValue(m.Path("vehicle"), m.Get("vehicle"), "no vehicle has this id");
+    p.position = r.Vector3(m.Require("position"), m.Path("position"));
+    m.Number("radius", p.radius, kPositive);
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Derives each vehicle's goal from its lane; a goal the file gives must agree with it.
+void ApplyRoad(const Reader& r, Mission& mission, const std::vector<YAML::Node>& vehicles) {
+  const RoadSpec& road = *mission.road;
+  if (road.lateral_spacing < mission.E_d) {
+    r.Fail("road.lateral_spacing", " = " + FormatNumber(road.lateral_spacing) +
+                                       " (must be >= mission.separation.planning = " + FormatNumber(mission.E_d) +
+                                       ": side-by-side lanes are planned E_d apart)");
+  }
+  const std::size_t n = mission.vehicles.size();
+  if (road.width > 0.0 && (n - 1) * road.lateral_spacing + road.footprint_width < road.width) {
+    r.Fail("road.width", " = " + FormatNumber(road.width) + " (the " + std::to_string(n) +
+                             " lanes' footprints span only (N-1) lateral_spacing + footprint_width = " +
+                             FormatNumber((n - 1) * road.lateral_spacing + road.footprint_width) + " m)");
+  }
+  const Eigen::Vector2d direction = RoadDirection(road, 0);
+  const double course = std::atan2(direction.y(), direction.x()) * 180.0 / 3.14159265358979323846;
+  for (std::size_t i = 0; i < n; ++i) {
+    VehicleSpec& v = mission.vehicles[i];
+    const std::string path = Index("vehicles", i);
+    if (!v.route.empty()) r.Fail(Key(path, "route"), ": a road-search mission derives every path from road: (no route)");
+    const Eigen::Vector2d ground = road.centreline.front() + LaneOffset(road, i, n) * LeftNormal(direction);
+    BoundaryState lane;
+    lane.position = Eigen::Vector3d(ground.x(), ground.y(), road.altitude);
+    lane.speed = road.speed;
+    lane.course_deg = course;
+    lane.flight_path_deg = 0.0;
+    lane.zero_acceleration = true;
+    const YAML::Node node = vehicles[i].IsMap() ? vehicles[i]["goal"] : YAML::Node();
+    if (node.IsDefined() && !node.IsNull()) {
+      const auto vector = [](const Eigen::Vector3d& p) {
+        return "[" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) + ", " + FormatNumber(p.z()) + "]";
+      };
+      if ((v.goal.position - lane.position).norm() > 1e-3) {
+        r.Fail(Key(path, "goal.position"), " = " + vector(v.goal.position) + " (must be the start of its lane, " +
+                                               vector(lane.position) + ", or absent: road.centreline[0] + " +
+                                               FormatNumber(LaneOffset(road, i, n)) + " m to the left, at road.altitude)");
+      }
+      if (std::abs(v.goal.speed - lane.speed) > 1e-9) {
+        r.Fail(Key(path, "goal.speed"), " = " + FormatNumber(v.goal.speed) + " (must be road.speed = " +
+                                            FormatNumber(road.speed) + ", or absent)");
+      }
+      if (v.goal.course_deg && std::abs(std::remainder(*v.goal.course_deg - course, 360.0)) > 1e-6) {
+        r.Fail(Key(path, "goal.course"), " = " + FormatNumber(*v.goal.course_deg) + " (must be the road's heading " +
+                                             FormatNumber(course) + " deg, or absent)");
+      }
+    }
+    if (lane.speed > v.limits.v_d_max) {
+      r.Fail("road.speed", " = " + FormatNumber(road.speed) + " (must be <= vehicles[" + std::to_string(i) +
+                               "].limits.v_d_max = " + FormatNumber(v.limits.v_d_max) + ")");
+    }
+    v.goal = lane;
+  }
+}
+
 Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::path& origin) {
   const MapView top(r, root, "",
-                    {"mission", "vehicles", "network", "obstacles", "disturbances", "avoidance", "simulation", "airframe",
-                     "vehicle_model", "autopilot", "path_following", "coordination"});
+                    {"mission", "vehicles", "network", "road", "points_of_interest", "obstacles", "disturbances",
+                     "avoidance", "simulation", "airframe", "vehicle_model", "autopilot", "path_following",
+                     "coordination"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
 
@@ -571,7 +688,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   std::set<std::uint16_t> ids;
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     const std::string path = Index("vehicles", i);
-    VehicleSpec v = ParseVehicle(r, vehicles[i], path);
+    VehicleSpec v = ParseVehicle(r, vehicles[i], path, top.Has("road"));
     const auto [it, inserted] = seen.emplace(v.id, i);
     if (!inserted) {
       r.Fail(Key(path, "id"), " = " + std::to_string(v.id) + " (must be unique: vehicles[" +
@@ -582,6 +699,14 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   }
 
   mission.network = ParseNetwork(r, top.Get("network"), ids);
+  if (top.Has("road")) {
+    mission.road = ParseRoad(r, top.Get("road"));
+    ApplyRoad(r, mission, vehicles);
+  }
+  mission.points_of_interest = ParsePointsOfInterest(r, top.Get("points_of_interest"), ids);
+  if (!mission.points_of_interest.empty() && !mission.road) {
+    r.Fail("points_of_interest", ": needs a road: (a vehicle leaves its sweep lane to inspect one)");
+  }
   mission.obstacles = ParseObstacles(r, top.Get("obstacles"));
   mission.disturbances = ParseDisturbances(r, top.Get("disturbances"), ids);
 
@@ -611,6 +736,16 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
 }
 
 }  // namespace
+
+double LaneOffset(const RoadSpec& road, std::size_t index, std::size_t count) {
+  return (static_cast<double>(index) - 0.5 * static_cast<double>(count - 1)) * road.lateral_spacing;
+}
+
+Eigen::Vector2d RoadDirection(const RoadSpec& road, std::size_t leg) {
+  return (road.centreline[leg + 1] - road.centreline[leg]).normalized();
+}
+
+Eigen::Vector2d LeftNormal(const Eigen::Vector2d& direction) { return {-direction.y(), direction.x()}; }
 
 const VehicleSpec* Mission::FindVehicle(std::uint16_t id) const {
   for (const VehicleSpec& v : vehicles) {

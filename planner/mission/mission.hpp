@@ -107,6 +107,32 @@ struct AvoidanceSpec {
 };
 
 
+/// The road the fleet sweeps side by side (the article's road search). Vehicle k of the file
+/// (k = 0, 1, …) flies the lane offset (k − (N−1)/2) · lateral_spacing to the LEFT of the
+/// centreline (looking along the road): the first vehicle is the rightmost. Each vehicle's
+/// transition goal is the start of its lane (at `altitude`, course along the first leg, at
+/// `speed`, with zero acceleration); a goal given in the file must agree with it.
+struct RoadSpec {
+  std::vector<Eigen::Vector2d> centreline;  ///< ground polyline [m], ≥ 2 distinct points
+  double altitude = 10.0;         ///< sweep height [m]
+  double speed = 4.0;             ///< sweep speed along the centreline [m/s], > 0
+  double lateral_spacing = 3.0;   ///< between adjacent lanes [m], ≥ E_d
+  double footprint_width = 6.0;   ///< a camera's footprint across the track on the ground [m]
+  /// Road width to cover [m]; 0: not checked. When set, the lanes' footprints must span it:
+  /// (N − 1) lateral_spacing + footprint_width ≥ width.
+  double width = 0.0;
+  double max_turn_deg = 120.0;    ///< a corner turning more than this is refused [deg]
+};
+
+/// A point a vehicle leaves its lane to inspect, then re-converges to its lane in time with the
+/// fleet (which does not stop): an additive detour that passes within `radius` of the point.
+struct PointOfInterestSpec {
+  std::uint16_t id = 0;        ///< ≥ 1, unique
+  std::uint16_t vehicle = 0;   ///< who inspects it
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< [m]
+  double radius = 1.0;         ///< pass at most this far from it [m], > 0
+};
+
 enum class ClockMode { kLockstep, kRealtime };
 
 struct SimulationSpec {
@@ -179,6 +205,8 @@ struct Mission {
 
   std::vector<VehicleSpec> vehicles;
   NetworkSpec network;
+  std::optional<RoadSpec> road;  ///< a road-search mission: lanes derived from it (`road:`)
+  std::vector<PointOfInterestSpec> points_of_interest;
   std::vector<ObstacleSpec> obstacles;
   std::vector<DisturbanceSpec> disturbances;
   AvoidanceSpec avoidance;
@@ -192,6 +220,14 @@ struct Mission {
   /// The vehicle with this id, or nullptr.
   const VehicleSpec* FindVehicle(std::uint16_t id) const;
 };
+
+/// Lateral offset of the lane of the vehicle at `index` (file order) among `count` [m], to the
+/// left of the road's direction.
+double LaneOffset(const RoadSpec& road, std::size_t index, std::size_t count);
+
+/// Unit direction of centreline leg k (k < centreline.size() − 1), and its left normal.
+Eigen::Vector2d RoadDirection(const RoadSpec& road, std::size_t leg);
+Eigen::Vector2d LeftNormal(const Eigen::Vector2d& direction);
 
 /// The file spelling of each choice: "temporal"/"spatial", "length"/"time", "lockstep"/"realtime".
 std::string ToString(Deconfliction deconfliction);
