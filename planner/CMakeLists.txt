@@ -5,6 +5,7 @@ add_library(fleet_planner_core
   core/min_distance.cpp
   core/ph_quintic.cpp
   core/timing_law.cpp
+  core/trajectory_curves.cpp
 )
 target_include_directories(fleet_planner_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_planner_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
@@ -25,6 +26,7 @@ add_library(fleet_planner_solver
   solver/ipopt_status.cpp
   solver/ipopt_transition_nlp.cpp
   solver/route_planner.cpp
+  solver/road_planner.cpp
   solver/plan_check.cpp
   solver/mission_solver.cpp
 )

@@ -11,7 +11,6 @@ add_library(fleet_vehicle_core
   core/guidance_core.cpp
   core/connectivity.cpp
   core/shared_pace.cpp
-  core/trajectory_curves.cpp
   core/obstacle_tracker.cpp
   core/collision_detector.cpp
   core/speed_adjustment.cpp

@@ -83,4 +83,27 @@ PhQuintic PhQuinticHermite(const Eigen::Vector3d& p_i, const Eigen::Vector3d& p_
   return ph;
 }
 
+PhQuintic PlanarPhQuintic(const Eigen::Vector3d& origin, const Eigen::Vector3d& x_axis,
+                          const Eigen::Vector3d& y_axis, std::complex<double> w0, std::complex<double> w1,
+                          std::complex<double> w2) {
+  using Complex = std::complex<double>;
+  const auto world = [&](Complex z) { return Eigen::Vector3d(z.real() * x_axis + z.imag() * y_axis); };
+  PhQuintic ph;
+  const std::array<Complex, 5> h = {w0 * w0, w0 * w1, (2.0 * w1 * w1 + w0 * w2) / 3.0, w1 * w2, w2 * w2};
+  for (int k = 0; k < 5; ++k) ph.hodograph.col(k) = world(h[static_cast<std::size_t>(k)]);
+  ph.control_points.col(0) = origin;
+  for (int k = 0; k < 5; ++k) ph.control_points.col(k + 1) = ph.control_points.col(k) + ph.hodograph.col(k) / 5.0;
+  const auto dot = [](Complex a, Complex b) { return (a * std::conj(b)).real(); };
+  ph.sigma << std::norm(w0), dot(w0, w1), (2.0 * std::norm(w1) + dot(w0, w2)) / 3.0, dot(w1, w2), std::norm(w2);
+  ph.arc_length = ph.sigma.sum() / 5.0;
+  // u + v k in the plane's frame (i = x_axis, j = y_axis, k = their cross product) gives
+  // (u + v k) i (u + v k)* = (u² − v²) i + 2uv j = w²; rotated, the same in the world frame.
+  Eigen::Matrix3d R;
+  R << x_axis, y_axis, x_axis.cross(y_axis);
+  const Eigen::Quaterniond q(R);
+  const auto lift = [&](Complex w) { return q * Eigen::Quaterniond(w.real(), 0.0, 0.0, w.imag()); };
+  ph.quaternion_coefficients = {lift(w0), lift(w1), lift(w2)};
+  return ph;
+}
+
 }  // namespace fleet::planner

@@ -21,6 +21,7 @@
 /// member of the family leaves the line.)
 
 #include <array>
+#include <complex>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -68,5 +69,15 @@ Eigen::Quaterniond QuaternionPreimage(const Eigen::Vector3d& d, double phi);
 PhQuintic PhQuinticHermite(const Eigen::Vector3d& p_i, const Eigen::Vector3d& p_f,
                            const Eigen::Vector3d& d_i, const Eigen::Vector3d& d_f, double phi_0,
                            double phi_2);
+
+/// The planar PH quintic (Farouki's complex form) in the plane through `origin` spanned by the
+/// orthonormal `x_axis`, `y_axis`: p'(ζ) = w(ζ)², w(ζ) = w_0 b²_0 + w_1 b²_1 + w_2 b²_2 (complex,
+/// [√m]), p(0) = origin. P_1 = P_0 + w_0²/5, P_2 = P_1 + w_0w_1/5, P_3 = P_2 + (2w_1² + w_0w_2)/15,
+/// P_4 = P_3 + w_1w_2/5, P_5 = P_4 + w_2²/5; σ = |w|². Its quaternion coefficients are the
+/// complex ones (u + v k) rotated into the world frame, so every field means what it does for
+/// PhQuinticHermite. Zero curvature at ζ = 0 iff w_1/w_0 is real; σ'(0) = 0 iff w_1 = w_0.
+PhQuintic PlanarPhQuintic(const Eigen::Vector3d& origin, const Eigen::Vector3d& x_axis,
+                          const Eigen::Vector3d& y_axis, std::complex<double> w0, std::complex<double> w1,
+                          std::complex<double> w2);
 
 }  // namespace fleet::planner

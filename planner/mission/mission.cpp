@@ -617,9 +617,8 @@ void ApplyRoad(const Reader& r, Mission& mission, const std::vector<YAML::Node>&
     VehicleSpec& v = mission.vehicles[i];
     const std::string path = Index("vehicles", i);
     if (!v.route.empty()) r.Fail(Key(path, "route"), ": a road-search mission derives every path from road: (no route)");
-    const Eigen::Vector2d ground = road.centreline.front() + LaneOffset(road, i, n) * LeftNormal(direction);
     BoundaryState lane;
-    lane.position = Eigen::Vector3d(ground.x(), ground.y(), road.altitude);
+    lane.position = LaneStart(road, LaneOffset(road, i, n));
     lane.speed = road.speed;
     lane.course_deg = course;
     lane.flight_path_deg = 0.0;
@@ -746,6 +745,16 @@ Eigen::Vector2d RoadDirection(const RoadSpec& road, std::size_t leg) {
 }
 
 Eigen::Vector2d LeftNormal(const Eigen::Vector2d& direction) { return {-direction.y(), direction.x()}; }
+
+Eigen::Vector3d LaneStart(const RoadSpec& road, double offset) {
+  const Eigen::Vector2d p = road.centreline.front() + offset * LeftNormal(RoadDirection(road, 0));
+  return {p.x(), p.y(), road.altitude};
+}
+
+Eigen::Vector3d LaneEnd(const RoadSpec& road, double offset) {
+  const Eigen::Vector2d p = road.centreline.back() + offset * LeftNormal(RoadDirection(road, road.centreline.size() - 2));
+  return {p.x(), p.y(), road.altitude};
+}
 
 const VehicleSpec* Mission::FindVehicle(std::uint16_t id) const {
   for (const VehicleSpec& v : vehicles) {

@@ -229,6 +229,11 @@ double LaneOffset(const RoadSpec& road, std::size_t index, std::size_t count);
 Eigen::Vector2d RoadDirection(const RoadSpec& road, std::size_t leg);
 Eigen::Vector2d LeftNormal(const Eigen::Vector2d& direction);
 
+/// The start of a lane: road.centreline[0] + offset × the first leg's left normal, at the altitude.
+Eigen::Vector3d LaneStart(const RoadSpec& road, double offset);
+/// The end of a lane: the last centreline point + offset × the last leg's left normal.
+Eigen::Vector3d LaneEnd(const RoadSpec& road, double offset);
+
 /// The file spelling of each choice: "temporal"/"spatial", "length"/"time", "lockstep"/"realtime".
 std::string ToString(Deconfliction deconfliction);
 std::string ToString(Cost cost);

@@ -414,6 +414,11 @@ std::vector<std::string> CheckPlanAgainstMission(const FleetPlan& plan, const Mi
     if (!spec.route.empty()) {
       check_point(entry->segments.back().spatial[5], spec.route.back(), "last point", "the last route point");
     }
+    if (mission.road) {
+      const std::size_t index = static_cast<std::size_t>(&spec - mission.vehicles.data());
+      check_point(entry->segments.back().spatial[5], LaneEnd(*mission.road, LaneOffset(*mission.road, index, mission.vehicles.size())),
+                  "last point", "the end of its road lane");
+    }
   }
   return problems;
 }

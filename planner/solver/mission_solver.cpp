@@ -14,6 +14,7 @@
 #include "planner/core/trajectory.hpp"
 #include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"
+#include "planner/solver/road_planner.hpp"
 #include "planner/solver/route_planner.hpp"
 #include "planner/solver/transition_problem.hpp"
 
@@ -347,6 +348,26 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
       return finish(mission::PlanStatus::kInfeasible, message);
     }
 
+    // A road search: the sweep does not depend on the transition (it begins at each goal, straight
+    // at the sweep speed, which the transition meets with zero acceleration), so it is planned once.
+    std::optional<RoadSweep> sweep;
+    if (mission.road) {
+      std::vector<RoadLane> lanes;
+      for (std::size_t i = 0; i < mission.vehicles.size(); ++i) {
+        lanes.push_back({mission.vehicles[i].id, mission::LaneOffset(*mission.road, i, mission.vehicles.size()),
+                         mission.vehicles[i].limits});
+      }
+      sweep = PlanRoadSweep(*mission.road, lanes, mission.E_d, options.margin);
+      if (sweep->error) return finish(mission::PlanStatus::kInfeasible, "road sweep: " + *sweep->error);
+      std::string turns;
+      for (const RoadTurn& t : sweep->turns) {
+        turns += ", corner " + std::to_string(t.corner) + " (" + Num(t.turn_deg) + " deg) R " + Num(t.half_window) +
+                 " m, peak " + Num(t.peak_speed) + " m/s " + Num(t.peak_acceleration) + " m/s²";
+      }
+      progress("road sweep: " + Num(sweep->duration) + " s, lanes " + Num(sweep->min_separation) + " m apart" + turns +
+               " (" + Num(1e3 * elapsed()) + " ms)");
+    }
+
     TransitionProblemOptions problem_options;
     problem_options.margin = options.margin;
     problem_options.pieces = options.pieces;
@@ -480,6 +501,13 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
           r.speed = spec.goal.speed;
           r.limits = spec.limits;
           route_vehicles.push_back(r);
+        }
+      }
+      if (sweep) {
+        for (int i = 0; i < n; ++i) {
+          auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
+          const auto& more = sweep->segments[static_cast<std::size_t>(i)];
+          segments.insert(segments.end(), more.begin(), more.end());
         }
       }
       if (!routes.empty()) {

@@ -17,7 +17,7 @@
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
-#include "vehicle/core/trajectory_curves.hpp"
+#include "planner/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 namespace {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "planner/core/min_distance.hpp"
-#include "vehicle/core/trajectory_curves.hpp"
+#include "planner/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 

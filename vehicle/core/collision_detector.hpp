@@ -20,10 +20,22 @@
 #include <Eigen/Core>
 
 #include "planner/core/trajectory.hpp"
+#include "planner/core/trajectory_curves.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
-#include "vehicle/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
+
+// The exact Bézier pieces of a trajectory (planner/core/trajectory_curves.hpp): the vehicle's
+// detection, analysis and replanning all work on them.
+using planner::DetourCurve;
+using planner::ElevateInPlace;
+using planner::LinearAt;
+using planner::PieceCurve;
+using planner::RestrictBezier;
+using planner::RestrictInto;
+using planner::TrajectoryCurves;
+using planner::kMaxPieceColumns;
+
 
 struct CollisionParams {
   double detection_range = 15.0;  ///< d_s [m] (Eq. 27), > 0

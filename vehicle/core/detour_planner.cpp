@@ -12,7 +12,7 @@
 #include "planner/core/bernstein_bounds.hpp"
 #include "planner/core/bezier.hpp"
 #include "planner/core/min_distance.hpp"
-#include "vehicle/core/trajectory_curves.hpp"
+#include "planner/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 

@@ -555,8 +555,8 @@ TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
             "m.yaml: vehicles[0].limts: unknown key (expected one of: id, start, goal, limits, initial_position, "
             "route, airframe, start_delay)");
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
-            "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, obstacles, disturbances, avoidance, "
-            "simulation, airframe, vehicle_model, autopilot, path_following, coordination)");
+            "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, road, points_of_interest, obstacles, "
+            "disturbances, avoidance, simulation, airframe, vehicle_model, autopilot, path_following, coordination)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),
@@ -645,6 +645,72 @@ TEST_F(MissionFileTest, MissingFileCannotOpen) {
     EXPECT_EQ(std::string(e.what()).rfind(file.string() + ": cannot open", 0), 0u) << e.what();
   }
   EXPECT_THROW(LoadMission(dir_), MissionError);
+}
+
+}  // namespace
+}  // namespace fleet::mission
+
+namespace fleet::mission {
+namespace {
+
+// A road search: three vehicles whose goals come from their lanes.
+const std::string kRoadMission =
+    "mission: {separation: {planning: 2.0, required: 1.0}}\n"
+    "vehicles:\n"
+    "  - {id: 1, start: {position: [0, 2.5, 1]}}\n"
+    "  - {id: 2, start: {position: [5, 5, 1]}}\n"
+    "  - {id: 3, start: {position: [3, 1, 1]}}\n"
+    "road: {centreline: [[45, 63], [125, 63], [125, 120]], altitude: 10, speed: 4, lateral_spacing: 3, "
+    "footprint_width: 6}\n";
+
+TEST(MissionRoadTest, GoalsAreTheLaneStartsFromRightToLeft) {
+  const Mission m = ParseMission(kRoadMission, "m.yaml");
+  ASSERT_TRUE(m.road);
+  ASSERT_EQ(m.road->centreline.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const BoundaryState& g = m.vehicles[i].goal;
+    EXPECT_NEAR((g.position - Eigen::Vector3d(45, 60 + 3.0 * i, 10)).norm(), 0.0, 1e-12);
+    EXPECT_EQ(g.speed, 4.0);
+    ASSERT_TRUE(g.course_deg);
+    EXPECT_NEAR(*g.course_deg, 0.0, 1e-12);
+    EXPECT_TRUE(g.zero_acceleration);
+  }
+  EXPECT_NEAR((LaneEnd(*m.road, LaneOffset(*m.road, 0, 3)) - Eigen::Vector3d(128, 120, 10)).norm(), 0.0, 1e-12);
+}
+
+TEST(MissionRoadTest, AGivenGoalMustAgreeWithItsLane) {
+  std::string text = kRoadMission;
+  text.replace(text.find("{id: 2, start: {position: [5, 5, 1]}}"), 37,
+               "{id: 2, start: {position: [5, 5, 1]}, goal: {position: [45, 66, 10], speed: 4}}");
+  EXPECT_EQ(ErrorOf(text), "m.yaml: vehicles[1].goal.position = [45, 66, 10] (must be the start of its lane, "
+                           "[45, 63, 10], or absent: road.centreline[0] + 0 m to the left, at road.altitude)");
+  std::string agree = kRoadMission;
+  agree.replace(agree.find("{id: 2, start: {position: [5, 5, 1]}}"), 37,
+                "{id: 2, start: {position: [5, 5, 1]}, goal: {position: [45, 63, 10], speed: 4, course: 0}}");
+  EXPECT_NO_THROW(ParseMission(agree, "m.yaml"));
+}
+
+TEST(MissionRoadTest, BadRoadsNameTheProblem) {
+  EXPECT_NE(ErrorOf(kRoadMission + "points_of_interest: [{id: 1, vehicle: 9, position: [1, 2, 3]}]\n")
+                .find("points_of_interest[0].vehicle = 9 (no vehicle has this id)"),
+            std::string::npos);
+  std::string narrow = kRoadMission;
+  narrow.replace(narrow.find("lateral_spacing: 3"), 18, "lateral_spacing: 1.5");
+  EXPECT_NE(ErrorOf(narrow).find("road.lateral_spacing = 1.5 (must be >= mission.separation.planning = 2"),
+            std::string::npos);
+  std::string hairpin = kRoadMission;
+  hairpin.replace(hairpin.find("[125, 120]"), 10, "[45, 64]");
+  EXPECT_NE(ErrorOf(hairpin).find("road.centreline[1]: the road turns 179.3 deg here (must be <= road.max_turn_deg = 120)"),
+            std::string::npos)
+      << ErrorOf(hairpin);
+  std::string three_d = kRoadMission;
+  three_d.replace(three_d.find("[125, 63]"), 9, "[125, 63, 10]");
+  EXPECT_NE(ErrorOf(three_d).find("road.centreline[1]: expected a ground point [x, y]"), std::string::npos);
+  std::string wide = kRoadMission;
+  wide.replace(wide.find("footprint_width: 6}"), 19, "footprint_width: 6, width: 20}");
+  EXPECT_NE(ErrorOf(wide).find("road.width = 20 (the 3 lanes' footprints span only"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kTwoVehicles) + "points_of_interest: [{id: 1, vehicle: 1, position: [1, 2, 3]}]\n").find("needs a road"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -24,13 +24,13 @@
 #include "planner/core/bezier.hpp"
 #include "planner/core/trajectory.hpp"
 
-namespace fleet::vehicle {
+namespace fleet::planner {
 
 /// The Bézier curve c restricted to [a, b] ⊆ [0, 1], reparametrised to [0, 1]. Allocates.
 template <typename Derived>
-planner::detail::CurveOf<Derived> RestrictBezier(const Eigen::MatrixBase<Derived>& c, double a,
+detail::CurveOf<Derived> RestrictBezier(const Eigen::MatrixBase<Derived>& c, double a,
                                                  double b) {
-  using Curve = planner::detail::CurveOf<Derived>;
+  using Curve = detail::CurveOf<Derived>;
   Curve right = c;
   if (a > 0.0) {
     if (a >= 1.0) {  // a single point: c(1)
@@ -38,10 +38,10 @@ planner::detail::CurveOf<Derived> RestrictBezier(const Eigen::MatrixBase<Derived
       for (Eigen::Index k = 0; k < right.cols(); ++k) right.col(k) = end;
       return right;
     }
-    right = planner::SubdivideBezier(c, a).second;
+    right = SubdivideBezier(c, a).second;
   }
   const double split = (b - a) / (1.0 - a);  // b in the parameter of [a, 1]
-  if (split < 1.0) right = planner::SubdivideBezier(right, std::max(split, 0.0)).first;
+  if (split < 1.0) right = SubdivideBezier(right, std::max(split, 0.0)).first;
   return right;
 }
 
@@ -66,12 +66,12 @@ class TrajectoryCurves {
  public:
   /// Keeps a reference to `trajectory`: it must outlive this object. Composes every segment's
   /// position curve at once (allocates).
-  explicit TrajectoryCurves(const planner::Trajectory& trajectory);
-  TrajectoryCurves(planner::Trajectory&&) = delete;  // a temporary would dangle
+  explicit TrajectoryCurves(const Trajectory& trajectory);
+  TrajectoryCurves(Trajectory&&) = delete;  // a temporary would dangle
 
   /// Sorted cut points in (t_a, t_b) — segment starts and the boundaries of the trajectory's
   /// detours and of `extra` (if not null) — framed by t_a and t_b. Preconditions: t_a < t_b.
-  void Breakpoints(double t_a, double t_b, const planner::Detour* extra,
+  void Breakpoints(double t_a, double t_b, const Detour* extra,
                    std::vector<double>& out) const;
 
   /// The `order`-th derivative (0: position [m], 1: velocity [m/s], 2: acceleration [m/s²],
@@ -79,7 +79,7 @@ class TrajectoryCurves {
   /// [t_a, t_b], as a Bézier in u = (t_d − t_a)/(t_b − t_a). Precondition: [t_a, t_b] lies
   /// between two consecutive Breakpoints (with the same `extra`).
   Eigen::Matrix3Xd Curve(int order, double t_a, double t_b,
-                         const planner::Detour* extra = nullptr) const;
+                         const Detour* extra = nullptr) const;
 
   /// Curve(order, t_a, t_b) into a fixed buffer: no allocation once the segment's curve is
   /// composed (the first call for it). Returns false, leaving `out` unspecified, when the piece
@@ -92,7 +92,7 @@ class TrajectoryCurves {
  private:
   const Eigen::Matrix3Xd& SegmentCurve(std::size_t segment, int order) const;
 
-  const planner::Trajectory& trajectory_;
+  const Trajectory& trajectory_;
   std::vector<double> start_times_;
   mutable std::vector<Eigen::Matrix3Xd> cache_[3];  // per order, per segment; empty until used
   std::vector<std::array<Eigen::Matrix3Xd, 3>> detour_curves_;  // per detour: Δ, Δ', Δ'' in s (t_d-scaled)
@@ -100,6 +100,6 @@ class TrajectoryCurves {
 
 /// The `order`-th t_d-derivative of a detour's Δ on [t_a, t_b] (inside the detour) as a
 /// Bézier in u = (t_d − t_a)/(t_b − t_a).
-Eigen::Matrix3Xd DetourCurve(const planner::Detour& detour, int order, double t_a, double t_b);
+Eigen::Matrix3Xd DetourCurve(const Detour& detour, int order, double t_a, double t_b);
 
-}  // namespace fleet::vehicle
+}  // namespace fleet::planner

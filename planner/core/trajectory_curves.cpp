@@ -1,11 +1,11 @@
-#include "vehicle/core/trajectory_curves.hpp"
+#include "planner/core/trajectory_curves.hpp"
 
 #include <algorithm>
 #include <array>
 
 #include "planner/core/timing_law.hpp"
 
-namespace fleet::vehicle {
+namespace fleet::planner {
 
 Eigen::Vector3d LinearAt(const Eigen::Matrix<double, 3, 2>& curve, double t0, double t1, double t) {
   if (!(t1 > t0)) return curve.col(0);
@@ -50,9 +50,9 @@ void ElevateInPlace(PieceCurve& c, int degree) {
   }
 }
 
-TrajectoryCurves::TrajectoryCurves(const planner::Trajectory& trajectory) : trajectory_(trajectory) {
+TrajectoryCurves::TrajectoryCurves(const Trajectory& trajectory) : trajectory_(trajectory) {
   double t = 0.0;
-  for (const planner::Segment& segment : trajectory_.segments()) {
+  for (const Segment& segment : trajectory_.segments()) {
     start_times_.push_back(t);
     t += segment.duration;
   }
@@ -60,13 +60,13 @@ TrajectoryCurves::TrajectoryCurves(const planner::Trajectory& trajectory) : traj
   // Positions composed now: the per-tick detection reaches every segment in turn and must not
   // compose (allocate) when a new one enters its horizon. Derivatives stay lazy (detours only).
   for (std::size_t i = 0; i < trajectory_.segments().size(); ++i) SegmentCurve(i, 0);
-  for (const planner::Detour& d : trajectory_.detours()) {
+  for (const Detour& d : trajectory_.detours()) {
     std::array<Eigen::Matrix3Xd, 3> curves;
     curves[0] = d.offset;
     for (int k = 1; k < 3; ++k) {
       curves[static_cast<std::size_t>(k)] =
           curves[static_cast<std::size_t>(k - 1)].cols() > 1
-              ? Eigen::Matrix3Xd(planner::DerivativeBezier(curves[static_cast<std::size_t>(k - 1)]) / d.duration)
+              ? Eigen::Matrix3Xd(DerivativeBezier(curves[static_cast<std::size_t>(k - 1)]) / d.duration)
               : Eigen::Matrix3Xd(Eigen::Matrix3Xd::Zero(3, 1));
     }
     detour_curves_.push_back(std::move(curves));
@@ -82,7 +82,7 @@ bool TrajectoryCurves::CurveInto(int order, double t_a, double t_b, PieceCurve& 
   RestrictInto(segment, std::clamp((t_a - start) / T, 0.0, 1.0), std::clamp((t_b - start) / T, 0.0, 1.0), out);
   const double mid = 0.5 * (t_a + t_b);
   for (std::size_t i = 0; i < trajectory_.detours().size(); ++i) {
-    const planner::Detour& d = trajectory_.detours()[i];
+    const Detour& d = trajectory_.detours()[i];
     if (d.offset.cols() == 0 || !(d.duration > 0.0) || mid <= d.start || mid >= d.start + d.duration) continue;
     const Eigen::Matrix3Xd& delta = detour_curves_[i][static_cast<std::size_t>(order)];
     if (delta.cols() > kMaxPieceColumns) return false;
@@ -102,7 +102,7 @@ std::size_t TrajectoryCurves::SegmentAt(double t) const {
   return static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - start_times_.begin()) - 1));
 }
 
-void TrajectoryCurves::Breakpoints(double t_a, double t_b, const planner::Detour* extra,
+void TrajectoryCurves::Breakpoints(double t_a, double t_b, const Detour* extra,
                                    std::vector<double>& out) const {
   out.clear();
   out.push_back(t_a);
@@ -110,7 +110,7 @@ void TrajectoryCurves::Breakpoints(double t_a, double t_b, const planner::Detour
     if (t > t_a && t < t_b) out.push_back(t);
   };
   for (const double t : start_times_) add(t);
-  for (const planner::Detour& d : trajectory_.detours()) {
+  for (const Detour& d : trajectory_.detours()) {
     add(d.start);
     add(d.start + d.duration);
   }
@@ -126,23 +126,23 @@ void TrajectoryCurves::Breakpoints(double t_a, double t_b, const planner::Detour
 const Eigen::Matrix3Xd& TrajectoryCurves::SegmentCurve(std::size_t segment, int order) const {
   Eigen::Matrix3Xd& cached = cache_[order][segment];
   if (cached.cols() == 0) {
-    const planner::Segment& s = trajectory_.segments()[segment];
+    const Segment& s = trajectory_.segments()[segment];
     Eigen::Matrix<double, 3, 6> spatial;
     for (int k = 0; k < 6; ++k) spatial.col(k) = s.spatial[static_cast<std::size_t>(k)];
-    if (order == 0) cached = planner::TrajectoryCurve(spatial, s.timing, s.duration);
-    if (order == 1) cached = planner::VelocityCurve(spatial, s.timing, s.duration);
-    if (order == 2) cached = planner::AccelerationCurve(spatial, s.timing, s.duration);
+    if (order == 0) cached = TrajectoryCurve(spatial, s.timing, s.duration);
+    if (order == 1) cached = VelocityCurve(spatial, s.timing, s.duration);
+    if (order == 2) cached = AccelerationCurve(spatial, s.timing, s.duration);
   }
   return cached;
 }
 
-Eigen::Matrix3Xd DetourCurve(const planner::Detour& detour, int order, double t_a, double t_b) {
+Eigen::Matrix3Xd DetourCurve(const Detour& detour, int order, double t_a, double t_b) {
   Eigen::Matrix3Xd c = detour.offset;
-  for (int k = 0; k < order; ++k) c = planner::DerivativeBezier(c) / detour.duration;  // d/dt_d = (1/T) d/ds
+  for (int k = 0; k < order; ++k) c = DerivativeBezier(c) / detour.duration;  // d/dt_d = (1/T) d/ds
   return RestrictBezier(c, (t_a - detour.start) / detour.duration, (t_b - detour.start) / detour.duration);
 }
 
-Eigen::Matrix3Xd TrajectoryCurves::Curve(int order, double t_a, double t_b, const planner::Detour* extra) const {
+Eigen::Matrix3Xd TrajectoryCurves::Curve(int order, double t_a, double t_b, const Detour* extra) const {
   const std::size_t index = SegmentAt(0.5 * (t_a + t_b));
   const double T = trajectory_.segments()[index].duration;
   const double start = start_times_[index];
@@ -150,13 +150,13 @@ Eigen::Matrix3Xd TrajectoryCurves::Curve(int order, double t_a, double t_b, cons
       RestrictBezier(SegmentCurve(index, order), std::clamp((t_a - start) / T, 0.0, 1.0),
                      std::clamp((t_b - start) / T, 0.0, 1.0));
   const double mid = 0.5 * (t_a + t_b);
-  const auto add_detour = [&](const planner::Detour& d) {
+  const auto add_detour = [&](const Detour& d) {
     if (d.offset.cols() == 0 || !(d.duration > 0.0) || mid <= d.start || mid >= d.start + d.duration) return;
-    curve = planner::AddBezier(curve, DetourCurve(d, order, t_a, t_b));
+    curve = AddBezier(curve, DetourCurve(d, order, t_a, t_b));
   };
-  for (const planner::Detour& d : trajectory_.detours()) add_detour(d);
+  for (const Detour& d : trajectory_.detours()) add_detour(d);
   if (extra != nullptr) add_detour(*extra);
   return curve;
 }
 
-}  // namespace fleet::vehicle
+}  // namespace fleet::planner
