@@ -22,12 +22,21 @@ vehicles:                # file order = lanes from right to left, looking along 
     limits: {v_d_max: 6.76, a_d_max: 4.28, v_max: 10, a_max: 12}
 road:
   # Point A of the article at (45, 63): the lanes begin at Table I's goals (45, 60..66, 10).
-  centreline: [[45, 63], [165, 63]]
+  centreline: [[45, 63], [185, 63]]
   altitude: 10
   speed: 4
   lateral_spacing: 3
   footprint_width: 6     # a nadir camera's ground footprint across the track at 10 m [m]
   width: 10
+points_of_interest:
+  # UAV 1 leaves its lane to inspect a point 6 m off the road's right edge, then re-converges to
+  # its lane in time with the fleet, which flies on.
+  - {id: 1, vehicle: 1, position: [110, 54, 8], radius: 0.5}
+obstacles:
+  # Comes down onto UAV 2's lane where UAV 2 will be ~10 s into the sweep: the fleet slows.
+  - {id: 1, radius: 0.5, position: [85, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 18.3}
+  # Stands on UAV 3's lane, a little on the fleet's side: UAV 3 replans a detour.
+  - {id: 2, radius: 0.5, position: [150, 65.8, 10]}
 network: {topology: all_to_all, loss: 0.1, delay_ticks: 0, seed: 1}
 avoidance:
   detection_range: 30.0

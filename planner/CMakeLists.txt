@@ -27,6 +27,7 @@ add_library(fleet_planner_solver
   solver/ipopt_transition_nlp.cpp
   solver/route_planner.cpp
   solver/road_planner.cpp
+  solver/inspection_planner.cpp
   solver/plan_check.cpp
   solver/mission_solver.cpp
 )

@@ -14,6 +14,7 @@
 #include "planner/core/trajectory.hpp"
 #include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"
+#include "planner/solver/inspection_planner.hpp"
 #include "planner/solver/road_planner.hpp"
 #include "planner/solver/route_planner.hpp"
 #include "planner/solver/transition_problem.hpp"
@@ -667,6 +668,34 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
 
     if (feasible) {
       result = feasible->plan;
+      // Points of interest: each inspecting vehicle leaves its lane on a certified detour and
+      // re-converges in time; the others fly on (their trajectories are the detour's constraints).
+      for (const mission::PointOfInterestSpec& poi : mission.points_of_interest) {
+        const auto inspector = std::find_if(result.vehicles.begin(), result.vehicles.end(),
+                                            [&](const mission::VehiclePlan& v) { return v.id == poi.vehicle; });
+        std::vector<Trajectory> others;
+        for (const mission::VehiclePlan& v : result.vehicles) {
+          if (v.id != poi.vehicle) others.push_back(v.trajectory());
+        }
+        const mission::VehicleSpec* spec = mission.FindVehicle(poi.vehicle);
+        const InspectionPlan inspection =
+            PlanInspection(inspector->trajectory(), inspector->segments.front().duration, others, poi.position,
+                           poi.radius, spec->limits, mission.E_d, options.margin);
+        if (!inspection.detour) {
+          result.vehicles.clear();
+          return finish(mission::PlanStatus::kInfeasible, "point of interest " + std::to_string(poi.id) + " (vehicle " +
+                                                               std::to_string(poi.vehicle) + "): " + inspection.why);
+        }
+        inspector->detours.push_back(*inspection.detour);
+        std::sort(inspector->detours.begin(), inspector->detours.end(),
+                  [](const Detour& a, const Detour& b) { return a.start < b.start; });
+        progress("point of interest " + std::to_string(poi.id) + ": vehicle " + std::to_string(poi.vehicle) +
+                 " leaves its lane at t_d = " + Num(inspection.detour->start) + " s for " +
+                 Num(inspection.detour->duration) + " s, passes " + Num(inspection.pass_distance) +
+                 " m from it at t_d = " + Num(inspection.closest_time) + " s (lane " + Num(inspection.lane_distance) +
+                 " m away); certified peak " + Num(inspection.peak_speed) + " m/s, " +
+                 Num(inspection.peak_acceleration) + " m/s², " + Num(inspection.min_separation) + " m from the others");
+      }
       const PlanMeasures measures = MeasurePlan(result, mission.deconfliction);
       result.min_separation = std::isfinite(measures.min_separation) ? measures.min_separation : 0.0;
       const std::string cost = time_cost ? "T_d " + Num(result.vehicles.front().segments.front().duration) + " s"
