@@ -626,6 +626,117 @@ def case_fig10(args):
     print(f"fig10 flown twice: states.csv and {replan_files[0]} byte-identical")
 
 
+MISSION_START_S = 1.0   # simulation.start_time: plan time 0 is this simulation time
+
+
+def road_figures(out, footprint_width, lanes):
+    """From the true states (states.csv) and the flown plan (plan.json): per lane-adjacent pair the
+    min footprint overlap (footprint_width − horizontal distance) over the sweep, outside the
+    inspection detours; the min inter-vehicle distance; the max speed — computed here,
+    independently of the recorder's summary."""
+    with open(os.path.join(out, "plan.json")) as f:
+        plan = json.load(f)
+    sweep_start = MISSION_START_S + plan["vehicles"][0]["segments"][0]["duration"]
+    sweep_end = MISSION_START_S + sum(s["duration"] for s in plan["vehicles"][0]["segments"])
+    excused = {v["id"]: [(MISSION_START_S + d["start"], MISSION_START_S + d["start"] + d["duration"])
+                         for d in v.get("detours", [])] for v in plan["vehicles"]}
+    at = {}
+    max_speed = 0.0
+    for r in read_rows(os.path.join(out, "states.csv")):
+        t = round(float(r["t"]), 6)
+        at.setdefault(t, {})[int(r["id"])] = (float(r["px"]), float(r["py"]), float(r["pz"]))
+        max_speed = max(max_speed, (float(r["vx"]) ** 2 + float(r["vy"]) ** 2 + float(r["vz"]) ** 2) ** 0.5)
+    overlap = {}
+    min_distance = float("inf")
+    for t, p in at.items():
+        ids = sorted(p)
+        for a in range(len(ids)):
+            for b in range(a + 1, len(ids)):
+                d = sum((p[ids[a]][k] - p[ids[b]][k]) ** 2 for k in range(3)) ** 0.5
+                min_distance = min(min_distance, d)
+        if not (sweep_start <= t <= sweep_end):
+            continue
+        for a, b in zip(lanes, lanes[1:]):
+            if any(s0 <= t <= s1 for v in (a, b) for (s0, s1) in excused.get(v, [])):
+                continue
+            horizontal = ((p[a][0] - p[b][0]) ** 2 + (p[a][1] - p[b][1]) ** 2) ** 0.5
+            overlap[(a, b)] = min(overlap.get((a, b), float("inf")), footprint_width - horizontal)
+    return {"overlap": overlap, "min_distance": min_distance, "max_speed": max_speed,
+            "sweep": (sweep_start, sweep_end), "plan": plan}
+
+
+def obstacle_clearance(out, vehicle, obstacle):
+    """The smallest clearance of one vehicle to one obstacle's surface, from the true states."""
+    where = {}
+    for r in read_rows(os.path.join(out, "obstacles.csv")):
+        if int(r["id"]) == obstacle:
+            where[round(float(r["t"]), 6)] = (float(r["px"]), float(r["py"]), float(r["pz"]), float(r["radius"]))
+    best = float("inf")
+    for r in read_rows(os.path.join(out, "states.csv")):
+        o = where.get(round(float(r["t"]), 6))
+        if o is None or int(r["id"]) != vehicle:
+            continue
+        d = ((float(r["px"]) - o[0]) ** 2 + (float(r["py"]) - o[1]) ** 2 + (float(r["pz"]) - o[2]) ** 2) ** 0.5
+        best = min(best, d - o[3])
+    return best
+
+
+def check_road_verdicts(summary, figures, required=1.0, v_max=10.0, a_max=12.0):
+    """The issue's figures for a road search, each from the true states."""
+    print(f"min inter-vehicle distance {figures['min_distance']:.3f} m, max speed {figures['max_speed']:.2f} m/s, "
+          f"max acceleration {summary['max_acceleration']:.2f} m/s2, final coordination error "
+          f"{summary['final_coordination_error']}, footprint overlap (min per pair) "
+          f"{ {k: round(v, 3) for k, v in figures['overlap'].items()} }")
+    check(figures["min_distance"] >= required, f"vehicles came {figures['min_distance']:.3f} m close (< E = {required})")
+    check(figures["max_speed"] <= v_max, f"max speed {figures['max_speed']:.2f} m/s > v_max {v_max}")
+    check(summary["max_acceleration"] <= a_max, f"max acceleration {summary['max_acceleration']} > a_max {a_max}")
+    check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT, "final coordination error too large")
+    check(figures["overlap"] and all(v > 0.0 for v in figures["overlap"].values()),
+          f"the footprints did not overlap along the whole sweep: {figures['overlap']}")
+    check(summary["verdicts"].get("footprint_overlap_ok") is True, "the summary's footprint verdict is not true")
+    check(summary["verdicts"]["mission_ok"], "mission_ok is false")
+
+
+def case_road_search(args):
+    """The default mission: the road search end to end (transition, sweep, a moving obstacle for
+    UAV 2, a static one for UAV 3, a point of interest for UAV 1, 10 % loss), against its control
+    with avoidance off (where both collide)."""
+    mission = os.path.join(args.root, "config", "road_search.yaml")
+    out, summary = fly(args, mission, "road_search")
+    figures = road_figures(out, footprint_width=6.0, lanes=[1, 2, 3])
+    check_road_verdicts(summary, figures)
+    control_out, _ = fly_avoidance_control(args, mission, "road_search")
+    for vehicle, obstacle in ((2, 1), (3, 2)):
+        flown, control = obstacle_clearance(out, vehicle, obstacle), obstacle_clearance(control_out, vehicle, obstacle)
+        print(f"UAV {vehicle} to obstacle {obstacle}: {flown:.3f} m with avoidance, {control:.3f} m without")
+        check(control < 1.0, f"control: UAV {vehicle} kept {control:.3f} m from obstacle {obstacle}: no collision course")
+        check(flown > 1.0, f"UAV {vehicle}: clearance {flown:.3f} m to obstacle {obstacle}, not more than d_safe")
+    started = events(out, "avoidance_started")
+    check(any("speed_adjustment asked by vehicle 2" in e["detail"] for e in started), "UAV 2 did not adjust the speed")
+    check([e["source"] for e in events(out, "replan")] == ["vehicle3"], "expected one replan, by UAV 3")
+    # The point of interest: UAV 1 went there (the others and its own lane are 6 m away) and the
+    # fleet still arrived together.
+    poi = (110.0, 54.0, 8.0)
+    nearest = {}
+    for r in read_rows(os.path.join(out, "states.csv")):
+        d = sum((float(r[k]) - poi[i]) ** 2 for i, k in enumerate(("px", "py", "pz"))) ** 0.5
+        nearest[int(r["id"])] = min(nearest.get(int(r["id"]), float("inf")), d)
+    print("closest approach to the point of interest:", {k: round(v, 2) for k, v in nearest.items()})
+    check(nearest[1] < 0.5 + PATH_ERROR_LIMIT_M, f"UAV 1 passed {nearest[1]:.2f} m from the point of interest")
+    check(min(nearest[2], nearest[3]) > 5.0, "another vehicle went to the point of interest")
+    check(summary["arrival_spread"] is not None and summary["arrival_spread"] < ARRIVAL_SPREAD_LIMIT_S,
+          f"arrival spread {summary['arrival_spread']} s after the inspection")
+
+
+def case_road_l5(args):
+    """A road the article never flew: an L-shaped road with a 90-degree turn and five vehicles."""
+    out, summary = fly(args, os.path.join(args.root, "config", "road_search_l5.yaml"), "road_l5")
+    figures = road_figures(out, footprint_width=6.0, lanes=[1, 2, 3, 4, 5])
+    check_road_verdicts(summary, figures)
+    turns = [s for s in figures["plan"]["vehicles"][0]["segments"]]
+    print(f"sweep {figures['sweep'][0]:.2f}-{figures['sweep'][1]:.2f} s, {len(turns)} segments per vehicle")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
@@ -668,6 +779,10 @@ def main():
         case_fig9_loss(args)
     elif args.case == "fig10_hold":
         case_fig10_hold(args)
+    elif args.case == "road_search":
+        case_road_search(args)
+    elif args.case == "road_l5":
+        case_road_l5(args)
     elif args.case == "inject_faults":
         case_inject_faults(args)
     elif args.case == "infeasible":
