@@ -626,20 +626,22 @@ def case_fig10(args):
     print(f"fig10 flown twice: states.csv and {replan_files[0]} byte-identical")
 
 
-MISSION_START_S = 1.0   # simulation.start_time: plan time 0 is this simulation time
-
-
 def road_figures(out, footprint_width, lanes):
-    """From the true states (states.csv) and the flown plan (plan.json): per lane-adjacent pair the
-    min footprint overlap (footprint_width − horizontal distance) over the sweep, outside the
-    inspection detours; the min inter-vehicle distance; the max speed — computed here,
+    """From the true states (states.csv), each vehicle's virtual time (guidance.csv) and the flown
+    plan (plan.json): per lane-adjacent pair the min footprint overlap (footprint_width − horizontal
+    distance) over the sweep (both vehicles' gamma past the transition), outside the inspection
+    detours (gamma inside a detour's window: a speed adjustment shifts plan time against
+    simulation time); the min inter-vehicle distance; the max speed — computed here,
     independently of the recorder's summary."""
     with open(os.path.join(out, "plan.json")) as f:
         plan = json.load(f)
-    sweep_start = MISSION_START_S + plan["vehicles"][0]["segments"][0]["duration"]
-    sweep_end = MISSION_START_S + sum(s["duration"] for s in plan["vehicles"][0]["segments"])
-    excused = {v["id"]: [(MISSION_START_S + d["start"], MISSION_START_S + d["start"] + d["duration"])
-                         for d in v.get("detours", [])] for v in plan["vehicles"]}
+    sweep_start = plan["vehicles"][0]["segments"][0]["duration"]
+    sweep_end = sum(s["duration"] for s in plan["vehicles"][0]["segments"])
+    detours = {v["id"]: [(d["start"], d["start"] + d["duration"]) for d in v.get("detours", [])]
+               for v in plan["vehicles"]}
+    gamma = {}
+    for r in read_rows(os.path.join(out, "guidance.csv")):
+        gamma[(round(float(r["t"]), 6), int(r["id"]))] = float(r["gamma"])
     at = {}
     max_speed = 0.0
     for r in read_rows(os.path.join(out, "states.csv")):
@@ -647,6 +649,7 @@ def road_figures(out, footprint_width, lanes):
         at.setdefault(t, {})[int(r["id"])] = (float(r["px"]), float(r["py"]), float(r["pz"]))
         max_speed = max(max_speed, (float(r["vx"]) ** 2 + float(r["vy"]) ** 2 + float(r["vz"]) ** 2) ** 0.5)
     overlap = {}
+    counted = 0
     min_distance = float("inf")
     for t, p in at.items():
         ids = sorted(p)
@@ -654,13 +657,16 @@ def road_figures(out, footprint_width, lanes):
             for b in range(a + 1, len(ids)):
                 d = sum((p[ids[a]][k] - p[ids[b]][k]) ** 2 for k in range(3)) ** 0.5
                 min_distance = min(min_distance, d)
-        if not (sweep_start <= t <= sweep_end):
-            continue
         for a, b in zip(lanes, lanes[1:]):
-            if any(s0 <= t <= s1 for v in (a, b) for (s0, s1) in excused.get(v, [])):
+            g = [gamma.get((t, v)) for v in (a, b)]
+            if None in g or not all(sweep_start <= x <= sweep_end for x in g):
+                continue
+            if any(s0 <= x <= s1 for v, x in zip((a, b), g) for (s0, s1) in detours.get(v, [])):
                 continue
             horizontal = ((p[a][0] - p[b][0]) ** 2 + (p[a][1] - p[b][1]) ** 2) ** 0.5
             overlap[(a, b)] = min(overlap.get((a, b), float("inf")), footprint_width - horizontal)
+            counted += 1
+    check(counted > 0, "no sweep time was counted for the footprint overlap")
     return {"overlap": overlap, "min_distance": min_distance, "max_speed": max_speed,
             "sweep": (sweep_start, sweep_end), "plan": plan}
 
