@@ -12,3 +12,4 @@ fleet_unit_test(solver_generic_flight_test SOURCES solver_generic_flight_test.cp
 fleet_unit_test(solver_mission_test SOURCES solver_mission_test.cpp LIBS fleet_planner_solver)
 target_compile_definitions(solver_mission_test PRIVATE FLEET_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 fleet_unit_test(solver_road_planner_test SOURCES solver_road_planner_test.cpp LIBS fleet_planner_solver)
+fleet_unit_test(solver_inspection_planner_test SOURCES solver_inspection_planner_test.cpp LIBS fleet_planner_solver)
