@@ -9,14 +9,12 @@
 #include "planner/core/bezier.hpp"
 #include "planner/core/min_distance.hpp"
 #include "planner/core/timing_law.hpp"
-#include "planner/core/trajectory_curves.hpp"
-#include "planner/solver/transition_problem.hpp"
+#include "planner/solver/plan_check.hpp"
 
 namespace fleet::planner {
 
 namespace {
 
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kDegree = 10;  // the bump's degree: 5 equal interior control points
 constexpr double kWindows[] = {4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 18.0, 22.0, 27.0};  // W [s]
 constexpr double kDistanceTolerance = 1e-4;  // [m]
@@ -34,46 +32,6 @@ double Bump(double s) {
   return sum;
 }
 
-struct Peaks {
-  double speed = 0.0;
-  double acceleration = 0.0;
-  double separation = kInfinity;
-};
-
-// Certified peaks of `trajectory` on [t_a, t_b] and its separation from `others` there.
-Peaks Certify(const Trajectory& trajectory, const std::vector<Trajectory>& others, double t_a, double t_b,
-              const Limits& limits) {
-  Peaks peaks;
-  const TrajectoryCurves own(trajectory);
-  std::vector<double> cuts;
-  own.Breakpoints(t_a, t_b, nullptr, cuts);
-  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
-    const Eigen::Matrix3Xd v = own.Curve(1, cuts[k], cuts[k + 1]);
-    const Eigen::Matrix3Xd a = own.Curve(2, cuts[k], cuts[k + 1]);
-    const double v2 = CertifiedMax(DotBezier(v, v), limits.v_d_max * limits.v_d_max, 1e-6).upper;
-    const double a2 = CertifiedMax(DotBezier(a, a), limits.a_d_max * limits.a_d_max, 1e-6).upper;
-    peaks.speed = std::max(peaks.speed, std::sqrt(std::max(0.0, v2)));
-    peaks.acceleration = std::max(peaks.acceleration, std::sqrt(std::max(0.0, a2)));
-  }
-  for (const Trajectory& other : others) {
-    const TrajectoryCurves theirs(other);
-    std::vector<double> mine;
-    std::vector<double> their_cuts;
-    own.Breakpoints(t_a, t_b, nullptr, mine);
-    theirs.Breakpoints(t_a, t_b, nullptr, their_cuts);
-    mine.insert(mine.end(), their_cuts.begin(), their_cuts.end());
-    std::sort(mine.begin(), mine.end());
-    mine.erase(std::unique(mine.begin(), mine.end(), [](double x, double y) { return y - x < 1e-12; }), mine.end());
-    for (std::size_t k = 0; k + 1 < mine.size(); ++k) {
-      const Eigen::Matrix3Xd relative =
-          SubtractBezier(own.Curve(0, mine[k], mine[k + 1]), theirs.Curve(0, mine[k], mine[k + 1]));
-      peaks.separation = std::min(
-          peaks.separation, MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), kDistanceTolerance).distance_lower);
-    }
-  }
-  return peaks;
-}
-
 }  // namespace
 
 InspectionPlan PlanInspection(const Trajectory& own, double sweep_start, const std::vector<Trajectory>& others,
@@ -86,7 +44,7 @@ InspectionPlan PlanInspection(const Trajectory& own, double sweep_start, const s
   }
   // t*: the certified closest approach of the lane (from the sweep's start on) to the point.
   double start = 0.0;
-  plan.lane_distance = kInfinity;
+  plan.lane_distance = std::numeric_limits<double>::infinity();
   for (const Segment& segment : own.segments()) {
     const double end = start + segment.duration;
     if (end > sweep_start + 1e-9) {
@@ -123,20 +81,20 @@ InspectionPlan PlanInspection(const Trajectory& own, double sweep_start, const s
       last = "window " + Num(window) + " s: " + *why;
       continue;
     }
-    const Peaks peaks = Certify(flown, others, begin, begin + window, limits);
+    const WindowFigures peaks = CertifyWindow(flown, others, begin, begin + window, kDistanceTolerance);
     const double pass = (flown.Evaluate(t_star).p_W - point).norm();
-    if (peaks.speed <= (1.0 - margin) * limits.v_d_max && peaks.acceleration <= (1.0 - margin) * limits.a_d_max &&
-        peaks.separation >= (1.0 + margin) * E_d && pass <= radius) {
+    if (peaks.max_speed <= (1.0 - margin) * limits.v_d_max && peaks.max_acceleration <= (1.0 - margin) * limits.a_d_max &&
+        peaks.min_separation >= (1.0 + margin) * E_d && pass <= radius) {
       plan.detour = detour;
       plan.pass_distance = pass;
-      plan.peak_speed = peaks.speed;
-      plan.peak_acceleration = peaks.acceleration;
-      plan.min_separation = peaks.separation;
+      plan.peak_speed = peaks.max_speed;
+      plan.peak_acceleration = peaks.max_acceleration;
+      plan.min_separation = peaks.min_separation;
       return plan;
     }
-    last = "window " + Num(window) + " s: peak speed " + Num(peaks.speed) + " m/s (v_d_max " + Num(limits.v_d_max) +
-           "), acceleration " + Num(peaks.acceleration) + " m/s² (a_d_max " + Num(limits.a_d_max) +
-           "), separation " + Num(peaks.separation) + " m (E_d " + Num(E_d) + ")";
+    last = "window " + Num(window) + " s: peak speed " + Num(peaks.max_speed) + " m/s (v_d_max " + Num(limits.v_d_max) +
+           "), acceleration " + Num(peaks.max_acceleration) + " m/s² (a_d_max " + Num(limits.a_d_max) +
+           "), separation " + Num(peaks.min_separation) + " m (E_d " + Num(E_d) + ")";
   }
   plan.why = "point " + Num(reach.norm()) + " m off the lane at t = " + Num(t_star) + " s: no detour; last " + last;
   return plan;

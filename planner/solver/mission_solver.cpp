@@ -696,6 +696,13 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
                  " m away); certified peak " + Num(inspection.peak_speed) + " m/s, " +
                  Num(inspection.peak_acceleration) + " m/s², " + Num(inspection.min_separation) + " m from the others");
       }
+      if (!mission.points_of_interest.empty()) {
+        const std::vector<std::string> violations = CheckPlanConstraints(result, mission);
+        if (!violations.empty()) {
+          result.vehicles.clear();
+          return finish(mission::PlanStatus::kInfeasible, "with the inspection detours the re-check fails: " + violations.front());
+        }
+      }
       const PlanMeasures measures = MeasurePlan(result, mission.deconfliction);
       result.min_separation = std::isfinite(measures.min_separation) ? measures.min_separation : 0.0;
       const std::string cost = time_cost ? "T_d " + Num(result.vehicles.front().segments.front().duration) + " s"

@@ -9,6 +9,7 @@
 #include "planner/core/min_distance.hpp"
 #include "planner/core/timing_law.hpp"
 #include "planner/core/trajectory.hpp"
+#include "planner/core/trajectory_curves.hpp"
 #include "planner/solver/transition_problem.hpp"
 
 namespace fleet::planner {
@@ -161,6 +162,37 @@ PlanMeasures MeasurePlan(const mission::FleetPlan& plan, mission::Deconfliction 
   return m;
 }
 
+WindowFigures CertifyWindow(const Trajectory& trajectory, const std::vector<Trajectory>& others, double t_a,
+                            double t_b, double tolerance) {
+  WindowFigures figures;
+  const TrajectoryCurves own(trajectory);
+  std::vector<double> cuts;
+  own.Breakpoints(t_a, t_b, nullptr, cuts);
+  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    const Eigen::Matrix3Xd v = own.Curve(1, cuts[k], cuts[k + 1]);
+    const Eigen::Matrix3Xd a = own.Curve(2, cuts[k], cuts[k + 1]);
+    figures.max_speed = std::max(figures.max_speed, std::sqrt(std::max(0.0, MaxBernstein(DotBezier(v, v), tolerance).upper)));
+    figures.max_acceleration =
+        std::max(figures.max_acceleration, std::sqrt(std::max(0.0, MaxBernstein(DotBezier(a, a), tolerance).upper)));
+  }
+  for (const Trajectory& other : others) {
+    const TrajectoryCurves theirs(other);
+    std::vector<double> their_cuts;
+    std::vector<double> merged = cuts;
+    theirs.Breakpoints(t_a, t_b, nullptr, their_cuts);
+    merged.insert(merged.end(), their_cuts.begin(), their_cuts.end());
+    std::sort(merged.begin(), merged.end());
+    merged.erase(std::unique(merged.begin(), merged.end(), [](double x, double y) { return y - x < 1e-12; }), merged.end());
+    for (std::size_t k = 0; k + 1 < merged.size(); ++k) {
+      const Eigen::Matrix3Xd relative =
+          SubtractBezier(own.Curve(0, merged[k], merged[k + 1]), theirs.Curve(0, merged[k], merged[k + 1]));
+      figures.min_separation = std::min(
+          figures.min_separation, MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), tolerance).distance_lower);
+    }
+  }
+  return figures;
+}
+
 std::vector<std::string> CheckPlanConstraints(const mission::FleetPlan& plan, const mission::Mission& mission) {
   std::vector<std::string> problems = mission::CheckPlanAgainstMission(plan, mission);
   struct Usable {
@@ -235,6 +267,35 @@ std::vector<std::string> CheckPlanConstraints(const mission::FleetPlan& plan, co
 
   // Deconfliction (Eq. 12 or spatial), certified lower bounds.
   const double tolerance = kCheckRelativeTolerance * std::max(1.0, mission.E_d);
+  // Detours (points of interest) over their windows: the segments' bounds above do not see them.
+  for (const Usable& u : usable) {
+    if (u.plan->detours.empty()) continue;
+    const std::string name = "vehicle " + std::to_string(u.spec->id);
+    const Trajectory own = u.plan->trajectory();
+    if (const auto why = own.Check()) {
+      problems.push_back(name + ": " + *why);
+      continue;
+    }
+    std::vector<Trajectory> others;
+    for (const Usable& o : usable) {
+      if (o.plan != u.plan) others.push_back(o.plan->trajectory());
+    }
+    for (const Detour& d : u.plan->detours) {
+      const WindowFigures f = CertifyWindow(own, others, d.start, d.start + d.duration, 1e-6);
+      const std::string where = name + " detour at t_d = " + Num(d.start) + " s";
+      if (!(f.max_speed <= u.spec->limits.v_d_max)) {
+        problems.push_back(where + ": max speed " + Num(f.max_speed) + " m/s > v_d_max " + Num(u.spec->limits.v_d_max) + " m/s");
+      }
+      if (!(f.max_acceleration <= u.spec->limits.a_d_max)) {
+        problems.push_back(where + ": max acceleration " + Num(f.max_acceleration) + " m/s^2 > a_d_max " +
+                           Num(u.spec->limits.a_d_max) + " m/s^2");
+      }
+      if (!(f.min_separation >= mission.E_d)) {
+        problems.push_back(where + ": separation from the others " + Num(f.min_separation) + " m < E_d " +
+                           Num(mission.E_d) + " m");
+      }
+    }
+  }
   for (std::size_t a = 0; a < usable.size(); ++a) {
     for (std::size_t b = a + 1; b < usable.size(); ++b) {
       double t = 0.0;

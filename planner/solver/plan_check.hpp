@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "planner/mission/mission.hpp"
+#include "planner/core/trajectory.hpp"
 #include "planner/mission/plan_file.hpp"
 
 namespace fleet::planner {
@@ -43,13 +44,26 @@ double CertifiedSeparation(const std::vector<Segment>& a, const std::vector<Segm
                            mission::Deconfliction deconfliction, double tolerance,
                            double* at_time = nullptr);
 
+/// Certified figures of a trajectory (detours included) over [t_a, t_b] of trajectory time, on its
+/// exact Bézier pieces (TrajectoryCurves): upper bounds of the speed and the acceleration, and the
+/// lower bound of its separation from each of `others` at equal times (temporal, Eq. 12).
+struct WindowFigures {
+  double max_speed = 0.0;          ///< [m/s]
+  double max_acceleration = 0.0;   ///< [m/s²]
+  double min_separation = std::numeric_limits<double>::infinity();  ///< [m]
+};
+WindowFigures CertifyWindow(const Trajectory& trajectory, const std::vector<Trajectory>& others, double t_a,
+                            double t_b, double tolerance);
+
 /// Every constraint of the plan that does not hold, each with its numbers (empty: the plan
 /// satisfies the mission). Checks CheckPlanAgainstMission (ids, Trajectory::Check: θ_k ≥ 0 and
 /// ζ(1) = 1, equal durations, positions at start, goal and route end), then per vehicle the
 /// boundary speeds and (where the course is given) directions of Eq. (7), C¹ joins between
 /// segments, the upper bounds of v ≤ v_d_max and a² ≤ a_d_max² (Eqs. 9–11, every segment) and per
 /// pair the lower bound of the separation ≥ E_d (Eq. 12 or spatial, per mission.deconfliction),
-/// e.g. "vehicles 1-2: separation 1.2 m < E_d 2 m (at t_d = 3.5 s)".
+/// e.g. "vehicles 1-2: separation 1.2 m < E_d 2 m (at t_d = 3.5 s)". A vehicle's detours (an
+/// inspection of a point of interest) are checked over their windows with CertifyWindow: speed,
+/// acceleration and the separation from every other vehicle (at equal times).
 std::vector<std::string> CheckPlanConstraints(const mission::FleetPlan& plan,
                                               const mission::Mission& mission);
 

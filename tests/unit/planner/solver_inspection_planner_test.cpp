@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/solver/mission_solver.hpp"
+#include "planner/solver/plan_check.hpp"
 #include "planner/solver/road_planner.hpp"
 
 namespace fleet::planner {
@@ -80,6 +82,30 @@ TEST(Inspection, APointTooFarForTheLimitsIsRefused) {
       PlanInspection(f.lanes[0], 0.0, {f.lanes[1], f.lanes[2]}, Eigen::Vector3d(60, -80, 10), 0.5, f.limits, 2.0);
   ASSERT_FALSE(plan.detour);
   EXPECT_NE(plan.why.find("no detour"), std::string::npos) << plan.why;
+}
+
+// The whole mission: the planner adds the inspection to the plan, and the exact re-check covers
+// the detour's window (a detour pushed into the neighbour's lane is caught, with its numbers).
+TEST(Inspection, TheSolverPlansItAndTheReCheckCoversTheDetour) {
+  const mission::Mission m = mission::ParseMission(
+      "mission: {separation: {planning: 2.0, required: 1.0}}\n"
+      "vehicles:\n"
+      "  - {id: 1, start: {position: [0, 0, 1]}}\n"
+      "  - {id: 2, start: {position: [4, 0, 1]}}\n"
+      "road: {centreline: [[30, 10], [110, 10]], altitude: 10, speed: 4, lateral_spacing: 3}\n"
+      "points_of_interest: [{id: 1, vehicle: 1, position: [70, 2, 9], radius: 0.5}]\n",
+      "poi.yaml");
+  mission::FleetPlan plan = SolveMission(m);
+  ASSERT_EQ(plan.status, mission::PlanStatus::kOptimal) << plan.message;
+  ASSERT_EQ(plan.vehicles[0].detours.size(), 1u);
+  EXPECT_TRUE(plan.vehicles[1].detours.empty());
+  EXPECT_TRUE(CheckPlanConstraints(plan, m).empty());
+  // Point the same bump at the neighbour's lane instead (3 m to the left): the check says so.
+  plan.vehicles[0].detours[0].offset *= -1.0;
+  const std::vector<std::string> problems = CheckPlanConstraints(plan, m);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems.front().find("vehicle 1 detour at t_d = "), std::string::npos) << problems.front();
+  EXPECT_NE(problems.front().find("separation from the others"), std::string::npos) << problems.front();
 }
 
 }  // namespace
