@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|starts|latency|discovery|planner|min_distance|avoidance|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|starts|latency|discovery|planner|min_distance|avoidance|road|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -41,4 +41,20 @@ if [[ "$what" == all || "$what" == avoidance ]]; then
     --log-level warn
   FLEET_FIG10_MISSION=config/fig10_static_obstacle.yaml FLEET_FIG10_PLAN="$out/plan.json" \
     build/bench/collision_avoidance_bench --benchmark_min_time=0.2
+fi
+if [[ "$what" == all || "$what" == road ]]; then
+  echo "== road search: planner solve time, and the whole run's wall time (launch to summary, no plots)"
+  out="$(mktemp -d)"
+  for mission in road_search road_search_l5; do
+    for k in 1 2 3; do
+      solve="$(build/bin/fleet_planner --mission "config/$mission.yaml" --export "$out/plan.json" --no-publish 2>&1 |
+               sed -n 's/.*solve: status \([a-z]*\) in \([0-9.]*\) s.*/\1 in \2 s/p')"
+      start="$(date +%s%N)"
+      rc=0
+      scripts/run_mission.sh "config/$mission.yaml" --out "$out/$mission" --no-plot --domain 205 >/dev/null 2>&1 || rc=$?
+      wall_ms=$(( ($(date +%s%N) - start) / 1000000 ))
+      printf '  %-15s run %d: planner %s; run %d.%03d s wall (exit %d)\n' "$mission" "$k" "$solve" \
+        $((wall_ms / 1000)) $((wall_ms % 1000)) "$rc"
+    done
+  done
 fi
