@@ -182,7 +182,7 @@ void RecorderNode::Drain() {
       // A vehicle's detour: the trajectory it flies from now; the figures follow it.
       flown_[plan.id] = std::move(flown);
       WriteReplan(plan);
-      summary_.SetTrajectory(plan.id, std::move(plan.trajectory));
+      summary_.SetTrajectory(plan.id, std::move(plan.trajectory), RunSummary::PlanOrigin::kReplan);
       continue;
     }
     // Keep the newest plan per vehicle (TRANSIENT_LOCAL may deliver an older one late).

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include <Eigen/Eigenvalues>
@@ -167,7 +168,212 @@ double RowPeriod(const mission::SimulationSpec& simulation) {
 
 std::uint64_t TruthKey(std::uint64_t tick, std::uint16_t id) { return (tick << 16) | id; }
 
+/// A closed interval of simulation time [s].
+struct Window {
+  double from = 0.0, to = 0.0;
+  bool Contains(double t) const { return t >= from - kTimeSlack && t <= to + kTimeSlack; }
+  // Row times come from the tick count times dt_ctrl: a row at a window's end belongs to it.
+  static constexpr double kTimeSlack = 1e-9;
+};
+
+/// The length of the union of `windows` inside `within` [s].
+double CoveredLength(std::vector<Window> windows, const Window& within) {
+  for (Window& w : windows) {
+    w.from = std::max(w.from, within.from);
+    w.to = std::min(w.to, within.to);
+  }
+  windows.erase(std::remove_if(windows.begin(), windows.end(), [](const Window& w) { return !(w.to > w.from); }),
+                windows.end());
+  std::sort(windows.begin(), windows.end(), [](const Window& a, const Window& b) { return a.from < b.from; });
+  double length = 0.0, end = -kInfinity;
+  for (const Window& w : windows) {
+    if (w.to <= end) continue;
+    length += w.to - std::max(w.from, end);
+    end = w.to;
+  }
+  return length;
+}
+
+/// The road search's figures (RunSummary::ToJson): footprint overlap of lane-adjacent pairs and
+/// the along-road station spread, over the sweep, from the TRUE horizontal positions.
+struct RoadFigures {
+  nlohmann::json footprint_overlap = nullptr;
+  nlohmann::json station_spread = nullptr;
+  nlohmann::json verdict = nullptr;  // footprint_overlap_ok
+};
+
+RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vector<const TruthRow*>& rows,
+                               const std::map<std::uint16_t, planner::Trajectory>& trajectories,
+                               const std::map<std::uint16_t, std::vector<planner::Detour>>& planned_detours,
+                               const std::map<std::uint16_t, double>& lost) {
+  RoadFigures out;
+  if (!mission.road || mission.vehicles.size() < 2) return out;
+  const mission::RoadSpec& road = *mission.road;
+  const double start = mission.simulation.start_time;
+  const std::size_t n = mission.vehicles.size();
+
+  // Per vehicle (file order): its sweep (the end of its transition, the first segment, to the
+  // plan's end) and its excused windows (the planner's detours), in simulation time.
+  std::vector<std::optional<Window>> sweep(n);
+  std::vector<std::vector<Window>> excused(n);
+  std::vector<double> lost_at(n, kInfinity);
+  std::unordered_map<std::uint16_t, std::size_t> index_of;
+  Window fleet{-kInfinity, kInfinity};
+  bool fleet_has_sweep = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint16_t id = mission.vehicles[k].id;
+    index_of.emplace(id, k);
+    if (const auto it = lost.find(id); it != lost.end()) lost_at[k] = it->second;
+    // A plan of one segment is a transition only: it has no sweep.
+    if (const auto it = trajectories.find(id); it != trajectories.end() && it->second.segments().size() >= 2) {
+      sweep[k] = Window{start + it->second.segments().front().duration, start + it->second.duration()};
+      fleet.from = std::max(fleet.from, sweep[k]->from);
+      fleet.to = std::min(fleet.to, sweep[k]->to);
+      fleet_has_sweep = true;
+    }
+    if (const auto it = planned_detours.find(id); it != planned_detours.end()) {
+      for (const planner::Detour& d : it->second) excused[k].push_back({start + d.start, start + d.start + d.duration});
+    }
+  }
+  const auto is_excused = [&](std::size_t k, double t) {
+    return std::any_of(excused[k].begin(), excused[k].end(), [&](const Window& w) { return w.Contains(t); });
+  };
+
+  struct Pair {
+    std::optional<Window> sweep;
+    double min = kInfinity, min_t = 0.0, sum = 0.0;
+    int ticks = 0, positive = 0;
+  };
+  std::vector<Pair> pairs(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    if (sweep[k] && sweep[k + 1]) {
+      const Window both{std::max(sweep[k]->from, sweep[k + 1]->from), std::min(sweep[k]->to, sweep[k + 1]->to)};
+      if (both.to > both.from) pairs[k].sweep = both;
+    }
+  }
+  double max_spread = -kInfinity, max_spread_t = 0.0;
+  int spread_ticks = 0;
+  std::vector<const TruthRow*> at_tick(n);
+  for (std::size_t i = 0; i < rows.size();) {
+    std::size_t j = i;
+    std::fill(at_tick.begin(), at_tick.end(), nullptr);
+    for (; j < rows.size() && rows[j]->tick == rows[i]->tick; ++j) {
+      const TruthRow* r = rows[j];
+      const auto it = index_of.find(r->id);
+      // Only a vehicle that sweeps counts: flying (alive, before its loss), not excused.
+      if (it == index_of.end() || !r->alive || !(r->t < lost_at[it->second]) || is_excused(it->second, r->t)) continue;
+      at_tick[it->second] = r;
+    }
+    const double t = rows[i]->t;
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      Pair& pair = pairs[k];
+      const TruthRow* a = at_tick[k];
+      const TruthRow* b = at_tick[k + 1];
+      if (!pair.sweep || !pair.sweep->Contains(t) || a == nullptr || b == nullptr) continue;
+      const double overlap = road.footprint_width - (a->p_W.head<2>() - b->p_W.head<2>()).norm();
+      if (overlap < pair.min) {
+        pair.min = overlap;
+        pair.min_t = t;
+      }
+      pair.sum += overlap;
+      ++pair.ticks;
+      if (overlap > 0.0) ++pair.positive;
+    }
+    if (fleet_has_sweep && fleet.to > fleet.from && fleet.Contains(t)) {
+      double lo = kInfinity, hi = -kInfinity;
+      int counted = 0;
+      for (const TruthRow* r : at_tick) {
+        if (r == nullptr) continue;
+        const double station = RoadStation(road, r->p_W.head<2>());
+        lo = std::min(lo, station);
+        hi = std::max(hi, station);
+        ++counted;
+      }
+      if (counted >= 2) {
+        ++spread_ticks;
+        if (hi - lo > max_spread) {
+          max_spread = hi - lo;
+          max_spread_t = t;
+        }
+      }
+    }
+    i = j;
+  }
+
+  nlohmann::json pair_list = nlohmann::json::array();
+  double overall = kInfinity, overall_t = 0.0;
+  std::pair<std::uint16_t, std::uint16_t> overall_pair{0, 0};
+  int ticks = 0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const Pair& pair = pairs[k];
+    const std::uint16_t a = mission.vehicles[k].id, b = mission.vehicles[k + 1].id;
+    nlohmann::json windows = nlohmann::json::array();
+    std::vector<Window> both;
+    for (const std::size_t v : {k, k + 1}) {
+      for (const Window& w : excused[v]) {
+        windows.push_back({{"vehicle", mission.vehicles[v].id}, {"from", w.from}, {"to", w.to}});
+        both.push_back(w);
+      }
+    }
+    const bool measured = pair.ticks > 0;
+    pair_list.push_back(
+        {{"pair", {a, b}},
+         {"sweep", pair.sweep ? nlohmann::json{{"from", pair.sweep->from}, {"to", pair.sweep->to}} : nlohmann::json(nullptr)},
+         {"min", NumberOrNull(pair.min)},
+         {"t", measured ? nlohmann::json(pair.min_t) : nlohmann::json(nullptr)},
+         {"mean", measured ? nlohmann::json(pair.sum / pair.ticks) : nlohmann::json(nullptr)},
+         {"fraction_positive", measured ? nlohmann::json(static_cast<double>(pair.positive) / pair.ticks)
+                                        : nlohmann::json(nullptr)},
+         {"ticks_used", pair.ticks},
+         {"excused_s", pair.sweep ? CoveredLength(both, *pair.sweep) : 0.0},
+         {"excused_windows", windows}});
+    ticks += pair.ticks;
+    if (pair.min < overall) {
+      overall = pair.min;
+      overall_t = pair.min_t;
+      overall_pair = {a, b};
+    }
+  }
+  const bool measured = ticks > 0;
+  out.footprint_overlap = {
+      {"footprint_width", road.footprint_width},
+      {"lateral_spacing", road.lateral_spacing},
+      {"sweep_window", fleet_has_sweep ? nlohmann::json{{"from", fleet.from}, {"to", fleet.to}} : nlohmann::json(nullptr)},
+      {"min", NumberOrNull(overall)},
+      {"min_at", measured ? nlohmann::json{{"t", overall_t}, {"pair", {overall_pair.first, overall_pair.second}}}
+                          : nlohmann::json(nullptr)},
+      {"ticks_used", ticks},
+      {"pairs", pair_list}};
+  out.station_spread = {{"max", NumberOrNull(max_spread)},
+                        {"t", spread_ticks > 0 ? nlohmann::json(max_spread_t) : nlohmann::json(nullptr)},
+                        {"ticks_used", spread_ticks}};
+  // No counted tick: the sweep was not flown (or not recorded), so its coverage is not shown.
+  out.verdict = measured && overall > 0.0;
+  return out;
+}
+
 }  // namespace
+
+double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p) {
+  const auto& c = road.centreline;
+  if (c.size() < 2) return 0.0;
+  const std::size_t legs = c.size() - 1;
+  double best = kInfinity, station = 0.0, along = 0.0;
+  for (std::size_t k = 0; k < legs; ++k) {
+    const Eigen::Vector2d d = c[k + 1] - c[k];
+    const double length = d.norm();
+    double u = (p - c[k]).dot(d) / length;
+    if (k > 0) u = std::max(u, 0.0);            // the first leg extends backwards,
+    if (k + 1 < legs) u = std::min(u, length);  // the last forwards
+    const double distance = (c[k] + (u / length) * d - p).norm();
+    if (distance < best) {
+      best = distance;
+      station = along + u;
+    }
+    along += length;
+  }
+  return station;
+}
 
 RunSummary::RunSummary(const mission::Mission& mission) : mission_(mission) {}
 
@@ -175,9 +381,11 @@ void RunSummary::AddTruth(const TruthRow& row) { truth_.push_back(row); }
 void RunSummary::AddGuidance(const GuidanceRow& row) { guidance_.push_back(row); }
 void RunSummary::AddObstacle(const ObstacleRow& row) { obstacles_.push_back(row); }
 
-void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory) {
+void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin) {
+  if (origin == PlanOrigin::kPlanner) planned_detours_[id] = trajectory.detours();
   if (trajectory.empty()) {
     trajectories_.erase(id);
+    planned_detours_.erase(id);
   } else {
     trajectories_[id] = std::move(trajectory);
   }
@@ -546,6 +754,7 @@ nlohmann::json RunSummary::ToJson() const {
     max_acceleration = std::max(max_acceleration, f.max_acceleration);
   }
   const bool separation_ok = !(min_distance < mission_.E);
+  const RoadFigures road = ComputeRoadFigures(mission_, rows, trajectories_, planned_detours_, lost_);
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [id, t] : lost_) lost.push_back({{"id", id}, {"t", t}});
   const auto spread = [](double first, double last) {
@@ -586,6 +795,8 @@ nlohmann::json RunSummary::ToJson() const {
       {"avoidance_enabled", mission_.avoidance.enabled},
       {"obstacle_ticks_used", clearance_ticks},
       {"obstacles", obstacles},
+      {"footprint_overlap", road.footprint_overlap},
+      {"sweep_station_spread", road.station_spread},
       {"vehicles_lost", lost},
       {"vehicles", vehicles},
   };
@@ -594,7 +805,8 @@ nlohmann::json RunSummary::ToJson() const {
   network["measured_interval"] = NumberOrNull(measured_interval);
   network["measured_graph_pieces"] = measured_pieces;
   summary["network"] = network;
-  // A control run (avoidance off) reports its clearance without failing on it.
+  // A control run (avoidance off) reports its clearance without failing on it. The footprint
+  // overlap counts for a road mission (null without a road).
   const bool clearance_counts = !mission_.avoidance.enabled || clearance_ok;
   summary["verdicts"] = {{"separation_ok", separation_ok},
                          {"all_arrived", all_arrived},
@@ -602,8 +814,9 @@ nlohmann::json RunSummary::ToJson() const {
                          {"completed", completed_},
                          {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok)
                                                                       : nlohmann::json(nullptr)},
+                         {"footprint_overlap_ok", road.verdict},
                          {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_ &&
-                                            clearance_counts}};
+                                            clearance_counts && (road.verdict.is_null() || road.verdict.get<bool>())}};
   return summary;
 }
 

@@ -55,6 +55,11 @@ struct GuidanceRow {
   std::vector<std::uint16_t> neighbours_used;  ///< ids whose γ_j entered this tick's law (Eq. 24)
 };
 
+/// The along-road station of a ground point [m]: arc length along the centreline to the
+/// point's projection onto the nearest leg (the first leg extended backwards, the last
+/// forwards, so a vehicle short of the road's start has a negative station).
+double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p);
+
 class RunSummary {
  public:
   /// Time after mission start from which the path-following error counts as settled [s].
@@ -74,6 +79,11 @@ class RunSummary {
   /// at least this [m/s] (and the plan has not ended): near rest a position says little about time.
   static constexpr double kProgressMinPlannedSpeed = 1.0;
 
+  /// Where a trajectory comes from: the planner's plan, whose detours are its points-of-interest
+  /// detours (the excused windows of the footprint overlap), or a vehicle's replan (an avoidance
+  /// detour, Eq. 31), which changes the figures' trajectory but not the excused windows.
+  enum class PlanOrigin { kPlanner, kReplan };
+
   explicit RunSummary(const mission::Mission& mission);
 
   void AddTruth(const TruthRow& row);
@@ -81,8 +91,10 @@ class RunSummary {
   void AddObstacle(const ObstacleRow& row);
   /// The plan vehicle `id` flies (the newest one: a later call replaces an earlier one).
   /// Its final point p_f = trajectory.Evaluate(duration).p_W defines the vehicle's arrival;
-  /// its curves define the vehicle's progress τ_i. An empty trajectory clears the plan.
-  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory);
+  /// its curves define the vehicle's progress τ_i; its first segment is the transition (the road
+  /// sweep starts at its end). An empty trajectory clears the plan. A kPlanner trajectory's
+  /// detours replace the vehicle's excused windows; a kReplan one keeps them.
+  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin = PlanOrigin::kPlanner);
   /// Vehicle `id` was declared lost at simulation time t [s] (the first call counts).
   void AddLost(std::uint16_t id, double t) { lost_.emplace(id, t); }
   /// The simulator's run_end at simulation time t [s].
@@ -113,7 +125,20 @@ class RunSummary {
   ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from the tick
   ///    after every vehicle follows its plan (measured_from) to the first loss, A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
   ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
-  ///    interval; null without guidance rows from mission start or if that interval < T.
+  ///    interval; null without guidance rows from mission start or if that interval < T;
+  ///  • with a road (mission.road, ≥ 2 vehicles) the road search's footprint overlap, from the
+  ///    TRUE horizontal positions: a nadir camera sees a disc of diameter w = footprint_width
+  ///    under each vehicle, so lane-adjacent vehicles (file order k, k + 1) have
+  ///    overlap(t) = w − |p_k − p_{k+1}|_xy. Counted at the truth rows of the sweep, simulation
+  ///    time [start + T₁, start + T] (T₁ the later of the pair's transitions, their first
+  ///    segments; T the plan's end), where both vehicles fly (alive, before their loss) and
+  ///    neither is in an excused window: [start + d.start, start + d.start + d.duration] for each
+  ///    detour d of its planner's plan (a points-of-interest detour). Per pair: min (simulation
+  ///    time), mean, the fraction of counted ticks with overlap > 0, the counted, excused (the
+  ///    union of the windows within the sweep) seconds. Verdict footprint_overlap_ok: some tick
+  ///    counted and the minimum over every pair > 0; it counts in mission_ok; null without a road.
+  ///    Beside it sweep_station_spread: per sweep tick, max − min of the along-road stations
+  ///    (RoadStation) of the vehicles counted as above (alive, not lost, not excused).
   nlohmann::json ToJson() const;
 
   /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's
@@ -126,6 +151,7 @@ class RunSummary {
   std::vector<GuidanceRow> guidance_;
   std::vector<ObstacleRow> obstacles_;
   std::map<std::uint16_t, planner::Trajectory> trajectories_;
+  std::map<std::uint16_t, std::vector<planner::Detour>> planned_detours_;  // the planner's (points of interest)
   std::map<std::uint16_t, double> lost_;
   std::optional<double> run_end_;
   bool completed_ = false;

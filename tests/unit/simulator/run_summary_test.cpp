@@ -1,7 +1,7 @@
 // RunSummary (summary.json) on small hand-made runs whose figures are known by hand: vehicle
 // arrival against γ arrival, separation with a lost vehicle, the coordination (Eq. 26) and
-// progress errors, the figures' window, the measured PE-like connectivity (Eq. 23) and the
-// clearance to the obstacles.
+// progress errors, the figures' window, the measured PE-like connectivity (Eq. 23), the
+// clearance to the obstacles and the road search's footprint overlap.
 #include "simulator/recorder/run_summary.hpp"
 
 #include <algorithm>
@@ -566,6 +566,240 @@ TEST(RunSummaryTest, ObstacleClearanceVerdictCountsOnlyWithAvoidanceOn) {
   EXPECT_TRUE(none["obstacles"].empty());
   EXPECT_TRUE(Vehicle(none, 1)["min_obstacle_distance"].is_null());
   EXPECT_TRUE(none["verdicts"]["mission_ok"].get<bool>());
+}
+
+// The road search. The road runs along +x from the origin; lanes 4 m apart, footprints 6 m
+// wide: side by side, adjacent footprints overlap by 6 − 4 = 2 m. Every vehicle's plan: a 5 s
+// transition from x = −20 to the lane's start, then a 10 s sweep to x = 40, at 4 m/s; so the
+// sweep is mission time [5, 15], simulation time [6, 16].
+constexpr double kLaneSpacing = 4.0, kFootprint = 6.0;
+constexpr double kTransition = 5.0, kSweep = 10.0;
+constexpr double kRoadSpeed = 4.0;
+
+mission::Mission MakeRoadMission() {
+  mission::Mission m = MakeMission({1, 2, 3});
+  mission::RoadSpec road;
+  road.centreline = {Eigen::Vector2d(0, 0), Eigen::Vector2d(60, 0)};
+  road.altitude = 2.0;
+  road.speed = kRoadSpeed;
+  road.lateral_spacing = kLaneSpacing;
+  road.footprint_width = kFootprint;
+  m.road = road;
+  return m;
+}
+
+/// Lane offset to the left (+y) of vehicle k (file order) of 3: −4, 0, 4.
+double Lane(int k) { return (k - 1) * kLaneSpacing; }
+
+planner::Trajectory RoadPlan(int k, std::vector<planner::Detour> detours = {}) {
+  const Eigen::Vector3d a(-20, Lane(k), 2), b(0, Lane(k), 2), c(40, Lane(k), 2);
+  return planner::Trajectory({StraightSegment(a, b, kTransition, Uniform(kTransition)),
+                              StraightSegment(b, c, kSweep, Uniform(kSweep))},
+                             std::move(detours));
+}
+
+planner::Detour DetourAt(double start, double duration) { return {start, duration, Eigen::Matrix3Xd::Zero(3, 6)}; }
+
+/// Where vehicle k truly is at mission time m: along x at 4 m/s (on its lane's start at 5 s,
+/// at its end at 15 s) `lag` behind; on its lane during the sweep, 2.5 times as far out
+/// before and after it (the lanes' footprints 6 − 10 = −4 m apart: a failure if counted).
+Eigen::Vector3d RoadPosition(int k, double m, double lag = 0.0) {
+  const bool sweeping = m >= kTransition - 1e-9 && m <= kTransition + kSweep + 1e-9;
+  return {kRoadSpeed * (m - kTransition) - lag, Lane(k) * (sweeping ? 1.0 : 2.5), 2.0};
+}
+
+constexpr double kRowStep = 0.1;  // [s] between the rows below
+constexpr int kRows = 171;        // mission time 0 … 17 s
+constexpr int kSweepRows = 101;   // mission time 5.0 … 15.0 s, both ends in
+
+/// The fleet flown as RoadPosition says (vehicle `lagging`, if any, 5 m behind), every plan
+/// and arrival recorded, the run completed at 17 s.
+RunSummary FlyRoad(const mission::Mission& mission, int lagging = -1,
+                   const std::vector<planner::Detour>& detours_of_3 = {}) {
+  RunSummary summary(mission);
+  for (int k = 0; k < 3; ++k) summary.SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k, k == 2 ? detours_of_3 : std::vector<planner::Detour>{}));
+  for (int row = 0; row < kRows; ++row) {
+    const double m = row * kRowStep;
+    for (int k = 0; k < 3; ++k) {
+      summary.AddTruth(Truth(static_cast<std::uint16_t>(k + 1), m, RoadPosition(k, m, k == lagging ? 5.0 : 0.0)));
+    }
+  }
+  summary.SetRunEnd(kStart + 17.0, true);
+  return summary;
+}
+
+const nlohmann::json& OverlapPair(const nlohmann::json& summary, int a, int b) {
+  for (const auto& p : summary["footprint_overlap"]["pairs"]) {
+    if (p["pair"] == nlohmann::json({a, b})) return p;
+  }
+  ADD_FAILURE() << "no pair " << a << "-" << b << " in " << summary["footprint_overlap"].dump(2);
+  static const nlohmann::json none;
+  return none;
+}
+
+TEST(RunSummaryTest, FootprintOverlapOfAFleetSideBySide) {
+  const mission::Mission mission = MakeRoadMission();
+  const nlohmann::json s = FlyRoad(mission).ToJson();
+  const nlohmann::json& f = s["footprint_overlap"];
+  ASSERT_TRUE(f.is_object()) << s.dump(2);
+  EXPECT_NEAR(f["sweep_window"]["from"].get<double>(), kStart + kTransition, kExact);
+  EXPECT_NEAR(f["sweep_window"]["to"].get<double>(), kStart + kTransition + kSweep, kExact);
+  // Only the sweep counts: the transition and the time after the plan's end (lanes 10 m
+  // apart, −4 m of overlap) do not.
+  ASSERT_EQ(f["pairs"].size(), 2u);
+  for (const auto& [a, b] : {std::pair{1, 2}, std::pair{2, 3}}) {
+    const nlohmann::json& p = OverlapPair(s, a, b);
+    EXPECT_EQ(p["ticks_used"].get<int>(), kSweepRows) << p.dump(2);
+    EXPECT_NEAR(p["min"].get<double>(), kFootprint - kLaneSpacing, kExact);
+    EXPECT_NEAR(p["mean"].get<double>(), kFootprint - kLaneSpacing, kExact);
+    EXPECT_NEAR(p["fraction_positive"].get<double>(), 1.0, kExact);
+    EXPECT_NEAR(p["excused_s"].get<double>(), 0.0, kExact);
+    EXPECT_TRUE(p["excused_windows"].empty());
+  }
+  EXPECT_NEAR(f["min"].get<double>(), 2.0, kExact);
+  EXPECT_EQ(f["ticks_used"].get<int>(), 2 * kSweepRows);
+  EXPECT_NEAR(s["sweep_station_spread"]["max"].get<double>(), 0.0, kExact);
+  EXPECT_EQ(s["sweep_station_spread"]["ticks_used"].get<int>(), kSweepRows);
+  EXPECT_TRUE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["all_arrived"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["mission_ok"].get<bool>());
+
+  // Without a road: no figures, no verdict, the mission as before.
+  const nlohmann::json plain = FlyRoad(MakeMission({1, 2, 3})).ToJson();
+  EXPECT_TRUE(plain["footprint_overlap"].is_null());
+  EXPECT_TRUE(plain["sweep_station_spread"].is_null());
+  EXPECT_TRUE(plain["verdicts"]["footprint_overlap_ok"].is_null());
+  EXPECT_TRUE(plain["verdicts"]["mission_ok"].get<bool>());
+}
+
+// The middle vehicle 5 m behind its neighbours: its footprint centres are √(4² + 5²) apart,
+// more than the 6 m footprint: a gap in the coverage, and the mission fails on it alone.
+TEST(RunSummaryTest, FootprintOverlapOfALaggingVehicleIsNegative) {
+  const mission::Mission mission = MakeRoadMission();
+  const nlohmann::json s = FlyRoad(mission, /*lagging=*/1).ToJson();
+  const double gap = kFootprint - std::hypot(kLaneSpacing, 5.0);  // −0.403 m
+  ASSERT_LT(gap, 0.0);
+  for (const auto& [a, b] : {std::pair{1, 2}, std::pair{2, 3}}) {
+    const nlohmann::json& p = OverlapPair(s, a, b);
+    EXPECT_NEAR(p["min"].get<double>(), gap, kExact) << p.dump(2);
+    EXPECT_NEAR(p["fraction_positive"].get<double>(), 0.0, kExact);
+    EXPECT_NEAR(p["t"].get<double>(), kStart + kTransition, kExact);  // the first sweep row
+  }
+  EXPECT_NEAR(s["footprint_overlap"]["min"].get<double>(), gap, kExact);
+  EXPECT_EQ(s["footprint_overlap"]["min_at"]["pair"], nlohmann::json({1, 2}));
+  EXPECT_NEAR(s["sweep_station_spread"]["max"].get<double>(), 5.0, kExact);
+  EXPECT_FALSE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["all_arrived"].get<bool>()) << "the lagging vehicle arrives, 1.25 s late";
+  EXPECT_TRUE(s["verdicts"]["separation_ok"].get<bool>());
+  EXPECT_FALSE(s["verdicts"]["mission_ok"].get<bool>());
+}
+
+// Vehicle 3 leaves its lane 8 m to the left for a point of interest over plan time [8, 10]
+// (a detour of the planner's plan): pair 2–3 does not count there, pair 1–2 does throughout.
+// A later replan (an avoidance detour of its own) adds no excused window.
+TEST(RunSummaryTest, FootprintOverlapExcusesAPointOfInterestDetour) {
+  const mission::Mission mission = MakeRoadMission();
+  RunSummary summary(mission);
+  const planner::Detour inspect = DetourAt(8.0, 2.0);
+  for (int k = 0; k < 3; ++k) {
+    summary.SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k, k == 2 ? std::vector{inspect} : std::vector<planner::Detour>{}));
+  }
+  summary.SetTrajectory(3, RoadPlan(2, {inspect, DetourAt(12.0, 1.0)}), RunSummary::PlanOrigin::kReplan);
+  int excused_rows = 0;
+  for (int row = 0; row < kRows; ++row) {
+    const double m = row * kRowStep;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d p = RoadPosition(k, m);
+      if (k == 2 && m >= 8.0 - 1e-9 && m <= 10.0 + 1e-9) {
+        p.y() += 8.0;
+        p.x() -= 3.0;  // and behind: out of the station spread too
+        ++excused_rows;
+      }
+      summary.AddTruth(Truth(static_cast<std::uint16_t>(k + 1), m, p));
+    }
+  }
+  ASSERT_EQ(excused_rows, 21);
+  const nlohmann::json s = summary.ToJson();
+  const nlohmann::json& p23 = OverlapPair(s, 2, 3);
+  EXPECT_EQ(p23["ticks_used"].get<int>(), kSweepRows - excused_rows) << p23.dump(2);
+  EXPECT_NEAR(p23["min"].get<double>(), kFootprint - kLaneSpacing, kExact);
+  EXPECT_NEAR(p23["fraction_positive"].get<double>(), 1.0, kExact);
+  EXPECT_NEAR(p23["excused_s"].get<double>(), 2.0, kExact);
+  ASSERT_EQ(p23["excused_windows"].size(), 1u);
+  EXPECT_EQ(p23["excused_windows"][0]["vehicle"], 3);
+  EXPECT_NEAR(p23["excused_windows"][0]["from"].get<double>(), kStart + 8.0, kExact);
+  EXPECT_NEAR(p23["excused_windows"][0]["to"].get<double>(), kStart + 10.0, kExact);
+  const nlohmann::json& p12 = OverlapPair(s, 1, 2);
+  EXPECT_EQ(p12["ticks_used"].get<int>(), kSweepRows);
+  EXPECT_NEAR(p12["excused_s"].get<double>(), 0.0, kExact);
+  EXPECT_NEAR(s["sweep_station_spread"]["max"].get<double>(), 0.0, kExact);
+  EXPECT_TRUE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
+
+  // The same rows without the planner's detour: the excursion counts, and fails.
+  RunSummary unexcused(mission);
+  for (int k = 0; k < 3; ++k) unexcused.SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k));
+  unexcused.SetTrajectory(3, RoadPlan(2, {inspect}), RunSummary::PlanOrigin::kReplan);
+  for (int row = 0; row < kRows; ++row) {
+    const double m = row * kRowStep;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d p = RoadPosition(k, m);
+      if (k == 2 && m >= 8.0 - 1e-9 && m <= 10.0 + 1e-9) p += Eigen::Vector3d(-3.0, 8.0, 0.0);
+      unexcused.AddTruth(Truth(static_cast<std::uint16_t>(k + 1), m, p));
+    }
+  }
+  const nlohmann::json u = unexcused.ToJson();
+  EXPECT_NEAR(OverlapPair(u, 2, 3)["min"].get<double>(), kFootprint - std::hypot(3.0, 12.0), kExact) << u.dump(2);
+  EXPECT_FALSE(u["verdicts"]["footprint_overlap_ok"].get<bool>());
+}
+
+// Vehicle 1 lost at mission time 10 s drifts off (alive = false): pair 1–2 counts until then.
+TEST(RunSummaryTest, FootprintOverlapCountsALostVehicleUntilItsLoss) {
+  const mission::Mission mission = MakeRoadMission();
+  RunSummary summary(mission);
+  for (int k = 0; k < 3; ++k) summary.SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k));
+  summary.AddLost(1, kStart + 10.0);
+  for (int row = 0; row < kRows; ++row) {
+    const double m = row * kRowStep;
+    for (int k = 0; k < 3; ++k) {
+      const bool lost = k == 0 && m >= 10.0 - 1e-9;
+      Eigen::Vector3d p = RoadPosition(k, m);
+      if (lost) p.y() -= 20.0;
+      summary.AddTruth(Truth(static_cast<std::uint16_t>(k + 1), m, p, !lost));
+    }
+  }
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(OverlapPair(s, 1, 2)["ticks_used"].get<int>(), 50) << "mission time 5.0 … 9.9 s";
+  EXPECT_NEAR(OverlapPair(s, 1, 2)["min"].get<double>(), 2.0, kExact);
+  EXPECT_EQ(OverlapPair(s, 2, 3)["ticks_used"].get<int>(), kSweepRows);
+  EXPECT_TRUE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
+  EXPECT_FALSE(s["verdicts"]["mission_ok"].get<bool>()) << "a vehicle was lost";
+}
+
+// A road mission whose plan has no sweep (only the transition) shows no coverage: not ok.
+TEST(RunSummaryTest, FootprintOverlapWithoutASweepIsNotOk) {
+  const mission::Mission mission = MakeRoadMission();
+  RunSummary summary(mission);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d a(-20, Lane(k), 2), b(0, Lane(k), 2);
+    summary.SetTrajectory(static_cast<std::uint16_t>(k + 1), Straight(a, b, kTransition, Uniform(kTransition)));
+    for (int row = 0; row < 60; ++row) summary.AddTruth(Truth(static_cast<std::uint16_t>(k + 1), row * kRowStep, a));
+  }
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(s["footprint_overlap"]["ticks_used"].get<int>(), 0) << s["footprint_overlap"].dump(2);
+  EXPECT_TRUE(s["footprint_overlap"]["min"].is_null());
+  EXPECT_FALSE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
+}
+
+// The station along a bent centreline: the nearest leg, the first extended backwards and the
+// last forwards.
+TEST(RunSummaryTest, RoadStationProjectsOntoTheNearestLeg) {
+  mission::RoadSpec road;
+  road.centreline = {Eigen::Vector2d(0, 0), Eigen::Vector2d(10, 0), Eigen::Vector2d(10, 10)};
+  EXPECT_NEAR(RoadStation(road, {5, -1}), 5.0, kExact);
+  EXPECT_NEAR(RoadStation(road, {-2, 1}), -2.0, kExact);
+  EXPECT_NEAR(RoadStation(road, {12, 4}), 14.0, kExact);   // 2 m from leg 2, √20 m from the corner
+  EXPECT_NEAR(RoadStation(road, {10, 15}), 25.0, kExact);  // past the end
+  EXPECT_NEAR(RoadStation(road, {8, 1}), 8.0, kExact);     // 1 m from leg 1, 2 m from leg 2
 }
 
 }  // namespace
