@@ -705,8 +705,10 @@ nlohmann::json RunSummary::ToJson() const {
   double max_path_error_settled = 0.0, max_speed = 0.0, max_acceleration = 0.0;
   double first_arrival = kInfinity, last_arrival = -kInfinity;
   double first_gamma_arrival = kInfinity, last_gamma_arrival = -kInfinity;
+  bool speed_ok = true, acceleration_ok = true;
   for (const auto& [id, f] : figures) {
     const bool lost = lost_.count(id) > 0;
+    const mission::VehicleSpec* spec = mission_.FindVehicle(id);
     const auto plan = trajectories_.find(id);
     const double planned = plan != trajectories_.end() ? plan->second.duration() : kInfinity;
     nlohmann::json v = {
@@ -729,6 +731,17 @@ nlohmann::json RunSummary::ToJson() const {
       v["final_point"] = {p_f.x(), p_f.y(), p_f.z()};
     } else {
       v["final_point"] = nullptr;
+    }
+    if (spec != nullptr) {
+      const planner::Limits& l = spec->limits;
+      v["limits"] = {{"v_d_max", l.v_d_max}, {"a_d_max", l.a_d_max}, {"v_max", l.v_max}, {"a_max", l.a_max}};
+      v["speed_within_v_max"] = f.max_speed <= l.v_max;
+      v["acceleration_within_a_max"] = f.max_acceleration <= l.a_max;
+      // Every vehicle, lost or not: its rows while alive are its own flight.
+      speed_ok = speed_ok && f.max_speed <= l.v_max;
+      acceleration_ok = acceleration_ok && f.max_acceleration <= l.a_max;
+    } else {
+      v["limits"] = nullptr;
     }
     if (lost) v["lost_at"] = lost_.at(id);
     if (const auto c = clearance_of_vehicle.find(id); c != clearance_of_vehicle.end()) {
@@ -808,6 +821,14 @@ nlohmann::json RunSummary::ToJson() const {
   // A control run (avoidance off) reports its clearance without failing on it. The footprint
   // overlap counts for a road mission (null without a road).
   const bool clearance_counts = !mission_.avoidance.enabled || clearance_ok;
+  summary["bounds"] = {{"path_error_after_settle", kPathErrorBound},
+                       {"final_coordination_error", kFinalCoordinationErrorBound},
+                       {"arrival_spread", kArrivalSpreadBound}};
+  nlohmann::json counts = {"separation_ok", "all_arrived", "no_vehicle_lost", "completed"};
+  if (mission_.avoidance.enabled && clearance_measured) counts.push_back("obstacle_clearance_ok");
+  if (!road.verdict.is_null()) counts.push_back("footprint_overlap_ok");
+  summary["mission_ok_counts"] = counts;
+  const bool arrived_somebody = std::isfinite(first_arrival);
   summary["verdicts"] = {{"separation_ok", separation_ok},
                          {"all_arrived", all_arrived},
                          {"no_vehicle_lost", lost_.empty()},
@@ -815,6 +836,12 @@ nlohmann::json RunSummary::ToJson() const {
                          {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok)
                                                                       : nlohmann::json(nullptr)},
                          {"footprint_overlap_ok", road.verdict},
+                         {"speed_within_v_max", speed_ok},
+                         {"acceleration_within_a_max", acceleration_ok},
+                         {"path_following_ok", max_path_error_settled <= kPathErrorBound},
+                         {"coordination_ok", final_coordination_error <= kFinalCoordinationErrorBound},
+                         {"arrival_spread_ok", arrived_somebody ? nlohmann::json(last_arrival - first_arrival <= kArrivalSpreadBound)
+                                                                : nlohmann::json(nullptr)},
                          {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_ &&
                                             clearance_counts && (road.verdict.is_null() || road.verdict.get<bool>())}};
   return summary;

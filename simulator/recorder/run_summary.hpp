@@ -78,6 +78,11 @@ class RunSummary {
   /// The progress error counts only at ticks where every plan's speed at that mission time is
   /// at least this [m/s] (and the plan has not ended): near rest a position says little about time.
   static constexpr double kProgressMinPlannedSpeed = 1.0;
+  /// Bounds of the informative verdicts (reported, not counted in mission_ok): the acceptance
+  /// bounds of this stack's own multi-process tests (README, "Tests"); the article gives none.
+  static constexpr double kPathErrorBound = 0.3;                ///< max |e_p| after kSettleTime [m] (mp_fly_*)
+  static constexpr double kFinalCoordinationErrorBound = 0.05;  ///< final Eq. 26 error [s] (mp_fig9, mp_fig10)
+  static constexpr double kArrivalSpreadBound = 0.2;            ///< last − first vehicle arrival [s] (mp_fig10)
 
   /// Where a trajectory comes from: the planner's plan, whose detours are its points-of-interest
   /// detours (the excused windows of the footprint overlap), or a vehicle's replan (an avoidance
@@ -138,7 +143,13 @@ class RunSummary {
   ///    union of the windows within the sweep) seconds. Verdict footprint_overlap_ok: some tick
   ///    counted and the minimum over every pair > 0; it counts in mission_ok; null without a road.
   ///    Beside it sweep_station_spread: per sweep tick, max − min of the along-road stations
-  ///    (RoadStation) of the vehicles counted as above (alive, not lost, not excused).
+  ///    (RoadStation) of the vehicles counted as above (alive, not lost, not excused);
+  ///  • informative verdicts, not in mission_ok: every vehicle's max speed and acceleration
+  ///    within its own v_max and a_max (speed_within_v_max, acceleration_within_a_max; per
+  ///    vehicle too, beside its limits), max path error after settle ≤ kPathErrorBound
+  ///    (path_following_ok), final coordination error ≤ kFinalCoordinationErrorBound
+  ///    (coordination_ok), arrival spread ≤ kArrivalSpreadBound (arrival_spread_ok; null without
+  ///    an arrival); "bounds" holds the bounds, "mission_ok_counts" names the verdicts mission_ok is.
   nlohmann::json ToJson() const;
 
   /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's

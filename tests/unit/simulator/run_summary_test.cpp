@@ -367,6 +367,36 @@ TEST(RunSummaryTest, SpeedAndAccelerationCountOnlyInsideTheFiguresWindow) {
   EXPECT_NEAR(o["figures_window"]["to"].get<double>(), kStart + 5.5, kExact);
 }
 
+// The limits and bounds verdicts are informative: reported, never in mission_ok.
+TEST(RunSummaryTest, LimitVerdictsAreInformative) {
+  mission::Mission mission = MakeMission({1, 2});
+  mission.vehicles[1].limits.v_max = 2.5;  // vehicle 2 flies at 3 m/s: over its own v_max
+  mission.vehicles[0].limits.a_max = 0.5;  // vehicle 1 accelerates at 1 m/s²: over its a_max
+  const auto row = [](std::uint16_t id, double mission_time, double speed, double acceleration) {
+    TruthRow r = Truth(id, mission_time, {0, id * 5.0, 2});
+    r.v_W = Eigen::Vector3d(speed, 0, 0);
+    r.a_W = Eigen::Vector3d(0, 0, acceleration);
+    return r;
+  };
+  RunSummary summary(mission);
+  summary.AddTruth(row(1, 1.0, 3.0, 1.0));
+  summary.AddTruth(row(2, 1.0, 3.0, 0.2));
+  summary.SetRunEnd(kStart + 5.0, true);
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_TRUE(Vehicle(s, 1)["speed_within_v_max"].get<bool>()) << s.dump(2);
+  EXPECT_FALSE(Vehicle(s, 1)["acceleration_within_a_max"].get<bool>());
+  EXPECT_FALSE(Vehicle(s, 2)["speed_within_v_max"].get<bool>());
+  EXPECT_TRUE(Vehicle(s, 2)["acceleration_within_a_max"].get<bool>());
+  EXPECT_EQ(Vehicle(s, 2)["limits"]["v_max"].get<double>(), 2.5);
+  EXPECT_FALSE(s["verdicts"]["speed_within_v_max"].get<bool>());
+  EXPECT_FALSE(s["verdicts"]["acceleration_within_a_max"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["path_following_ok"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["coordination_ok"].get<bool>());
+  EXPECT_TRUE(s["verdicts"]["arrival_spread_ok"].is_null()) << "nobody arrived";
+  EXPECT_EQ(s["bounds"]["arrival_spread"].get<double>(), RunSummary::kArrivalSpreadBound);
+  EXPECT_EQ(s["mission_ok_counts"], nlohmann::json({"separation_ok", "all_arrived", "no_vehicle_lost", "completed"}));
+}
+
 // The path 1 – 2 – 3 with weights w1 on (1,2), w2 on (2,3): λ_2 = (w1 + w2) − √((w1+w2)² − 3 w1 w2)
 // (the non-zero Laplacian eigenvalues have sum 2(w1 + w2) and product 3 w1 w2).
 double PathLambda2(double w1, double w2) { return (w1 + w2) - std::sqrt((w1 + w2) * (w1 + w2) - 3.0 * w1 * w2); }
