@@ -67,6 +67,11 @@ export FLEET_DOMAIN="$DOMAIN"
 IDS="$("$BIN/fleet_planner" --mission "$MISSION" --list-vehicles --log-level error)" || die "invalid mission $MISSION"
 mkdir -p "$OUT/logs" || die "cannot create $OUT"
 rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/plan_*.json "$OUT"/pids.txt
+# The mission flown, for the tools that read the run (plot_run.py: the road, the points of interest,
+# the vehicles' file order). Paths inside it (mission.plan) stay relative to the original's folder.
+if ! [ "$MISSION" -ef "$OUT/mission.yaml" ]; then
+  cp "$MISSION" "$OUT/mission.yaml" || die "cannot copy $MISSION into $OUT"
+fi
 
 PIDS=() DS_PID=""
 start() {  # start NAME COMMAND... : a child process with its log in RUNDIR/logs/NAME.log
