@@ -168,11 +168,11 @@ double RowPeriod(const mission::SimulationSpec& simulation) {
 
 std::uint64_t TruthKey(std::uint64_t tick, std::uint16_t id) { return (tick << 16) | id; }
 
-/// A closed interval of simulation time [s].
+/// A closed interval of planning time [s].
 struct Window {
   double from = 0.0, to = 0.0;
   bool Contains(double t) const { return t >= from - kTimeSlack && t <= to + kTimeSlack; }
-  // Row times come from the tick count times dt_ctrl: a row at a window's end belongs to it.
+  // Times come from tick counts times dt_ctrl: a row at a window's end belongs to it.
   static constexpr double kTimeSlack = 1e-9;
 };
 
@@ -194,6 +194,18 @@ double CoveredLength(std::vector<Window> windows, const Window& within) {
   return length;
 }
 
+/// First and last simulation time of something seen at some rows.
+struct Span {
+  double from = kInfinity, to = -kInfinity;
+  void Offer(double t) {
+    from = std::min(from, t);
+    to = std::max(to, t);
+  }
+  nlohmann::json ToJson() const {
+    return std::isfinite(from) ? nlohmann::json{{"from", from}, {"to", to}} : nlohmann::json(nullptr);
+  }
+};
+
 /// The road search's figures (RunSummary::ToJson): footprint overlap of lane-adjacent pairs and
 /// the along-road station spread, over the sweep, from the TRUE horizontal positions.
 struct RoadFigures {
@@ -202,20 +214,23 @@ struct RoadFigures {
   nlohmann::json verdict = nullptr;  // footprint_overlap_ok
 };
 
+/// `plan_time_of`: each vehicle's virtual time γ at a tick (TruthKey), where it has a guidance row.
 RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vector<const TruthRow*>& rows,
                                const std::map<std::uint16_t, planner::Trajectory>& trajectories,
                                const std::map<std::uint16_t, std::vector<planner::Detour>>& planned_detours,
-                               const std::map<std::uint16_t, double>& lost) {
+                               const std::map<std::uint16_t, double>& lost,
+                               const std::unordered_map<std::uint64_t, double>& plan_time_of) {
   RoadFigures out;
   if (!mission.road || mission.vehicles.size() < 2) return out;
   const mission::RoadSpec& road = *mission.road;
   const double start = mission.simulation.start_time;
   const std::size_t n = mission.vehicles.size();
 
-  // Per vehicle (file order): its sweep (the end of its transition, the first segment, to the
-  // plan's end) and its excused windows (the planner's detours), in simulation time.
+  // Per vehicle (file order), in planning time: its sweep (the end of its transition, the first
+  // segment, to the plan's end) and its excused windows (the planner's detours).
   std::vector<std::optional<Window>> sweep(n);
   std::vector<std::vector<Window>> excused(n);
+  std::vector<std::vector<Span>> excused_flown(n);
   std::vector<double> lost_at(n, kInfinity);
   std::unordered_map<std::uint16_t, std::size_t> index_of;
   Window fleet{-kInfinity, kInfinity};
@@ -226,21 +241,20 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
     if (const auto it = lost.find(id); it != lost.end()) lost_at[k] = it->second;
     // A plan of one segment is a transition only: it has no sweep.
     if (const auto it = trajectories.find(id); it != trajectories.end() && it->second.segments().size() >= 2) {
-      sweep[k] = Window{start + it->second.segments().front().duration, start + it->second.duration()};
+      sweep[k] = Window{it->second.segments().front().duration, it->second.duration()};
       fleet.from = std::max(fleet.from, sweep[k]->from);
       fleet.to = std::min(fleet.to, sweep[k]->to);
       fleet_has_sweep = true;
     }
     if (const auto it = planned_detours.find(id); it != planned_detours.end()) {
-      for (const planner::Detour& d : it->second) excused[k].push_back({start + d.start, start + d.start + d.duration});
+      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
     }
+    excused_flown[k].resize(excused[k].size());
   }
-  const auto is_excused = [&](std::size_t k, double t) {
-    return std::any_of(excused[k].begin(), excused[k].end(), [&](const Window& w) { return w.Contains(t); });
-  };
 
   struct Pair {
-    std::optional<Window> sweep;
+    std::optional<Window> sweep;  // planning time
+    Span swept;                   // simulation time: both vehicles in it
     double min = kInfinity, min_t = 0.0, sum = 0.0;
     int ticks = 0, positive = 0;
   };
@@ -251,26 +265,53 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
       if (both.to > both.from) pairs[k].sweep = both;
     }
   }
+  // A vehicle's place in its plan at a row: its own virtual time γ (a speed adjustment, Eq. 30,
+  // moves the sweep and every detour in simulation time), else the mission time.
+  const auto plan_time = [&](const TruthRow& r) {
+    const auto it = plan_time_of.find(TruthKey(r.tick, r.id));
+    return it != plan_time_of.end() ? it->second : r.t - start;
+  };
+  struct AtTick {
+    const TruthRow* row = nullptr;
+    double plan_time = 0.0;
+    bool counts = false;  // flying (alive, before its loss) and not excused
+  };
   double max_spread = -kInfinity, max_spread_t = 0.0;
   int spread_ticks = 0;
-  std::vector<const TruthRow*> at_tick(n);
+  Span spread_span;
+  std::vector<AtTick> at_tick(n);
   for (std::size_t i = 0; i < rows.size();) {
     std::size_t j = i;
-    std::fill(at_tick.begin(), at_tick.end(), nullptr);
+    std::fill(at_tick.begin(), at_tick.end(), AtTick{});
     for (; j < rows.size() && rows[j]->tick == rows[i]->tick; ++j) {
       const TruthRow* r = rows[j];
       const auto it = index_of.find(r->id);
-      // Only a vehicle that sweeps counts: flying (alive, before its loss), not excused.
-      if (it == index_of.end() || !r->alive || !(r->t < lost_at[it->second]) || is_excused(it->second, r->t)) continue;
-      at_tick[it->second] = r;
+      if (it == index_of.end()) continue;
+      const std::size_t k = it->second;
+      AtTick& a = at_tick[k];
+      a.row = r;
+      a.plan_time = plan_time(*r);
+      const bool flying = r->alive && r->t < lost_at[k];
+      bool in_detour = false;
+      for (std::size_t d = 0; d < excused[k].size(); ++d) {
+        if (!excused[k][d].Contains(a.plan_time)) continue;
+        in_detour = true;
+        if (flying) excused_flown[k][d].Offer(r->t);
+      }
+      a.counts = flying && !in_detour;
     }
     const double t = rows[i]->t;
     for (std::size_t k = 0; k + 1 < n; ++k) {
       Pair& pair = pairs[k];
-      const TruthRow* a = at_tick[k];
-      const TruthRow* b = at_tick[k + 1];
-      if (!pair.sweep || !pair.sweep->Contains(t) || a == nullptr || b == nullptr) continue;
-      const double overlap = road.footprint_width - (a->p_W.head<2>() - b->p_W.head<2>()).norm();
+      const AtTick& a = at_tick[k];
+      const AtTick& b = at_tick[k + 1];
+      if (!pair.sweep || a.row == nullptr || b.row == nullptr || !pair.sweep->Contains(a.plan_time) ||
+          !pair.sweep->Contains(b.plan_time)) {
+        continue;
+      }
+      pair.swept.Offer(t);
+      if (!a.counts || !b.counts) continue;
+      const double overlap = road.footprint_width - (a.row->p_W.head<2>() - b.row->p_W.head<2>()).norm();
       if (overlap < pair.min) {
         pair.min = overlap;
         pair.min_t = t;
@@ -279,18 +320,19 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
       ++pair.ticks;
       if (overlap > 0.0) ++pair.positive;
     }
-    if (fleet_has_sweep && fleet.to > fleet.from && fleet.Contains(t)) {
+    if (fleet_has_sweep && fleet.to > fleet.from) {
       double lo = kInfinity, hi = -kInfinity;
       int counted = 0;
-      for (const TruthRow* r : at_tick) {
-        if (r == nullptr) continue;
-        const double station = RoadStation(road, r->p_W.head<2>());
+      for (const AtTick& a : at_tick) {
+        if (a.row == nullptr || !a.counts || !fleet.Contains(a.plan_time)) continue;
+        const double station = RoadStation(road, a.row->p_W.head<2>());
         lo = std::min(lo, station);
         hi = std::max(hi, station);
         ++counted;
       }
       if (counted >= 2) {
         ++spread_ticks;
+        spread_span.Offer(t);
         if (hi - lo > max_spread) {
           max_spread = hi - lo;
           max_spread_t = t;
@@ -304,14 +346,19 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
   double overall = kInfinity, overall_t = 0.0;
   std::pair<std::uint16_t, std::uint16_t> overall_pair{0, 0};
   int ticks = 0;
+  Span swept;
   for (std::size_t k = 0; k + 1 < n; ++k) {
     const Pair& pair = pairs[k];
     const std::uint16_t a = mission.vehicles[k].id, b = mission.vehicles[k + 1].id;
     nlohmann::json windows = nlohmann::json::array();
     std::vector<Window> both;
     for (const std::size_t v : {k, k + 1}) {
-      for (const Window& w : excused[v]) {
-        windows.push_back({{"vehicle", mission.vehicles[v].id}, {"from", w.from}, {"to", w.to}});
+      for (std::size_t d = 0; d < excused[v].size(); ++d) {
+        const Window& w = excused[v][d];
+        windows.push_back({{"vehicle", mission.vehicles[v].id},
+                           {"from", w.from},
+                           {"to", w.to},
+                           {"flown", excused_flown[v][d].ToJson()}});
         both.push_back(w);
       }
     }
@@ -319,6 +366,7 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
     pair_list.push_back(
         {{"pair", {a, b}},
          {"sweep", pair.sweep ? nlohmann::json{{"from", pair.sweep->from}, {"to", pair.sweep->to}} : nlohmann::json(nullptr)},
+         {"swept", pair.swept.ToJson()},
          {"min", NumberOrNull(pair.min)},
          {"t", measured ? nlohmann::json(pair.min_t) : nlohmann::json(nullptr)},
          {"mean", measured ? nlohmann::json(pair.sum / pair.ticks) : nlohmann::json(nullptr)},
@@ -328,6 +376,10 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
          {"excused_s", pair.sweep ? CoveredLength(both, *pair.sweep) : 0.0},
          {"excused_windows", windows}});
     ticks += pair.ticks;
+    if (std::isfinite(pair.swept.from)) {
+      swept.Offer(pair.swept.from);
+      swept.Offer(pair.swept.to);
+    }
     if (pair.min < overall) {
       overall = pair.min;
       overall_t = pair.min_t;
@@ -338,7 +390,9 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
   out.footprint_overlap = {
       {"footprint_width", road.footprint_width},
       {"lateral_spacing", road.lateral_spacing},
-      {"sweep_window", fleet_has_sweep ? nlohmann::json{{"from", fleet.from}, {"to", fleet.to}} : nlohmann::json(nullptr)},
+      {"sweep_plan_time", fleet_has_sweep && fleet.to > fleet.from ? nlohmann::json{{"from", fleet.from}, {"to", fleet.to}}
+                                                                  : nlohmann::json(nullptr)},
+      {"sweep_window", swept.ToJson()},
       {"min", NumberOrNull(overall)},
       {"min_at", measured ? nlohmann::json{{"t", overall_t}, {"pair", {overall_pair.first, overall_pair.second}}}
                           : nlohmann::json(nullptr)},
@@ -346,6 +400,7 @@ RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vecto
       {"pairs", pair_list}};
   out.station_spread = {{"max", NumberOrNull(max_spread)},
                         {"t", spread_ticks > 0 ? nlohmann::json(max_spread_t) : nlohmann::json(nullptr)},
+                        {"window", spread_span.ToJson()},
                         {"ticks_used", spread_ticks}};
   // No counted tick: the sweep was not flown (or not recorded), so its coverage is not shown.
   out.verdict = measured && overall > 0.0;
@@ -767,7 +822,12 @@ nlohmann::json RunSummary::ToJson() const {
     max_acceleration = std::max(max_acceleration, f.max_acceleration);
   }
   const bool separation_ok = !(min_distance < mission_.E);
-  const RoadFigures road = ComputeRoadFigures(mission_, rows, trajectories_, planned_detours_, lost_);
+  std::unordered_map<std::uint64_t, double> gamma_of;  // by TruthKey(tick, id)
+  if (mission_.road) {
+    gamma_of.reserve(guidance_.size());
+    for (const GuidanceRow& g : guidance_) gamma_of.emplace(TruthKey(g.tick, g.id), g.gamma);
+  }
+  const RoadFigures road = ComputeRoadFigures(mission_, rows, trajectories_, planned_detours_, lost_, gamma_of);
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [id, t] : lost_) lost.push_back({{"id", id}, {"t", t}});
   const auto spread = [](double first, double last) {

@@ -134,16 +134,20 @@ class RunSummary {
   ///  • with a road (mission.road, ≥ 2 vehicles) the road search's footprint overlap, from the
   ///    TRUE horizontal positions: a nadir camera sees a disc of diameter w = footprint_width
   ///    under each vehicle, so lane-adjacent vehicles (file order k, k + 1) have
-  ///    overlap(t) = w − |p_k − p_{k+1}|_xy. Counted at the truth rows of the sweep, simulation
-  ///    time [start + T₁, start + T] (T₁ the later of the pair's transitions, their first
-  ///    segments; T the plan's end), where both vehicles fly (alive, before their loss) and
-  ///    neither is in an excused window: [start + d.start, start + d.start + d.duration] for each
-  ///    detour d of its planner's plan (a points-of-interest detour). Per pair: min (simulation
-  ///    time), mean, the fraction of counted ticks with overlap > 0, the counted, excused (the
-  ///    union of the windows within the sweep) seconds. Verdict footprint_overlap_ok: some tick
+  ///    overlap(t) = w − |p_k − p_{k+1}|_xy. Where each vehicle is in its plan is its planning time
+  ///    at the row: its virtual time γ from its guidance row of that tick (a speed adjustment,
+  ///    Eq. 30, moves the sweep and the detours in simulation time; without a guidance row the
+  ///    mission time t − start). A pair counts at a row where both are in the pair's sweep,
+  ///    planning time [T₁, T] (T₁ the later of their transitions, the first segments; T the plan's
+  ///    end), both fly (alive, before their loss) and neither is in an excused window
+  ///    [d.start, d.start + d.duration], d a detour of its planner's plan (a point of interest).
+  ///    Per pair: min (simulation time), mean, the fraction of counted rows with overlap > 0, the
+  ///    excused planning time within the sweep (excused_s, the union of both vehicles' windows),
+  ///    each window with the simulation times it was flown. Verdict footprint_overlap_ok: some row
   ///    counted and the minimum over every pair > 0; it counts in mission_ok; null without a road.
-  ///    Beside it sweep_station_spread: per sweep tick, max − min of the along-road stations
-  ///    (RoadStation) of the vehicles counted as above (alive, not lost, not excused);
+  ///    Beside it sweep_station_spread: per tick, max − min of the along-road stations
+  ///    (RoadStation) of the vehicles counted as above and inside the fleet's sweep (the latest
+  ///    transition end to the earliest plan end);
   ///  • informative verdicts, not in mission_ok: every vehicle's max speed and acceleration
   ///    within its own v_max and a_max (speed_within_v_max, acceleration_within_a_max; per
   ///    vehicle too, beside its limits), max path error after settle ≤ kPathErrorBound

@@ -757,8 +757,10 @@ TEST(RunSummaryTest, FootprintOverlapExcusesAPointOfInterestDetour) {
   EXPECT_NEAR(p23["excused_s"].get<double>(), 2.0, kExact);
   ASSERT_EQ(p23["excused_windows"].size(), 1u);
   EXPECT_EQ(p23["excused_windows"][0]["vehicle"], 3);
-  EXPECT_NEAR(p23["excused_windows"][0]["from"].get<double>(), kStart + 8.0, kExact);
-  EXPECT_NEAR(p23["excused_windows"][0]["to"].get<double>(), kStart + 10.0, kExact);
+  EXPECT_NEAR(p23["excused_windows"][0]["from"].get<double>(), 8.0, kExact);  // planning time
+  EXPECT_NEAR(p23["excused_windows"][0]["to"].get<double>(), 10.0, kExact);
+  EXPECT_NEAR(p23["excused_windows"][0]["flown"]["from"].get<double>(), kStart + 8.0, kExact);  // simulation time
+  EXPECT_NEAR(p23["excused_windows"][0]["flown"]["to"].get<double>(), kStart + 10.0, kExact);
   const nlohmann::json& p12 = OverlapPair(s, 1, 2);
   EXPECT_EQ(p12["ticks_used"].get<int>(), kSweepRows);
   EXPECT_NEAR(p12["excused_s"].get<double>(), 0.0, kExact);
@@ -780,6 +782,47 @@ TEST(RunSummaryTest, FootprintOverlapExcusesAPointOfInterestDetour) {
   const nlohmann::json u = unexcused.ToJson();
   EXPECT_NEAR(OverlapPair(u, 2, 3)["min"].get<double>(), kFootprint - std::hypot(3.0, 12.0), kExact) << u.dump(2);
   EXPECT_FALSE(u["verdicts"]["footprint_overlap_ok"].get<bool>());
+}
+
+// A speed adjustment (Eq. 30): the fleet flies its plan 1.25 times faster (γ = 1.25 t), so the
+// sweep is mission time [4, 12] and vehicle 3's detour of planning time [8, 10] is flown over
+// [6.4, 8]: the windows follow each vehicle's γ, not the mission time.
+TEST(RunSummaryTest, FootprintOverlapFollowsTheVirtualTime) {
+  const mission::Mission mission = MakeRoadMission();
+  RunSummary summary(mission);
+  const planner::Detour inspect = DetourAt(8.0, 2.0);
+  for (int k = 0; k < 3; ++k) {
+    summary.SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k, k == 2 ? std::vector{inspect} : std::vector<planner::Detour>{}));
+  }
+  constexpr double kPace = 1.25;
+  int swept_rows = 0, excused_rows = 0;
+  for (int row = 0; row < kRows; ++row) {
+    const double m = row * kRowStep, gamma = kPace * m;
+    const bool sweeping = gamma >= kTransition - 1e-9 && gamma <= kTransition + kSweep + 1e-9;
+    const bool inspecting = gamma >= 8.0 - 1e-9 && gamma <= 10.0 + 1e-9;
+    swept_rows += sweeping;
+    excused_rows += inspecting;
+    for (int k = 0; k < 3; ++k) {
+      const auto id = static_cast<std::uint16_t>(k + 1);
+      Eigen::Vector3d p = RoadPosition(k, gamma);  // where its plan is at γ
+      if (k == 2 && inspecting) p += Eigen::Vector3d(-3.0, 8.0, 0.0);
+      summary.AddTruth(Truth(id, m, p));
+      summary.AddGuidance(Guidance(id, m, gamma));
+    }
+  }
+  ASSERT_EQ(swept_rows, 81);   // mission time 4.0 … 12.0 s
+  ASSERT_EQ(excused_rows, 17);  // mission time 6.4 … 8.0 s
+  const nlohmann::json s = summary.ToJson();
+  const nlohmann::json& f = s["footprint_overlap"];
+  EXPECT_NEAR(f["sweep_window"]["from"].get<double>(), kStart + 4.0, kExact) << f.dump(2);
+  EXPECT_NEAR(f["sweep_window"]["to"].get<double>(), kStart + 12.0, kExact);
+  EXPECT_NEAR(f["sweep_plan_time"]["from"].get<double>(), kTransition, kExact);
+  EXPECT_EQ(OverlapPair(s, 1, 2)["ticks_used"].get<int>(), swept_rows);
+  EXPECT_EQ(OverlapPair(s, 2, 3)["ticks_used"].get<int>(), swept_rows - excused_rows);
+  EXPECT_NEAR(OverlapPair(s, 2, 3)["excused_windows"][0]["flown"]["from"].get<double>(), kStart + 6.4, kExact);
+  EXPECT_NEAR(OverlapPair(s, 2, 3)["excused_windows"][0]["flown"]["to"].get<double>(), kStart + 8.0, kExact);
+  EXPECT_NEAR(f["min"].get<double>(), kFootprint - kLaneSpacing, kExact);
+  EXPECT_TRUE(s["verdicts"]["footprint_overlap_ok"].get<bool>());
 }
 
 // Vehicle 1 lost at mission time 10 s drifts off (alive = false): pair 1–2 counts until then.
