@@ -1,0 +1,13 @@
+# The run-report scripts (print_summary.py, plot_run.py) on a hand-made road-search run: no DDS,
+# no build products; /usr/bin/python3 with Debian's matplotlib, numpy and yaml.
+foreach(part PrintSummaryTest PlotRunTest)
+  if(part STREQUAL "PrintSummaryTest")
+    set(name scripts_print_summary)
+  else()
+    set(name scripts_plot_run)
+  endif()
+  add_test(NAME ${name}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_scripts_test.py --root ${PROJECT_SOURCE_DIR}
+            --work ${CMAKE_BINARY_DIR}/scripts_test/${name} ${part})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS unit)
+endforeach()
