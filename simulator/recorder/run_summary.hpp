@@ -55,6 +55,11 @@ struct GuidanceRow {
   std::vector<std::uint16_t> neighbours_used;  ///< ids whose γ_j entered this tick's law (Eq. 24)
 };
 
+/// The along-road station of a ground point [m]: arc length along the centreline to the
+/// point's projection onto the nearest leg (the first leg extended backwards, the last
+/// forwards, so a vehicle short of the road's start has a negative station).
+double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p);
+
 class RunSummary {
  public:
   /// Time after mission start from which the path-following error counts as settled [s].
@@ -73,6 +78,16 @@ class RunSummary {
   /// The progress error counts only at ticks where every plan's speed at that mission time is
   /// at least this [m/s] (and the plan has not ended): near rest a position says little about time.
   static constexpr double kProgressMinPlannedSpeed = 1.0;
+  /// Bounds of the informative verdicts (reported, not counted in mission_ok): the acceptance
+  /// bounds of this stack's own multi-process tests (README, "Tests"); the article gives none.
+  static constexpr double kPathErrorBound = 0.3;                ///< max |e_p| after kSettleTime [m] (mp_fly_*)
+  static constexpr double kFinalCoordinationErrorBound = 0.05;  ///< final Eq. 26 error [s] (mp_fig9, mp_fig10)
+  static constexpr double kArrivalSpreadBound = 0.2;            ///< last − first vehicle arrival [s] (mp_fig10)
+
+  /// Where a trajectory comes from: the planner's plan, whose detours are its points-of-interest
+  /// detours (the excused windows of the footprint overlap), or a vehicle's replan (an avoidance
+  /// detour, Eq. 31), which changes the figures' trajectory but not the excused windows.
+  enum class PlanOrigin { kPlanner, kReplan };
 
   explicit RunSummary(const mission::Mission& mission);
 
@@ -81,8 +96,10 @@ class RunSummary {
   void AddObstacle(const ObstacleRow& row);
   /// The plan vehicle `id` flies (the newest one: a later call replaces an earlier one).
   /// Its final point p_f = trajectory.Evaluate(duration).p_W defines the vehicle's arrival;
-  /// its curves define the vehicle's progress τ_i. An empty trajectory clears the plan.
-  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory);
+  /// its curves define the vehicle's progress τ_i; its first segment is the transition (the road
+  /// sweep starts at its end). An empty trajectory clears the plan. A kPlanner trajectory's
+  /// detours replace the vehicle's excused windows; a kReplan one keeps them.
+  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin = PlanOrigin::kPlanner);
   /// Vehicle `id` was declared lost at simulation time t [s] (the first call counts).
   void AddLost(std::uint16_t id, double t) { lost_.emplace(id, t); }
   /// The simulator's run_end at simulation time t [s].
@@ -113,7 +130,30 @@ class RunSummary {
   ///  • measured μ (Eq. 23) of the graph the vehicles actually used: per tick from the tick
   ///    after every vehicle follows its plan (measured_from) to the first loss, A_ij = (used_ij + used_ji)/2 over the mission's vehicles (used_ij: j in i's
   ///    neighbours_used), over the windows of NetworkReport's T that lie inside the recorded
-  ///    interval; null without guidance rows from mission start or if that interval < T.
+  ///    interval; null without guidance rows from mission start or if that interval < T;
+  ///  • with a road (mission.road, ≥ 2 vehicles) the road search's footprint overlap, from the
+  ///    TRUE horizontal positions: a nadir camera sees a disc of diameter w = footprint_width
+  ///    under each vehicle, so lane-adjacent vehicles (file order k, k + 1) have
+  ///    overlap(t) = w − |p_k − p_{k+1}|_xy. Where each vehicle is in its plan is its planning time
+  ///    at the row: its virtual time γ from its guidance row of that tick (a speed adjustment,
+  ///    Eq. 30, moves the sweep and the detours in simulation time; without a guidance row the
+  ///    mission time t − start). A pair counts at a row where both are in the pair's sweep,
+  ///    planning time [T₁, T] (T₁ the later of their transitions, the first segments; T the plan's
+  ///    end), both fly (alive, before their loss) and neither is in an excused window
+  ///    [d.start, d.start + d.duration], d a detour of its planner's plan (a point of interest).
+  ///    Per pair: min (simulation time), mean, the fraction of counted rows with overlap > 0, the
+  ///    excused planning time within the sweep (excused_s, the union of both vehicles' windows),
+  ///    each window with the simulation times it was flown. Verdict footprint_overlap_ok: some row
+  ///    counted and the minimum over every pair > 0; it counts in mission_ok; null without a road.
+  ///    Beside it sweep_station_spread: per tick, max − min of the along-road stations
+  ///    (RoadStation) of the vehicles counted as above and inside the fleet's sweep (the latest
+  ///    transition end to the earliest plan end);
+  ///  • informative verdicts, not in mission_ok: every vehicle's max speed and acceleration
+  ///    within its own v_max and a_max (speed_within_v_max, acceleration_within_a_max; per
+  ///    vehicle too, beside its limits), max path error after settle ≤ kPathErrorBound
+  ///    (path_following_ok), final coordination error ≤ kFinalCoordinationErrorBound
+  ///    (coordination_ok), arrival spread ≤ kArrivalSpreadBound (arrival_spread_ok; null without
+  ///    an arrival); "bounds" holds the bounds, "mission_ok_counts" names the verdicts mission_ok is.
   nlohmann::json ToJson() const;
 
   /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's
@@ -126,6 +166,7 @@ class RunSummary {
   std::vector<GuidanceRow> guidance_;
   std::vector<ObstacleRow> obstacles_;
   std::map<std::uint16_t, planner::Trajectory> trajectories_;
+  std::map<std::uint16_t, std::vector<planner::Detour>> planned_detours_;  // the planner's (points of interest)
   std::map<std::uint16_t, double> lost_;
   std::optional<double> run_end_;
   bool completed_ = false;
