@@ -244,20 +244,26 @@ S SpeedAt(const Flight<S>& f, double tau) {
   return Casteljau(f.sigma, t.zeta)(0) * t.theta;
 }
 
-/// |a(τ)|² with a = p''(ζ) θ² + p'(ζ) dθ/dt_d [m²/s⁴] (Eq. 10).
+/// Acceleration a(τ) = p''(ζ) θ² + p'(ζ) dθ/dt_d [m/s²], world frame (Eq. 10).
 template <typename S>
-S AccelerationSquaredAt(const Flight<S>& f, double tau) {
+Vec3<S> AccelerationAt(const Flight<S>& f, double tau) {
   const TimingAt<S> t = EvaluateTiming(f.theta, f.duration, tau);
   Eigen::Matrix<S, 3, 4> second;
   for (int k = 0; k < 4; ++k) second.col(k) = (f.hodograph.col(k + 1) - f.hodograph.col(k)) * S(4.0);
   const Vec3<S> p1 = Casteljau(f.hodograph, t.zeta);
   const Vec3<S> p2 = Casteljau(second, t.zeta);
   const S theta_squared = t.theta * t.theta;
+  Vec3<S> a;
+  for (int r = 0; r < 3; ++r) a(r) = p2(r) * theta_squared + p1(r) * t.theta_dot;
+  return a;
+}
+
+/// |a(τ)|² [m²/s⁴] (Eq. 10).
+template <typename S>
+S AccelerationSquaredAt(const Flight<S>& f, double tau) {
+  const Vec3<S> a = AccelerationAt(f, tau);
   S sum = S(0.0);
-  for (int r = 0; r < 3; ++r) {
-    const S a = p2(r) * theta_squared + p1(r) * t.theta_dot;
-    sum += a * a;
-  }
+  for (int r = 0; r < 3; ++r) sum += a(r) * a(r);
   return sum;
 }
 

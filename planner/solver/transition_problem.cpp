@@ -60,6 +60,18 @@ Eigen::Vector3d Perpendicular(const Eigen::Vector3d& v) {
   return n > 0.0 ? Eigen::Vector3d(u / n) : Eigen::Vector3d::UnitZ();
 }
 
+// de Casteljau for the small fixed-size curves of the inner loops (the generic EvaluateBezier
+// sets up a work buffer per call, which dominated the derivative evaluations).
+template <int Rows, int Cols>
+Eigen::Matrix<double, Rows, 1> Casteljau(const Eigen::Matrix<double, Rows, Cols>& points, double s) {
+  Eigen::Matrix<double, Rows, Cols> work = points;
+  const double r = 1.0 - s;
+  for (int level = 1; level < Cols; ++level) {
+    for (int k = 0; k < Cols - level; ++k) work.col(k) = r * work.col(k) + s * work.col(k + 1);
+  }
+  return work.col(0);
+}
+
 // ζ(τ), θ(τ), θ'(τ)/T of a timing law (Eqs. 4–5) by the Bernstein forms written out.
 struct TimingAt {
   double zeta = 0.0;
@@ -77,6 +89,16 @@ TimingAt EvaluateTiming(const TimingCoefficients& th, double duration, double ta
   out.theta = th[0] * r * r + 2.0 * th[1] * r * tau + th[2] * tau * tau;
   out.theta_dot = (2.0 * (th[1] - th[0]) * r + 2.0 * (th[2] - th[1]) * tau) / duration;
   return out;
+}
+
+// a(τ) = p''(ζ) θ² + p'(ζ) θ'/T [m/s²], world frame (Eq. 10).
+Eigen::Vector3d AccelerationAt(const TransitionFlight& f, double tau) {
+  const TimingAt t = EvaluateTiming(f.theta, f.duration, tau);
+  Eigen::Matrix<double, 3, 4> second;
+  for (int k = 0; k < 4; ++k) second.col(k) = 4.0 * (f.path.hodograph.col(k + 1) - f.path.hodograph.col(k));
+  const Eigen::Vector3d p1 = Casteljau(f.path.hodograph, t.zeta);
+  const Eigen::Vector3d p2 = Casteljau(second, t.zeta);
+  return p2 * t.theta * t.theta + p1 * t.theta_dot;
 }
 
 }  // namespace
@@ -160,6 +182,7 @@ TransitionProblem::TransitionProblem(const mission::Mission& mission, const Tran
     v.flight_path_start = spec.start.flight_path_deg * kDegree;
     v.flight_path_goal = spec.goal.flight_path_deg * kDegree;
     v.limits = spec.limits;
+    v.zero_acceleration = spec.goal.zero_acceleration;
     const Eigen::Vector3d chord = v.p_goal - v.p_start;
     v.length = std::max(chord.norm(), kMinReferenceLength);
     // Start = goal: the frame follows the start tangent instead of the (zero) chord.
@@ -200,14 +223,19 @@ TransitionProblem::TransitionProblem(const mission::Mission& mission, const Tran
   };
   const int pieces = std::max(1, options_.pieces);
   for (int i = 0; i < num_vehicles(); ++i) {
+    vehicle_row_.push_back(static_cast<int>(rows_.size()));
     std::vector<Coordinate> coordinates;
     vehicle_coordinates(i, 0, &coordinates);
     coordinates.push_back({duration_index(), -1, -1});
     rows_.push_back({RowKind::kTheta, i, 0, 0, coordinates});
     for (int k = 0; k < pieces; ++k) rows_.push_back({RowKind::kSpeed, i, 0, k, coordinates});
     for (int k = 0; k < pieces; ++k) rows_.push_back({RowKind::kAcceleration, i, 0, k, coordinates});
+    if (vehicles_[static_cast<std::size_t>(i)].zero_acceleration) {
+      for (int c = 0; c < 3; ++c) rows_.push_back({RowKind::kGoalAcceleration, i, 0, c, coordinates});
+    }
   }
   vehicle_rows_ = static_cast<int>(rows_.size());
+  vehicle_row_.push_back(vehicle_rows_);
   rows_per_pair_ = temporal() ? std::max(1, options_.separation_pieces) : kSpatialPieces * kSpatialPieces;
   for (int p = 0; p < static_cast<int>(pairs_.size()); ++p) {
     std::vector<Coordinate> coordinates;
@@ -287,6 +315,9 @@ void TransitionProblem::ConstraintBounds(double* lower, double* upper) const {
       // The boundary speeds are attained exactly, so the tightened bound never goes below them.
       const double boundary_speed = std::max(v.v_start, v.v_goal) / v.limits.v_d_max;
       upper[r] = std::max(1.0 - m, std::min(1.0, boundary_speed));
+    } else if (row.kind == RowKind::kGoalAcceleration) {
+      lower[r] = 0.0;  // an equality: the sweep begins straight at constant speed
+      upper[r] = 0.0;
     } else {
       upper[r] = (1.0 - m) * (1.0 - m);
     }
@@ -380,6 +411,13 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
       points[r].value = a.lower / a2_limit;
       points[r].interior1 = a.s > kParameterInterior && a.s < 1.0 - kParameterInterior;
       points[r++].s1 = piece.first + a.s / pieces;
+    }
+    if (vehicles_[static_cast<std::size_t>(i)].zero_acceleration) {
+      const Eigen::Vector3d a_goal = AccelerationAt(f, 1.0);  // pointwise: no extremiser
+      for (int c = 0; c < 3; ++c) {
+        points[r].value = a_goal(c) / limits.a_d_max;
+        points[r++].s1 = 1.0;
+      }
     }
     if (temporal()) {
       std::vector<Eigen::Matrix3Xd> split;
@@ -513,30 +551,13 @@ TransitionProblem::FlightSet TransitionProblem::BuildFlightSet(int i, const doub
 
 namespace {
 
-// de Casteljau for the small fixed-size curves of the inner loops (the generic EvaluateBezier
-// sets up a work buffer per call, which dominated the derivative evaluations).
-template <int Rows, int Cols>
-Eigen::Matrix<double, Rows, 1> Casteljau(const Eigen::Matrix<double, Rows, Cols>& points, double s) {
-  Eigen::Matrix<double, Rows, Cols> work = points;
-  const double r = 1.0 - s;
-  for (int level = 1; level < Cols; ++level) {
-    for (int k = 0; k < Cols - level; ++k) work.col(k) = r * work.col(k) + s * work.col(k + 1);
-  }
-  return work.col(0);
-}
-
 double SpeedAt(const TransitionFlight& f, double tau) {
   const TimingAt t = EvaluateTiming(f.theta, f.duration, tau);
   return Casteljau(f.path.sigma, t.zeta)(0) * t.theta;  // Eq. (9)
 }
 
 double AccelerationSquaredAt(const TransitionFlight& f, double tau) {
-  const TimingAt t = EvaluateTiming(f.theta, f.duration, tau);
-  Eigen::Matrix<double, 3, 4> second;
-  for (int k = 0; k < 4; ++k) second.col(k) = 4.0 * (f.path.hodograph.col(k + 1) - f.path.hodograph.col(k));
-  const Eigen::Vector3d p1 = Casteljau(f.path.hodograph, t.zeta);
-  const Eigen::Vector3d p2 = Casteljau(second, t.zeta);
-  return (p2 * t.theta * t.theta + p1 * t.theta_dot).squaredNorm();  // Eq. (10)
+  return AccelerationAt(f, tau).squaredNorm();  // Eq. (10)
 }
 
 Eigen::Vector3d PositionAtTime(const TransitionFlight& f, double tau) {
@@ -603,6 +624,7 @@ double TransitionProblem::RowValue(const Row& row, const ConstraintPoint& point,
         sets[static_cast<std::size_t>(row.vehicle)].Get(local[0][0], sign[0][0], local[0][1], sign[0][1]);
     if (row.kind == RowKind::kTheta) return f.duration * (f.theta[0] + f.theta[2]) / 3.0;
     if (row.kind == RowKind::kSpeed) return SpeedAt(f, p1) / v.limits.v_d_max;
+    if (row.kind == RowKind::kGoalAcceleration) return AccelerationAt(f, 1.0)(row.piece) / v.limits.a_d_max;
     return AccelerationSquaredAt(f, p1) / (v.limits.a_d_max * v.limits.a_d_max);
   }
   const auto [i, j] = pairs_[static_cast<std::size_t>(row.pair)];
@@ -669,6 +691,8 @@ void TransitionProblem::Jacobian(const double* x, const std::vector<ConstraintPo
         value = f.duration * (f.theta[0] + f.theta[2]) / 3.0;
       } else if (row.kind == RowKind::kSpeed) {
         value = generic::SpeedAt(f, point.s1) / limits.v_d_max;  // Eq. (9)
+      } else if (row.kind == RowKind::kGoalAcceleration) {
+        value = generic::AccelerationAt(f, 1.0)(row.piece) / limits.a_d_max;
       } else {
         value = generic::AccelerationSquaredAt(f, point.s1) / (limits.a_d_max * limits.a_d_max);  // Eq. (10)
       }
@@ -882,6 +906,29 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
   }
 }
 
+Eigen::VectorXd TransitionProblem::GoalAccelerations(const double* x, Eigen::MatrixXd* jacobian) const {
+  int rows = 0;
+  for (const Vehicle& v : vehicles_) rows += v.zero_acceleration ? 3 : 0;
+  Eigen::VectorXd values(rows);
+  if (jacobian != nullptr) jacobian->setZero(rows, num_variables_);
+  int r = 0;
+  for (int i = 0; i < num_vehicles(); ++i) {
+    const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
+    if (!v.zero_acceleration) continue;
+    const generic::Vec3<generic::Dual> a = generic::AccelerationAt(DualFlight(i, x), 1.0);
+    for (int c = 0; c < 3; ++c, ++r) {
+      values(r) = a(c).value() / v.limits.a_d_max;
+      if (jacobian == nullptr) continue;
+      for (std::size_t k = 0; k < v.index.all.size(); ++k) {
+        (*jacobian)(r, v.index.all[k]) = a(c).derivatives()(static_cast<Eigen::Index>(k)) / v.limits.a_d_max;
+      }
+      (*jacobian)(r, duration_index()) =
+          a(c).derivatives()(static_cast<Eigen::Index>(v.index.all.size())) / v.limits.a_d_max;
+    }
+  }
+  return values;
+}
+
 std::string TransitionProblem::DescribeRow(int row) const {
   const Row& r = rows_[static_cast<std::size_t>(row)];
   const std::string piece = " (piece " + std::to_string(r.piece + 1) + ")";
@@ -892,6 +939,7 @@ std::string TransitionProblem::DescribeRow(int row) const {
   }
   const std::string name = "vehicle " + std::to_string(vehicles_[static_cast<std::size_t>(r.vehicle)].id);
   if (r.kind == RowKind::kTheta) return name + " theta_1 >= 0";
+  if (r.kind == RowKind::kGoalAcceleration) return name + " goal acceleration " + "xyz"[r.piece];
   return name + (r.kind == RowKind::kSpeed ? " speed" : " acceleration") + piece;
 }
 

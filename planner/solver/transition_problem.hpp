@@ -24,10 +24,15 @@
 ///   T_d (θ_0 + θ_2) / 3 ≤ 1 − theta_margin                   (θ_1 ≥ 0)
 ///   max_{τ∈I_k} v(τ) / v_d_max ≤ 1 − margin, k = 1..K          (Eqs. 9, 11)
 ///   max_{τ∈I_k} a²(τ) / a_d_max² ≤ (1 − margin)², k = 1..K     (Eqs. 10, 11)
-/// then per pair i < j (lexicographic order):
+///   a(1)_c / a_d_max = 0, c = x, y, z (world frame)            only where goal.zero_acceleration
+/// (so vehicles may have different row counts: vehicle_row(i)), then per pair i < j
+/// (lexicographic order):
 ///   temporal: min_{τ∈I'_k} |p_i(τ) − p_j(τ)| / E_d ≥ 1 + margin, k = 1..K'  (Eq. 12)
 ///   spatial:  min_{s∈J_a, u∈J_b} |p_i(s) − p_j(u)| / E_d ≥ 1 + margin, J_a, J_b the halves of [0, 1]
-/// where I_k = [(k−1)/K, k/K] (K = `pieces`, K' = `separation_pieces`). Splitting [0, 1] keeps
+/// where I_k = [(k−1)/K, k/K] (K = `pieces`, K' = `separation_pieces`). The goal-acceleration
+/// rows make the join with a road sweep that begins straight at constant speed C²: a(1) =
+/// p''(1) θ_2² + p'(1) 2 (θ_2 − θ_1) / T_d = 0 asks for zero curvature at the goal and zero
+/// tangential acceleration; they are pointwise at τ = 1 (no extremiser), exact equalities. Splitting [0, 1] keeps
 /// each row's extremum unique far more often: the optimum of a minimax problem sits where several
 /// local maxima are equal, and with one row per piece those maxima are separate smooth rows
 /// instead of a kink of one.
@@ -158,6 +163,11 @@ class TransitionProblem {
   /// Rows of pair p (index into pairs()) are pair_row(p) .. pair_row(p) + rows_per_pair() − 1;
   /// the rows before pair_row(0) are the vehicles' (the same for every choice of pairs).
   int pair_row(int p) const { return vehicle_rows_ + p * rows_per_pair_; }
+  /// Rows of vehicle i are vehicle_row(i) .. vehicle_row(i + 1) − 1 (vehicle_row(num_vehicles())
+  /// is pair_row(0)): 1 + 2K, plus 3 where the goal has zero_acceleration.
+  int vehicle_row(int i) const { return vehicle_row_[static_cast<std::size_t>(i)]; }
+  /// True where vehicle i's goal must be reached with a(T_d) = 0 (it has goal-acceleration rows).
+  bool zero_goal_acceleration(int i) const { return vehicles_[static_cast<std::size_t>(i)].zero_acceleration; }
   int rows_per_pair() const { return rows_per_pair_; }
   bool temporal() const { return deconfliction_ == mission::Deconfliction::kTemporal; }
 
@@ -202,7 +212,13 @@ class TransitionProblem {
                          const double* lambda, double* values) const;
   static constexpr double kHessianMultiplierFloor = 1e-9;
 
-  /// What row r constrains, e.g. "vehicle 3 acceleration (piece 2/4)" or "vehicles 1-2 separation".
+  /// The goal-acceleration rows' values a_i(1) / a_d_max (x, y, z of each vehicle with
+  /// zero_acceleration, in vehicle order) and, if asked, their Jacobian (rows × num_variables()),
+  /// exact by forward-mode AD: what the solver needs to put x exactly on a(1) = 0.
+  Eigen::VectorXd GoalAccelerations(const double* x, Eigen::MatrixXd* jacobian = nullptr) const;
+
+  /// What row r constrains, e.g. "vehicle 3 acceleration (piece 2)", "vehicle 2 goal acceleration x"
+  /// or "vehicles 1-2 separation (piece 1)".
   std::string DescribeRow(int row) const;
 
   /// Planning-time segment of vehicle i for x.
@@ -220,12 +236,13 @@ class TransitionProblem {
     double flight_path_start = 0.0;  // [rad]
     double flight_path_goal = 0.0;
     double length = 1.0;        // L_i [m]
+    bool zero_acceleration = false;  // goal reached with a(T_d) = 0 (goal-acceleration rows)
     Eigen::Matrix3d R_WL = Eigen::Matrix3d::Identity();
     mission::Limits limits;
     VehicleVariables index;
   };
 
-  enum class RowKind { kTheta, kSpeed, kAcceleration, kSeparation };
+  enum class RowKind { kTheta, kSpeed, kAcceleration, kGoalAcceleration, kSeparation };
   /// A variable a row depends on: vehicle `slot` (0: the row's vehicle or the pair's first, 1: the
   /// pair's second)'s local variable `local` (index into VehicleVariables::all), or the common
   /// duration (slot −1).
@@ -236,9 +253,9 @@ class TransitionProblem {
   };
   struct Row {
     RowKind kind = RowKind::kTheta;
-    int vehicle = 0;  // kTheta/kSpeed/kAcceleration
+    int vehicle = 0;  // kTheta/kSpeed/kAcceleration/kGoalAcceleration
     int pair = 0;     // kSeparation
-    int piece = 0;    // which sub-interval (spatial: piece_a * 2 + piece_b)
+    int piece = 0;    // which sub-interval (spatial: piece_a * 2 + piece_b); kGoalAcceleration: the component
     std::vector<Coordinate> coordinates;  // ascending x_index (the Jacobian row's columns)
   };
   struct FlightSet;  // a vehicle's flights at x and at perturbed x (transition_problem.cpp)
@@ -270,6 +287,7 @@ class TransitionProblem {
   double total_length_ = 1.0;
   int num_variables_ = 1;
   int vehicle_rows_ = 0;
+  std::vector<int> vehicle_row_;  // first row of each vehicle, then vehicle_rows_
   int rows_per_pair_ = 0;
   TransitionProblemOptions options_;
 };

@@ -176,14 +176,16 @@ TEST(SolverTransitionProblemTest, ConstraintValuesMatchDenseSampling) {
 
 // Jacobian (Danskin) and Hessian (envelope) against central differences of the certified values
 // with the extremisers found anew at every perturbed point.
-void CheckDerivatives(mission::Deconfliction deconfliction, unsigned seed) {
-  const mission::Mission m = TableOne(deconfliction);
+void CheckDerivatives(mission::Deconfliction deconfliction, unsigned seed, bool zero_acceleration = false) {
+  mission::Mission m = TableOne(deconfliction);
+  m.vehicles[0].goal.zero_acceleration = zero_acceleration;  // vehicles with and without the rows
+  m.vehicles[2].goal.zero_acceleration = zero_acceleration;
   const TransitionProblem problem(m);
   std::mt19937 rng(seed);
   const std::vector<double> x = GenericPoint(problem, rng);
   const int n = problem.num_variables();
   const auto points = problem.Constraints(x.data());
-  const int vehicle_rows = problem.num_vehicles() * (1 + 2 * TransitionProblemOptions{}.pieces);
+  const int vehicle_rows = problem.pair_row(0);
 
   std::vector<double> jacobian(problem.jacobian_structure().size());
   problem.Jacobian(x.data(), points, jacobian.data());
@@ -219,6 +221,12 @@ void CheckDerivatives(mission::Deconfliction deconfliction, unsigned seed) {
   std::uniform_real_distribution<double> u(0.1, 1.0);
   std::vector<double> lambda(static_cast<std::size_t>(problem.num_constraints()));
   for (std::size_t r = 0; r < lambda.size(); ++r) lambda[r] = points[r].value > 0.25 ? u(rng) : 0.0;
+  for (int i = 0; i < problem.num_vehicles(); ++i) {  // goal accelerations: equalities, any value and sign
+    if (!problem.zero_goal_acceleration(i)) continue;
+    for (int r = problem.vehicle_row(i + 1) - 3; r < problem.vehicle_row(i + 1); ++r) {
+      lambda[static_cast<std::size_t>(r)] = (r % 2 == 0 ? 1.0 : -1.0) * u(rng);
+    }
+  }
   constexpr double kObjFactor = 0.7;
   std::vector<double> hessian(problem.hessian_structure().size());
   problem.LagrangianHessian(x.data(), points, kObjFactor, lambda.data(), hessian.data());
@@ -263,11 +271,18 @@ TEST(SolverTransitionProblemTest, SpatialDerivativesMatchFiniteDifferences) {
   CheckDerivatives(mission::Deconfliction::kSpatial, 3);
 }
 
+TEST(SolverTransitionProblemTest, GoalAccelerationDerivativesMatchFiniteDifferences) {
+  CheckDerivatives(mission::Deconfliction::kTemporal, 3, true);
+  CheckDerivatives(mission::Deconfliction::kSpatial, 5, true);
+}
+
 // The AD Jacobian and cost gradient against central differences of the same pointwise functions
 // (each row at its fixed extremiser) at random points, both deconflictions, free and given courses.
-void CheckAutomaticDerivatives(mission::Deconfliction deconfliction, unsigned seed) {
+void CheckAutomaticDerivatives(mission::Deconfliction deconfliction, unsigned seed, bool zero_acceleration = false) {
   mission::Mission m = TableOne(deconfliction);
   m.vehicles[2].goal.course_deg.reset();  // a free goal course too: 7 local coordinates
+  m.vehicles[1].goal.zero_acceleration = zero_acceleration;  // goal rows with a given course
+  m.vehicles[2].goal.zero_acceleration = zero_acceleration;  // and with a free one
   const TransitionProblem problem(m);
   std::mt19937 rng(seed);
   // Central differences with h = 1e-6 on O(1) quantities: ~1e-10 absolute; 1e-6 relative (floor
@@ -302,6 +317,112 @@ TEST(SolverTransitionProblemTest, AutomaticJacobianMatchesCentralDifferencesTemp
 
 TEST(SolverTransitionProblemTest, AutomaticJacobianMatchesCentralDifferencesSpatial) {
   CheckAutomaticDerivatives(mission::Deconfliction::kSpatial, 12);
+}
+
+TEST(SolverTransitionProblemTest, AutomaticJacobianOfGoalAccelerationRowsMatchesCentralDifferences) {
+  CheckAutomaticDerivatives(mission::Deconfliction::kTemporal, 13, true);
+  CheckAutomaticDerivatives(mission::Deconfliction::kSpatial, 14, true);
+}
+
+// zero_acceleration adds three equality rows a(1)_c / a_d_max = 0 to that vehicle only, after its
+// acceleration rows; the other vehicles' rows, and the pairs', keep their layout relative to them.
+TEST(SolverTransitionProblemTest, ZeroGoalAccelerationAddsThreeEqualityRowsToItsVehicle) {
+  const int K = TransitionProblemOptions{}.pieces;
+  const TransitionProblem plain(TableOne(mission::Deconfliction::kTemporal));
+  for (int i = 0; i <= 3; ++i) EXPECT_EQ(plain.vehicle_row(i), i * (1 + 2 * K));
+  EXPECT_EQ(plain.pair_row(0), plain.vehicle_row(3));
+  for (int r = 0; r < plain.num_constraints(); ++r) {
+    EXPECT_EQ(plain.DescribeRow(r).find("goal acceleration"), std::string::npos) << plain.DescribeRow(r);
+  }
+
+  mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  m.vehicles[1].goal.zero_acceleration = true;
+  const TransitionProblem problem(m);
+  EXPECT_EQ(problem.num_constraints(), plain.num_constraints() + 3);
+  EXPECT_EQ(problem.num_variables(), plain.num_variables());
+  EXPECT_EQ(problem.vehicle_row(1), 1 + 2 * K);
+  EXPECT_EQ(problem.vehicle_row(2), 2 * (1 + 2 * K) + 3);
+  EXPECT_EQ(problem.pair_row(0), 3 * (1 + 2 * K) + 3);
+  EXPECT_FALSE(problem.zero_goal_acceleration(0));
+  EXPECT_TRUE(problem.zero_goal_acceleration(1));
+  const int first = problem.vehicle_row(2) - 3;
+  EXPECT_EQ(problem.DescribeRow(first - 1), "vehicle 2 acceleration (piece 4)");
+  EXPECT_EQ(problem.DescribeRow(first), "vehicle 2 goal acceleration x");
+  EXPECT_EQ(problem.DescribeRow(first + 2), "vehicle 2 goal acceleration z");
+  EXPECT_EQ(problem.DescribeRow(problem.vehicle_row(2)), "vehicle 3 theta_1 >= 0");
+  std::vector<double> lower(static_cast<std::size_t>(problem.num_constraints()));
+  std::vector<double> upper(lower.size());
+  problem.ConstraintBounds(lower.data(), upper.data());
+  std::vector<double> plain_lower(static_cast<std::size_t>(plain.num_constraints()));
+  std::vector<double> plain_upper(plain_lower.size());
+  plain.ConstraintBounds(plain_lower.data(), plain_upper.data());
+  for (int r = 0; r < problem.num_constraints(); ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (r >= first && r < first + 3) {
+      EXPECT_EQ(lower[k], 0.0);
+      EXPECT_EQ(upper[k], 0.0);
+      continue;
+    }
+    const auto same = static_cast<std::size_t>(r < first ? r : r - 3);  // the row without the flag
+    EXPECT_EQ(lower[k], plain_lower[same]) << problem.DescribeRow(r);
+    EXPECT_EQ(upper[k], plain_upper[same]) << problem.DescribeRow(r);
+    EXPECT_EQ(problem.DescribeRow(r), plain.DescribeRow(static_cast<int>(same)));
+  }
+
+  // Values: the flight's acceleration at τ = 1 (EvaluateSegment, independent code) over a_d_max;
+  // every other row as without the flag, bit for bit.
+  std::mt19937 rng(31);
+  const std::vector<double> x = GenericPoint(problem, rng);
+  const auto points = problem.Constraints(x.data());
+  const auto plain_points = plain.Constraints(x.data());
+  const Segment s = problem.MakeTransitionSegment(1, x.data());
+  const Eigen::Vector3d a = EvaluateSegment(s, s.duration).a_W;
+  EXPECT_GT(a.norm(), 0.1);  // a generic point: the rows are not trivially met
+  for (int c = 0; c < 3; ++c) {
+    const ConstraintPoint& p = points[static_cast<std::size_t>(first + c)];
+    EXPECT_NEAR(p.value, a(c) / m.vehicles[1].limits.a_d_max, 1e-9);
+    EXPECT_EQ(p.s1, 1.0);
+    EXPECT_FALSE(p.interior1);
+  }
+  const Eigen::VectorXd goal = problem.GoalAccelerations(x.data());
+  ASSERT_EQ(goal.size(), 3);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(goal(c), points[static_cast<std::size_t>(first + c)].value, 1e-12);
+  for (int r = 0; r < problem.num_constraints(); ++r) {
+    if (r >= first && r < first + 3) continue;
+    EXPECT_EQ(points[static_cast<std::size_t>(r)].value, plain_points[static_cast<std::size_t>(r < first ? r : r - 3)].value)
+        << problem.DescribeRow(r);
+  }
+}
+
+// GoalAccelerations' Jacobian (the solver's polish) is the rows' Jacobian laid out densely.
+TEST(SolverTransitionProblemTest, GoalAccelerationJacobianIsTheRowsJacobian) {
+  mission::Mission m = TableOne(mission::Deconfliction::kTemporal);
+  m.vehicles[0].goal.zero_acceleration = true;
+  m.vehicles[2].goal.zero_acceleration = true;
+  m.vehicles[2].goal.course_deg.reset();
+  const TransitionProblem problem(m);
+  std::mt19937 rng(41);
+  const std::vector<double> x = GenericPoint(problem, rng);
+  const auto points = problem.Constraints(x.data());
+  std::vector<double> values(problem.jacobian_structure().size());
+  problem.Jacobian(x.data(), points, values.data());
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(problem.num_constraints(), problem.num_variables());
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    dense(problem.jacobian_structure()[e].first, problem.jacobian_structure()[e].second) = values[e];
+  }
+  Eigen::MatrixXd jacobian;
+  const Eigen::VectorXd goal = problem.GoalAccelerations(x.data(), &jacobian);
+  ASSERT_EQ(goal.size(), 6);
+  const int rows[2] = {problem.vehicle_row(1) - 3, problem.vehicle_row(3) - 3};
+  for (int v = 0; v < 2; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(goal(3 * v + c), points[static_cast<std::size_t>(rows[v] + c)].value, 1e-12);  // AD and double paths
+      for (int k = 0; k < problem.num_variables(); ++k) {
+        EXPECT_NEAR(jacobian(3 * v + c, k), dense(rows[v] + c, k), 1e-14 * std::max(1.0, std::abs(dense(rows[v] + c, k))))
+            << "vehicle slot " << v << ", component " << c << ", column " << k;
+      }
+    }
+  }
 }
 
 // Every variable a row's value moves with is in the row's structure: perturbing a variable outside
