@@ -34,6 +34,12 @@ Eigen::Matrix<double, 3, 6> Spatial(const Segment& s) {
 // Velocity at the start / end of a segment: p'(0) θ_0 and p'(1) θ_2 (5 (P_1 − P_0) θ_0 ...).
 Eigen::Vector3d StartVelocity(const Segment& s) { return 5.0 * (s.spatial[1] - s.spatial[0]) * s.timing[0]; }
 Eigen::Vector3d EndVelocity(const Segment& s) { return 5.0 * (s.spatial[5] - s.spatial[4]) * s.timing[2]; }
+// Acceleration at the end of a segment (Eq. 10 at τ = 1): p''(1) θ_2² + p'(1) 2 (θ_2 − θ_1) / T.
+Eigen::Vector3d EndAcceleration(const Segment& s) {
+  const Eigen::Vector3d first = 5.0 * (s.spatial[5] - s.spatial[4]);
+  const Eigen::Vector3d second = 20.0 * (s.spatial[5] - 2.0 * s.spatial[4] + s.spatial[3]);
+  return second * s.timing[2] * s.timing[2] + first * (2.0 * (s.timing[2] - s.timing[1]) / s.duration);
+}
 
 // The part of a degree-n curve in τ ∈ [a, b] ⊂ [0, 1], reparameterised to [0, 1].
 Eigen::Matrix3Xd SubCurve(const Eigen::Matrix3Xd& curve, double a, double b) {
@@ -206,6 +212,13 @@ std::vector<std::string> CheckPlanConstraints(const mission::FleetPlan& plan, co
     };
     check_direction(u.spec->start, first.spatial[1] - first.spatial[0], "start");
     check_direction(u.spec->goal, first.spatial[5] - first.spatial[4], "goal");
+    if (u.spec->goal.zero_acceleration) {  // the transition's end, whatever segments follow
+      const double accel = EndAcceleration(first).norm();
+      if (!(accel <= kGoalAccelerationTolerance * limits.a_d_max)) {
+        problems.push_back(name + ": acceleration " + Num(accel) +
+                           " m/s^2 at the goal (must be 0: the sweep begins straight at constant speed)");
+      }
+    }
 
     // C¹ joins: velocity continuous from one segment into the next.
     for (std::size_t k = 0; k + 1 < segments.size(); ++k) {

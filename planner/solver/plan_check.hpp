@@ -17,6 +17,8 @@ namespace fleet::planner {
 inline constexpr double kSpeedTolerance = 1e-6;        ///< boundary speeds [m/s]
 inline constexpr double kDirectionTolerance = 1e-6;    ///< boundary tangent directions [rad]
 inline constexpr double kJoinVelocityTolerance = 1e-6; ///< velocity jump at a join, per m/s of speed
+/// |a(T_d)| at a goal with zero_acceleration, per m/s² of a_d_max (the solver meets it to rounding).
+inline constexpr double kGoalAccelerationTolerance = 1e-6;
 /// Certified extrema are computed to this fraction of the limit they are compared with.
 inline constexpr double kCheckRelativeTolerance = 1e-9;
 
@@ -46,7 +48,9 @@ double CertifiedSeparation(const std::vector<Segment>& a, const std::vector<Segm
 /// Every constraint of the plan that does not hold, each with its numbers (empty: the plan
 /// satisfies the mission). Checks CheckPlanAgainstMission (ids, Trajectory::Check: θ_k ≥ 0 and
 /// ζ(1) = 1, equal durations, positions at start, goal and route end), then per vehicle the
-/// boundary speeds and (where the course is given) directions of Eq. (7), C¹ joins between
+/// boundary speeds and (where the course is given) directions of Eq. (7), where the goal has
+/// zero_acceleration |a| ≤ kGoalAccelerationTolerance · a_d_max at the end of the transition
+/// (the first segment, whatever follows it), C¹ joins between
 /// segments, the upper bounds of v ≤ v_d_max and a² ≤ a_d_max² (Eqs. 9–11, every segment) and per
 /// pair the lower bound of the separation ≥ E_d (Eq. 12 or spatial, per mission.deconfliction),
 /// e.g. "vehicles 1-2: separation 1.2 m < E_d 2 m (at t_d = 3.5 s)".

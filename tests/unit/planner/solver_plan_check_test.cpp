@@ -122,6 +122,55 @@ TEST(SolverPlanCheckTest, AccelerationAboveTheLimitIsNamed) {
   EXPECT_TRUE(problems.empty()) << Join(problems);
 }
 
+TEST(SolverPlanCheckTest, GoalAccelerationIsCheckedAtTheEndOfTheTransition) {
+  Fixture f = Parallel();
+  for (VehicleSpec& v : f.mission.vehicles) v.goal.zero_acceleration = true;
+  auto problems = CheckPlanConstraints(f.plan, f.mission);
+  EXPECT_TRUE(problems.empty()) << Join(problems);  // straight at constant speed: a ≡ 0
+
+  // The accelerating timing law of AccelerationAboveTheLimitIsNamed: 0.4 m/s² up to the goal.
+  f.plan.vehicles[1].segments[0].timing = {0.05, 0.1, 0.15};
+  f.mission.vehicles[1].start.speed = 2.0;
+  f.mission.vehicles[1].goal.speed = 6.0;
+  problems = CheckPlanConstraints(f.plan, f.mission);
+  EXPECT_TRUE(Mentions(problems, "vehicle 2: acceleration 0.4 m/s^2 at the goal (must be 0: the sweep begins "
+                                 "straight at constant speed)"))
+      << Join(problems);
+  EXPECT_EQ(problems.size(), 1u) << Join(problems);
+  f.mission.vehicles[1].goal.zero_acceleration = false;  // the same plan, a goal without the flag
+  problems = CheckPlanConstraints(f.plan, f.mission);
+  EXPECT_TRUE(problems.empty()) << Join(problems);
+
+  // The goal is the end of the first segment: a route leg after it may accelerate (from 4 to
+  // 6 m/s over 20 m: θ = (0.2, 0.25, 0.3) / s, T = 4 s, a = 20 m · 0.05 / s · 2 / 4 s = 0.5 m/s²).
+  f = Parallel();
+  for (VehiclePlan& v : f.plan.vehicles) {
+    const Eigen::Vector3d a = v.segments[0].spatial[0];
+    const Eigen::Vector3d b = v.segments[0].spatial[5];
+    const Eigen::Vector3d mid = 0.5 * (a + b);
+    Segment leg = Straight(mid, b, 4.0);
+    leg.timing = {0.2, 0.25, 0.3};
+    v.segments = {Straight(a, mid, 5.0), leg};
+  }
+  for (VehicleSpec& s : f.mission.vehicles) {
+    s.route = {s.goal.position};
+    s.goal.position = 0.5 * (s.start.position + s.goal.position);
+    s.goal.zero_acceleration = true;
+  }
+  problems = CheckPlanConstraints(f.plan, f.mission);
+  EXPECT_TRUE(problems.empty()) << Join(problems);
+  // ... but a transition that ends accelerating is caught, whatever follows it.
+  // θ = (0.12, 0.18, 0.3) / s over 20 m in 5 s: ζ(1) = 1, 2.4 → 6 m/s, a(1) = 20 · 0.24 / 5 m/s²;
+  // the leg flies on from 6 m/s (θ_0 = 0.3 / s), decelerating to a constant speed 4 m/s.
+  f.plan.vehicles[0].segments[0].timing = {0.12, 0.18, 0.3};
+  f.plan.vehicles[0].segments[1].timing = {0.3, 0.25, 0.2};
+  f.mission.vehicles[0].start.speed = 2.4;
+  f.mission.vehicles[0].goal.speed = 6.0;
+  problems = CheckPlanConstraints(f.plan, f.mission);
+  EXPECT_TRUE(Mentions(problems, "vehicle 1: acceleration 0.96 m/s^2 at the goal")) << Join(problems);
+  EXPECT_EQ(problems.size(), 1u) << Join(problems);
+}
+
 TEST(SolverPlanCheckTest, TemporalSeparationBelowEdIsNamedWithThePair) {
   Fixture f = Parallel();
   f.mission.E_d = 3.5;  // the vehicles fly 3 m apart throughout
