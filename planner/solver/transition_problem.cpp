@@ -906,25 +906,35 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
   }
 }
 
+Eigen::Vector3d TransitionProblem::GoalAcceleration(int i, const double* x, Eigen::MatrixXd* jacobian) const {
+  const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
+  const generic::Vec3<generic::Dual> a = generic::AccelerationAt(DualFlight(i, x), 1.0);
+  Eigen::Vector3d value;
+  if (jacobian != nullptr) jacobian->setZero(3, num_variables_);
+  for (int c = 0; c < 3; ++c) {
+    value(c) = a(c).value() / v.limits.a_d_max;
+    if (jacobian == nullptr) continue;
+    for (std::size_t k = 0; k < v.index.all.size(); ++k) {
+      (*jacobian)(c, v.index.all[k]) = a(c).derivatives()(static_cast<Eigen::Index>(k)) / v.limits.a_d_max;
+    }
+    (*jacobian)(c, duration_index()) =
+        a(c).derivatives()(static_cast<Eigen::Index>(v.index.all.size())) / v.limits.a_d_max;
+  }
+  return value;
+}
+
 Eigen::VectorXd TransitionProblem::GoalAccelerations(const double* x, Eigen::MatrixXd* jacobian) const {
   int rows = 0;
   for (const Vehicle& v : vehicles_) rows += v.zero_acceleration ? 3 : 0;
   Eigen::VectorXd values(rows);
   if (jacobian != nullptr) jacobian->setZero(rows, num_variables_);
+  Eigen::MatrixXd vehicle_jacobian;
   int r = 0;
   for (int i = 0; i < num_vehicles(); ++i) {
-    const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
-    if (!v.zero_acceleration) continue;
-    const generic::Vec3<generic::Dual> a = generic::AccelerationAt(DualFlight(i, x), 1.0);
-    for (int c = 0; c < 3; ++c, ++r) {
-      values(r) = a(c).value() / v.limits.a_d_max;
-      if (jacobian == nullptr) continue;
-      for (std::size_t k = 0; k < v.index.all.size(); ++k) {
-        (*jacobian)(r, v.index.all[k]) = a(c).derivatives()(static_cast<Eigen::Index>(k)) / v.limits.a_d_max;
-      }
-      (*jacobian)(r, duration_index()) =
-          a(c).derivatives()(static_cast<Eigen::Index>(v.index.all.size())) / v.limits.a_d_max;
-    }
+    if (!vehicles_[static_cast<std::size_t>(i)].zero_acceleration) continue;
+    values.segment<3>(r) = GoalAcceleration(i, x, jacobian != nullptr ? &vehicle_jacobian : nullptr);
+    if (jacobian != nullptr) jacobian->middleRows<3>(r) = vehicle_jacobian;
+    r += 3;
   }
   return values;
 }

@@ -212,9 +212,13 @@ class TransitionProblem {
                          const double* lambda, double* values) const;
   static constexpr double kHessianMultiplierFloor = 1e-9;
 
-  /// The goal-acceleration rows' values a_i(1) / a_d_max (x, y, z of each vehicle with
-  /// zero_acceleration, in vehicle order) and, if asked, their Jacobian (rows × num_variables()),
-  /// exact by forward-mode AD: what the solver needs to put x exactly on a(1) = 0.
+  /// Vehicle i's acceleration at the goal over its a_d_max, a_i(1) / a_d_max (world frame; any
+  /// vehicle, with the flag or not) and, if asked, its Jacobian (3 × num_variables(), zero outside
+  /// the vehicle's variables and T_d), exact by forward-mode AD.
+  Eigen::Vector3d GoalAcceleration(int i, const double* x, Eigen::MatrixXd* jacobian = nullptr) const;
+  /// The goal-acceleration rows' values (GoalAcceleration of each vehicle with zero_acceleration,
+  /// in vehicle order) and, if asked, their Jacobian (rows × num_variables()): what the solver
+  /// needs to put x exactly on a(1) = 0.
   Eigen::VectorXd GoalAccelerations(const double* x, Eigen::MatrixXd* jacobian = nullptr) const;
 
   /// What row r constrains, e.g. "vehicle 3 acceleration (piece 2)", "vehicle 2 goal acceleration x"
