@@ -11,6 +11,8 @@
 #include <set>
 #include <vector>
 
+#include <Eigen/QR>
+
 #include "planner/core/trajectory.hpp"
 #include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"
@@ -39,6 +41,17 @@ constexpr int kMaxStartsAfterFeasible = 1;   // extra starts hunting an optimal 
 // farther pairs cannot conflict without first coming this near, which the re-solve catches.
 constexpr double kPairActivation = 3.0;
 constexpr int kMaxPairRounds = 4;  // re-solves of one start after newly near pairs joined
+// Goal accelerations (scaled by a_d_max) Ipopt leaves within this are put on a(1) = 0 by a few
+// Gauss–Newton steps; larger ones are not a solver's tolerance but an unmet constraint.
+constexpr double kGoalPolishFrom = 1e-4;
+constexpr int kGoalPolishSteps = 3;
+// Start shapes of a vehicle whose goal has zero_acceleration are moved onto a(1) = 0 at their
+// T_d first (Gauss–Newton in the vehicle's own variables); this close counts as on it.
+constexpr int kGoalProjectionSteps = 30;
+constexpr double kGoalProjectionTolerance = 1e-10;
+// Such a shape's T_d range is not bounded by θ_1 ≥ 0 of the shape it came from: the shortest
+// feasible T_d is bisected below the first of these multiples of arc / v_d_max that is feasible.
+constexpr double kGoalProjectionDurations[] = {1.5, 2.2, 3.2, 4.5};
 
 std::string Num(double value) {
   char buffer[32];
@@ -74,6 +87,11 @@ std::optional<std::string> Validate(const mission::Mission& m) {
         return name + ": " + which + ".flight_path = " + Num(s->flight_path_deg) + " deg (must be in (-90, 90))";
       }
       if (s->course_deg && !std::isfinite(*s->course_deg)) return name + ": " + which + ".course is not finite";
+    }
+    // At rest θ_2 = 0, and a(1) = −2 θ_1 p'(1) / T_d vanishes only with θ_1 = 0, which θ_1 ≥ 0's
+    // margin excludes: the quadratic timing law cannot stop with zero acceleration.
+    if (v.goal.zero_acceleration && !(v.goal.speed > 0.0)) {
+      return name + ": goal.zero_acceleration needs goal.speed > 0 (a stop cannot end with zero acceleration)";
     }
     for (const Eigen::Vector3d& p : v.route) {
       if (!Finite(p)) return name + ": a route point is not finite";
@@ -194,6 +212,67 @@ std::vector<std::pair<double, double>> AngleSeeds(const TransitionProblem& probl
   return seeds;
 }
 
+// Minimum-norm Gauss–Newton steps x ← x − J⁺ c(x) towards c(x) = 0 in the columns marked `free`
+// (the others stay), never across a bound: a column whose step would cross one leaves the step.
+// A step that does not reduce max |c| is halved, up to 4 times, else the iteration ends; it also
+// ends at `tolerance`. `residual(x, &J)` gives c and its Jacobian (rows × x.size()). Returns
+// max |c| at the final x.
+template <typename Residual>
+double GaussNewtonOnto(const Residual& residual, const std::vector<char>& free, const std::vector<double>& lower,
+                       const std::vector<double>& upper, int steps, double tolerance, std::vector<double>* x) {
+  Eigen::MatrixXd jacobian;
+  Eigen::VectorXd c = residual(*x, &jacobian);
+  double norm = c.size() > 0 ? c.lpNorm<Eigen::Infinity>() : 0.0;
+  for (int step = 0; step < steps && norm > tolerance; ++step) {
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      if (!free[k]) jacobian.col(static_cast<Eigen::Index>(k)).setZero();
+    }
+    Eigen::VectorXd delta = jacobian.completeOrthogonalDecomposition().solve(c);
+    for (int pass = 0; pass < 2; ++pass) {  // free the step from the bounds it would cross
+      bool blocked = false;
+      for (Eigen::Index k = 0; k < delta.size(); ++k) {
+        const std::size_t v = static_cast<std::size_t>(k);
+        if ((*x)[v] - delta(k) < lower[v] || (*x)[v] - delta(k) > upper[v]) {
+          jacobian.col(k).setZero();
+          blocked = true;
+        }
+      }
+      if (!blocked) break;
+      delta = jacobian.completeOrthogonalDecomposition().solve(c);
+    }
+    bool reduced = false;
+    for (int halving = 0; halving <= 4 && !reduced; ++halving, delta *= 0.5) {
+      std::vector<double> next = *x;
+      for (std::size_t k = 0; k < next.size(); ++k) {
+        next[k] = std::clamp(next[k] - delta(static_cast<Eigen::Index>(k)), lower[k], upper[k]);
+      }
+      Eigen::MatrixXd next_jacobian;
+      const Eigen::VectorXd next_c = residual(next, &next_jacobian);
+      const double next_norm = next_c.lpNorm<Eigen::Infinity>();
+      if (!(next_norm < norm)) continue;
+      *x = std::move(next);
+      c = next_c;
+      jacobian = std::move(next_jacobian);
+      norm = next_norm;
+      reduced = true;
+    }
+    if (!reduced) break;
+  }
+  return norm;
+}
+
+// Vehicle i's shape in x moved onto a(1) = 0 at x's T_d (the common duration stays), from where
+// it is; returns max |a(1)| / a_d_max at the end (≤ kGoalProjectionTolerance: on it).
+double ProjectOntoZeroGoalAcceleration(const TransitionProblem& problem, int i, const std::vector<double>& lower,
+                                       const std::vector<double>& upper, std::vector<double>* x) {
+  std::vector<char> free(x->size(), 0);
+  for (int k : problem.variables(i).all) free[static_cast<std::size_t>(k)] = 1;
+  const auto residual = [&](const std::vector<double>& at, Eigen::MatrixXd* jacobian) {
+    return Eigen::VectorXd(problem.GoalAcceleration(i, at.data(), jacobian));
+  };
+  return GaussNewtonOnto(residual, free, lower, upper, kGoalProjectionSteps, kGoalProjectionTolerance, x);
+}
+
 // A start shape of one vehicle: its variables, arc length and the range of T_d in which it
 // meets its (tightened) limits; low = +inf when it meets them at no T_d.
 struct Candidate {
@@ -206,8 +285,10 @@ struct Candidate {
   double high = 0.0;
 };
 
+// For a vehicle whose goal has zero_acceleration every T_d's flight is the shape projected onto
+// a(1) = 0 at that T_d (ProjectOntoZeroGoalAcceleration), as make_start will fly it.
 Candidate Evaluate(const TransitionProblem& problem, const mission::VehicleSpec& spec, int i, std::vector<double> x,
-                   double margin) {
+                   double margin, const std::vector<double>& lower, const std::vector<double>& upper) {
   const VehicleVariables& idx = problem.variables(i);
   Candidate c;
   c.phi_0 = x[static_cast<std::size_t>(idx.phi_0)];
@@ -222,31 +303,53 @@ Candidate Evaluate(const TransitionProblem& problem, const mission::VehicleSpec&
   const double theta_ends = probe.theta[0] + probe.theta[2];
   c.high = (theta_ends > 0.0 ? 3.0 / theta_ends : kMaxDurationScale * t_ref) * (1.0 - 1e-3);
   const double boundary_speed = std::max(spec.start.speed, spec.goal.speed);
+  const bool project = problem.zero_goal_acceleration(i);
+  const auto flight_at = [&](double t, bool* on) {
+    std::vector<double> at = x;
+    at[t_index] = t / t_ref;
+    *on = !project || ProjectOntoZeroGoalAcceleration(problem, i, lower, upper, &at) <= kGoalProjectionTolerance;
+    return problem.Flight(i, at.data());
+  };
   const auto feasible = [&](double t) {
-    x[t_index] = t / t_ref;
-    const TransitionFlight f = problem.Flight(i, x.data());
-    return FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, margin, boundary_speed);
+    bool on = false;
+    const TransitionFlight f = flight_at(t, &on);
+    return on && FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, margin, boundary_speed);
   };
   // Bisect between the arc at v_d_max (too fast, unless feasible already) and the slowest
-  // feasible duration among a few probes below the θ_1 ≥ 0 bound.
+  // feasible duration among a few probes below the θ_1 ≥ 0 bound (projected shapes: the
+  // fastest among a few probes above the arc at v_d_max; θ_1 ≥ 0 is checked with the limits).
   double lo = c.arc / spec.limits.v_d_max;
   double hi = 0.0;
-  for (double f : {1.0, 0.7, 0.5, 0.35}) {
-    if (f * c.high > lo && feasible(f * c.high)) {
-      hi = f * c.high;
-      break;
+  if (project) {
+    c.high = kMaxDurationScale * t_ref;  // make_start checks the projection at its own T_d
+    for (double f : kGoalProjectionDurations) {
+      if (feasible(f * lo)) {
+        hi = f * lo;
+        break;
+      }
+    }
+  } else {
+    for (double f : {1.0, 0.7, 0.5, 0.35}) {
+      if (f * c.high > lo && feasible(f * c.high)) {
+        hi = f * c.high;
+        break;
+      }
     }
   }
   if (!(hi > 0.0)) return c;
   if (feasible(lo)) {
     c.low = lo;
-    return c;
+  } else {
+    for (int k = 0; k < kDurationBisections; ++k) {
+      const double mid = std::sqrt(lo * hi);
+      (feasible(mid) ? hi : lo) = mid;
+    }
+    c.low = hi;
   }
-  for (int k = 0; k < kDurationBisections; ++k) {
-    const double mid = std::sqrt(lo * hi);
-    (feasible(mid) ? hi : lo) = mid;
+  if (project) {  // rank projected shapes by the arc they fly
+    bool on = false;
+    c.arc = flight_at(c.low, &on).path.arc_length;
   }
-  c.low = hi;
   return c;
 }
 
@@ -254,7 +357,8 @@ Candidate Evaluate(const TransitionProblem& problem, const mission::VehicleSpec&
 // seed, then the next angle seeds with the best magnitudes. Best: the shortest feasible T_d (time
 // cost) or the shortest arc among those feasible at some T_d (length cost).
 std::vector<Candidate> VehicleCandidates(const TransitionProblem& problem, const mission::VehicleSpec& spec, int i,
-                                         const std::vector<double>& base, double margin, bool time_cost) {
+                                         const std::vector<double>& base, double margin, bool time_cost,
+                                         const std::vector<double>& lower, const std::vector<double>& upper) {
   const VehicleVariables& idx = problem.variables(i);
   const auto better = [time_cost](const Candidate& a, const Candidate& b) {
     const bool fa = std::isfinite(a.low);
@@ -272,7 +376,7 @@ std::vector<Candidate> VehicleCandidates(const TransitionProblem& problem, const
       const auto angles = AngleSeeds(problem, spec, i, x, 1);
       x[static_cast<std::size_t>(idx.phi_0)] = angles.front().first;
       x[static_cast<std::size_t>(idx.phi_2)] = angles.front().second;
-      out.push_back(Evaluate(problem, spec, i, x, margin));
+      out.push_back(Evaluate(problem, spec, i, x, margin, lower, upper));
     }
   }
   std::sort(out.begin(), out.end(), better);
@@ -283,16 +387,22 @@ std::vector<Candidate> VehicleCandidates(const TransitionProblem& problem, const
   for (std::size_t k = 1; k < angles.size(); ++k) {
     x[static_cast<std::size_t>(idx.phi_0)] = angles[k].first;
     x[static_cast<std::size_t>(idx.phi_2)] = angles[k].second;
-    out.push_back(Evaluate(problem, spec, i, x, margin));
+    out.push_back(Evaluate(problem, spec, i, x, margin, lower, upper));
   }
   std::stable_sort(out.begin(), out.end(), better);
   return out;
 }
 
 // A re-solve with more pairs starts from the previous round's solution and multipliers: the
-// vehicles' rows and the pairs it had keep theirs, a new pair's rows start at 0 (inactive).
-IpoptWarmStart WarmStartFrom(const IpoptMultipliers& previous, const std::vector<std::pair<int, int>>& previous_pairs,
-                             const TransitionProblem& next) {
+// vehicles' rows and the pairs it had keep theirs, a new pair's rows start at 0 (inactive). Both
+// problems are of one mission, so the vehicles' rows (however many each vehicle has: goal
+// accelerations) are the same rows before pair_row(0) in both; nullopt if the sizes disagree.
+std::optional<IpoptWarmStart> WarmStartFrom(const IpoptMultipliers& previous,
+                                            const std::vector<std::pair<int, int>>& previous_pairs,
+                                            const TransitionProblem& next) {
+  const std::size_t previous_rows =
+      static_cast<std::size_t>(next.pair_row(0)) + previous_pairs.size() * static_cast<std::size_t>(next.rows_per_pair());
+  if (previous.lambda.size() != previous_rows) return std::nullopt;
   IpoptWarmStart warm;
   warm.multipliers.z_lower = previous.z_lower;
   warm.multipliers.z_upper = previous.z_upper;
@@ -309,6 +419,20 @@ IpoptWarmStart WarmStartFrom(const IpoptMultipliers& previous, const std::vector
               lambda.begin() + next.pair_row(p));
   }
   return warm;
+}
+
+// Ipopt meets the goal-acceleration equalities to its tolerance (~1e-7 a_d_max); minimum-norm
+// Gauss–Newton steps in the scaled variables put them at rounding, moving x by about as little,
+// which is far inside the solve margin of every inequality row (the re-check confirms it).
+std::vector<double> PolishGoalAccelerations(const TransitionProblem& problem, std::vector<double> x,
+                                            const std::vector<double>& lower, const std::vector<double>& upper) {
+  const Eigen::VectorXd c = problem.GoalAccelerations(x.data());
+  if (c.size() == 0 || !(c.lpNorm<Eigen::Infinity>() <= kGoalPolishFrom)) return x;
+  const auto residual = [&](const std::vector<double>& at, Eigen::MatrixXd* jacobian) {
+    return problem.GoalAccelerations(at.data(), jacobian);
+  };
+  GaussNewtonOnto(residual, std::vector<char>(x.size(), 1), lower, upper, kGoalPolishSteps, 1e-15, &x);
+  return x;
 }
 
 struct Attempt {
@@ -355,6 +479,8 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     const int n = problem.num_vehicles();
     bool free_goal_course = false;
     for (const mission::VehicleSpec& v : mission.vehicles) free_goal_course |= !v.goal.course_deg.has_value();
+    bool zero_goal_acceleration = false;
+    for (const mission::VehicleSpec& v : mission.vehicles) zero_goal_acceleration |= v.goal.zero_acceleration;
 
     // The base point: |d| = chord, free courses along the chord, T_d = T_ref.
     std::vector<double> base(static_cast<std::size_t>(problem.num_variables()), 0.0);
@@ -367,15 +493,14 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     }
     base[static_cast<std::size_t>(problem.duration_index())] = 1.0;
     const bool time_cost = mission.cost == mission::Cost::kTime;
-    std::vector<std::vector<Candidate>> candidates;
-    for (int i = 0; i < n; ++i) {
-      candidates.push_back(VehicleCandidates(problem, mission.vehicles[static_cast<std::size_t>(i)], i, base,
-                                             options.margin, time_cost));
-    }
-
     std::vector<double> lower(base.size());
     std::vector<double> upper(base.size());
     problem.VariableBounds(lower.data(), upper.data());
+    std::vector<std::vector<Candidate>> candidates;
+    for (int i = 0; i < n; ++i) {
+      candidates.push_back(VehicleCandidates(problem, mission.vehicles[static_cast<std::size_t>(i)], i, base,
+                                             options.margin, time_cost, lower, upper));
+    }
 
     std::mt19937_64 rng(options.seed);
     std::normal_distribution<double> angle_noise(0.0, 0.3);
@@ -443,17 +568,60 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
         }
         // Never start with θ_1 < 0 (ζ would run backwards): lengthen the end tangents instead.
         const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
-        const double ends = duration * (spec.start.speed / c.d_i + spec.goal.speed / c.d_f) /
-                            (3.0 * problem.reference_length(i));
-        constexpr double kMaxEnds = 0.999;
-        if (ends > kMaxEnds) {
-          c.d_i *= ends / kMaxEnds;
-          c.d_f *= ends / kMaxEnds;
+        const auto place = [&](Candidate shape, std::vector<double>* at) {
+          const double ends = duration * (spec.start.speed / shape.d_i + spec.goal.speed / shape.d_f) /
+                              (3.0 * problem.reference_length(i));
+          constexpr double kMaxEnds = 0.999;
+          if (ends > kMaxEnds) {
+            shape.d_i *= ends / kMaxEnds;
+            shape.d_f *= ends / kMaxEnds;
+          }
+          (*at)[static_cast<std::size_t>(idx.phi_0)] = shape.phi_0;
+          (*at)[static_cast<std::size_t>(idx.phi_2)] = shape.phi_2;
+          (*at)[static_cast<std::size_t>(idx.d_i)] = shape.d_i;
+          (*at)[static_cast<std::size_t>(idx.d_f)] = shape.d_f;
+          (*at)[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
+          for (std::size_t v = 0; v < at->size(); ++v) (*at)[v] = std::clamp((*at)[v], lower[v], upper[v]);
+        };
+        place(c, &x);
+        if (problem.zero_goal_acceleration(i)) {
+          // Start on a(1) = 0: the chosen shape projected there, or else the first other shape
+          // (fitting ones first) whose projection meets the limits at this T_d and keeps E_d
+          // from the vehicles placed before it. Projected shapes of neighbours need not stay
+          // as parallel as the shapes they came from, and a start through a collision is where
+          // Ipopt failed most with these rows.
+          std::vector<const Candidate*> order;
+          for (const Candidate* other : fit) order.push_back(other);
+          for (const Candidate& other : list) {
+            if (std::find(order.begin(), order.end(), &other) == order.end()) order.push_back(&other);
+          }
+          const auto separated = [&](const std::vector<double>& at) {
+            const std::vector<Segment> mine = {problem.MakeTransitionSegment(i, at.data())};
+            for (int j = 0; j < i; ++j) {
+              const std::vector<Segment> other = {problem.MakeTransitionSegment(j, at.data())};
+              if (CertifiedSeparation(mine, other, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d) return false;
+            }
+            return true;
+          };
+          std::optional<std::vector<double>> chosen;
+          int chosen_quality = -1;  // 0: on a(1) = 0, 1: and within the limits, 2: and separated
+          for (std::size_t t = 0; t <= order.size() && chosen_quality < 2; ++t) {
+            std::vector<double> trial = x;
+            if (t > 0) place(*order[t - 1], &trial);
+            if (ProjectOntoZeroGoalAcceleration(problem, i, lower, upper, &trial) > kGoalProjectionTolerance) continue;
+            const TransitionFlight f = problem.Flight(i, trial.data());
+            int quality = FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, options.margin,
+                                             std::max(spec.start.speed, spec.goal.speed))
+                              ? 1
+                              : 0;
+            if (quality == 1 && separated(trial)) quality = 2;
+            if (quality > chosen_quality) {
+              chosen = std::move(trial);
+              chosen_quality = quality;
+            }
+          }
+          if (chosen) x = std::move(*chosen);
         }
-        x[static_cast<std::size_t>(idx.phi_0)] = c.phi_0;
-        x[static_cast<std::size_t>(idx.phi_2)] = c.phi_2;
-        x[static_cast<std::size_t>(idx.d_i)] = c.d_i;
-        x[static_cast<std::size_t>(idx.d_f)] = c.d_f;
       }
       x[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
       for (std::size_t v = 0; v < x.size(); ++v) x[v] = std::clamp(x[v], lower[v], upper[v]);
@@ -575,6 +743,14 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
         if (rounds >= kMaxPairRounds || activate(x) == 0) break;
       }
       attempt.run.iterations = iterations;
+      std::string goal_polish;  // "goal |a|/a_d_max 2e-08 -> 1e-16" for the progress line
+      if (zero_goal_acceleration) {
+        const double before = problem.GoalAccelerations(attempt.run.x.data()).lpNorm<Eigen::Infinity>();
+        attempt.run.x = PolishGoalAccelerations(problem, attempt.run.x, lower, upper);
+        attempt.run.cost = problem.Cost(attempt.run.x.data());
+        goal_polish = ", goal |a|/a_d_max " + Num(before) + " -> " +
+                      Num(problem.GoalAccelerations(attempt.run.x.data()).lpNorm<Eigen::Infinity>());
+      }
       std::string route_error;
       attempt.plan = assemble(attempt.run.x, &route_error);
       if (!route_error.empty()) {
@@ -589,7 +765,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
                          ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
                          (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " +
                          Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
-                         Num(attempt.run.cost) + ", re-check ";
+                         Num(attempt.run.cost) + goal_polish + ", re-check ";
       line += attempt.violations.empty() ? std::string("ok")
                                          : std::to_string(attempt.violations.size()) + " violation(s): " +
                                                attempt.violations.front();

@@ -1,5 +1,6 @@
 // SolveMission end to end: the article's Table I transition for both costs, spatial
-// deconfliction, an infeasible mission, a multi-segment (route) mission and bad input. Every
+// deconfliction, an infeasible mission, a multi-segment (route) mission, goals reached with zero
+// acceleration (as a road sweep begins) and bad input. Every
 // returned plan is checked independently here by dense sampling (10^4+ samples per segment) of
 // Trajectory::Evaluate, which shares no code with the certified bounds the solver uses.
 
@@ -382,6 +383,120 @@ TEST(SolverMissionTest, WarmStartFromASolutionConvergesAtOnce) {
   IpoptWarmStart bad = warm;
   bad.multipliers.lambda.pop_back();
   EXPECT_FALSE(IsConverged(RunIpopt(problem, cold.x, settings, &bad).status));
+}
+
+Mission WithZeroGoalAcceleration(Mission m) {
+  for (auto& v : m.vehicles) v.goal.zero_acceleration = true;
+  return m;
+}
+
+// a(T_d) = 0 at every goal with zero_acceleration, evaluated independently (EvaluateSegment), and
+// the certified maxima of speed and acceleration within the limits.
+void ExpectZeroGoalAcceleration(const FleetPlan& plan, const Mission& mission) {
+  constexpr double kZeroAcceleration = 1e-6;  // [m/s²]
+  const PlanMeasures measures = MeasurePlan(plan, mission.deconfliction);
+  ASSERT_EQ(measures.max_speed.size(), plan.vehicles.size());
+  for (std::size_t i = 0; i < plan.vehicles.size(); ++i) {
+    const mission::VehicleSpec* spec = mission.FindVehicle(plan.vehicles[i].id);
+    ASSERT_NE(spec, nullptr);
+    const Segment& s = plan.vehicles[i].segments.front();
+    if (spec->goal.zero_acceleration) {
+      EXPECT_LT(EvaluateSegment(s, s.duration).a_W.norm(), kZeroAcceleration) << "vehicle " << spec->id;
+    }
+    EXPECT_LE(measures.max_speed[i], spec->limits.v_d_max) << "vehicle " << spec->id;
+    EXPECT_LE(measures.max_acceleration[i], spec->limits.a_d_max) << "vehicle " << spec->id;
+  }
+}
+
+TEST(SolverMissionTest, TableOneWithZeroGoalAccelerationSolvesForBothCosts) {
+  const Mission plain = TableOneFromFile();
+  Mission m = WithZeroGoalAcceleration(plain);
+  const FleetPlan by_length = SolveMission(m);
+  ASSERT_TRUE(Planned(by_length)) << mission::ToString(by_length.status) << ": " << by_length.message;
+  RecordProperty("solve_time_s_length", std::to_string(by_length.solve_time_s));
+  ExpectZeroGoalAcceleration(by_length, m);
+  DenseCheck(by_length, m);
+  m.cost = mission::Cost::kTime;
+  const FleetPlan by_time = SolveMission(m);
+  ASSERT_TRUE(Planned(by_time)) << mission::ToString(by_time.status) << ": " << by_time.message;
+  RecordProperty("solve_time_s_time", std::to_string(by_time.solve_time_s));
+  ExpectZeroGoalAcceleration(by_time, m);
+  DenseCheck(by_time, m);
+  EXPECT_LE(by_time.vehicles[0].segments[0].duration, by_length.vehicles[0].segments[0].duration * 1.001);
+
+  // Without the flag the plan ends turning at the acceleration limit: the re-check against the
+  // flagged mission names every vehicle.
+  const FleetPlan free_end = SolveMission(plain);
+  ASSERT_TRUE(Planned(free_end)) << free_end.message;
+  RecordProperty("solve_time_s_without_flag", std::to_string(free_end.solve_time_s));
+  const std::vector<std::string> problems = CheckPlanConstraints(free_end, WithZeroGoalAcceleration(plain));
+  ASSERT_EQ(problems.size(), 3u) << Join(problems);
+  for (const std::string& p : problems) EXPECT_NE(p.find("m/s^2 at the goal (must be 0"), std::string::npos) << p;
+}
+
+TEST(SolverMissionTest, FiveVehiclesInARowReachTheirGoalsWithZeroAcceleration) {
+  // Five vehicles hovering 2.5 m apart in a row near the origin, to goals 3 m apart in y at
+  // x = 45 m, z = 10 m, all heading +x at 4 m/s where the sweep begins.
+  Mission m;
+  m.E_d = 2.0;
+  for (int k = 0; k < 5; ++k) {
+    mission::VehicleSpec v;
+    v.id = static_cast<std::uint16_t>(k + 1);
+    v.start.position = {0.0, 2.5 * k, 1.0};
+    v.goal.position = {45.0, 3.0 * k, 10.0};
+    v.goal.speed = 4.0;
+    v.goal.course_deg = 0.0;
+    v.goal.zero_acceleration = true;
+    m.vehicles.push_back(v);
+  }
+  const FleetPlan plan = SolveMission(m);
+  ASSERT_TRUE(Planned(plan)) << mission::ToString(plan.status) << ": " << plan.message;
+  RecordProperty("solve_time_s", std::to_string(plan.solve_time_s));
+  ExpectZeroGoalAcceleration(plan, m);
+  DenseCheck(plan, m);
+}
+
+TEST(SolverMissionTest, VehiclesWithAndWithoutZeroGoalAccelerationShareAPairRound) {
+  // Five vehicles hovering in a row along x, to the same goals; every other one with
+  // zero_acceleration, so the vehicles have different row counts. The far pairs get their rows
+  // only when they come near in the solution: the second round is warm-started from the first
+  // one's multipliers, whose vehicle rows must land on the same rows.
+  Mission m;
+  m.E_d = 2.0;
+  for (int k = 0; k < 5; ++k) {
+    mission::VehicleSpec v;
+    v.id = static_cast<std::uint16_t>(k + 1);
+    v.start.position = {2.5 * k, 0.0, 1.0};
+    v.goal.position = {45.0, 3.0 * k, 10.0};
+    v.goal.speed = 4.0;
+    v.goal.course_deg = 0.0;
+    v.goal.zero_acceleration = k % 2 == 0;
+    m.vehicles.push_back(v);
+  }
+  std::vector<std::string> lines;
+  SolverOptions options;
+  options.progress = [&](const std::string& line) { lines.push_back(line); };
+  const FleetPlan plan = SolveMission(m, options);
+  ASSERT_TRUE(Planned(plan)) << mission::ToString(plan.status) << ": " << plan.message;
+  bool second_round = false;
+  for (const auto& line : lines) second_round = second_round || line.find("2 round(s)") != std::string::npos;
+  EXPECT_TRUE(second_round) << "no pair round: the warm start with different row counts went untested";
+  ExpectZeroGoalAcceleration(plan, m);
+  DenseCheck(plan, m);
+  for (const auto& v : plan.vehicles) {  // the vehicles without the flag end turning
+    if (v.id % 2 == 0) {
+      EXPECT_GT(EvaluateSegment(v.segments[0], v.segments[0].duration).a_W.norm(), 1e-3) << "vehicle " << v.id;
+    }
+  }
+}
+
+TEST(SolverMissionTest, ZeroGoalAccelerationNeedsAGoalSpeed) {
+  Mission m = WithZeroGoalAcceleration(TableOneFromFile());
+  m.vehicles[1].goal.speed = 0.0;
+  const FleetPlan plan = SolveMission(m);
+  EXPECT_EQ(plan.status, PlanStatus::kError);
+  EXPECT_NE(plan.message.find("vehicle 2: goal.zero_acceleration needs goal.speed > 0"), std::string::npos)
+      << plan.message;
 }
 
 TEST(SolverMissionTest, IpoptStatusesMapToNames) {
