@@ -34,7 +34,7 @@ points_of_interest:
   - {id: 1, vehicle: 1, position: [110, 54, 8], radius: 0.5}
 obstacles:
   # Comes down onto UAV 2's lane where UAV 2 will be ~10 s into the sweep: the fleet slows.
-  - {id: 1, radius: 0.5, position: [85, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 18.3}
+  - {id: 1, radius: 0.5, position: [85, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 27.3}
   # Stands on UAV 3's lane, a little on the fleet's side: UAV 3 replans a detour.
   - {id: 2, radius: 0.5, position: [150, 65.8, 10]}
 network: {topology: all_to_all, loss: 0.1, delay_ticks: 0, seed: 1}
