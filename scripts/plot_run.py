@@ -182,11 +182,7 @@ def save(fig, out_dir, name):
 
 
 def read_summary(run_dir):
-    path = os.path.join(run_dir, "summary.json")
-    if not os.path.exists(path):
-        return {}
-    with open(path) as f:
-        return json.load(f)
+    return read_json(os.path.join(run_dir, "summary.json"))
 
 
 def read_obstacles(run_dir):
