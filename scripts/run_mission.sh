@@ -12,6 +12,9 @@
 # handler sleeps SECONDS at simulation time AT, as on an overloaded machine. --drop-tick K and
 # --drop-command K (test faults, repeatable): the first copy of lockstep tick K, or of every
 # vehicle's answer to it, is lost, as a packet on the wire would be.
+# --late-vehicle ID SECONDS (a test fault): vehicle ID's process starts SECONDS after the others
+# (it gets its plan late from the planner's TRANSIENT_LOCAL writer; the simulator waits for it up
+# to simulation.startup_timeout).
 # --vehicle-netns runs vehicle I in network namespace PREFIX<I>, --ground-netns the simulator,
 # planner and recorder in NAME (needs root; set FLEET_TRANSPORT=udp so traffic crosses them).
 # --dds-profile NAME: the Fast DDS profile set of config/dds/fleet.xml every process uses (sets
@@ -31,7 +34,7 @@ PYTHON=/usr/bin/python3
 usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
-MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() SIM_FAULT_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
+MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() LATE_ID="" LATE_S=0 SIM_FAULT_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
 GROUND_NS="" VEHICLE_NS="" DISCOVERY_SERVER=0
 while (($#)); do
   case "$1" in
@@ -40,6 +43,7 @@ while (($#)); do
     --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(); shift ;;
     --radio) RADIO_ARGS=(--radio "${2:-}"); shift 2 ;;
     --stall) STALL_ID="${2:-}"; STALL_ARGS=(--stall "${3:-}" "${4:-}"); shift 4 ;;
+    --late-vehicle) LATE_ID="${2:-}"; LATE_S="${3:-}"; shift 3 ;;
     --drop-tick|--drop-command) SIM_FAULT_ARGS+=("$1" "${2:-}"); shift 2 ;;
     --no-plot) PLOT=0; shift ;;
     --domain) DOMAIN="${2:-}"; shift 2 ;;
@@ -132,7 +136,10 @@ for id in $IDS; do
   [ -z "$VEHICLE_NS" ] || VEHICLE_PREFIX=(ip netns exec "$VEHICLE_NS$id")
   stall=()
   [ "$id" != "$STALL_ID" ] || stall=("${STALL_ARGS[@]}")
-  start "vehicle$id" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id" \
+  late=()
+  # exec keeps the pid: the one in pids.txt is the vehicle's once it starts.
+  [ "$id" != "$LATE_ID" ] || late=(bash -c 'sleep "$1"; shift; exec "$@"' late_vehicle "$LATE_S")
+  start "vehicle$id" "${late[@]}" "${VEHICLE_PREFIX[@]}" "$BIN/fleet_vehicle" --mission "$MISSION" --id "$id" \
     "${VEHICLE_ARGS[@]}" "${RADIO_ARGS[@]}" "${stall[@]}"
 done
 start planner "${GROUND[@]}" "$BIN/fleet_planner" --mission "$MISSION" --export "$OUT/plan.json"
@@ -159,12 +166,17 @@ show_new_sim_lines() {
 }
 started_at=$SECONDS
 planner_failed=0
+planner_gone=0
 while alive "$SIM_PID"; do
   sleep 0.5
   show_new_sim_lines
-  if ((planner_failed == 0)) && ! alive "$PLANNER_PID"; then
+  if ((planner_failed == 0)) && ((planner_gone == 0)) && ! alive "$PLANNER_PID"; then
     wait "$PLANNER_PID"; rc=$?
-    if ((rc != 0)); then
+    planner_gone=1
+    if ((rc != 0)) && grep -q "run starts" "$OUT/logs/sim.log" 2>/dev/null; then
+      # The hybrid architecture: once every vehicle holds its plan the mission needs no ground.
+      echo "run_mission: the planner stopped (exit $rc) after the plans were out; the mission goes on" >&2
+    elif ((rc != 0)); then
       planner_failed=1
       echo "run_mission: the planner failed (exit $rc):" >&2
       grep -E "error|\[E\]" "$OUT/logs/planner.log" | tail -n 20 | sed 's/^/  /' >&2

@@ -33,5 +33,5 @@ if(FLEET_BUILD_DDS)
   target_link_libraries(fleet_vehicle PRIVATE fleet_vehicle_edge CLI11::CLI11 fleet_warnings)
 
   add_executable(fleet_fault tools/fault_main.cpp)
-  target_link_libraries(fleet_fault PRIVATE fleet_dds CLI11::CLI11 fleet_warnings)
+  target_link_libraries(fleet_fault PRIVATE fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
 endif()

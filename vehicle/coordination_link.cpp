@@ -151,7 +151,8 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
     const std::string what = Apply(c, from);
     const double at = mission_.simulation.start_time + static_cast<double>(from) * mission_.simulation.dt_ctrl;
     spdlog::info("fault command {} applied from t = {:.2f} s: {}", c.command_id(), at, what);
-    publish_event_(std::max(t, at), "fault_applied", what);
+    // "command <id>: ..." is the acknowledgement the fault tool waits for.
+    publish_event_(std::max(t, at), "fault_applied", "command " + std::to_string(c.command_id()) + ": " + what);
   }
   UpdateListening(m);
   std::sort(delivered_.begin(), delivered_.end(), [](const RadioMessage& a, const RadioMessage& b) {

@@ -99,6 +99,8 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
     return;
   }
   ticking_.store(true);
+  last_tick_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
+  last_tick_t_.store(tick.t());
   if (!tick.lockstep() && !realtime_priority_) {
     // Realtime: this thread, and the radio's listener above it, before compilers and the
     // other vehicles on a loaded host (dds_edge::SetRealtimePriority). Lockstep never waits on
@@ -145,6 +147,22 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
       if (!ticking_.load()) {
         ApplyPendingTrajectory(-1.0);
         PublishReadiness();
+      }
+    }
+    if (ticking_.load()) {
+      const double silent = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch() -
+                                                          std::chrono::nanoseconds(last_tick_ns_.load()))
+                                .count();
+      if (silent > mission_.simulation.ClockTimeout()) {
+        // In flight the autopilot's failsafe holds the vehicle; this process can do nothing
+        // more without the clock, so it says so and stops instead of hanging.
+        spdlog::error("lost the simulator's clock: no tick for {:.1f} s (simulation.clock_timeout {:.1f} s); stopping",
+                      silent, mission_.simulation.ClockTimeout());
+        PublishEvent(last_tick_t_.load(), "clock_lost", "no tick for " + std::to_string(silent) + " s after t = " +
+                                                         std::to_string(last_tick_t_.load()) + " s");
+        exit_code_.store(3);
+        finished_.store(true);
+        break;
       }
     }
     std::unique_lock<std::mutex> lock(mutex_);

@@ -116,6 +116,10 @@ class VehicleNode {
   std::condition_variable wake_;
   std::optional<PendingTrajectory> pending_trajectory_;
   std::atomic<bool> ticking_{false};   // the first tick has arrived
+  // Steady-clock time of the newest tick [ns]: the simulator owns the clock, so a silence longer
+  // than simulation.clock_timeout means it is gone (killed, crashed, cut off).
+  std::atomic<std::int64_t> last_tick_ns_{0};
+  std::atomic<double> last_tick_t_{0.0};  // its simulation time [s]
   std::atomic<bool> finished_{false};  // final tick, or this vehicle was declared lost
   std::atomic<int> exit_code_{0};
 

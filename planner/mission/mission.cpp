@@ -417,7 +417,7 @@ std::vector<DisturbanceSpec> ParseDisturbances(const Reader& r, const YAML::Node
 SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   const MapView m(r, node, "simulation",
                   {"mode", "dt_ctrl", "dt_phys", "duration", "end_margin", "start_time", "seed", "noise",
-                   "delay", "vehicle_timeout", "startup_timeout", "record_period", "overrun_budget",
+                   "delay", "vehicle_timeout", "startup_timeout", "clock_timeout", "record_period", "overrun_budget",
                    "max_real_time_factor"});
   SimulationSpec s;
   if (m.Has("mode")) {
@@ -444,7 +444,16 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   m.Number("delay", s.delay, kNonNegative);
   m.Number("vehicle_timeout", s.vehicle_timeout, kPositive);
   m.Number("startup_timeout", s.startup_timeout, kPositive);
+  if (m.Has("clock_timeout")) s.clock_timeout = r.Number(m.Get("clock_timeout"), m.Path("clock_timeout"), kPositive);
+  if (!(s.ClockTimeout() > s.vehicle_timeout)) {
+    r.Fail(m.Path("clock_timeout"), " = " + FormatNumber(s.ClockTimeout()) + " (must be > vehicle_timeout = " +
+                                        FormatNumber(s.vehicle_timeout) + ": a lockstep tick may wait that long)");
+  }
   m.Number("record_period", s.record_period, kNonNegative);
+  if (!(s.record_period < s.ClockTimeout())) {
+    r.Fail(m.Path("record_period"), " = " + FormatNumber(s.record_period) + " (must be < clock_timeout = " +
+                                        FormatNumber(s.ClockTimeout()) + ": the recorder would take the silence for a lost clock)");
+  }
   m.Number("max_real_time_factor", s.max_real_time_factor, kNonNegative);
   if (m.Has("overrun_budget")) s.overrun_budget = r.Number(m.Get("overrun_budget"), m.Path("overrun_budget"), kPositive);
   return s;

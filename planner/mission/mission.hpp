@@ -147,6 +147,11 @@ struct SimulationSpec {
   double delay = 0.0;                    ///< state transmission delay [s], ≥ 0
   double vehicle_timeout = 2.0;          ///< lockstep: wall seconds of silence before "lost"
   double startup_timeout = 30.0;         ///< wall seconds to wait for every vehicle to be ready
+  /// Wall seconds without a tick, once the clock runs, after which a vehicle (and the recorder)
+  /// takes the simulator for gone and stops; > vehicle_timeout (a lockstep tick may wait that long
+  /// for a slow vehicle). Default: vehicle_timeout + 3 s.
+  std::optional<double> clock_timeout;
+  double ClockTimeout() const { return clock_timeout.value_or(vehicle_timeout + 3.0); }
   double record_period = 0.0;            ///< recorder row period [s]; 0: every control tick
   /// Realtime: a command or a tick older than this is an overrun [s] (default: 3 control periods);
   /// the vehicle's autopilot then holds its position instead of flying on stale commands.

@@ -176,6 +176,7 @@ void RecorderNode::Drain() {
     events.swap(event_queue_);
     plans.swap(plan_queue_);
   }
+  if (!truths.empty()) last_truth_ = Clock::now();
   for (ReceivedPlan& plan : plans) {
     mission::VehiclePlan flown{plan.id, plan.limits, plan.trajectory.segments(), plan.trajectory.detours()};
     if (plan.replan) {
@@ -263,6 +264,13 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
     }
     if (ended && !end_seen) end_seen = now;
     if (end_seen && now - *end_seen >= kGraceAfterEnd) break;
+    if (!ended && last_truth_ &&
+        std::chrono::duration<double>(now - *last_truth_).count() > mission_.simulation.ClockTimeout()) {
+      spdlog::error("lost the simulator's clock: no state for {:.1f} s (simulation.clock_timeout); writing the "
+                    "summary of what was recorded", std::chrono::duration<double>(now - *last_truth_).count());
+      WriteEvent(-1.0, "recorder", "clock_lost", "no true state for more than simulation.clock_timeout");
+      break;
+    }
   }
   Drain();
   {

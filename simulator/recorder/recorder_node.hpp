@@ -70,6 +70,9 @@ class RecorderNode {
   int replans_written_ = 0;
   std::map<std::uint32_t, std::set<std::uint16_t>> replanned_at_;  // apply tick → vehicles replanned
   std::optional<double> run_end_;
+  // When the newest true state arrived (Drain's thread only): a silence longer than
+  // simulation.clock_timeout after the run started means the simulator is gone.
+  std::optional<std::chrono::steady_clock::time_point> last_truth_;
   bool run_completed_ = false;
 
   // "recorder_ready" (it holds every vehicle's plan) is repeated until the simulator's run_start:

@@ -1,10 +1,11 @@
 # Multi-process tests: whole missions through scripts/run_mission.sh, each on its own DDS domain
-# id (100 + position in the list: 100-123; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
+# id (100 + position in the list: 100-127; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
 # catches hangs.
 set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
   table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun
-  discovery_server shm_profile lockstep_loss fig9 fig10 fig9_loss fig10_hold road_search road_l5)
+  discovery_server shm_profile lockstep_loss fig9 fig10 fig9_loss fig10_hold road_search road_l5
+  planner_killed sim_killed launcher_killed late_vehicle)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})
@@ -15,6 +16,10 @@ foreach(case ${FLEET_MP_CASES})
   set_tests_properties(mp_${case} PROPERTIES TIMEOUT 400 LABELS multiprocess
     ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
   math(EXPR index "${index} + 1")
+endforeach()
+# Process and network faults (the issue's label `fault`): `ctest -L fault`.
+foreach(case kill_vehicle lockstep_loss inject_faults planner_killed sim_killed launcher_killed late_vehicle)
+  set_tests_properties(mp_${case} PROPERTIES LABELS "multiprocess;fault")
 endforeach()
 
 # Real network faults: vehicles in their own network namespaces, nftables dropping packets.

@@ -310,20 +310,33 @@ def case_inject_faults(args):
 
     def inject(out, proc):
         # All at once: each waits for the three vehicles and names its tick (--at).
+        # Each must be acknowledged by every vehicle of the mission (--mission), else it exits 3.
         tools = []
         for fault, at in FAULTS:
-            cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), *fault, "--at", str(at), "--expect", "3"]
+            cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), *fault, "--at", str(at), "--mission", mission]
             print("+", " ".join(cmd), flush=True)
             tools.append(subprocess.Popen(cmd, env=env))
         for tool in tools:
             check(tool.wait(timeout=120) == 0, f"inject_fault.sh exited {tool.returncode}")
+        # A fleet list with a vehicle 4 that does not fly: the tool names it and exits 3.
+        ghost = variant(args, mission, "inject_faults_ghost",
+                        replace=(("start_delay: 1.5}\n", "start_delay: 1.5}\n"
+                                  "  - {id: 4, start: {position: [0, 18, 2]}, goal: {position: [30, 40, 6], speed: 2}}\n"),))
+        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.0", "--at", "70", "--mission", ghost,
+               "--ack-timeout", "3"]
+        print("+", " ".join(cmd), flush=True)
+        tool = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+        print(tool.stdout + tool.stderr)
+        check(tool.returncode == 3, f"inject_fault.sh exited {tool.returncode} with vehicle 4 missing, expected 3")
+        check("not acknowledged" in tool.stdout + tool.stderr and "vehicles 4" in tool.stdout + tool.stderr,
+              "the tool did not name vehicle 4 as not acknowledging")
 
     out, summary = fly(args, mission, "inject_faults", on_running=inject)
     with open(os.path.join(out, "events.csv")) as f:
         applied = [e for e in csv.DictReader(f) if e["event"] == "fault_applied"]
     for e in applied:
         print(f"  {e['t']:>7} {e['source']:<9} {e['detail']}")
-    check(len(applied) == 3 * len(FAULTS), f"{len(applied)} fault_applied events, expected {3 * len(FAULTS)}")
+    check(len(applied) == 3 * (len(FAULTS) + 1), f"{len(applied)} fault_applied events, expected {3 * (len(FAULTS) + 1)}")
     for (fault, at), source in [(f, s) for f in FAULTS for s in ("vehicle1", "vehicle2", "vehicle3")]:
         times = [float(e["t"]) for e in applied if e["source"] == source and fault[0] in e["detail"]]
         check(times and min(times) >= at - 1e-6, f"{source}: {fault} applied at {times}, due at {at}")
@@ -440,13 +453,18 @@ def case_kill_vehicle(args):
 
 
 def pid_alive(pid):
+    """The process runs (a zombie — exited, not yet reaped by its parent — does not)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def case_discovery_server(args):
@@ -743,6 +761,126 @@ def case_road_l5(args):
     print(f"sweep {figures['sweep'][0]:.2f}-{figures['sweep'][1]:.2f} s, {len(turns)} segments per vehicle")
 
 
+CLOCK_LOSS_BOUND_S = 5.0 + 3.0  # simulation.clock_timeout (5 s) + the vehicles' 0.1 s poll + shutdown
+
+
+def read_pids(out):
+    pids = {}
+    with open(os.path.join(out, "pids.txt")) as f:
+        for line in f:
+            name, pid = line.split()
+            pids[name] = int(pid)
+    return pids
+
+
+def wait_for_log(path, text, timeout):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if os.path.exists(path) and text in open(path, errors="replace").read():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def fault_mission(args, name):
+    """The inject_faults mission (80 s of flight at 8x real time, about 10 s of wall time): long
+    enough to hurt a process mid-mission."""
+    return os.path.join(args.root, "tests", "multiprocess", "missions", "inject_faults.yaml")
+
+
+def case_planner_killed(args):
+    """The hybrid architecture: the planner killed (SIGKILL) once the plans are out — the mission
+    completes, and lockstep makes it the same flight as the run where the planner lives."""
+    mission = fault_mission(args, "planner_killed")
+
+    def kill_planner(out, proc):
+        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        time.sleep(1.0)
+        os.kill(read_pids(out)["planner"], signal.SIGKILL)
+        print("planner killed (SIGKILL) 1 s into the run", flush=True)
+
+    out, summary = fly(args, mission, "planner_killed", on_running=kill_planner)
+    check(summary["verdicts"]["mission_ok"] and summary["verdicts"]["all_arrived"], "the mission did not complete")
+    control, _ = fly(args, mission, "planner_alive")
+    check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(control, "states.csv"), shallow=False),
+          "the flight without the planner differs from the flight with it")
+    print("planner killed mid-run: mission ok, states.csv byte-identical to the run with the planner alive")
+
+
+def case_sim_killed(args):
+    """The simulator killed (SIGKILL) mid-mission: every vehicle and the recorder notice the lost
+    clock and stop by themselves within the bound; the recorder still writes its summary (not
+    completed); run_mission.sh exits 1 and leaves no process."""
+    mission = fault_mission(args, "sim_killed")
+    killed = {}
+
+    def kill_sim(out, proc):
+        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        time.sleep(2.0)
+        os.kill(read_pids(out)["sim"], signal.SIGKILL)
+        killed["at"] = time.time()
+        print("simulator killed (SIGKILL) 2 s into the run", flush=True)
+        # Each vehicle stops by itself (run_mission.sh would stop them only after the recorder).
+        pids = read_pids(out)
+        while time.time() - killed["at"] < CLOCK_LOSS_BOUND_S + 5:
+            if not any(pid_alive(pids[n]) for n in pids if n.startswith("vehicle") or n == "recorder"):
+                break
+            time.sleep(0.05)
+        killed["stopped_after"] = time.time() - killed["at"]
+
+    out, summary = fly(args, mission, "sim_killed", expect_rc=(1,), on_running=kill_sim)
+    print(f"vehicles and recorder stopped {killed['stopped_after']:.2f} s after the kill")
+    check(killed["stopped_after"] <= CLOCK_LOSS_BOUND_S,
+          f"they took {killed['stopped_after']:.2f} s to stop (bound {CLOCK_LOSS_BOUND_S} s)")
+    for name in ("vehicle1", "vehicle2", "vehicle3", "recorder"):
+        check("lost the simulator's clock" in open(os.path.join(out, "logs", name + ".log")).read(),
+              f"{name} did not report the lost clock")
+    check(summary["verdicts"]["completed"] is False, "the summary says the run completed")
+    check(not any(pid_alive(p) for p in read_pids(out).values()), "a process outlived run_mission.sh")
+
+
+def case_launcher_killed(args):
+    """run_mission.sh killed with SIGKILL mid-mission (no trap runs): every process it started
+    stops by itself (PR_SET_PDEATHSIG), none is left."""
+    mission = fault_mission(args, "launcher_killed")
+    out = os.path.join(args.work, "launcher_killed")
+    shutil.rmtree(out, ignore_errors=True)
+    cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
+           "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S)]
+    print("+", " ".join(cmd), flush=True)
+    proc = subprocess.Popen(cmd)
+    try:
+        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        time.sleep(1.0)
+        pids = read_pids(out)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+        killed_at = time.time()
+        while time.time() - killed_at < 10 and any(pid_alive(p) for p in pids.values()):
+            time.sleep(0.05)
+        left = [n for n, p in pids.items() if pid_alive(p)]
+        print(f"run_mission.sh killed; after {time.time() - killed_at:.2f} s left: {left}")
+        check(not left, f"processes left after run_mission.sh was killed: {left}")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+def case_late_vehicle(args):
+    """Vehicle 2's process starts 4 s after the others: it gets its plan from the planner's
+    TRANSIENT_LOCAL writer, the simulator waits for it, and (lockstep) the flight is the same as
+    when every vehicle starts together."""
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    out, summary = fly(args, mission, "late_vehicle", extra=("--late-vehicle", "2", "4"))
+    check_flew_well(summary, vehicles=3)
+    log = open(os.path.join(out, "logs", "sim.log")).read()
+    check("missing: 2" in log, "the simulator never waited for vehicle 2")
+    control, _ = fly(args, mission, "late_vehicle_control")
+    check(filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(control, "states.csv"), shallow=False),
+          "the late start changed the flight")
+    print("vehicle 2 started 4 s late: the fleet waited for it; states.csv byte-identical to the run without")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
@@ -785,6 +923,14 @@ def main():
         case_fig9_loss(args)
     elif args.case == "fig10_hold":
         case_fig10_hold(args)
+    elif args.case == "planner_killed":
+        case_planner_killed(args)
+    elif args.case == "sim_killed":
+        case_sim_killed(args)
+    elif args.case == "launcher_killed":
+        case_launcher_killed(args)
+    elif args.case == "late_vehicle":
+        case_late_vehicle(args)
     elif args.case == "road_search":
         case_road_search(args)
     elif args.case == "road_l5":

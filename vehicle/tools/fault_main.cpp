@@ -1,7 +1,13 @@
 // fleet_fault: publishes one communication-fault command to the vehicles of a running mission.
-// scripts/inject_fault.sh is the friendly front end.
+// scripts/inject_fault.sh is the friendly front end. Exit status: 0 every vehicle acknowledged
+// it (applied), 1 error, 2 bad arguments, 3 some vehicle did not acknowledge it in time (named).
+#include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <cstdlib>
 #include <iostream>
+#include <mutex>
+#include <set>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -17,6 +23,7 @@
 #include "idl/dds/participant.hpp"
 #include "idl/dds/process.hpp"
 #include "idl/dds/validate.hpp"
+#include "planner/mission/mission.hpp"
 
 namespace {
 
@@ -60,6 +67,8 @@ int main(int argc, char** argv) {
   bool one_way = false;
   std::optional<int> domain;
   int expect = 1;
+  std::string mission_file;
+  double ack_timeout = 5.0;
   std::string log_level = "info";
   app.add_option("kind", kind, "loss | cut | restore | topology | delay")
       ->required()
@@ -72,6 +81,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"all_to_all", "ring", "line", "edges"}));
   app.add_option("--at", at, "simulation time to apply it [s] (default: the next tick)");
   app.add_option("--expect", expect, "wait for this many vehicles to receive it (default 1)")->check(CLI::PositiveNumber);
+  app.add_option("--mission", mission_file,
+                 "the running mission: every one of its vehicles must acknowledge the command (else: --expect of them)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--ack-timeout", ack_timeout, "wall seconds to wait for the vehicles' acknowledgements (default 5)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   CLI11_PARSE(app, argc, argv);
@@ -100,11 +114,37 @@ int main(int argc, char** argv) {
     }
     if (auto why = fleet::dds_edge::Validate(command)) throw std::invalid_argument(*why);
 
+    std::vector<std::uint16_t> fleet_ids;  // who must acknowledge; empty: any `expect` of them
+    if (!mission_file.empty()) {
+      for (const auto& v : fleet::mission::LoadMission(mission_file).vehicles) fleet_ids.push_back(v.id);
+      expect = static_cast<int>(fleet_ids.size());
+    }
     fleet::dds_edge::Participant participant(fleet::dds_edge::ResolveDomainId(domain), "fault");
+    // Each vehicle reports "fault_applied" with "command <id>: ..." when it applies the command.
+    std::mutex acks_mutex;
+    std::condition_variable acks_changed;
+    std::set<std::uint16_t> acknowledged;
+    const std::string ack_prefix = "command " + std::to_string(command.command_id()) + ":";
+    fleet::dds_edge::Reader<fleet::Event, fleet::EventPubSubType> acks(
+        participant, fleet::dds_edge::kEventTopic, fleet::dds_edge::ValidateSample<fleet::Event>,
+        [&](const fleet::Event& e) {
+          const std::string source = e.source().to_string();
+          if (e.event() != "fault_applied" || source.rfind("vehicle", 0) != 0 ||
+              e.detail().to_string().rfind(ack_prefix, 0) != 0) {
+            return;
+          }
+          const int id = std::atoi(source.c_str() + 7);
+          if (id <= 0 || id > 65535) return;
+          std::lock_guard<std::mutex> lock(acks_mutex);
+          acknowledged.insert(static_cast<std::uint16_t>(id));
+          acks_changed.notify_all();
+        });
     fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType> writer(participant,
                                                                                      fleet::dds_edge::kFaultTopic);
     fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType> events(participant, fleet::dds_edge::kEventTopic);
-    if (!writer.WaitForMatches(expect, std::chrono::seconds(30), fleet::dds_edge::StopRequested())) {
+    // With the fleet's list, one listener is enough to send: the acknowledgements name the rest.
+    const int listeners = fleet_ids.empty() ? expect : 1;
+    if (!writer.WaitForMatches(listeners, std::chrono::seconds(30), fleet::dds_edge::StopRequested())) {
       spdlog::error("no vehicle is listening on domain {} (is a mission running?)", participant.domain_id());
       return 1;
     }
@@ -123,8 +163,29 @@ int main(int argc, char** argv) {
     writer.WaitForAcknowledgments(std::chrono::seconds(5));
     events.WaitForAcknowledgments(std::chrono::seconds(2));
     spdlog::info("fault command {} sent: {}", command.command_id(), detail.str());
-    // TRANSIENT_LOCAL: vehicles that join later still get it while this writer lives; linger briefly.
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    // Every vehicle acknowledges when it applies it (at its next tick, or at --at): wait for all,
+    // and name the ones that did not (TRANSIENT_LOCAL: a late joiner still gets it meanwhile).
+    const auto all_in = [&] {
+      if (fleet_ids.empty()) return static_cast<int>(acknowledged.size()) >= expect;
+      return std::all_of(fleet_ids.begin(), fleet_ids.end(), [&](std::uint16_t id) { return acknowledged.count(id) > 0; });
+    };
+    std::unique_lock<std::mutex> lock(acks_mutex);
+    acks_changed.wait_for(lock, std::chrono::duration<double>(ack_timeout), all_in);
+    std::string applied, missing;
+    for (std::uint16_t id : acknowledged) applied += (applied.empty() ? "" : ", ") + std::to_string(id);
+    for (std::uint16_t id : fleet_ids) {
+      if (!acknowledged.count(id)) missing += (missing.empty() ? "" : ", ") + std::to_string(id);
+    }
+    if (!all_in()) {
+      spdlog::error("fault command {}: not acknowledged within {} s by {} (applied by: {})", command.command_id(),
+                    ack_timeout,
+                    missing.empty() ? std::to_string(expect - static_cast<int>(acknowledged.size())) + " of " +
+                                          std::to_string(expect) + " vehicles"
+                                    : "vehicles " + missing,
+                    applied.empty() ? "none" : applied);
+      return 3;
+    }
+    spdlog::info("fault command {} applied by vehicles {}", command.command_id(), applied);
     return 0;
   } catch (const CLI::Error& e) {
     spdlog::error("{}", e.what());

@@ -192,6 +192,7 @@ TEST(MissionTest, FullMissionParsesEveryField) {
   EXPECT_EQ(s.noise.rate, 0.01);
   EXPECT_EQ(s.delay, 0.03);
   EXPECT_EQ(s.vehicle_timeout, 5.0);
+  EXPECT_EQ(s.ClockTimeout(), 8.0);  // vehicle_timeout + 3 s when absent
   EXPECT_EQ(s.startup_timeout, 60.0);
   EXPECT_EQ(s.record_period, 0.1);
   EXPECT_EQ(s.max_real_time_factor, 4.0);
@@ -462,6 +463,8 @@ std::vector<BadCase> BadCases() {
       {"DelayNegative", kBase + "simulation: {delay: -0.01}\n", "simulation.delay = -0.01 (must be >= 0)"},
       {"VehicleTimeoutZero", kBase + "simulation: {vehicle_timeout: 0}\n",
        "simulation.vehicle_timeout = 0 (must be > 0)"},
+      {"ClockTimeoutNotAboveVehicleTimeout", kBase + "simulation: {vehicle_timeout: 4, clock_timeout: 3}\n",
+       "simulation.clock_timeout = 3 (must be > vehicle_timeout = 4: a lockstep tick may wait that long)"},
       {"StartupTimeoutNegative", kBase + "simulation: {startup_timeout: -5}\n",
        "simulation.startup_timeout = -5 (must be > 0)"},
       {"MaxRealTimeFactorNegative", kBase + "simulation: {max_real_time_factor: -1}\n",
