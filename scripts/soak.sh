@@ -126,7 +126,7 @@ for log in sorted(os.listdir(os.path.join(run, "logs"))):
     for text, n in counts.items():
         if n > 50:
             failed.append(f"{log}: '{text[:90]}' repeated {n} times")
-print(f"mission: mission_ok={summary['verdicts'].get('mission_ok')}, steady RTF {stats.get('steady_real_time_factor', '?')}")
+print(f"mission: mission_ok={summary['verdicts'].get('mission_ok')}, real-time factor {stats.get('real_time_factor', float('nan')):.1f}x")
 if failed:
     print("soak: FAILED:\n  " + "\n  ".join(failed))
     sys.exit(1)
