@@ -79,6 +79,14 @@ constexpr Bound kNonNegative{0.0, false, kInf, false};
 constexpr Bound kUnitInterval{0.0, false, 1.0, false};
 constexpr Bound kFlightPath{-90.0, true, 90.0, true};
 constexpr Bound kTilt{0.0, true, 90.0, true};
+// Every time in a mission is at most kMaxMissionSeconds (11.6 days): a longer one is a typo, and
+// the processes count time in control ticks and in nanoseconds of the wall clock (a vehicle_timeout
+// of 1e300 s overflowed the simulator's deadline, a neighbor_timeout the neighbour table's ticks).
+constexpr Bound kTime{0.0, false, kMaxMissionSeconds, false};
+constexpr Bound kPositiveTime{0.0, true, kMaxMissionSeconds, false};
+// Positions (and the road's points, its altitude) within kMaxMissionCoordinate of the origin, per
+// coordinate: what a trajectory's receivers accept (planner/core/trajectory_limits.hpp).
+constexpr Bound kCoordinate{-kMaxMissionCoordinate, false, kMaxMissionCoordinate, false};
 
 /// Reads typed values out of a YAML tree; every failure throws a MissionError that names the
 /// origin and the key path.
@@ -132,7 +140,12 @@ class Reader {
       if (errno == ERANGE || exact < lo || exact > hi) FailValue(path, node, range);
       return exact;
     }
-    return static_cast<std::uint64_t>(value);
+    // Written otherwise (1e3, 1.5e19): 2^64 itself, the double nearest to hi = 2^64 - 1, does not
+    // fit the integer type (converting it was undefined behaviour: tests/fuzz/regressions/fuzz_mission).
+    if (value >= 0x1p64) FailValue(path, node, range);
+    const auto integer = static_cast<std::uint64_t>(value);
+    if (integer < lo || integer > hi) FailValue(path, node, range);
+    return integer;
   }
 
   bool Bool(const YAML::Node& node, const std::string& path) const {
@@ -236,7 +249,7 @@ class MapView {
 BoundaryState ParseBoundary(const Reader& r, const YAML::Node& node, const std::string& path) {
   const MapView m(r, node, path, {"position", "speed", "course", "flight_path"});
   BoundaryState state;
-  state.position = r.Vector3(m.Require("position"), m.Path("position"));
+  state.position = r.Vector3(m.Require("position"), m.Path("position"), kCoordinate);
   m.Number("speed", state.speed, kNonNegative);
   // An explicit null course means "free", like an absent one.
   if (m.Has("course") && !m.Get("course").IsNull()) state.course_deg = r.Number(m.Get("course"), m.Path("course"));
@@ -276,10 +289,12 @@ VehicleSpec ParseVehicle(const Reader& r, const YAML::Node& node, const std::str
   }
 
   v.initial_position = v.start.position;
-  m.Vector3("initial_position", v.initial_position);
-  m.Number("start_delay", v.start_delay, kNonNegative);
+  m.Vector3("initial_position", v.initial_position, kCoordinate);
+  m.Number("start_delay", v.start_delay, kTime);
   const auto route = r.List(m.Get("route"), m.Path("route"));
-  for (std::size_t i = 0; i < route.size(); ++i) v.route.push_back(r.Vector3(route[i], Index(m.Path("route"), i)));
+  for (std::size_t i = 0; i < route.size(); ++i) {
+    v.route.push_back(r.Vector3(route[i], Index(m.Path("route"), i), kCoordinate));
+  }
   return v;
 }
 
@@ -332,7 +347,7 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
   for (std::size_t i = 0; i < schedule.size(); ++i) {
     const MapView entry(r, schedule[i], Index(m.Path("schedule"), i), {"at", "topology"});
     ScheduleEntry s;
-    s.at = r.Number(entry.Require("at"), entry.Path("at"), kNonNegative);
+    s.at = r.Number(entry.Require("at"), entry.Path("at"), kTime);
     if (i > 0 && s.at < n.schedule.back().at) {
       r.FailValue(entry.Path("at"), entry.Get("at"),
                   "must be >= schedule[" + std::to_string(i - 1) + "].at = " + FormatNumber(n.schedule.back().at));
@@ -340,16 +355,17 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
     s.topology = ParseTopology(r, entry.Require("topology"), entry.Path("topology"), ids);
     n.schedule.push_back(std::move(s));
   }
-  m.Number("switch_period", n.switch_period, kNonNegative);
+  m.Number("switch_period", n.switch_period, kTime);
   m.Number("loss", n.loss, kUnitInterval);
   if (m.Has("delay_ticks")) {
-    n.delay_ticks = static_cast<int>(r.Integer(m.Get("delay_ticks"), m.Path("delay_ticks"), 0,
-                                               static_cast<std::uint64_t>(std::numeric_limits<int>::max())));
+    // Each vehicle's neighbour table holds delay_ticks + 2 messages per neighbour: 2^31 of them
+    // did not fit any memory.
+    n.delay_ticks = static_cast<int>(r.Integer(m.Get("delay_ticks"), m.Path("delay_ticks"), 0, kMaxDelayTicks));
   }
   if (m.Has("seed")) {
     n.seed = r.Integer(m.Get("seed"), m.Path("seed"), 0, std::numeric_limits<std::uint64_t>::max());
   }
-  m.Number("neighbor_timeout", n.neighbor_timeout, kPositive);
+  m.Number("neighbor_timeout", n.neighbor_timeout, kPositiveTime);
   return n;
 }
 
@@ -361,15 +377,15 @@ AvoidanceSpec ParseAvoidance(const Reader& r, const YAML::Node& node) {
   m.Bool("enabled", a.enabled);
   m.Number("detection_range", a.detection_range, kPositive);
   m.Number("d_safe", a.d_safe, kPositive);
-  m.Number("t_sep", a.t_sep, kPositive);
-  m.Number("horizon", a.horizon, kPositive);
+  m.Number("t_sep", a.t_sep, kPositiveTime);
+  m.Number("horizon", a.horizon, kPositiveTime);
   const MapView deviation(r, m.Get("max_deviation"), m.Path("max_deviation"), {"position", "velocity", "acceleration"});
   deviation.Number("position", a.max_deviation.position, kPositive);
   deviation.Number("velocity", a.max_deviation.velocity, kPositive);
   deviation.Number("acceleration", a.max_deviation.acceleration, kPositive);
   m.Number("pace_accel_fraction", a.pace_accel_fraction, Bound{0.0, true, 1.0, false});
   m.Number("pace_range_fraction", a.pace_range_fraction, Bound{0.0, true, 1.0, true});
-  m.Number("replan_lead", a.replan_lead, kPositive);
+  m.Number("replan_lead", a.replan_lead, kPositiveTime);
   const MapView noise(r, m.Get("track_noise"), m.Path("track_noise"), {"position", "velocity"});
   noise.Number("position", a.track_noise_position, kNonNegative);
   noise.Number("velocity", a.track_noise_velocity, kNonNegative);
@@ -389,9 +405,9 @@ std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node
       r.FailValue(m.Path("id"), m.Get("id"), "must be unique: obstacles[" + std::to_string(it->second) + "] has it too");
     }
     o.radius = r.Number(m.Require("radius"), m.Path("radius"), kPositive);
-    o.position = r.Vector3(m.Require("position"), m.Path("position"));
+    o.position = r.Vector3(m.Require("position"), m.Path("position"), kCoordinate);
     m.Vector3("velocity", o.velocity);
-    m.Number("appear_at", o.appear_at, kNonNegative);
+    m.Number("appear_at", o.appear_at, kTime);
     obstacles.push_back(o);
   }
   return obstacles;
@@ -406,8 +422,8 @@ std::vector<DisturbanceSpec> ParseDisturbances(const Reader& r, const YAML::Node
     DisturbanceSpec d;
     d.vehicle = static_cast<std::uint16_t>(r.Integer(m.Require("vehicle"), m.Path("vehicle"), 1, 65535));
     if (vehicle_ids.count(d.vehicle) == 0) r.FailValue(m.Path("vehicle"), m.Get("vehicle"), "no vehicle has this id");
-    d.at = r.Number(m.Require("at"), m.Path("at"), kNonNegative);
-    d.duration = r.Number(m.Require("duration"), m.Path("duration"), kPositive);
+    d.at = r.Number(m.Require("at"), m.Path("at"), kTime);
+    d.duration = r.Number(m.Require("duration"), m.Path("duration"), kPositiveTime);
     d.force_W = r.Vector3(m.Require("force"), m.Path("force"));
     disturbances.push_back(d);
   }
@@ -424,7 +440,7 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
     s.mode = r.Choice(m.Get("mode"), m.Path("mode"), {"lockstep", "realtime"}) == 0 ? ClockMode::kLockstep
                                                                                       : ClockMode::kRealtime;
   }
-  m.Number("dt_ctrl", s.dt_ctrl, kPositive);
+  m.Number("dt_ctrl", s.dt_ctrl, Bound{kMinControlPeriod, false, kMaxControlPeriod, false});
   m.Number("dt_phys", s.dt_phys, kPositive);
   const double ratio = s.dt_ctrl / s.dt_phys;
   const double steps = std::round(ratio);
@@ -432,21 +448,32 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
     r.Fail(m.Path("dt_ctrl"), " = " + FormatNumber(s.dt_ctrl) + " (must be an integer multiple of dt_phys = " +
                                   FormatNumber(s.dt_phys) + ")");
   }
-  if (m.Has("duration")) s.duration = r.Number(m.Get("duration"), m.Path("duration"), kPositive);
-  m.Number("end_margin", s.end_margin, kNonNegative);
-  m.Number("start_time", s.start_time, kNonNegative);
+  if (steps > kMaxPhysicsSteps) {
+    r.Fail(m.Path("dt_phys"), " = " + FormatNumber(s.dt_phys) + " (at most " + FormatNumber(kMaxPhysicsSteps) +
+                                  " physics steps per control period dt_ctrl = " + FormatNumber(s.dt_ctrl) + ")");
+  }
+  if (m.Has("duration")) s.duration = r.Number(m.Get("duration"), m.Path("duration"), kPositiveTime);
+  m.Number("end_margin", s.end_margin, kTime);
+  m.Number("start_time", s.start_time, kTime);
   if (m.Has("seed")) s.seed = r.Integer(m.Get("seed"), m.Path("seed"), 0, std::numeric_limits<std::uint64_t>::max());
   const MapView noise(r, m.Get("noise"), m.Path("noise"), {"position", "velocity", "attitude_deg", "rate"});
   noise.Number("position", s.noise.position, kNonNegative);
   noise.Number("velocity", s.noise.velocity, kNonNegative);
   noise.Number("attitude_deg", s.noise.attitude_deg, kNonNegative);
   noise.Number("rate", s.noise.rate, kNonNegative);
-  m.Number("delay", s.delay, kNonNegative);
-  m.Number("vehicle_timeout", s.vehicle_timeout, kPositive);
-  m.Number("startup_timeout", s.startup_timeout, kPositive);
-  m.Number("record_period", s.record_period, kNonNegative);
+  m.Number("delay", s.delay, kTime);
+  // The sensors keep delay / dt_ctrl + 1 states per vehicle: 1e9 s of delay did not fit any memory.
+  if (s.delay / s.dt_ctrl > static_cast<double>(kMaxDelayTicks)) {
+    r.Fail(m.Path("delay"), " = " + FormatNumber(s.delay) + " (at most " + std::to_string(kMaxDelayTicks) +
+                                " control periods dt_ctrl = " + FormatNumber(s.dt_ctrl) + ")");
+  }
+  m.Number("vehicle_timeout", s.vehicle_timeout, kPositiveTime);
+  m.Number("startup_timeout", s.startup_timeout, kPositiveTime);
+  m.Number("record_period", s.record_period, kTime);
   m.Number("max_real_time_factor", s.max_real_time_factor, kNonNegative);
-  if (m.Has("overrun_budget")) s.overrun_budget = r.Number(m.Get("overrun_budget"), m.Path("overrun_budget"), kPositive);
+  if (m.Has("overrun_budget")) {
+    s.overrun_budget = r.Number(m.Get("overrun_budget"), m.Path("overrun_budget"), kPositiveTime);
+  }
   return s;
 }
 
@@ -548,13 +575,14 @@ RoadSpec ParseRoad(const Reader& r, const YAML::Node& node) {
       r.Fail(path, ": expected a ground point [x, y] (the sweep height is road.altitude), got " +
                        (points[i].IsSequence() ? std::to_string(points[i].size()) + " numbers" : Describe(points[i])));
     }
-    const Eigen::Vector2d p(r.Number(points[i][0], Index(path, 0)), r.Number(points[i][1], Index(path, 1)));
+    const Eigen::Vector2d p(r.Number(points[i][0], Index(path, 0), kCoordinate),
+                            r.Number(points[i][1], Index(path, 1), kCoordinate));
     if (i > 0 && (p - road.centreline.back()).norm() < 1e-3) {
       r.Fail(path, " = [" + FormatNumber(p.x()) + ", " + FormatNumber(p.y()) + "] (repeats the previous point)");
     }
     road.centreline.push_back(p);
   }
-  m.Number("altitude", road.altitude);
+  m.Number("altitude", road.altitude, kCoordinate);
   m.Number("speed", road.speed, kPositive);
   m.Number("lateral_spacing", road.lateral_spacing, kPositive);
   m.Number("footprint_width", road.footprint_width, kPositive);
@@ -590,7 +618,7 @@ std::vector<PointOfInterestSpec> ParsePointsOfInterest(const Reader& r, const YA
     }
     p.vehicle = static_cast<std::uint16_t>(r.Integer(m.Require("vehicle"), m.Path("vehicle"), 1, 65535));
     if (vehicle_ids.count(p.vehicle) == 0) r.FailValue(m.Path("vehicle"), m.Get("vehicle"), "no vehicle has this id");
-    p.position = r.Vector3(m.Require("position"), m.Path("position"));
+    p.position = r.Vector3(m.Require("position"), m.Path("position"), kCoordinate);
     m.Number("radius", p.radius, kPositive);
     out.push_back(p);
   }

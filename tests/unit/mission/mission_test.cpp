@@ -402,12 +402,12 @@ std::vector<BadCase> BadCases() {
       {"PlanEmpty", kBase + "mission: {plan: ''}\n", "mission.plan: expected a file name, got an empty string"},
       {"LossAboveOne", kBase + "network: {loss: 1.5}\n", "network.loss = 1.5 (must be in [0, 1])"},
       {"DelayTicksNegative", kBase + "network: {delay_ticks: -1}\n",
-       "network.delay_ticks = -1 (must be an integer >= 0)"},
+       "network.delay_ticks = -1 (must be an integer in [0, 10000])"},
       {"DelayTicksFraction", kBase + "network: {delay_ticks: 0.5}\n",
-       "network.delay_ticks = 0.5 (must be an integer >= 0)"},
+       "network.delay_ticks = 0.5 (must be an integer in [0, 10000])"},
       {"SeedNegative", kBase + "network: {seed: -4}\n", "network.seed = -4 (must be an integer >= 0)"},
       {"NeighborTimeoutZero", kBase + "network: {neighbor_timeout: 0}\n",
-       "network.neighbor_timeout = 0 (must be > 0)"},
+       "network.neighbor_timeout = 0 (must be in (0, 1e+06])"},
       {"TopologyUnknown", kBase + "network: {topology: star}\n",
        "network.topology = star (must be one of: all_to_all, ring, line, {edges: [[i, j], ...]})"},
       {"TopologyMapWithoutEdges", kBase + "network: {topology: {}}\n", "network.topology.edges: missing (required)"},
@@ -421,13 +421,13 @@ std::vector<BadCase> BadCases() {
        kBase + "network:\n  schedule:\n    - {at: 4, topology: line}\n    - {at: 2, topology: ring}\n",
        "network.schedule[1].at = 2 (must be >= schedule[0].at = 4)"},
       {"ScheduleNegative", kBase + "network: {schedule: [{at: -1, topology: line}]}\n",
-       "network.schedule[0].at = -1 (must be >= 0)"},
+       "network.schedule[0].at = -1 (must be in [0, 1e+06])"},
       {"ScheduleWithoutTopology", kBase + "network: {schedule: [{at: 1}]}\n",
        "network.schedule[0].topology: missing (required)"},
       {"ScheduleEdgeUnknownVehicle", kBase + "network: {schedule: [{at: 0, topology: {edges: [[9, 1]]}}]}\n",
        "network.schedule[0].topology.edges[0][0] = 9 (no vehicle has this id)"},
       {"SwitchPeriodNegative", kBase + "network: {switch_period: -1}\n",
-       "network.switch_period = -1 (must be >= 0)"},
+       "network.switch_period = -1 (must be in [0, 1e+06])"},
       {"ObstacleRadiusZero",
        kBase + "obstacles:\n  - {id: 1, radius: 1, position: [0, 0, 0]}\n  - {id: 2, radius: 0, position: [0, 0, 0]}\n",
        "obstacles[1].radius = 0 (must be > 0)"},
@@ -437,7 +437,7 @@ std::vector<BadCase> BadCases() {
       {"ObstacleIdZero", kBase + "obstacles: [{id: 0, radius: 1, position: [0, 0, 0]}]\n",
        "obstacles[0].id = 0 (must be an integer in [1, 65535])"},
       {"ObstacleAppearNegative", kBase + "obstacles: [{id: 1, radius: 1, position: [0, 0, 0], appear_at: -2}]\n",
-       "obstacles[0].appear_at = -2 (must be >= 0)"},
+       "obstacles[0].appear_at = -2 (must be in [0, 1e+06])"},
       {"ObstacleWithoutPosition", kBase + "obstacles: [{id: 1, radius: 1}]\n",
        "obstacles[0].position: missing (required)"},
       {"AvoidanceRangeZero", kBase + "avoidance: {detection_range: 0}\n",
@@ -457,13 +457,13 @@ std::vector<BadCase> BadCases() {
       {"ControlShorterThanPhysics", kBase + "simulation: {dt_ctrl: 0.001, dt_phys: 0.002}\n",
        "simulation.dt_ctrl = 0.001 (must be an integer multiple of dt_phys = 0.002)"},
       {"PhysicsStepZero", kBase + "simulation: {dt_phys: 0}\n", "simulation.dt_phys = 0 (must be > 0)"},
-      {"DurationZero", kBase + "simulation: {duration: 0}\n", "simulation.duration = 0 (must be > 0)"},
+      {"DurationZero", kBase + "simulation: {duration: 0}\n", "simulation.duration = 0 (must be in (0, 1e+06])"},
       {"NoiseNegative", kBase + "simulation: {noise: {rate: -0.1}}\n", "simulation.noise.rate = -0.1 (must be >= 0)"},
-      {"DelayNegative", kBase + "simulation: {delay: -0.01}\n", "simulation.delay = -0.01 (must be >= 0)"},
+      {"DelayNegative", kBase + "simulation: {delay: -0.01}\n", "simulation.delay = -0.01 (must be in [0, 1e+06])"},
       {"VehicleTimeoutZero", kBase + "simulation: {vehicle_timeout: 0}\n",
-       "simulation.vehicle_timeout = 0 (must be > 0)"},
+       "simulation.vehicle_timeout = 0 (must be in (0, 1e+06])"},
       {"StartupTimeoutNegative", kBase + "simulation: {startup_timeout: -5}\n",
-       "simulation.startup_timeout = -5 (must be > 0)"},
+       "simulation.startup_timeout = -5 (must be in (0, 1e+06])"},
       {"MaxRealTimeFactorNegative", kBase + "simulation: {max_real_time_factor: -1}\n",
        "simulation.max_real_time_factor = -1 (must be >= 0)"},
       {"ModeUnknown", kBase + "simulation: {mode: fast}\n", "simulation.mode = fast (must be one of: lockstep, realtime)"},
@@ -486,15 +486,35 @@ std::vector<BadCase> BadCases() {
       {"DisturbanceUnknownVehicle", kBase + "disturbances: [{vehicle: 9, at: 1, duration: 1, force: [1, 0, 0]}]\n",
        "disturbances[0].vehicle = 9 (no vehicle has this id)"},
       {"DisturbanceDurationZero", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 0, force: [1, 0, 0]}]\n",
-       "disturbances[0].duration = 0 (must be > 0)"},
+       "disturbances[0].duration = 0 (must be in (0, 1e+06])"},
       {"DisturbanceWithoutForce", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 2}]\n",
        "disturbances[0].force: missing (required)"},
-      {"OverrunBudgetZero", kBase + "simulation: {overrun_budget: 0}\n", "simulation.overrun_budget = 0 (must be > 0)"},
+      {"OverrunBudgetZero", kBase + "simulation: {overrun_budget: 0}\n", "simulation.overrun_budget = 0 (must be in (0, 1e+06])"},
       {"VehicleModelMassZero", kBase + "vehicle_model: {mass: 0}\n", "vehicle_model.mass = 0 (must be > 0)"},
       {"VehicleModelUnknownKey", kBase + "vehicle_model: {inertia: [1, 1, 1]}\n",
        "vehicle_model.inertia: unknown key (expected one of: mass, thrust_coefficient, rotor_speed_max, linear_drag)"},
       {"VehicleModelTooWeak", kBase + "vehicle_model: {mass: 5, rotor_speed_max: 300}\n",
        "vehicle_model: 4 thrust_coefficient rotor_speed_max^2 = 3.06"},  // N, must exceed m g = 49 N
+      // Found fuzzing the loader (tests/fuzz/regressions/fuzz_mission): accepted, these made a
+      // process crash or its arithmetic undefined.
+      {"SeedTwoToThe64", kBase + "network: {seed: 1.8446744073709552e19}\n",
+       "network.seed = 1.8446744073709552e19 (must be an integer >= 0)"},  // 2^64: no uint64
+      {"NeighborTimeoutHuge", kBase + "network: {neighbor_timeout: 1e300}\n",
+       "network.neighbor_timeout = 1e300 (must be in (0, 1e+06])"},  // ticks overflowed
+      {"DelayTicksHuge", kBase + "network: {delay_ticks: 2000000000}\n",
+       "network.delay_ticks = 2000000000 (must be an integer in [0, 10000])"},  // out of memory
+      {"SensorDelayTooManyTicks", kBase + "simulation: {delay: 200}\n",
+       "simulation.delay = 200 (at most 10000 control periods dt_ctrl = 0.01)"},  // out of memory
+      {"VehicleTimeoutHuge", kBase + "simulation: {vehicle_timeout: 1e300}\n",
+       "simulation.vehicle_timeout = 1e300 (must be in (0, 1e+06])"},  // the wall clock overflowed
+      {"ReplanLeadHuge", kBase + "avoidance: {replan_lead: 1e20}\n",
+       "avoidance.replan_lead = 1e20 (must be in (0, 1e+06])"},
+      {"ControlPeriodTooLong", kBase + "simulation: {dt_ctrl: 2, dt_phys: 1}\n",
+       "simulation.dt_ctrl = 2 (must be in [1e-04, 1])"},
+      {"PhysicsStepsTooMany", kBase + "simulation: {dt_ctrl: 1, dt_phys: 0.00001}\n",
+       "simulation.dt_phys = 1e-05 (at most 10000 physics steps per control period dt_ctrl = 1)"},
+      {"PositionTooFar", OneVehicle("{position: [0, 2e7, 1]}", "{position: [1, 0, 0]}", ""),
+       "vehicles[0].start.position[1] = 2e7 (must be in [-1e+07, 1e+07])"},
   };
 }
 
@@ -540,7 +560,7 @@ TEST(MissionTest, AVehiclesOwnAirframeAndStartDelayOverrideTheFleets) {
   EXPECT_EQ(own.vehicles[0].airframe.mass, 2.0);  // the rest from the fleet's airframe
   EXPECT_EQ(own.vehicles[0].start_delay, 2.5);
   EXPECT_NE(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    start_delay: -1\n"))
-                .find("vehicles[0].start_delay = -1 (must be >= 0)"),
+                .find("vehicles[0].start_delay = -1 (must be in [0, 1e+06])"),
             std::string::npos);
 }
 
