@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -51,6 +52,17 @@ std::string Describe(const Json& value) {
   }
 }
 
+// A value as a message quotes it: a scalar as JSON (a long string cut short), an array or an
+// object only named. Dumping those whole recursed once per nesting level: a "format" of 40000
+// nested arrays overflowed the stack (found by fuzz_plan_file).
+std::string Shown(const Json& value) {
+  constexpr std::size_t kLongest = 80;
+  if (value.is_array() || value.is_object()) return Describe(value);
+  std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (text.size() > kLongest) text = text.substr(0, kLongest) + "...";
+  return text;
+}
+
 /// Typed access to a parsed plan; every failure throws a PlanError naming origin and JSON path.
 class Reader {
  public:
@@ -76,24 +88,24 @@ class Reader {
   double Number(const Json& value, const std::string& path) const {
     if (!value.is_number()) Fail(path, ": expected a number, got " + Describe(value));
     const double x = value.get<double>();
-    if (!std::isfinite(x)) Fail(path, " = " + value.dump() + " (must be finite)");
+    if (!std::isfinite(x)) Fail(path, " = " + Shown(value) + " (must be finite)");
     return x;
   }
   double NonNegative(const Json& value, const std::string& path) const {
     const double x = Number(value, path);
-    if (x < 0.0) Fail(path, " = " + value.dump() + " (must be >= 0)");
+    if (x < 0.0) Fail(path, " = " + Shown(value) + " (must be >= 0)");
     return x;
   }
   double Positive(const Json& value, const std::string& path) const {
     const double x = Number(value, path);
-    if (!(x > 0.0)) Fail(path, " = " + value.dump() + " (must be > 0)");
+    if (!(x > 0.0)) Fail(path, " = " + Shown(value) + " (must be > 0)");
     return x;
   }
   std::uint16_t Id(const Json& value, const std::string& path) const {
     if (!value.is_number()) Fail(path, ": expected an integer, got " + Describe(value));
     const double x = value.get<double>();
     if (!(x >= 1.0 && x <= 65535.0) || x != std::floor(x)) {
-      Fail(path, " = " + value.dump() + " (must be an integer in [1, 65535])");
+      Fail(path, " = " + Shown(value) + " (must be an integer in [1, 65535])");
     }
     return static_cast<std::uint16_t>(x);
   }
@@ -179,7 +191,7 @@ PlanStatus ParseStatus(const Reader& r, const Json& value, const std::string& pa
   for (PlanStatus s : {PlanStatus::kOptimal, PlanStatus::kFeasible, PlanStatus::kInfeasible, PlanStatus::kError}) {
     if (text == ToString(s)) return s;
   }
-  r.Fail(path, " = " + value.dump() + " (must be one of: optimal, feasible, infeasible, error)");
+  r.Fail(path, " = " + Shown(value) + " (must be one of: optimal, feasible, infeasible, error)");
 }
 
 // One JSON number, shortest text that reads back to the same double.
@@ -233,7 +245,7 @@ FleetPlan ParsePlan(const std::string& json_text, const std::string& origin) {
 
   const Json& format = r.Require(root, "", "format");
   if (!format.is_string() || format.get<std::string>() != kFormat) {
-    r.Fail("format", " = " + format.dump() + " (expected \"" + kFormat + "\")");
+    r.Fail("format", " = " + Shown(format) + " (expected \"" + kFormat + "\")");
   }
   FleetPlan plan;
   plan.status = ParseStatus(r, r.Require(root, "", "status"), "status");
@@ -246,7 +258,7 @@ FleetPlan ParsePlan(const std::string& json_text, const std::string& origin) {
     } else if (text == "spatial") {
       plan.deconfliction = Deconfliction::kSpatial;
     } else {
-      r.Fail("deconfliction", " = " + v->dump() + " (must be one of: temporal, spatial)");
+      r.Fail("deconfliction", " = " + Shown(*v) + " (must be one of: temporal, spatial)");
     }
   }
   if (const Json* v = r.Optional(root, "min_separation")) plan.min_separation = r.NonNegative(*v, "min_separation");
@@ -362,6 +374,41 @@ void WritePlan(const FleetPlan& plan, const std::filesystem::path& file) {
   }
 }
 
+namespace {
+
+// The checks of one vehicle's plan entry against its mission entry (CheckPlanAgainstMission,
+// CheckReceivedPlan): Trajectory::Check, then its points; false when the trajectory is unusable.
+bool CheckVehicleEntry(const VehiclePlan& entry, const VehicleSpec& spec, const Mission& mission,
+                       std::vector<std::string>& problems) {
+  const std::string name = "vehicle " + std::to_string(spec.id);
+  if (auto why = entry.trajectory().Check()) {
+    problems.push_back(name + ": " + *why);
+    return false;
+  }
+  const auto check_point = [&](const Eigen::Vector3d& planned, const Eigen::Vector3d& wanted,
+                               const std::string& what, const std::string& against) {
+    const double miss = (planned - wanted).norm();
+    if (!(miss <= kBoundaryTolerance)) {
+      problems.push_back(name + ": " + what + " " + FormatPoint(planned) + " is " + FormatNumber(miss) +
+                         " m from " + against + " " + FormatPoint(wanted));
+    }
+  };
+  check_point(entry.segments.front().spatial[0], spec.start.position, "first point", "start.position");
+  check_point(entry.segments.front().spatial[5], spec.goal.position, "end of segment 0", "goal.position");
+  if (!spec.route.empty()) {
+    check_point(entry.segments.back().spatial[5], spec.route.back(), "last point", "the last route point");
+  }
+  if (mission.road) {
+    const std::size_t index = static_cast<std::size_t>(&spec - mission.vehicles.data());
+    check_point(entry.segments.back().spatial[5],
+                LaneEnd(*mission.road, LaneOffset(*mission.road, index, mission.vehicles.size())), "last point",
+                "the end of its road lane");
+  }
+  return true;
+}
+
+}  // namespace
+
 std::vector<std::string> CheckPlanAgainstMission(const FleetPlan& plan, const Mission& mission) {
   std::vector<std::string> problems;
   for (const VehiclePlan& v : plan.vehicles) {
@@ -386,41 +433,38 @@ std::vector<std::string> CheckPlanAgainstMission(const FleetPlan& plan, const Mi
     }
     if (entries > 1) problems.push_back(name + ": " + std::to_string(entries) + " plan entries (expected one)");
 
-    const planner::Trajectory trajectory = entry->trajectory();
-    if (auto why = trajectory.Check()) {
-      problems.push_back(name + ": " + *why);
-      continue;
-    }
+    const std::size_t before = problems.size();
+    if (!CheckVehicleEntry(*entry, spec, mission, problems)) continue;
     if (reference == nullptr) {
       reference = entry;
     } else {
       const double expected = planner::Trajectory(reference->segments).duration();
-      if (std::abs(trajectory.duration() - expected) > kDurationTolerance) {
-        problems.push_back(name + ": total duration " + FormatNumber(trajectory.duration()) + " s differs from vehicle " +
-                           std::to_string(reference->id) + "'s " + FormatNumber(expected) + " s");
+      const double duration = entry->trajectory().duration();
+      if (std::abs(duration - expected) > kDurationTolerance) {
+        // Reported before the entry's point problems, as it always was.
+        problems.insert(problems.begin() + static_cast<std::ptrdiff_t>(before),
+                        name + ": total duration " + FormatNumber(duration) + " s differs from vehicle " +
+                            std::to_string(reference->id) + "'s " + FormatNumber(expected) + " s");
       }
-    }
-
-    const auto check_point = [&](const Eigen::Vector3d& planned, const Eigen::Vector3d& wanted,
-                                 const std::string& what, const std::string& against) {
-      const double miss = (planned - wanted).norm();
-      if (!(miss <= kBoundaryTolerance)) {
-        problems.push_back(name + ": " + what + " " + FormatPoint(planned) + " is " + FormatNumber(miss) +
-                           " m from " + against + " " + FormatPoint(wanted));
-      }
-    };
-    check_point(entry->segments.front().spatial[0], spec.start.position, "first point", "start.position");
-    check_point(entry->segments.front().spatial[5], spec.goal.position, "end of segment 0", "goal.position");
-    if (!spec.route.empty()) {
-      check_point(entry->segments.back().spatial[5], spec.route.back(), "last point", "the last route point");
-    }
-    if (mission.road) {
-      const std::size_t index = static_cast<std::size_t>(&spec - mission.vehicles.data());
-      check_point(entry->segments.back().spatial[5], LaneEnd(*mission.road, LaneOffset(*mission.road, index, mission.vehicles.size())),
-                  "last point", "the end of its road lane");
     }
   }
   return problems;
+}
+
+std::optional<std::string> CheckReceivedPlan(const VehiclePlan& plan, const Mission& mission) {
+  const VehicleSpec* spec = mission.FindVehicle(plan.id);
+  if (spec == nullptr) return "vehicle " + std::to_string(plan.id) + ": not in the mission";
+  const std::string name = "vehicle " + std::to_string(plan.id);
+  const double slack = 1.0 + kLimitsRelativeTolerance;
+  if (!(plan.limits.v_d_max <= spec->limits.v_d_max * slack && plan.limits.a_d_max <= spec->limits.a_d_max * slack)) {
+    return name + ": limits v_d_max " + FormatNumber(plan.limits.v_d_max) + " m/s, a_d_max " +
+           FormatNumber(plan.limits.a_d_max) + " m/s^2 exceed the mission's " + FormatNumber(spec->limits.v_d_max) +
+           " m/s, " + FormatNumber(spec->limits.a_d_max) + " m/s^2";
+  }
+  std::vector<std::string> problems;
+  CheckVehicleEntry(plan, *spec, mission, problems);
+  if (!problems.empty()) return problems.front();
+  return std::nullopt;
 }
 
 }  // namespace fleet::mission

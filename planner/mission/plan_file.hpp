@@ -57,4 +57,13 @@ std::string PlanToJson(const FleetPlan& plan);
 std::vector<std::string> CheckPlanAgainstMission(const FleetPlan& plan, const Mission& mission);
 inline constexpr double kBoundaryTolerance = 1e-3;  // [m]
 
+/// Why one vehicle's trajectory received from another process (fleet/trajectory, fleet/replan)
+/// does not belong to this mission, or nullopt: its vehicle is the mission's; the limits it states
+/// are not looser than the mission's v_d_max and a_d_max (kLimitsRelativeTolerance), so a trajectory
+/// within them (the sample validator certifies that) is within the mission's; Trajectory::Check;
+/// its first point, the end of its first segment and its last point as CheckPlanAgainstMission
+/// wants them. Detours (a replan) leave the segments' points as they are.
+std::optional<std::string> CheckReceivedPlan(const VehiclePlan& plan, const Mission& mission);
+inline constexpr double kLimitsRelativeTolerance = 1e-9;
+
 }  // namespace fleet::mission

@@ -295,6 +295,27 @@ TEST(PlanFileTest, SyntaxErrorsAndHugeNumbersAreReported) {
                PlanError);
 }
 
+TEST(PlanFileTest, DeeplyNestedValuesAreNamedNotQuoted) {
+  // Found by fuzz_plan_file (tests/fuzz/regressions/fuzz_plan_file): the message quoted the
+  // value whole, recursing once per level, and 200000 nested arrays overflowed the stack.
+  const std::size_t depth = 200000;
+  const std::string nested = std::string(depth, '[') + std::string(depth, ']');
+  try {
+    ParsePlan("{\"format\": " + nested + "}", "plan.json");
+    FAIL();
+  } catch (const PlanError& e) {
+    EXPECT_EQ(std::string(e.what()), "plan.json: format = an array (expected \"fleet-plan/1\")");
+  }
+  try {
+    ParsePlan(R"({"format": "fleet-plan/1", "status": ")" + std::string(1000, 'x') + "\"}", "plan.json");
+    FAIL();
+  } catch (const PlanError& e) {
+    const std::string what = e.what();
+    EXPECT_LT(what.size(), 200u) << what;  // a long string is cut short
+    EXPECT_NE(what.find("status = \"xxx"), std::string::npos) << what;
+  }
+}
+
 class PlanFileOnDiskTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -465,6 +486,31 @@ TEST_F(CheckPlanTest, BadTrajectory) {
   plan = MatchingPlan();
   plan.vehicles[1].segments.clear();
   ExpectOneProblem(plan, "vehicle 2: no segments");
+}
+
+TEST_F(CheckPlanTest, ReceivedPlanBelongsToTheMission) {
+  const FleetPlan plan = MatchingPlan();
+  for (const VehiclePlan& v : plan.vehicles) {
+    EXPECT_EQ(CheckReceivedPlan(v, mission_), std::nullopt) << *CheckReceivedPlan(v, mission_);
+  }
+  VehiclePlan unknown = plan.vehicles[1];
+  unknown.id = 9;
+  EXPECT_EQ(CheckReceivedPlan(unknown, mission_), "vehicle 9: not in the mission");
+  VehiclePlan looser = plan.vehicles[1];
+  looser.limits.v_d_max = 2.0 * mission_.vehicles[1].limits.v_d_max;  // claims more than the mission allows
+  ASSERT_TRUE(CheckReceivedPlan(looser, mission_));
+  EXPECT_NE(CheckReceivedPlan(looser, mission_)->find("vehicle 2: limits v_d_max 13.52 m/s"), std::string::npos)
+      << *CheckReceivedPlan(looser, mission_);
+  VehiclePlan tighter = plan.vehicles[1];
+  tighter.limits.a_d_max = 0.5 * mission_.vehicles[1].limits.a_d_max;  // stricter is fine
+  EXPECT_EQ(CheckReceivedPlan(tighter, mission_), std::nullopt);
+  VehiclePlan elsewhere = plan.vehicles[1];
+  for (auto& p : elsewhere.segments[0].spatial) p += Eigen::Vector3d(0, 0, 3);
+  EXPECT_EQ(CheckReceivedPlan(elsewhere, mission_),
+            "vehicle 2: first point (0, 5, 4) is 3 m from start.position (0, 5, 1)");
+  VehiclePlan empty = plan.vehicles[1];
+  empty.segments.clear();
+  EXPECT_EQ(CheckReceivedPlan(empty, mission_), "vehicle 2: no segments");
 }
 
 TEST_F(CheckPlanTest, ReportsEveryProblem) {
