@@ -6,6 +6,7 @@ add_library(fleet_planner_core
   core/ph_quintic.cpp
   core/timing_law.cpp
   core/trajectory_curves.cpp
+  core/trajectory_limits.cpp
 )
 target_include_directories(fleet_planner_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_planner_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)

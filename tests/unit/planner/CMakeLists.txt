@@ -5,6 +5,7 @@ fleet_unit_test(min_distance_test SOURCES min_distance_test.cpp LIBS fleet_plann
 fleet_unit_test(ph_quintic_test SOURCES ph_quintic_test.cpp LIBS fleet_planner_core)
 fleet_unit_test(timing_law_test SOURCES timing_law_test.cpp LIBS fleet_planner_core)
 fleet_unit_test(trajectory_test SOURCES trajectory_test.cpp LIBS fleet_planner_core)
+fleet_unit_test(trajectory_limits_test SOURCES trajectory_limits_test.cpp LIBS fleet_planner_core)
 # cooperative trajectory generation (fleet_planner_solver)
 fleet_unit_test(solver_plan_check_test SOURCES solver_plan_check_test.cpp LIBS fleet_planner_solver)
 fleet_unit_test(solver_transition_problem_test SOURCES solver_transition_problem_test.cpp LIBS fleet_planner_solver)
