@@ -16,6 +16,7 @@ add_library(fleet_vehicle_core
   core/speed_adjustment.cpp
   core/detour_planner.cpp
   core/avoidance_supervisor.cpp
+  core/input_guard.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)

@@ -93,4 +93,19 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   return params;
 }
 
+InputGuardParams InputGuardParamsFor(const mission::Mission& mission, std::uint16_t id) {
+  const AvoidanceParams avoidance = AvoidanceParamsFor(mission, id);  // throws for an unknown id
+  InputGuardParams params;
+  params.own_id = id;
+  for (const mission::VehicleSpec& v : mission.vehicles) {
+    params.vehicle_ids.push_back(v.id);
+    params.vehicle_limits.push_back(VirtualTimeLimits::FromLimits(v.limits));
+  }
+  params.fleet_limits = avoidance.speed.limits;
+  params.dt_ctrl = mission.simulation.dt_ctrl;
+  params.start_time = mission.simulation.start_time;
+  params.max_hold = avoidance.hold_time;
+  return params;
+}
+
 }  // namespace fleet::vehicle

@@ -7,6 +7,7 @@
 #include "planner/mission/mission.hpp"
 #include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/guidance_core.hpp"
+#include "vehicle/core/input_guard.hpp"
 
 namespace fleet::vehicle {
 
@@ -27,5 +28,10 @@ GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t 
 /// changes every vehicle's pace, so its γ̇ and γ̈ limits are the fleet's tightest (Eqs. 17, 19
 /// for each vehicle); a detour keeps to this vehicle's planning limits v_d_max, a_d_max.
 AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_t id);
+
+/// What vehicle `id` checks its input samples against (input_guard.hpp): the mission's vehicles
+/// and each one's γ̇ limits, the fleet's tightest (as AvoidanceParamsFor), dt_ctrl, start_time and
+/// the longest hold a pace request may ask (the avoidance's hold_time).
+InputGuardParams InputGuardParamsFor(const mission::Mission& mission, std::uint16_t id);
 
 }  // namespace fleet::vehicle

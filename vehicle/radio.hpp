@@ -12,19 +12,11 @@
 #include <vector>
 
 #include "fleet/lockstep.h"
+#include "vehicle/core/radio_message.hpp"
 #include "vehicle/core/shared_pace.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {
-
-/// One neighbour's coordination state as it reached this vehicle.
-struct RadioMessage {
-  std::uint16_t sender = 0;
-  std::uint64_t tick = 0;  ///< simulation tick it is of
-  double gamma = 0.0;      ///< [s]
-  double gamma_dot = 1.0;  ///< [-]
-  PaceRequest pace;        ///< the speed-adjustment request the sender holds (relayed)
-};
 
 /// What a vehicle sends once a tick: its virtual time and the shared pace it holds.
 struct OutgoingState {
@@ -68,6 +60,9 @@ class Radio {
 
   /// Realtime clock: the radio's delivery threads may run at realtime priority.
   virtual void SetRealtime() {}
+
+  /// Messages the radio itself refused so far (validation, unknown senders, too far ahead).
+  virtual std::uint64_t rejected() const { return 0; }
 };
 
 }  // namespace fleet::vehicle

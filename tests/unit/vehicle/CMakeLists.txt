@@ -38,3 +38,6 @@ fleet_unit_test(detour_planner_test
   SOURCES detour_planner_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(avoidance_supervisor_test
   SOURCES avoidance_supervisor_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+# input samples against the mission (issue "Reliability and security": hostile and bad input)
+fleet_unit_test(input_guard_test
+  SOURCES input_guard_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
