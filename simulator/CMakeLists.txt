@@ -6,12 +6,13 @@ add_library(fleet_sim_core
   core/quadrotor.cpp
   core/sensor_model.cpp
   core/obstacle_field.cpp
+  core/command_check.cpp
 )
 target_include_directories(fleet_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
 
 # fleet_recorder_core: the mission's figures (summary.json). No DDS.
-add_library(fleet_recorder_core recorder/run_summary.cpp)
+add_library(fleet_recorder_core recorder/run_summary.cpp recorder/record_filter.cpp)
 target_include_directories(fleet_recorder_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_recorder_core PUBLIC Eigen3::Eigen fleet_planner_core fleet_mission
   nlohmann_json::nlohmann_json PRIVATE fleet_vehicle_core fleet_warnings)

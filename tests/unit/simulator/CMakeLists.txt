@@ -8,3 +8,6 @@ fleet_unit_test(sim_sensor_model_test SOURCES sensor_model_test.cpp LIBS fleet_s
 fleet_unit_test(sim_obstacle_field_test SOURCES obstacle_field_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_run_summary_test SOURCES run_summary_test.cpp LIBS fleet_recorder_core fleet_planner_core)
 fleet_unit_test(sim_disturbance_test SOURCES disturbance_test.cpp LIBS fleet_sim_core)
+# input samples against the mission (issue "Reliability and security": hostile and bad input)
+fleet_unit_test(sim_command_check_test SOURCES command_check_test.cpp LIBS fleet_sim_core)
+fleet_unit_test(sim_record_filter_test SOURCES record_filter_test.cpp LIBS fleet_recorder_core fleet_mission)
