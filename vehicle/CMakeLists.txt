@@ -17,6 +17,7 @@ add_library(fleet_vehicle_core
   core/detour_planner.cpp
   core/avoidance_supervisor.cpp
   core/input_guard.cpp
+  core/fault_change.cpp
 )
 target_include_directories(fleet_vehicle_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_planner_core PRIVATE fleet_warnings)

@@ -41,3 +41,4 @@ fleet_unit_test(avoidance_supervisor_test
 # input samples against the mission (issue "Reliability and security": hostile and bad input)
 fleet_unit_test(input_guard_test
   SOURCES input_guard_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(fault_change_test SOURCES fault_change_test.cpp LIBS fleet_vehicle_core)
