@@ -103,7 +103,12 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
             std::lock_guard<std::mutex> lock(mutex_);
             recorder_ready_ = true;
           })),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      // A trajectory sets the run's length: on its own (validated) and as the mission's.
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         [this](const fleet::Trajectory& t) -> std::optional<std::string> {
+                           if (auto why = dds_edge::Validate(t)) return why;
+                           return mission::CheckReceivedPlan(dds_edge::ToVehiclePlan(t), mission_);
+                         },
                          [this](const fleet::Trajectory& t) { OnTrajectory(t); }) {
   const auto& sim = mission.simulation;
   vehicles_.reserve(mission.vehicles.size());
@@ -113,7 +118,12 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                                 SensorModel(sim.noise, sim.delay, sim.dt_ctrl, sim.seed, spec.id), true,
                                 ThrustRateCommand{}, std::nullopt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
                                 fleet::RadioState{}, vehicle::PathFollowingController(FailsafeParams(spec.airframe)),
-                                std::nullopt, 0, std::nullopt, {}});
+                                std::nullopt, 0, std::nullopt, {},
+                                CommandBoundsFor(spec.airframe,
+                                                 4.0 * mission.vehicle_model.thrust_coefficient *
+                                                     mission.vehicle_model.rotor_speed_max *
+                                                     mission.vehicle_model.rotor_speed_max,
+                                                 mission.path_following.max_rate)});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
     if (!obstacle_field_.empty()) {
       vehicles_.back().obstacle_sensor.emplace(ObstacleSensing(mission.avoidance), sim.seed, spec.id,
@@ -166,11 +176,15 @@ void SimNode::OnCommand(const fleet::VehicleCommand& command) {
     spdlog::info("test fault: vehicle {}'s answer to tick {} lost", command.vehicle_id(), command.tick());
     return;
   }
+  const ThrustRateCommand applied{command.thrust(), dds_edge::ToEigen(command.w_B())};
+  if (auto why = CheckCommand(command.tick(), clock_.k, applied, vehicles_[index].command_bounds)) {
+    command_rejections_.Reject("vehicle " + std::to_string(command.vehicle_id()) + ": " + *why);
+    return;
+  }
   CommandSlot& slot = slots_[index];
   if (slot.tick && *slot.tick >= command.tick()) return;  // stale or repeated
   slot.tick = command.tick();
-  slot.command.thrust = command.thrust();
-  slot.command.w_B = dds_edge::ToEigen(command.w_B());
+  slot.command = applied;
   slot.guidance = command.guidance();
   slot.radio = command.radio();
   slot.received = Clock::now();
@@ -636,6 +650,11 @@ int SimNode::Run(const std::atomic<bool>& stop) {
   }
   spdlog::info("run {}: t = {:.2f} s in {:.2f} s wall; steady real-time factor {:.1f}x; vehicles alive {}/{}",
                interrupted ? "interrupted" : "ends", t_end, wall, rtf, live_count_, vehicles_.size());
+  const std::uint64_t refused = command_reader_.rejected() + command_rejections_.count() + trajectory_reader_.rejected();
+  if (refused > 0) {
+    spdlog::warn("samples refused: {} commands by the validator and {} by the command checks, {} trajectories",
+                 command_reader_.rejected(), command_rejections_.count(), trajectory_reader_.rejected());
+  }
   WriteStats(rtf, steady_sim, steady_wall);
   truth_writer_.WaitForAcknowledgments(std::chrono::seconds(5));
   event_writer_.WaitForAcknowledgments(std::chrono::seconds(5));

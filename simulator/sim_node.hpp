@@ -21,7 +21,9 @@
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/dds/participant.hpp"
+#include "idl/dds/rejection_log.hpp"
 #include "planner/mission/mission.hpp"
+#include "simulator/core/command_check.hpp"
 #include "simulator/core/obstacle_field.hpp"
 #include "simulator/core/quadrotor.hpp"
 #include "simulator/core/sensor_model.hpp"
@@ -62,6 +64,7 @@ class SimNode {
     /// Its obstacle sensor; only when the mission has obstacles (else nothing changes).
     std::optional<ObstacleSensor> obstacle_sensor;
     std::vector<std::uint16_t> sensed_ids;  ///< the obstacles it sensed at the last tick (an event on change)
+    CommandBounds command_bounds;           ///< what any of its commands can be (command_check.hpp)
   };
 
   // Listener side (guarded by mutex_).
@@ -147,6 +150,9 @@ class SimNode {
   std::set<std::pair<std::uint64_t, std::size_t>> dropped_;  ///< test faults done: (tick, vehicle index or npos)
   /// Test fault: whether this copy is lost (once per tick and vehicle index; npos: the tick).
   bool DropOnce(const std::vector<std::uint64_t>& ticks, std::uint64_t k, std::size_t index);
+
+  /// Commands refused by CheckCommand (from the future, beyond what a vehicle can ask).
+  dds_edge::RejectionLog command_rejections_{"fleet/vehicle_command (command checks)"};
 
   fleet::SimTick tick_message_;   ///< reused every tick
   fleet::SimTruth truth_message_;  ///< the batch being filled

@@ -9,7 +9,9 @@
 
 #include "idl/dds/validate.hpp"
 #include "vehicle/dds_radio.hpp"
+#include "vehicle/guidance_config.hpp"
 #include "vehicle/world_radio.hpp"
+#include "vehicle/core/fault_change.hpp"
 #include "vehicle/core/guidance_core.hpp"
 
 namespace fleet::vehicle {
@@ -24,13 +26,6 @@ std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
   return ids;
 }
 
-std::string LinksText(const fleet::FaultCommand& command) {
-  if (command.links().empty()) return "all links";
-  std::string text;
-  for (const auto& l : command.links()) text += (text.empty() ? "" : ",") + std::to_string(l.from()) + "->" + std::to_string(l.to());
-  return text;
-}
-
 }  // namespace
 
 CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
@@ -41,6 +36,7 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       publish_event_(std::move(publish_event)),
       pace_(pace),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
+      guard_(InputGuardParamsFor(mission, id)),
       participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
                                        : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
@@ -74,48 +70,21 @@ void CoordinationLink::OnFault(const fleet::FaultCommand& command) {
 }
 
 std::string CoordinationLink::Apply(const fleet::FaultCommand& c, std::uint64_t m) {
-  std::ostringstream what;
-  bool ok = true;
-  switch (c.kind()) {
-    case fleet::FAULT_LOSS:
-      if (c.links().empty()) {
-        ok = receiver_.network().SetLoss(c.loss(), m);
-      } else {
-        for (const auto& l : c.links()) ok = receiver_.network().SetLinkLoss(l.from(), l.to(), c.loss(), m) && ok;
-      }
-      what << "loss " << c.loss() << " on " << LinksText(c);
-      break;
-    case fleet::FAULT_CUT:
-      for (const auto& l : c.links()) ok = receiver_.network().CutLink(l.from(), l.to(), m) && ok;
-      what << "cut " << LinksText(c);
-      break;
-    case fleet::FAULT_RESTORE:
-      for (const auto& l : c.links()) ok = receiver_.network().RestoreLink(l.from(), l.to(), m) && ok;
-      what << "restored " << LinksText(c);
-      break;
-    case fleet::FAULT_TOPOLOGY: {
-      mission::Topology topology;
-      const std::string name = c.topology().to_string();
-      if (name == "ring") topology.kind = mission::Topology::Kind::kRing;
-      else if (name == "line") topology.kind = mission::Topology::Kind::kLine;
-      else if (name == "edges") {
-        topology.kind = mission::Topology::Kind::kEdges;
-        for (const auto& l : c.links()) topology.edges.emplace_back(l.from(), l.to());
-      } else {
-        topology.kind = mission::Topology::Kind::kAllToAll;
-      }
-      ok = receiver_.network().SetTopology(topology, m);
-      what << "topology " << name << (name == "edges" ? " " + LinksText(c) : "");
-      break;
-    }
-    case fleet::FAULT_DELAY:
-      ok = c.delay_ticks() + 1 <= static_cast<long>(NeighbourTable::kDefaultMaxPending) &&
-           receiver_.network().SetDelay(static_cast<int>(c.delay_ticks()), m);
-      what << "delay " << c.delay_ticks() << " ticks";
-      break;
+  FaultChange change;
+  switch (c.kind()) {  // in range: the sample validator refused any other value
+    case fleet::FAULT_LOSS: change.kind = FaultChange::Kind::kLoss; break;
+    case fleet::FAULT_CUT: change.kind = FaultChange::Kind::kCut; break;
+    case fleet::FAULT_RESTORE: change.kind = FaultChange::Kind::kRestore; break;
+    case fleet::FAULT_TOPOLOGY: change.kind = FaultChange::Kind::kTopology; break;
+    case fleet::FAULT_DELAY: change.kind = FaultChange::Kind::kDelay; break;
   }
-  if (!ok) return "rejected (" + what.str() + "): an unknown vehicle, or a value out of range";
-  return what.str();
+  change.loss = c.loss();
+  change.delay_ticks = c.delay_ticks();
+  change.topology = c.topology().to_string();
+  for (const auto& l : c.links()) change.links.emplace_back(l.from(), l.to());
+  // The neighbour table holds kDefaultMaxPending messages per neighbour: at most one less of delay.
+  return ApplyFaultChange(receiver_.network(), change, m,
+                          static_cast<std::int64_t>(NeighbourTable::kDefaultMaxPending) - 1);
 }
 
 GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTick& tick,
@@ -158,6 +127,10 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
     return a.tick != b.tick ? a.tick < b.tick : a.sender < b.sender;  // same order every run
   });
   for (const RadioMessage& msg : delivered_) {
+    if (auto why = guard_.Check(msg, k)) {  // never reaches the law, the pace or the table
+      rejections_.Reject("from vehicle " + std::to_string(msg.sender) + ": " + *why);
+      continue;
+    }
     const std::int64_t sent = MissionTick(msg.tick);
     if (sent < 0) continue;  // before the mission: γ is 0 anyway
     // The relayed pace request rides on the message: it arrives when the fault model delivers it.

@@ -13,9 +13,11 @@
 #include "fleet/coordination.h"
 #include "fleet/coordinationPubSubTypes.h"
 #include "idl/dds/participant.hpp"
+#include "idl/dds/rejection_log.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/coordination_receiver.hpp"
+#include "vehicle/core/input_guard.hpp"
 #include "vehicle/radio.hpp"
 
 namespace fleet::vehicle {
@@ -65,6 +67,12 @@ class CoordinationLink {
   /// Realtime clock: the radio's delivery threads may run at realtime priority.
   void SetRealtime() { radio_->SetRealtime(); }
 
+  /// Neighbour messages and fault commands refused so far (by the validators, the
+  /// CoordinationGuard and the radio).
+  std::uint64_t rejected() const {
+    return rejections_.count() + fault_reader_.rejected() + radio_->rejected();
+  }
+
  private:
   void OnFault(const fleet::FaultCommand& command);
   /// Applies one fault command to the model from mission tick m; returns what it did.
@@ -80,6 +88,8 @@ class CoordinationLink {
   EventSink publish_event_;
   SharedPace& pace_;
   CoordinationReceiver receiver_;
+  CoordinationGuard guard_;  // every neighbour message against the mission, before it is used
+  dds_edge::RejectionLog rejections_{"coordination messages (guard)"};
   std::vector<RadioMessage> delivered_;    // this tick's messages (reserved: no allocation per tick)
   std::vector<std::uint16_t> awaited_;
   std::vector<std::uint16_t> listen_;      // UpdateListening's scratch (reserved)

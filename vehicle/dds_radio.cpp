@@ -11,6 +11,7 @@
 #include "idl/dds/process.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/dds/validate.hpp"
+#include "vehicle/core/input_guard.hpp"
 
 namespace fleet::vehicle {
 
@@ -25,6 +26,9 @@ constexpr const char* kFilterName = "fleet/coordination/neighbours";
 // Never this vehicle's own samples: the reader shares the writer's participant, so Fast DDS
 // would deliver them intra-process, inside the write call (the listener on the sender's thread).
 constexpr const char* kEveryOther = "sender <> %0";
+// Messages kept for later ticks, per vehicle of the mission: far more than a tick's worth even in
+// realtime (a stall of kRadioTicksAheadRealtime ticks is dropped by the newest-tick rule first).
+constexpr std::size_t kInboxPerVehicle = 64;
 
 eprosima::fastdds::dds::ContentFilteredTopic* MakeFilter(dds_edge::Participant& participant, std::uint16_t own_id) {
   // The SQL filter reads the type's TypeObject, registered by the first sample constructed or here.
@@ -50,6 +54,7 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
       reader_(participant, dds_edge::kCoordinationTopic, filter_, dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
   inbox_.reserve(4 * mission.vehicles.size());
+  max_inbox_ = kInboxPerVehicle * mission.vehicles.size();
   listening_.reserve(mission.vehicles.size());
   filter_parameters_.reserve(mission.vehicles.size());
 }
@@ -92,7 +97,18 @@ void DdsRadio::OnCoordination(const fleet::CoordinationState& message) {
   }
   std::lock_guard<std::mutex> lock(mutex_);
   if (!senders_.Contains(message.sender())) {
-    if (++unknown_senders_ <= 3) spdlog::warn("coordination message from unknown vehicle {} ignored", message.sender());
+    rejections_.Reject("sender " + std::to_string(message.sender()) + " is not in the mission");
+    return;
+  }
+  // Kept for a later tick only if it can be of one soon (CheckArrivalTick), and only so many: a
+  // flood, or a forged far-future tick, would grow the inbox and the newest tick for ever.
+  if (auto why = CheckArrivalTick(message.tick(), newest_k_, lockstep_)) {
+    rejections_.Reject("from vehicle " + std::to_string(message.sender()) + ": " + *why);
+    return;
+  }
+  if (inbox_.size() >= max_inbox_) {
+    rejections_.Reject("from vehicle " + std::to_string(message.sender()) + ": the inbox holds " +
+                       std::to_string(inbox_.size()) + " messages already");
     return;
   }
   inbox_.push_back(RadioMessage{message.sender(), message.tick(), message.gamma(), message.gamma_dot(),
@@ -131,9 +147,11 @@ void DdsRadio::Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleC
   if (write_us_.size() < kMaxLatencySamples) write_us_.push_back(static_cast<double>(written_ns - sent_ns) * 1e-3);
 }
 
-void DdsRadio::Receive(std::uint64_t k, double t, const fleet::SimTick&, const std::vector<std::uint16_t>& awaited,
+void DdsRadio::Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,
                        std::vector<RadioMessage>& out) {
   std::unique_lock<std::mutex> lock(mutex_);
+  newest_k_ = std::max(newest_k_, k);
+  lockstep_ = tick.lockstep();
   if (!awaited.empty() && k > 0) {
     const auto deadline = std::chrono::steady_clock::now() + kNeighbourWait;
     for (const std::uint16_t j : awaited) {

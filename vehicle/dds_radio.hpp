@@ -20,6 +20,7 @@
 #include "fleet/coordination.h"
 #include "fleet/coordinationPubSubTypes.h"
 #include "idl/dds/participant.hpp"
+#include "idl/dds/rejection_log.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/core/vehicle_index.hpp"
 #include "vehicle/radio.hpp"
@@ -42,6 +43,7 @@ class DdsRadio final : public Radio {
   bool Filters() const override { return true; }
   void Listen(const std::vector<std::uint16_t>& senders, bool all) override;
   void SetRealtime() override { realtime_.store(true); }
+  std::uint64_t rejected() const override { return rejections_.count() + reader_.rejected(); }
 
  private:
   void OnCoordination(const fleet::CoordinationState& message);
@@ -57,7 +59,11 @@ class DdsRadio final : public Radio {
   std::vector<double> latencies_us_;                    // bounded
   std::vector<double> write_us_;                        // this vehicle's write calls, bounded
   std::uint64_t late_messages_ = 0;                     // awaited messages the real network lost
-  std::uint64_t unknown_senders_ = 0;                   // messages from ids the mission does not name
+  std::uint64_t newest_k_ = 0;                          // the newest tick Receive was called at
+  bool lockstep_ = true;                                // that tick's clock mode
+  std::size_t max_inbox_ = 0;                           // the inbox's bound (a flood is dropped)
+  // Messages from ids the mission does not name, too far ahead, or beyond the inbox's bound.
+  dds_edge::RejectionLog rejections_{"fleet/coordination (radio)"};
   std::atomic<bool> realtime_{false};
 
   // The filter's current senders (Listen, on the tick thread).

@@ -59,12 +59,14 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
       stall_for_(stall_for),
+      tick_guard_(InputGuardParamsFor(mission, id)),
       participant_(domain_id, name_),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
       replan_writer_(participant_, dds_edge::kReplanTopic),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         [this](const fleet::Trajectory& m) { return CheckTrajectory(m); },
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
@@ -76,6 +78,13 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);
+  state_ids_.reserve(mission.vehicles.size());
+}
+
+std::optional<std::string> VehicleNode::CheckTrajectory(const fleet::Trajectory& message) const {
+  if (auto why = dds_edge::Validate(message)) return why;
+  if (message.vehicle_id() != id_) return std::nullopt;  // another vehicle's: OnTrajectory ignores it
+  return mission::CheckReceivedPlan(dds_edge::ToVehiclePlan(message), mission_);
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
@@ -94,6 +103,22 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
   // critical path, and handing the tick to another thread added a wake-up that cut the
   // real-time factor by about 40 % (scripts/bench.sh). Step is short, never blocks, never throws.
   std::lock_guard<std::mutex> lock(guidance_mutex_);
+  // Against the mission and the ticks acted on: a refused tick changes nothing.
+  if (tick.states().size() > state_ids_.capacity()) {
+    tick_rejections_.Reject(std::to_string(tick.states().size()) + " states (the mission has " +
+                            std::to_string(state_ids_.capacity()) + " vehicles)");
+    return;
+  }
+  state_ids_.clear();
+  for (const fleet::MeasuredState& s : tick.states()) state_ids_.push_back(s.vehicle_id());
+  const TickHeader header{tick.tick(), tick.t(), tick.mission_start(), tick.lockstep(), tick.final_tick()};
+  const double now_s = static_cast<double>(dds_edge::MonotonicNs()) * 1e-9;
+  TickKind kind = TickKind::kNew;
+  if (auto why = tick_guard_.Check(header, tick.live(), state_ids_, now_s, kind)) {
+    tick_rejections_.Reject(*why);
+    return;
+  }
+  if (kind == TickKind::kNew) tick_guard_.Accept(header, now_s);
   if (finished_.load()) {
     if (tick.final_tick() && exit_code_.load() == 0) AnswerFinalTick(tick);  // the first answer was lost
     return;
@@ -154,6 +179,13 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
   status_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   event_writer_.WaitForAcknowledgments(std::chrono::milliseconds(500));
   if (coordination_) spdlog::info("coordination latency: {}", coordination_->LatencyReport());
+  const std::uint64_t refused = trajectory_reader_.rejected() + tick_reader_.rejected() + tick_rejections_.count() +
+                                track_rejections_.count() + (coordination_ ? coordination_->rejected() : 0);
+  if (refused > 0) {
+    spdlog::warn("samples refused: {} trajectories, {} ticks by the validator and {} by the tick checks, {} obstacle "
+                 "tracks, {} coordination messages", trajectory_reader_.rejected(), tick_reader_.rejected(),
+                 tick_rejections_.count(), track_rejections_.count(), coordination_ ? coordination_->rejected() : 0);
+  }
   spdlog::info("vehicle {} stops", id_);
   return exit_code_.load();
 }
@@ -324,6 +356,10 @@ void VehicleNode::StepAvoidance(const fleet::SimTick& tick, const fleet::Measure
   if (own != nullptr) {
     for (const fleet::ObstacleTrack& o : own->obstacles()) {
       if (!o.present()) continue;
+      if (auto why = TickGuard::CheckTrack(o.t(), t)) {
+        track_rejections_.Reject("obstacle " + std::to_string(o.obstacle_id()) + ": " + *why);
+        continue;
+      }
       avoidance_.Track(ObstacleTrack{o.obstacle_id(), o.t(), dds_edge::ToEigen(o.p_W()), dds_edge::ToEigen(o.v_W()),
                                      o.radius()});
     }

@@ -18,10 +18,12 @@
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/dds/participant.hpp"
+#include "idl/dds/rejection_log.hpp"
 #include "planner/mission/mission.hpp"
 #include "vehicle/coordination_link.hpp"
 #include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/guidance_core.hpp"
+#include "vehicle/core/input_guard.hpp"
 #include "vehicle/core/shared_pace.hpp"
 
 namespace fleet::vehicle {
@@ -40,9 +42,20 @@ class VehicleNode {
   /// declares this vehicle lost (2).
   int Run(const std::atomic<bool>& stop);
 
-  // The DDS listeners' entry points (tests call them directly): a trajectory, a tick.
+  // The DDS listeners' entry points (tests call them directly): a trajectory, a tick. A tick
+  // first passes the TickGuard (input_guard.hpp): a refused one is counted and logged, and
+  // changes nothing.
   void OnTrajectory(const fleet::Trajectory& message);
   void OnTick(const fleet::SimTick& tick);
+
+  /// The trajectory reader's validator: the sample on its own (dds_edge::Validate), and this
+  /// vehicle's against the mission (mission::CheckReceivedPlan). Another vehicle's plan passes
+  /// (OnTrajectory ignores it).
+  std::optional<std::string> CheckTrajectory(const fleet::Trajectory& message) const;
+
+  /// Samples refused by the vehicle's own checks so far (ticks, obstacle tracks).
+  std::uint64_t rejected_ticks() const { return tick_rejections_.count(); }
+  std::uint64_t rejected_tracks() const { return track_rejections_.count(); }
 
  private:
   struct PendingTrajectory {
@@ -110,6 +123,11 @@ class VehicleNode {
   fleet::VehicleCommand command_;
   std::optional<std::uint64_t> answered_tick_;
   std::size_t own_slot_ = 0;  // this vehicle's position in the last tick's live list
+  // The tick checks against the mission and the ticks acted on (guarded by guidance_mutex_).
+  TickGuard tick_guard_;
+  std::vector<std::uint16_t> state_ids_;  // a tick's state ids (reserved: no allocation per tick)
+  dds_edge::RejectionLog tick_rejections_{"fleet/sim_tick (tick checks)"};
+  dds_edge::RejectionLog track_rejections_{"fleet/sim_tick (obstacle tracks)"};
 
   // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
   std::mutex mutex_;

@@ -74,4 +74,15 @@ planner::Trajectory ToCore(const fleet::Trajectory& message) {
   return planner::Trajectory(std::move(segments), std::move(detours));
 }
 
+mission::VehiclePlan ToVehiclePlan(const fleet::Trajectory& message) {
+  const planner::Trajectory trajectory = ToCore(message);
+  mission::VehiclePlan plan;
+  plan.id = message.vehicle_id();
+  plan.limits.v_d_max = message.v_d_max();
+  plan.limits.a_d_max = message.a_d_max();
+  plan.segments = trajectory.segments();
+  plan.detours = trajectory.detours();
+  return plan;
+}
+
 }  // namespace fleet::dds_edge

@@ -37,6 +37,10 @@ fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id)
 /// Total duration of a trajectory message [s]: the sum of its segments' durations.
 double TrajectoryDuration(const fleet::Trajectory& message);
 
+/// The plan entry of a message: its id, stated limits (v_d_max, a_d_max), segments and detours
+/// (no validation: see Validate, mission::CheckReceivedPlan).
+mission::VehiclePlan ToVehiclePlan(const fleet::Trajectory& message);
+
 /// The core trajectory of a message (no validation: see Validate).
 planner::Trajectory ToCore(const fleet::Trajectory& message);
 

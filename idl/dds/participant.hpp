@@ -33,6 +33,7 @@
 
 #include "idl/dds/dds_error.hpp"
 #include "idl/dds/profiles.hpp"
+#include "idl/dds/rejection_log.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace fleet::dds_edge {
@@ -203,12 +204,13 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
-  std::uint64_t rejected() const { return listener_.rejected.load(); }
+  std::uint64_t rejected() const { return listener_.rejections.count(); }
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
     Listener(std::string topic_name, Validator<T> check, Handler handler, Delivery mode)
-        : name(std::move(topic_name)), validate(std::move(check)), on_sample(std::move(handler)), delivery(mode) {}
+        : name(topic_name), validate(std::move(check)), on_sample(std::move(handler)), delivery(mode),
+          rejections(std::move(topic_name)) {}
 
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
       try {
@@ -217,10 +219,7 @@ class Reader {
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
           if (auto why = validate(sample)) {
-            const auto count = ++rejected;
-            if (count <= 5 || count % 1000 == 0) {
-              spdlog::warn("{}: rejected sample ({} so far): {}", name, count, *why);
-            }
+            rejections.Reject(*why);
             continue;
           }
           if (delivery == Delivery::kNewest) {
@@ -244,7 +243,7 @@ class Reader {
     Delivery delivery;
     T sample;  // reused: no allocation per sample for bounded types
     T newest;
-    std::atomic<std::uint64_t> rejected{0};
+    RejectionLog rejections;
   };
 
   Participant& participant_;

@@ -1,10 +1,14 @@
 #include "idl/dds/validate.hpp"
 
+#include <bitset>
 #include <cmath>
-#include <set>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <sstream>
 
 #include "idl/dds/conversions.hpp"
+#include "planner/core/trajectory_limits.hpp"
 
 namespace fleet::dds_edge {
 
@@ -45,16 +49,44 @@ std::optional<std::string> CheckStateCommon(const State& s) {
   return std::nullopt;
 }
 
-template <class Sequence>
-std::optional<std::string> CheckUniqueIds(const Sequence& states) {
-  std::set<unsigned> ids;
-  for (const auto& s : states) {
-    if (!ids.insert(s.vehicle_id()).second) {
-      return "vehicle " + std::to_string(s.vehicle_id()) + " appears twice";
-    }
+// The value an enum member holds as it came off the wire: the generated deserializer casts any
+// 32-bit value to the enum type, and reading such a value as the enum is undefined; its bytes are
+// not. `value` must be the member itself (the generated const accessors return a copy, which reads
+// it as the enum: hence the non-const accessors below, which return a reference and change nothing).
+template <class Enum>
+std::int64_t RawEnum(const Enum& value) {
+  static_assert(sizeof(Enum) == sizeof(std::int32_t), "IDL enums are 32-bit");
+  std::int32_t raw = 0;
+  std::memcpy(&raw, &value, sizeof raw);
+  return raw;
+}
+
+// Allocation-free (a tick is validated on the vehicle's tick path): one bit per 16-bit id.
+template <class Sequence, class IdOf>
+std::optional<std::string> CheckUniqueIds(const Sequence& items, IdOf id_of, const char* what) {
+  std::bitset<std::numeric_limits<std::uint16_t>::max() + 1> seen;
+  for (const auto& item : items) {
+    const std::uint16_t id = id_of(item);
+    if (seen.test(id)) return std::string(what) + " " + std::to_string(id) + " appears twice";
+    seen.set(id);
   }
   return std::nullopt;
 }
+
+// A measured state beyond these is corrupt (no multirotor gets there), and would overflow the
+// control laws' arithmetic: position [m], velocity [m/s], body rate [rad/s].
+constexpr double kMaxMeasuredPosition = 1e7;
+constexpr double kMaxMeasuredVelocity = 1e4;
+constexpr double kMaxMeasuredRate = 1e4;
+
+bool Within(const fleet::Vector3& v, double bound) {
+  return std::abs(v.x()) <= bound && std::abs(v.y()) <= bound && std::abs(v.z()) <= bound;
+}
+
+// Fault commands: the neighbour tables hold at most a few hundred ticks of delay; a time beyond
+// this is no simulation's [s].
+constexpr long kMaxFaultDelayTicks = 100000;
+constexpr double kMaxFaultTime = 1e7;
 
 constexpr std::size_t kMaxNeighboursUsed = 256;  // the fleet's size bound (sequence<..., 256> elsewhere)
 
@@ -65,7 +97,8 @@ std::optional<std::string> CheckGuidance(const fleet::GuidanceRecord& g) {
       !std::isfinite(g.gamma_ddot_d())) {
     return std::string("gamma, gamma_dot, gamma_ddot, gamma_d, gamma_dot_d, gamma_ddot_d or path_error is not finite");
   }
-  if (g.mode() < fleet::MODE_WAITING || g.mode() > fleet::MODE_FAILSAFE) return std::string("mode out of range");
+  const std::int64_t mode = RawEnum(const_cast<fleet::GuidanceRecord&>(g).mode());
+  if (mode < fleet::MODE_WAITING || mode > fleet::MODE_FAILSAFE) return std::string("mode out of range");
   // Unbounded on the wire (a 256-element bound made every truth batch's preallocated buffers
   // 128 kB larger and cost 15-40 % of the lockstep real-time factor); bounded here.
   if (g.neighbours_used().size() > kMaxNeighboursUsed) return std::string("neighbours_used has more than 256 ids");
@@ -101,7 +134,9 @@ std::optional<std::string> Validate(const fleet::Trajectory& sample) {
     return std::string("limits v_d_max/a_d_max must be finite and > 0");
   }
   const planner::Trajectory trajectory = ToCore(sample);
-  return Prefixed("vehicle " + std::to_string(sample.vehicle_id()), trajectory.Check());
+  // Well-formed, of sane size, and nowhere faster or harder than the limits it states.
+  return Prefixed("vehicle " + std::to_string(sample.vehicle_id()),
+                  planner::CheckReceivedTrajectory(trajectory, sample.v_d_max(), sample.a_d_max()));
 }
 
 std::optional<std::string> Validate(const fleet::SimTick& sample) {
@@ -109,6 +144,11 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
   for (std::size_t i = 0; i < sample.states().size(); ++i) {
     if (auto why = CheckStateCommon(sample.states()[i])) {
       return "states[" + std::to_string(i) + "]: " + *why;
+    }
+    const fleet::MeasuredState& m = sample.states()[i];
+    if (!Within(m.p_W(), kMaxMeasuredPosition) || !Within(m.v_W(), kMaxMeasuredVelocity) ||
+        !Within(m.w_B(), kMaxMeasuredRate)) {
+      return "states[" + std::to_string(i) + "]: position, velocity or rate beyond any multirotor's";
     }
     const fleet::RadioState& radio = sample.states()[i].radio();
     if (radio.valid() && (!std::isfinite(radio.gamma()) || !std::isfinite(radio.gamma_dot()) || radio.tick() >= sample.tick())) {
@@ -125,7 +165,8 @@ std::optional<std::string> Validate(const fleet::SimTick& sample) {
       return "states[" + std::to_string(i) + "]: t_measured is not finite or after t";
     }
   }
-  return CheckUniqueIds(sample.states());
+  if (auto why = CheckUniqueIds(sample.live(), [](std::uint16_t id) { return id; }, "live vehicle")) return why;
+  return CheckUniqueIds(sample.states(), [](const fleet::MeasuredState& m) { return m.vehicle_id(); }, "vehicle");
 }
 
 std::optional<std::string> Validate(const fleet::SimTruth& sample) {
@@ -182,11 +223,26 @@ std::optional<std::string> Validate(const fleet::ObstacleTrack& sample) {
 }
 
 std::optional<std::string> Validate(const fleet::FaultCommand& sample) {
-  if (!std::isfinite(sample.apply_at())) return std::string("apply_at is not finite");
+  if (!std::isfinite(sample.apply_at()) || sample.apply_at() > kMaxFaultTime) {
+    return "apply_at = " + std::to_string(sample.apply_at()) + " (must be finite and <= 1e7 s)";
+  }
+  const std::int64_t kind = RawEnum(const_cast<fleet::FaultCommand&>(sample).kind());
+  if (kind < fleet::FAULT_LOSS || kind > fleet::FAULT_DELAY) {
+    return "kind = " + std::to_string(kind) + " (not a fault kind)";
+  }
+  if (sample.kind() == fleet::FAULT_TOPOLOGY) {
+    const std::string topology = sample.topology().to_string();
+    if (topology != "all_to_all" && topology != "ring" && topology != "line" && topology != "edges") {
+      return "topology = \"" + topology + "\" (must be all_to_all, ring, line or edges)";
+    }
+  }
   if (!std::isfinite(sample.loss()) || sample.loss() < 0.0 || sample.loss() > 1.0) {
     return "loss = " + std::to_string(sample.loss()) + " (must be in [0, 1])";
   }
-  if (sample.delay_ticks() < 0) return "delay_ticks = " + std::to_string(sample.delay_ticks()) + " (must be >= 0)";
+  if (sample.delay_ticks() < 0 || sample.delay_ticks() > kMaxFaultDelayTicks) {
+    return "delay_ticks = " + std::to_string(sample.delay_ticks()) + " (must be in [0, " +
+           std::to_string(kMaxFaultDelayTicks) + "])";
+  }
   for (const auto& link : sample.links()) {
     if (link.from() == 0 || link.to() == 0 || link.from() == link.to()) {
       return "link " + std::to_string(link.from()) + "->" + std::to_string(link.to()) + " is not a link between two vehicles";

@@ -52,6 +52,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
     : mission_(mission),
       run_dir_(run_dir),
       summary_(mission),
+      filter_(mission),
       states_(Open("states.csv", "t,id,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,ax,ay,az,alive")),
       guidance_(Open("guidance.csv", "t,id,gamma,gamma_dot,gamma_dot_d,pcx,pcy,pcz,vcx,vcy,vcz,mode,path_error,plan_id,"
                           "gamma_ddot,neighbours")),
@@ -59,7 +60,7 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
       obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius,vx,vy,vz")),
       participant_(domain_id, "recorder"),
       event_writer_(participant_, dds_edge::kEventTopic),
-      truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::ValidateSample<fleet::SimTruth>,
+      truth_reader_(participant_, dds_edge::kSimTruthTopic, [this](const fleet::SimTruth& m) { return CheckTruth(m); },
                     [this](const fleet::SimTruth& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       truth_queue_.push_back(m);
@@ -74,18 +75,36 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                         run_completed_ = m.detail() == "completed";
                       }
                     }),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, [this](const fleet::Trajectory& m) { return CheckPlan(m); },
                          [this](const fleet::Trajectory& m) {
                            ReceivedPlan plan = FromMessage(m, false);
                            std::lock_guard<std::mutex> lock(mutex_);
                            plan_queue_.push_back(std::move(plan));
                          }),
-      replan_reader_(participant_, dds_edge::kReplanTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      replan_reader_(participant_, dds_edge::kReplanTopic, [this](const fleet::Trajectory& m) { return CheckPlan(m); },
                      [this](const fleet::Trajectory& m) {
                        ReceivedPlan plan = FromMessage(m, true);
                        std::lock_guard<std::mutex> lock(mutex_);
                        plan_queue_.push_back(std::move(plan));
                      }) {}
+
+std::optional<std::string> RecorderNode::CheckTruth(const fleet::SimTruth& m) const {
+  if (auto why = dds_edge::Validate(m)) return why;
+  for (std::size_t i = 0; i < m.states().size(); ++i) {
+    if (auto why = filter_.CheckVehicle(m.states()[i].vehicle_id())) return "states[" + std::to_string(i) + "]: " + *why;
+  }
+  for (std::size_t i = 0; i < m.obstacles().size(); ++i) {
+    if (auto why = filter_.CheckObstacle(m.obstacles()[i].obstacle_id())) {
+      return "obstacles[" + std::to_string(i) + "]: " + *why;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> RecorderNode::CheckPlan(const fleet::Trajectory& m) const {
+  if (auto why = dds_edge::Validate(m)) return why;
+  return mission::CheckReceivedPlan(dds_edge::ToVehiclePlan(m), mission_);
+}
 
 RecorderNode::ReceivedPlan RecorderNode::FromMessage(const fleet::Trajectory& m, bool replan) {
   ReceivedPlan plan;
@@ -268,6 +287,12 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (run_end_) summary_.SetRunEnd(*run_end_, run_completed_);
+  }
+  const std::uint64_t refused =
+      truth_reader_.rejected() + event_reader_.rejected() + trajectory_reader_.rejected() + replan_reader_.rejected();
+  if (refused > 0) {
+    spdlog::warn("samples refused: {} truth batches, {} events, {} trajectories, {} replans", truth_reader_.rejected(),
+                 event_reader_.rejected(), trajectory_reader_.rejected(), replan_reader_.rejected());
   }
   if (stop.load()) WriteEvent(-1.0, "recorder", "recorder_stopped", "stopped by a signal before the run ended");
   for (File* f : {&states_, &guidance_, &events_, &obstacles_}) std::fflush(f->handle);

@@ -22,6 +22,7 @@
 #include "planner/core/trajectory.hpp"
 #include "planner/mission/mission.hpp"
 #include "planner/mission/plan_file.hpp"
+#include "simulator/recorder/record_filter.hpp"
 #include "simulator/recorder/run_summary.hpp"
 
 namespace fleet::sim {
@@ -49,6 +50,7 @@ class RecorderNode {
   const mission::Mission& mission_;
   std::filesystem::path run_dir_;
   RunSummary summary_;
+  RecordFilter filter_;  // the samples' vehicles and obstacles must be the mission's
   File states_, guidance_, events_, obstacles_;
 
   std::mutex mutex_;
@@ -64,6 +66,10 @@ class RecorderNode {
   /// A replan: the fleet's flown plans with this vehicle's replaced, as plan_<n>.json.
   void WriteReplan(const ReceivedPlan& plan);
   static ReceivedPlan FromMessage(const fleet::Trajectory& m, bool replan);
+  /// The readers' validators: the sample on its own (dds_edge::Validate), then against the
+  /// mission (RecordFilter, mission::CheckReceivedPlan).
+  std::optional<std::string> CheckTruth(const fleet::SimTruth& m) const;
+  std::optional<std::string> CheckPlan(const fleet::Trajectory& m) const;
   std::vector<ReceivedPlan> plan_queue_;
   std::map<std::uint16_t, std::uint32_t> plan_ids_;  // newest plan given to the summary, per vehicle
   std::map<std::uint16_t, mission::VehiclePlan> flown_;  // the plan each vehicle flies now

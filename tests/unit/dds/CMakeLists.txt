@@ -1,2 +1,4 @@
 # unit tests of the DDS edge's own logic (profiles), linking fleet_dds
 fleet_unit_test(profiles_test SOURCES profiles_test.cpp LIBS fleet_dds)
+# the sample validators (hostile and bad input)
+fleet_unit_test(validate_test SOURCES validate_test.cpp LIBS fleet_dds)

@@ -1,6 +1,8 @@
-// The vehicle's tick path as fleet_vehicle runs it — validation aside, OnTick → the guidance
-// core → the coordination link and world radio → the command written to DDS — allocates nothing
-// once flying (issue 8), and answers a repeated tick with the same command.
+// The vehicle's tick path as fleet_vehicle runs it — the tick reader's validation
+// (dds_edge::Validate), OnTick with its tick checks (TickGuard) → the guidance core → the
+// coordination link (CoordinationGuard) and world radio → the command written to DDS — allocates
+// nothing once flying (issue 8), answers a repeated tick with the same command, and refuses
+// hostile ticks without changing the flight.
 
 #include <cstdint>
 #include <vector>
@@ -9,6 +11,7 @@
 
 #include "allocation_counter.hpp"
 #include "idl/dds/conversions.hpp"
+#include "idl/dds/validate.hpp"
 #include "planner/mission/mission.hpp"
 #include "planner/mission/plan_file.hpp"
 #include "vehicle/vehicle_node.hpp"
@@ -82,8 +85,52 @@ TEST_F(VehicleTick, FlyingTicksAllocateNothing) {
   node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
   for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));  // hover, set off, first coordination
   const std::size_t before = test::ThreadAllocationCount();
-  for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));  // 5 s of coordinated flight
+  for (std::uint64_t k = 300; k < 800; ++k) {  // 5 s of coordinated flight, as the reader delivers it
+    const fleet::SimTick& tick = Tick(k);
+    ASSERT_EQ(dds_edge::Validate(tick), std::nullopt);
+    node.OnTick(tick);
+  }
   EXPECT_EQ(test::ThreadAllocationCount(), before);
+  EXPECT_EQ(node.rejected_ticks(), 0u);
+}
+
+TEST_F(VehicleTick, HostileTicksAreRefusedAndChangeNothing) {
+  VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
+  node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
+  for (std::uint64_t k = 0; k < 400; ++k) node.OnTick(Tick(k));
+  std::uint64_t refused = 0;
+  const auto expect_refused = [&](const fleet::SimTick& tick, const char* what) {
+    node.OnTick(tick);
+    EXPECT_EQ(node.rejected_ticks(), ++refused) << what;
+  };
+  fleet::SimTick hostile = Tick(350);
+  expect_refused(hostile, "a stale tick");
+  hostile = Tick(1000000);  // had it been taken, every true tick after it would look stale
+  expect_refused(hostile, "a tick from the future");
+  hostile = Tick(400);
+  hostile.t(hostile.t() + 1.0);
+  expect_refused(hostile, "a tick whose time is not its number's");
+  hostile = Tick(400);
+  hostile.live()[1] = 77;
+  hostile.states()[1].vehicle_id(77);
+  expect_refused(hostile, "an unknown vehicle");
+  hostile = Tick(400);
+  std::swap(hostile.live()[0], hostile.live()[1]);
+  std::swap(hostile.states()[0], hostile.states()[1]);
+  expect_refused(hostile, "the vehicles out of mission order");
+  hostile = Tick(400);
+  hostile.mission_start(hostile.mission_start() + 2.0);
+  expect_refused(hostile, "another mission's start");
+  hostile = Tick(400);
+  hostile.lockstep(false);
+  expect_refused(hostile, "another clock mode");
+  // The true ticks go on as before: none of those was taken for the newest tick.
+  const std::size_t before = test::ThreadAllocationCount();
+  for (std::uint64_t k = 400; k < 500; ++k) node.OnTick(Tick(k));
+  EXPECT_EQ(test::ThreadAllocationCount(), before);
+  EXPECT_EQ(node.rejected_ticks(), refused);
+  node.OnTick(Tick(499));  // a repeat is answered again, not refused
+  EXPECT_EQ(node.rejected_ticks(), refused);
 }
 
 TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
@@ -98,6 +145,22 @@ TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
   const std::size_t before = test::ThreadAllocationCount();
   for (std::uint64_t k = 300; k < 800; ++k) node.OnTick(Tick(k));
   EXPECT_EQ(test::ThreadAllocationCount(), before);
+}
+
+TEST_F(VehicleTick, ObstacleTracksFromTheFutureAreRefused) {
+  mission_.obstacles.push_back(mission::ObstacleSpec{1, 0.5, Eigen::Vector3d(15.0, -8.0, 4.0)});
+  mission_.avoidance.detection_range = 40.0;
+  sense_obstacle_ = true;
+  VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
+  node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
+  for (std::uint64_t k = 0; k < 300; ++k) node.OnTick(Tick(k));
+  fleet::SimTick tick = Tick(300);
+  tick.states()[0].obstacles()[0].t(tick.t() + 5.0);
+  node.OnTick(tick);
+  EXPECT_EQ(node.rejected_tracks(), 1u);
+  EXPECT_EQ(node.rejected_ticks(), 0u);  // the tick itself is good
+  for (std::uint64_t k = 301; k < 310; ++k) node.OnTick(Tick(k));
+  EXPECT_EQ(node.rejected_tracks(), 1u);
 }
 
 }  // namespace
