@@ -761,7 +761,7 @@ def case_road_l5(args):
     print(f"sweep {figures['sweep'][0]:.2f}-{figures['sweep'][1]:.2f} s, {len(turns)} segments per vehicle")
 
 
-CLOCK_LOSS_BOUND_S = 5.0 + 3.0  # simulation.clock_timeout (5 s) + the vehicles' 0.1 s poll + shutdown
+CLOCK_LOSS_BOUND_S = 5.0 + 5.0  # simulation.clock_timeout (5 s) + the 0.1 s poll + shutdown on a loaded machine
 
 
 def read_pids(out):

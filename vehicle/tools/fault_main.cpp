@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   std::optional<int> domain;
   int expect = 1;
   std::string mission_file;
-  double ack_timeout = 5.0;
+  double ack_timeout = 10.0;
   std::string log_level = "info";
   app.add_option("kind", kind, "loss | cut | restore | topology | delay")
       ->required()
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   app.add_option("--mission", mission_file,
                  "the running mission: every one of its vehicles must acknowledge the command (else: --expect of them)")
       ->check(CLI::ExistingFile);
-  app.add_option("--ack-timeout", ack_timeout, "wall seconds to wait for the vehicles' acknowledgements (default 5)")
+  app.add_option("--ack-timeout", ack_timeout, "wall seconds to wait for the vehicles' acknowledgements (default 10)")
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
@@ -148,6 +148,14 @@ int main(int argc, char** argv) {
       spdlog::error("no vehicle is listening on domain {} (is a mission running?)", participant.domain_id());
       return 1;
     }
+    // The acknowledgements travel on the (volatile) event topic: be matched to the vehicles'
+    // event writers before sending, or an early acknowledgement is lost.
+    const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (acks.matched() < listeners + (fleet_ids.empty() ? 0 : static_cast<int>(fleet_ids.size()) - 1) &&
+           std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (!writer.Write(command)) return 1;
     std::ostringstream detail;
     detail << kind << " loss=" << command.loss() << " delay_ticks=" << delay_ticks << " topology=" << topology
