@@ -73,11 +73,14 @@ std::optional<std::string> CheckUniqueIds(const Sequence& items, IdOf id_of, con
   return std::nullopt;
 }
 
-// A measured state beyond these is corrupt (no multirotor gets there), and would overflow the
-// control laws' arithmetic: position [m], velocity [m/s], body rate [rad/s].
-constexpr double kMaxMeasuredPosition = 1e7;
+// A measured state or an obstacle track beyond these is corrupt (no multirotor, no obstacle the
+// loader accepts gets there), and would overflow the control laws' arithmetic (an obstacle moving
+// at 7.7e307 m/s, finite, made the tracker's prediction infinite: fuzz_sample_tick): position [m],
+// velocity [m/s], body rate [rad/s], obstacle radius [m].
+constexpr double kMaxMeasuredPosition = 1e8;
 constexpr double kMaxMeasuredVelocity = 1e4;
 constexpr double kMaxMeasuredRate = 1e4;
+constexpr double kMaxObstacleRadius = 1e7;
 
 bool Within(const fleet::Vector3& v, double bound) {
   return std::abs(v.x()) <= bound && std::abs(v.y()) <= bound && std::abs(v.z()) <= bound;
@@ -219,6 +222,10 @@ std::optional<std::string> Validate(const fleet::ObstacleTrack& sample) {
   if (auto why = CheckVector(sample.p_W(), "p_W")) return why;
   if (auto why = CheckVector(sample.v_W(), "v_W")) return why;
   if (!std::isfinite(sample.radius()) || sample.radius() <= 0.0) return std::string("radius must be finite and > 0");
+  if (!Within(sample.p_W(), kMaxMeasuredPosition) || !Within(sample.v_W(), kMaxMeasuredVelocity) ||
+      !(sample.radius() <= kMaxObstacleRadius)) {
+    return std::string("position, velocity or radius beyond any obstacle's");
+  }
   return std::nullopt;
 }
 

@@ -87,6 +87,10 @@ constexpr Bound kPositiveTime{0.0, true, kMaxMissionSeconds, false};
 // Positions (and the road's points, its altitude) within kMaxMissionCoordinate of the origin, per
 // coordinate: what a trajectory's receivers accept (planner/core/trajectory_limits.hpp).
 constexpr Bound kCoordinate{-kMaxMissionCoordinate, false, kMaxMissionCoordinate, false};
+// Obstacle velocities, a sensor's range and a disturbance's force: what the vehicles' validators
+// accept of the tracks and states the simulator makes from them (idl/dds/validate.cpp).
+constexpr Bound kObstacleVelocity{-kMaxObstacleSpeed, false, kMaxObstacleSpeed, false};
+constexpr Bound kForce{-kMaxDisturbanceForce, false, kMaxDisturbanceForce, false};
 
 /// Reads typed values out of a YAML tree; every failure throws a MissionError that names the
 /// origin and the key path.
@@ -356,6 +360,15 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
     n.schedule.push_back(std::move(s));
   }
   m.Number("switch_period", n.switch_period, kTime);
+  // A cycled schedule restarts every switch_period: a later entry would never apply (and every
+  // vehicle's fault model refused the mission at start-up, after the planner had flown it).
+  for (std::size_t i = 0; i < n.schedule.size() && n.switch_period > 0.0; ++i) {
+    if (!(n.schedule[i].at < n.switch_period)) {
+      r.Fail(Key(Index(m.Path("schedule"), i), "at"), " = " + FormatNumber(n.schedule[i].at) +
+                                                           " (must be < switch_period = " +
+                                                           FormatNumber(n.switch_period) + ", else it never applies)");
+    }
+  }
   m.Number("loss", n.loss, kUnitInterval);
   if (m.Has("delay_ticks")) {
     // Each vehicle's neighbour table holds delay_ticks + 2 messages per neighbour: 2^31 of them
@@ -375,7 +388,7 @@ AvoidanceSpec ParseAvoidance(const Reader& r, const YAML::Node& node) {
                   {"enabled", "detection_range", "d_safe", "t_sep", "horizon", "max_deviation", "pace_accel_fraction",
                    "pace_range_fraction", "replan_lead", "track_noise"});
   m.Bool("enabled", a.enabled);
-  m.Number("detection_range", a.detection_range, kPositive);
+  m.Number("detection_range", a.detection_range, Bound{0.0, true, kMaxDetectionRange, false});
   m.Number("d_safe", a.d_safe, kPositive);
   m.Number("t_sep", a.t_sep, kPositiveTime);
   m.Number("horizon", a.horizon, kPositiveTime);
@@ -404,9 +417,9 @@ std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node
     if (!inserted) {
       r.FailValue(m.Path("id"), m.Get("id"), "must be unique: obstacles[" + std::to_string(it->second) + "] has it too");
     }
-    o.radius = r.Number(m.Require("radius"), m.Path("radius"), kPositive);
+    o.radius = r.Number(m.Require("radius"), m.Path("radius"), Bound{0.0, true, kMaxMissionCoordinate, false});
     o.position = r.Vector3(m.Require("position"), m.Path("position"), kCoordinate);
-    m.Vector3("velocity", o.velocity);
+    m.Vector3("velocity", o.velocity, kObstacleVelocity);
     m.Number("appear_at", o.appear_at, kTime);
     obstacles.push_back(o);
   }
@@ -424,7 +437,7 @@ std::vector<DisturbanceSpec> ParseDisturbances(const Reader& r, const YAML::Node
     if (vehicle_ids.count(d.vehicle) == 0) r.FailValue(m.Path("vehicle"), m.Get("vehicle"), "no vehicle has this id");
     d.at = r.Number(m.Require("at"), m.Path("at"), kTime);
     d.duration = r.Number(m.Require("duration"), m.Path("duration"), kPositiveTime);
-    d.force_W = r.Vector3(m.Require("force"), m.Path("force"));
+    d.force_W = r.Vector3(m.Require("force"), m.Path("force"), kForce);
     disturbances.push_back(d);
   }
   return disturbances;

@@ -245,14 +245,18 @@ std::string ToString(Cost cost);
 std::string ToString(ClockMode mode);
 
 /// The loader's bounds on sizes a process must hold in memory or count in: every time [s]; every
-/// position coordinate [m]; network.delay_ticks, and simulation.delay in control periods; the
-/// control period dt_ctrl [s], and dt_ctrl / dt_phys physics steps per period.
+/// position coordinate (and obstacle radius) [m]; network.delay_ticks, and simulation.delay in
+/// control periods; the control period dt_ctrl [s], and dt_ctrl / dt_phys physics steps per period.
 inline constexpr double kMaxMissionSeconds = 1e6;
 inline constexpr double kMaxMissionCoordinate = 1e7;
 inline constexpr std::uint64_t kMaxDelayTicks = 10000;
 inline constexpr double kMinControlPeriod = 1e-4;
 inline constexpr double kMaxControlPeriod = 1.0;
 inline constexpr double kMaxPhysicsSteps = 1e4;
+/// Obstacle velocity components [m/s], avoidance.detection_range [m], disturbance force components [N].
+inline constexpr double kMaxObstacleSpeed = 1e3;
+inline constexpr double kMaxDetectionRange = 1e5;
+inline constexpr double kMaxDisturbanceForce = 1e6;
 
 /// Loads and validates a mission file. Throws MissionError naming file, key, value and range.
 Mission LoadMission(const std::filesystem::path& file);

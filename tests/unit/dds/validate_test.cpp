@@ -71,6 +71,27 @@ TEST(ValidateTest, ATickListsEachVehicleOnceWithAPlausibleState) {
   EXPECT_EQ(Validate(tick), "states[1]: position, velocity or rate beyond any multirotor's");
 }
 
+TEST(ValidateTest, AnObstacleTrackIsOneOfAnObstacleTheLoaderAccepts) {
+  fleet::ObstacleTrack o;
+  o.obstacle_id(4);
+  o.t(1.0);
+  o.p_W(ToIdl(Eigen::Vector3d(15, 10, 4)));
+  o.v_W(ToIdl(Eigen::Vector3d(0, -1, 0)));
+  o.radius(0.5);
+  EXPECT_EQ(Validate(o), std::nullopt);
+  // Found by fuzz_sample_tick: finite, but the tracker's prediction of it was not.
+  o.v_W(ToIdl(Eigen::Vector3d(0, 7.7e307, 0)));
+  EXPECT_EQ(Validate(o), "position, velocity or radius beyond any obstacle's");
+  o.v_W(ToIdl(Eigen::Vector3d(0, -1, 0)));
+  o.radius(1e300);
+  EXPECT_EQ(Validate(o), "position, velocity or radius beyond any obstacle's");
+  fleet::SimTick tick = TwoVehicleTick();
+  o.v_W(ToIdl(Eigen::Vector3d(0, 7.7e307, 0)));
+  o.radius(0.5);
+  tick.states()[0].obstacles().push_back(o);
+  EXPECT_EQ(Validate(tick), "states[0].obstacles[0]: position, velocity or radius beyond any obstacle's");
+}
+
 fleet::FaultCommand Topology(const std::string& name) {
   fleet::FaultCommand c;
   c.kind(fleet::FAULT_TOPOLOGY);

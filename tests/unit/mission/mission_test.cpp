@@ -431,7 +431,7 @@ std::vector<BadCase> BadCases() {
        "network.switch_period = -1 (must be in [0, 1e+06])"},
       {"ObstacleRadiusZero",
        kBase + "obstacles:\n  - {id: 1, radius: 1, position: [0, 0, 0]}\n  - {id: 2, radius: 0, position: [0, 0, 0]}\n",
-       "obstacles[1].radius = 0 (must be > 0)"},
+       "obstacles[1].radius = 0 (must be in (0, 1e+07])"},
       {"ObstacleIdDuplicate",
        kBase + "obstacles:\n  - {id: 3, radius: 1, position: [0, 0, 0]}\n  - {id: 3, radius: 1, position: [1, 0, 0]}\n",
        "obstacles[1].id = 3 (must be unique: obstacles[0] has it too)"},
@@ -442,7 +442,7 @@ std::vector<BadCase> BadCases() {
       {"ObstacleWithoutPosition", kBase + "obstacles: [{id: 1, radius: 1}]\n",
        "obstacles[0].position: missing (required)"},
       {"AvoidanceRangeZero", kBase + "avoidance: {detection_range: 0}\n",
-       "avoidance.detection_range = 0 (must be > 0)"},
+       "avoidance.detection_range = 0 (must be in (0, 1e+05])"},
       {"AvoidanceDeviationUnknownKey", kBase + "avoidance: {max_deviation: {speed: 1}}\n",
        "avoidance.max_deviation.speed: unknown key (expected one of: position, velocity, acceleration)"},
       {"AvoidancePaceFractionZero", kBase + "avoidance: {pace_accel_fraction: 0}\n",
@@ -518,6 +518,15 @@ std::vector<BadCase> BadCases() {
        "simulation.dt_phys = 1e-05 (at most 10000 physics steps per control period dt_ctrl = 1)"},
       {"PositionTooFar", OneVehicle("{position: [0, 2e7, 1]}", "{position: [1, 0, 0]}", ""),
        "vehicles[0].start.position[1] = 2e7 (must be in [-1e+07, 1e+07])"},
+      {"ScheduleEntryNeverApplies", kBase + "network: {schedule: [{at: 5, topology: line}], switch_period: 2}\n",
+       "network.schedule[0].at = 5 (must be < switch_period = 2, else it never applies)"},  // vehicles threw
+      // The simulator's tracks and states of these would be refused by every vehicle's validator.
+      {"ObstacleTooFast", kBase + "obstacles: [{id: 1, radius: 1, position: [0, 0, 0], velocity: [0, 7e307, 0]}]\n",
+       "obstacles[0].velocity[1] = 7e307 (must be in [-1000, 1000])"},
+      {"DisturbanceTooStrong", kBase + "disturbances: [{vehicle: 1, at: 1, duration: 1, force: [1e300, 0, 0]}]\n",
+       "disturbances[0].force[0] = 1e300 (must be in [-1e+06, 1e+06])"},
+      {"DetectionRangeHuge", kBase + "avoidance: {detection_range: 1e9}\n",
+       "avoidance.detection_range = 1e9 (must be in (0, 1e+05])"},
   };
 }
 
