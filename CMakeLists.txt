@@ -22,6 +22,7 @@ option(FLEET_BUILD_DDS "Build the DDS layer, the processes and the multi-process
 if(FLEET_BUILD_DDS)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps REQUIRED)
+  find_package(OpenSSL REQUIRED)  # the DDS-Security credentials are checked before Fast DDS reads them
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)

@@ -61,10 +61,12 @@ add_library(fleet_dds
   dds/validate.cpp
   dds/conversions.cpp
   dds/process.cpp
+  dds/origin.cpp
+  dds/security.cpp
 )
 target_include_directories(fleet_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_dds PUBLIC fleet_idl fleet_mission fleet_planner_core spdlog::spdlog
-  PRIVATE fleet_warnings)
+  PRIVATE OpenSSL::Crypto fleet_warnings)
 # The profile file is found beside the build's bin/ (build/config/dds, a link to the source tree's
 # config/dds, so an edit takes effect without a build), else in the source tree.
 target_compile_definitions(fleet_dds PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -54,12 +54,15 @@ int main(int argc, char** argv) {
   std::optional<int> domain;
   bool no_publish = false;
   bool list_vehicles = false;
+  bool print_pki = false;
   std::string log_level = "info";
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--export", export_file, "write the plan (fleet-plan/1 JSON) to this file");
   app.add_flag("--no-publish", no_publish, "do not publish over DDS; exit after the plan is made");
   app.footer("Exit status: 0 plan made (and served until SIGINT/SIGTERM), 1 bad input or error, 2 infeasible.");
   app.add_flag("--list-vehicles", list_vehicles, "validate the mission, print its vehicle ids and exit");
+  app.add_flag("--print-security-pki", print_pki,
+               "validate the mission, print its security.pki directory (nothing without one) and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   CLI11_PARSE(app, argc, argv);
@@ -70,6 +73,10 @@ int main(int argc, char** argv) {
     const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
     if (list_vehicles) {
       for (const auto& v : mission.vehicles) std::cout << v.id << "\n";
+      return 0;
+    }
+    if (print_pki) {
+      if (mission.security_pki) std::cout << mission.security_pki->string() << "\n";
       return 0;
     }
     const fleet::mission::FleetPlan plan = ObtainPlan(mission);
@@ -83,7 +90,7 @@ int main(int argc, char** argv) {
       return plan.status == fleet::mission::PlanStatus::kInfeasible ? kExitInfeasible : 1;
     }
     if (no_publish) return 0;
-    fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain));
+    fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain), mission.security_pki);
     publisher.Publish(plan, 1);
     publisher.Serve(fleet::dds_edge::StopRequested());
     return 0;

@@ -9,8 +9,9 @@
 
 namespace fleet::planner {
 
-PlanPublisher::PlanPublisher(int domain_id)
-    : participant_(domain_id, "planner"),
+PlanPublisher::PlanPublisher(int domain_id, const std::optional<std::filesystem::path>& pki)
+    : participant_(domain_id, "planner", dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::kPlannerIdentity, pki)),
       trajectory_writer_(participant_, dds_edge::kTrajectoryTopic),
       event_writer_(participant_, dds_edge::kEventTopic) {}
 

@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 
 #include "fleet/status.h"
 #include "fleet/statusPubSubTypes.h"
@@ -16,7 +18,8 @@ namespace fleet::planner {
 
 class PlanPublisher {
  public:
-  explicit PlanPublisher(int domain_id);
+  /// `pki`: the mission's security.pki (DDS-Security; FLEET_SECURITY_DIR overrides it).
+  PlanPublisher(int domain_id, const std::optional<std::filesystem::path>& pki);
 
   /// Publishes every vehicle's trajectory with this plan id. Throws on a message that cannot be built.
   void Publish(const mission::FleetPlan& plan, std::uint32_t plan_id);

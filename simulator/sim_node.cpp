@@ -87,23 +87,31 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
       options_(std::move(options)),
       obstacle_field_(MakeObstacleField(mission)),
       record_every_(RecordEvery(mission.simulation)),
-      participant_(domain_id, "sim"),
+      participant_(domain_id, "sim", dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::kSimIdentity, mission.security_pki)),
       tick_writer_(participant_, dds_edge::kSimTickTopic),
       truth_writer_(participant_, dds_edge::kSimTruthTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
-      command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::ValidateSample<fleet::VehicleCommand>,
+      // A vehicle's command (and the coordination state the world radio carries in it) only from
+      // that vehicle's own partition.
+      command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::FromVehicles<fleet::VehicleCommand>(),
+                      dds_edge::ValidateSample<fleet::VehicleCommand>,
                       [this](const fleet::VehicleCommand& c) { OnCommand(c); }),
       status_reader_(std::make_unique<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>>(
-          participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
+          participant_, dds_edge::kVehicleStatusTopic, dds_edge::FromVehicles<fleet::VehicleStatus>(),
+          dds_edge::ValidateSample<fleet::VehicleStatus>,
           [this](const fleet::VehicleStatus& s) { OnStatus(s); })),
       event_reader_(std::make_unique<dds_edge::Reader<fleet::Event, fleet::EventPubSubType>>(
-          participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+          participant_, dds_edge::kEventTopic, dds_edge::EventsFrom({dds_edge::kRecorderIdentity}),
+          dds_edge::ValidateSample<fleet::Event>,
           [this](const fleet::Event& e) {
             if (e.source() != "recorder" || e.event() != "recorder_ready") return;
             std::lock_guard<std::mutex> lock(mutex_);
             recorder_ready_ = true;
           })),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
+                         dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& t) { OnTrajectory(t); }) {
   const auto& sim = mission.simulation;
   vehicles_.reserve(mission.vehicles.size());

@@ -41,10 +41,14 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       publish_event_(std::move(publish_event)),
       pace_(pace),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
-      participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio),
+      // The vehicle's identity, as its main participant's.
+      participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio,
+                   dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki)),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
                                        : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
-      fault_reader_(participant_, dds_edge::kFaultTopic, dds_edge::ValidateSample<fleet::FaultCommand>,
+      fault_reader_(participant_, dds_edge::kFaultTopic,
+                    dds_edge::FromRole<fleet::FaultCommand>(dds_edge::kFaultToolIdentity),
+                    dds_edge::ValidateSample<fleet::FaultCommand>,
                     [this](const fleet::FaultCommand& c) { OnFault(c); }) {
   delivered_.reserve(4 * mission.vehicles.size());
   awaited_.reserve(mission.vehicles.size());

@@ -47,7 +47,14 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
         return ids;
       }()),
       writer_(participant, dds_edge::kCoordinationTopic),
-      reader_(participant, dds_edge::kCoordinationTopic, filter_, dds_edge::ValidateSample<fleet::CoordinationState>,
+      // Every vehicle's partition; a state's sender must be the vehicle of the partition it came on.
+      reader_(participant, dds_edge::kCoordinationTopic, filter_,
+              dds_edge::From<fleet::CoordinationState>{
+                  {dds_edge::kAnyVehiclePartition},
+                  [](const fleet::CoordinationState& m, const std::string& partition) {
+                    return dds_edge::CheckVehicleOrigin(m.sender(), "sender", partition);
+                  }},
+              dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
   inbox_.reserve(4 * mission.vehicles.size());
   listening_.reserve(mission.vehicles.size());

@@ -59,12 +59,15 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
       stall_for_(stall_for),
-      participant_(domain_id, name_),
+      participant_(domain_id, name_, dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki)),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
       replan_writer_(participant_, dds_edge::kReplanTopic),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
+                         dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
@@ -72,7 +75,8 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
-      tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
+      tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::FromRole<fleet::SimTick>(dds_edge::kSimIdentity),
+                   dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);

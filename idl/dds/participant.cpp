@@ -2,6 +2,8 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 
 namespace fleet::dds_edge {
 
@@ -16,8 +18,36 @@ constexpr std::uint32_t kUserMulticastOffset = 1;
 
 }  // namespace
 
-Participant::Participant(int domain_id, const std::string& name, ParticipantRole role)
-    : domain_id_(domain_id), profiles_(Profiles::Process()) {
+WriterPartitions::Lookup WriterPartitions::Find(const eprosima::fastrtps::rtps::GUID_t& writer,
+                                                 std::string& partition) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = writers_.find(writer);
+  if (it == writers_.end()) return Lookup::kUnknown;
+  if (it->second.empty()) return Lookup::kNone;
+  if (it->second.size() > 1) return Lookup::kSeveral;
+  partition.assign(it->second.front());
+  return Lookup::kOne;
+}
+
+void WriterPartitions::Add(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  writers_[writer] = std::move(partitions);
+}
+
+void WriterPartitions::on_publisher_discovery(eds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+  if (info.status == Status::REMOVED_WRITER) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    writers_.erase(info.info.guid());
+    return;
+  }
+  // Before the writer is matched with any local reader (EDP: the proxy is stored and reported,
+  // then paired), so its samples always find it here.
+  Add(info.info.guid(), info.info.m_qos.m_partition.getNames());
+}
+
+Participant::Participant(int domain_id, const std::string& name, ParticipantRole role, Identity identity)
+    : domain_id_(domain_id), profiles_(Profiles::Process()), identity_(identity.name) {
   auto* factory = eds::DomainParticipantFactory::get_instance();
   const std::string profile = profiles_.Participant(role);
   eds::DomainParticipantQos qos;
@@ -25,18 +55,66 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
     throw DdsError(profiles_.source().file + ": cannot use participant profile " + profile);
   }
   qos.name(name);
-  participant_ = factory->create_participant(domain_id, qos);
+  std::optional<Credentials> credentials = identity.credentials;
+  std::string pki_text;
+  if (!credentials && identity.from_environment) {
+    if (const std::optional<std::filesystem::path> pki = ResolvePkiDir(identity.pki)) {
+      if (identity.name.empty()) {
+        throw DdsError("DDS-Security is on (PKI " + pki->string() + ") but participant " + name + " has no identity");
+      }
+      credentials = CredentialsIn(*pki, identity.name);
+      pki_text = " from " + pki->string();
+    }
+  }
+  if (credentials) {
+    subject_ = CheckCredentials(*credentials);  // throws naming the file
+    AddSecurityProperties(*credentials, qos.properties());
+  }
+  // The listener records every remote writer's partitions (readers check samples against them);
+  // no status is delivered to it (StatusMask::none): entities keep their own listeners.
+  participant_ = factory->create_participant(domain_id, qos, &writers_, eds::StatusMask::none());
   if (participant_ == nullptr) {
-    throw DdsError("cannot create a DDS participant on domain " + std::to_string(domain_id) + " from profile " +
-                   profile + " (" + profiles_.Describe() + ")");
+    throw DdsError("cannot create a " + std::string(credentials ? "secure " : "") + "DDS participant on domain " +
+                   std::to_string(domain_id) + " from profile " + profile + " (" + profiles_.Describe() + ")" +
+                   (credentials ? "; Fast DDS's security error is printed above" : ""));
+  }
+  if (credentials) {
+    spdlog::info("DDS-Security on: participant {} is {} (identity {}{})", name, subject_, identity_, pki_text);
   }
   spdlog::debug("DDS participant {} on domain {}: profile {} of {}", name, domain_id, profile, profiles_.Describe());
-  publisher_ = participant_->create_publisher(eds::PUBLISHER_QOS_DEFAULT);
+  if (!identity_.empty()) {
+    publisher_ = PublisherFor(identity_);
+  } else {
+    publisher_ = participant_->create_publisher(eds::PUBLISHER_QOS_DEFAULT);
+  }
   subscriber_ = participant_->create_subscriber(eds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     Destroy();
     throw DdsError("cannot create a publisher or subscriber on domain " + std::to_string(domain_id));
   }
+}
+
+eds::Publisher* Participant::PublisherFor(const std::string& partition) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (auto it = publishers_.find(partition); it != publishers_.end()) return it->second;
+  eds::PublisherQos qos = eds::PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  eds::Publisher* publisher = participant_->create_publisher(qos);
+  if (publisher == nullptr) throw DdsError("cannot create a publisher in partition " + partition);
+  publishers_[partition] = publisher;
+  return publisher;
+}
+
+eds::Subscriber* Participant::SubscriberFor(const Partitions& partitions) {
+  if (partitions.empty()) return subscriber_;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (auto it = subscribers_.find(partitions); it != subscribers_.end()) return it->second;
+  eds::SubscriberQos qos = eds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& p : partitions) qos.partition().push_back(p.c_str());
+  eds::Subscriber* subscriber = participant_->create_subscriber(qos);
+  if (subscriber == nullptr) throw DdsError("cannot create a subscriber in partitions " + partitions.front() + "...");
+  subscribers_[partitions] = subscriber;
+  return subscriber;
 }
 
 Participant::~Participant() { Destroy(); }
@@ -64,6 +142,7 @@ eds::DataReaderQos Participant::ReaderQos(QosKind kind) const {
 
 void Participant::Destroy() {
   if (participant_ == nullptr) return;
+  participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   eds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;

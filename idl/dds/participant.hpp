@@ -8,16 +8,19 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -32,10 +35,48 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/dds_error.hpp"
+#include "idl/dds/origin.hpp"
 #include "idl/dds/profiles.hpp"
+#include "idl/dds/security.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace fleet::dds_edge {
+
+/// Who a participant is (origin.hpp): its identity names the partition its writers publish in
+/// and, with DDS-Security on, its credentials in the fleet's PKI (security.hpp).
+struct Identity {
+  Identity() = default;
+  explicit Identity(std::string identity_name, std::optional<std::filesystem::path> pki_dir = std::nullopt)
+      : name(std::move(identity_name)), pki(std::move(pki_dir)) {}
+
+  std::string name;  ///< planner | sim | recorder | fault_tool | vehicle_<id>; empty: no partition, no security
+  /// The mission's security.pki: the PKI when FLEET_SECURITY_DIR is not set.
+  std::optional<std::filesystem::path> pki;
+  /// Explicit credentials (test tools): override FLEET_SECURITY_DIR and `pki`.
+  std::optional<Credentials> credentials;
+  /// false: FLEET_SECURITY_DIR and `pki` are not looked at (security only with `credentials`).
+  bool from_environment = true;
+};
+
+/// The partitions every writer seen by a participant publishes in, by writer GUID: remote ones
+/// from discovery (Fast DDS reports a writer before it can match a reader, so a sample never
+/// comes from a writer not listed here), local ones when created. A reader looks up the writer
+/// of each sample (SampleInfo::publication_handle) to check its payload against the partition.
+class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  enum class Lookup { kOne, kUnknown, kNone, kSeveral };
+  /// The writer's partition into `partition` (its capacity reused: no allocation) when it
+  /// publishes in exactly one.
+  Lookup Find(const eprosima::fastrtps::rtps::GUID_t& writer, std::string& partition) const;
+  void Add(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions);
+
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> writers_;
+};
 
 /// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
 /// The default set is UDPv4 only with data-sharing off: Fast DDS's shared-memory transport and
@@ -44,11 +85,17 @@ namespace fleet::dds_edge {
 /// unlocking?") and its peers for seconds; a dead process must never take others down. The set
 /// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for
 /// runs where no process is killed; the radio participant stays on UDP even then.
+///
+/// Writers publish in the partition of the participant's identity; each reader subscribes to
+/// the partitions it names (origin.hpp). With DDS-Security on (security.hpp) the participant
+/// authenticates with its identity's credentials, which are checked first.
 class Participant {
  public:
   /// Creates the participant (named `name` in discovery) on `domain_id` from the profile of
-  /// `role`. Throws DdsError (also when the profile file is missing or malformed).
-  Participant(int domain_id, const std::string& name, ParticipantRole role = ParticipantRole::kMain);
+  /// `role`, as `identity`. Throws DdsError (also when the profile file is missing or malformed,
+  /// or a credential file is missing or bad: the message names the file).
+  Participant(int domain_id, const std::string& name, ParticipantRole role = ParticipantRole::kMain,
+              Identity identity = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -94,32 +141,46 @@ class Participant {
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind) const;
 
+  /// The publisher of the identity's partition (no partition without an identity).
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
-  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  /// A publisher in `partition` (test tools that write where their identity may not), made once.
+  eprosima::fastdds::dds::Publisher* PublisherFor(const std::string& partition);
+  /// The subscriber of a set of partitions, made once. Throws DdsError.
+  eprosima::fastdds::dds::Subscriber* SubscriberFor(const Partitions& partitions);
   int domain_id() const { return domain_id_; }
+  const std::string& identity() const { return identity_; }
+  /// DDS-Security on: the certificate's subject; empty when off.
+  const std::string& secure_subject() const { return subject_; }
+  WriterPartitions& writer_partitions() { return writers_; }
 
  private:
   void Destroy();
 
   int domain_id_;
   const Profiles& profiles_;
+  std::string identity_;
+  std::string subject_;
+  WriterPartitions writers_;  // the participant's listener: outlives the participant
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;  // reads any default-partition writer
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
+  std::map<Partitions, eprosima::fastdds::dds::Subscriber*> subscribers_;
 };
 
 /// A typed writer. Write() logs a failure with the topic name and returns false.
 template <class T, class PubSubT>
 class Writer {
  public:
-  Writer(Participant& participant, const TopicInfo& topic) : participant_(participant), name_(topic.name) {
-    writer_ = participant.publisher()->create_datawriter(participant.GetTopic<PubSubT>(topic.name),
-                                                         participant.WriterQos(topic.qos));
-    if (writer_ == nullptr) throw DdsError(std::string("cannot create a writer on ") + topic.name);
-  }
-  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  /// A writer in the partition of the participant's identity.
+  Writer(Participant& participant, const TopicInfo& topic)
+      : Writer(participant, topic, participant.publisher(), participant.identity()) {}
+  /// A writer in `partition` (test tools: DDS-Security refuses it unless the permissions allow).
+  Writer(Participant& participant, const TopicInfo& topic, const std::string& partition)
+      : Writer(participant, topic, participant.PublisherFor(partition), partition) {}
+  ~Writer() { publisher_->delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -156,7 +217,23 @@ class Writer {
   const std::string& topic_name() const { return name_; }
 
  private:
-  Participant& participant_;
+  Writer(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::Publisher* publisher,
+         const std::string& partition)
+      : publisher_(publisher), name_(topic.name) {
+    writer_ = publisher_->create_datawriter(participant.GetTopic<PubSubT>(topic.name), participant.WriterQos(topic.qos));
+    if (writer_ == nullptr) {
+      throw DdsError(std::string("cannot create a writer on ") + topic.name +
+                     (partition.empty() ? std::string() : " in partition " + partition) +
+                     (participant.secure_subject().empty()
+                          ? std::string()
+                          : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
+    }
+    // Its own samples are checked like anybody's by this participant's readers.
+    participant.writer_partitions().Add(writer_->guid(),
+                                        partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition});
+  }
+
+  eprosima::fastdds::dds::Publisher* publisher_;
   std::string name_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
@@ -170,29 +247,43 @@ using Validator = std::function<std::optional<std::string>(const T&)>;
 enum class Delivery { kEvery, kNewest };
 
 /// A typed reader whose listener is a firewall: it drains every available sample, validates it,
-/// hands valid ones to `on_sample` (which must be quick and must not block) and counts and logs
-/// invalid ones (the first few, then every 1000th). No exception escapes it.
+/// checks it against the partition its writer publishes in (From::check: the id in the payload
+/// must be that of the partition), hands valid ones to `on_sample` (which must be quick and must
+/// not block) and counts and logs the rejected ones (the first few of each kind, then every
+/// 1000th). No exception escapes it. Destroyed, it logs what it accepted from which partition and
+/// what it rejected ("<topic>: accepted ... rejected ...").
 template <class T, class PubSubT>
 class Reader {
  public:
   using Handler = std::function<void(const T&)>;
 
-  Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample,
+  Reader(Participant& participant, const TopicInfo& topic, From<T> from, Validator<T> validate, Handler on_sample,
          Delivery delivery = Delivery::kEvery)
-      : Reader(participant, topic, participant.GetTopic<PubSubT>(topic.name), std::move(validate), std::move(on_sample),
-               delivery) {}
+      : Reader(participant, topic, participant.GetTopic<PubSubT>(topic.name), std::move(from), std::move(validate),
+               std::move(on_sample), delivery) {}
 
   /// A reader on `description` (the topic, or a filtered view of it: GetFilteredTopic) with the
   /// QoS of `topic`.
   Reader(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::TopicDescription* description,
-         Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
-      : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample), delivery) {
-    reader_ = participant.subscriber()->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
-    if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + description->get_name());
+         From<T> from, Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
+      : subscriber_(participant.SubscriberFor(from.partitions)),
+        listener_(topic.name, participant.writer_partitions(), std::move(validate), std::move(from.check),
+                  std::move(on_sample), delivery) {
+    reader_ = subscriber_->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
+    if (reader_ == nullptr) {
+      std::string partitions;
+      for (const std::string& p : from.partitions) partitions += (partitions.empty() ? "" : ", ") + p;
+      throw DdsError(std::string("cannot create a reader on ") + description->get_name() + " in partitions " +
+                     partitions +
+                     (participant.secure_subject().empty()
+                          ? std::string()
+                          : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
+    }
   }
   ~Reader() {
     reader_->set_listener(nullptr);
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
+    listener_.Report();
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -203,12 +294,20 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
-  std::uint64_t rejected() const { return listener_.rejected.load(); }
+  /// Samples rejected: invalid, or not from the partition of their id.
+  std::uint64_t rejected() const { return listener_.invalid.load() + listener_.forged.load(); }
+  std::uint64_t forged() const { return listener_.forged.load(); }
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
-    Listener(std::string topic_name, Validator<T> check, Handler handler, Delivery mode)
-        : name(std::move(topic_name)), validate(std::move(check)), on_sample(std::move(handler)), delivery(mode) {}
+    Listener(std::string topic_name, const WriterPartitions& writer_partitions, Validator<T> check,
+             OriginCheck<T> origin_check, Handler handler, Delivery mode)
+        : name(std::move(topic_name)),
+          writers(writer_partitions),
+          validate(std::move(check)),
+          origin(std::move(origin_check)),
+          on_sample(std::move(handler)),
+          delivery(mode) {}
 
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
       try {
@@ -217,12 +316,24 @@ class Reader {
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
           if (auto why = validate(sample)) {
-            const auto count = ++rejected;
-            if (count <= 5 || count % 1000 == 0) {
-              spdlog::warn("{}: rejected sample ({} so far): {}", name, count, *why);
-            }
+            Reject(invalid, "rejected sample", *why);
             continue;
           }
+          const eprosima::fastrtps::rtps::GUID_t writer = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+          const WriterPartitions::Lookup found = writers.Find(writer, partition);
+          if (origin) {
+            if (found != WriterPartitions::Lookup::kOne) {
+              Reject(forged, "rejected sample, not from the partition of its id",
+                     found == WriterPartitions::Lookup::kUnknown ? "from an unknown writer"
+                                                                 : "from a writer not in exactly one partition");
+              continue;
+            }
+            if (auto why = origin(sample, partition)) {
+              Reject(forged, "rejected sample, not from the partition of its id", *why);
+              continue;
+            }
+          }
+          Count(writer, found);
           if (delivery == Delivery::kNewest) {
             newest = sample;
             have_newest = true;
@@ -238,16 +349,53 @@ class Reader {
       }
     }
 
+    void Reject(std::atomic<std::uint64_t>& counter, const char* what, const std::string& why) {
+      const auto count = ++counter;
+      if (count <= 5 || count % 1000 == 0) spdlog::warn("{}: {} ({} so far): {}", name, what, count, why);
+    }
+
+    void Count(const eprosima::fastrtps::rtps::GUID_t& writer, WriterPartitions::Lookup found) {
+      const char* label = nullptr;
+      switch (found) {
+        case WriterPartitions::Lookup::kOne: break;
+        case WriterPartitions::Lookup::kNone: label = "(no partition)"; break;
+        case WriterPartitions::Lookup::kUnknown: label = "(unknown writer)"; break;
+        case WriterPartitions::Lookup::kSeveral: label = "(several partitions)"; break;
+      }
+      std::lock_guard<std::mutex> lock(stats_mutex);
+      ++accepted_total;
+      writers_seen.insert(writer);  // allocates for a new writer only
+      auto it = label == nullptr ? accepted.find(partition) : accepted.find(label);
+      if (it == accepted.end()) it = accepted.emplace(label == nullptr ? partition : std::string(label), 0).first;
+      ++it->second;
+    }
+
+    void Report() {
+      std::lock_guard<std::mutex> lock(stats_mutex);
+      std::string from;
+      for (const auto& [p, n] : accepted) from += (from.empty() ? ": " : ", ") + p + " " + std::to_string(n);
+      spdlog::info("{}: accepted {} sample(s) from {} writer(s){}; rejected {} invalid, {} not from the partition of "
+                   "their id", name, accepted_total, writers_seen.size(), from, invalid.load(), forged.load());
+    }
+
     std::string name;
+    const WriterPartitions& writers;
     Validator<T> validate;
+    OriginCheck<T> origin;
     Handler on_sample;
     Delivery delivery;
     T sample;  // reused: no allocation per sample for bounded types
     T newest;
-    std::atomic<std::uint64_t> rejected{0};
+    std::string partition;  // the writer's partition of the sample being handled (capacity reused)
+    std::atomic<std::uint64_t> invalid{0};
+    std::atomic<std::uint64_t> forged{0};
+    std::mutex stats_mutex;
+    std::uint64_t accepted_total = 0;
+    std::map<std::string, std::uint64_t, std::less<>> accepted;  // by the writer's partition
+    std::set<eprosima::fastrtps::rtps::GUID_t> writers_seen;     // the writers accepted from
   };
 
-  Participant& participant_;
+  eprosima::fastdds::dds::Subscriber* subscriber_;
   Listener listener_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };

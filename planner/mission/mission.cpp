@@ -654,7 +654,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   const MapView top(r, root, "",
                     {"mission", "vehicles", "network", "road", "points_of_interest", "obstacles", "disturbances",
                      "avoidance", "simulation", "airframe", "vehicle_model", "autopilot", "path_following",
-                     "coordination"});
+                     "coordination", "security"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
 
@@ -731,6 +731,14 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   mission.autopilot = ParseAutopilot(r, top.Get("autopilot"));
   mission.path_following = ParsePathFollowing(r, top.Get("path_following"));
   mission.coordination = ParseCoordination(r, top.Get("coordination"));
+  if (top.Has("security")) {
+    const MapView security(r, top.Get("security"), "security", {"pki"});
+    const std::string pki = r.String(security.Require("pki"), security.Path("pki"));
+    if (pki.empty()) {
+      r.Fail(security.Path("pki"), ": expected a directory (scripts/make_fleet_pki.sh makes one), got an empty string");
+    }
+    mission.security_pki = (mission.file.parent_path() / pki).lexically_normal();
+  }
   return mission;
 }
 

@@ -216,6 +216,9 @@ struct Mission {
   AutopilotSpec autopilot;
   PathFollowingSpec path_following;
   CoordinationSpec coordination;
+  /// `security: {pki: DIR}`: fly with DDS-Security, every process's credentials in this PKI
+  /// (scripts/make_fleet_pki.sh), resolved relative to the file. $FLEET_SECURITY_DIR overrides it.
+  std::optional<std::filesystem::path> security_pki;
 
   /// The vehicle with this id, or nullptr.
   const VehicleSpec* FindVehicle(std::uint16_t id) const;

@@ -57,14 +57,19 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                           "gamma_ddot,neighbours")),
       events_(Open("events.csv", "t,source,event,detail")),
       obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius,vx,vy,vz")),
-      participant_(domain_id, "recorder"),
+      participant_(domain_id, "recorder", dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::kRecorderIdentity, mission.security_pki)),
       event_writer_(participant_, dds_edge::kEventTopic),
-      truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::ValidateSample<fleet::SimTruth>,
+      truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::FromRole<fleet::SimTruth>(dds_edge::kSimIdentity),
+                    dds_edge::ValidateSample<fleet::SimTruth>,
                     [this](const fleet::SimTruth& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       truth_queue_.push_back(m);
                     }),
-      event_reader_(participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+      event_reader_(participant_, dds_edge::kEventTopic,
+                    dds_edge::EventsFrom({dds_edge::kPlannerIdentity, dds_edge::kSimIdentity, dds_edge::kRecorderIdentity,
+                                          dds_edge::kFaultToolIdentity, dds_edge::kAnyVehiclePartition}),
+                    dds_edge::ValidateSample<fleet::Event>,
                     [this](const fleet::Event& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       event_queue_.push_back(m);
@@ -74,13 +79,16 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                         run_completed_ = m.detail() == "completed";
                       }
                     }),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
+                         dds_edge::ValidateSample<fleet::Trajectory>,
                          [this](const fleet::Trajectory& m) {
                            ReceivedPlan plan = FromMessage(m, false);
                            std::lock_guard<std::mutex> lock(mutex_);
                            plan_queue_.push_back(std::move(plan));
                          }),
-      replan_reader_(participant_, dds_edge::kReplanTopic, dds_edge::ValidateSample<fleet::Trajectory>,
+      replan_reader_(participant_, dds_edge::kReplanTopic, dds_edge::FromVehicles<fleet::Trajectory>(),
+                     dds_edge::ValidateSample<fleet::Trajectory>,
                      [this](const fleet::Trajectory& m) {
                        ReceivedPlan plan = FromMessage(m, true);
                        std::lock_guard<std::mutex> lock(mutex_);

@@ -100,7 +100,9 @@ int main(int argc, char** argv) {
     }
     if (auto why = fleet::dds_edge::Validate(command)) throw std::invalid_argument(*why);
 
-    fleet::dds_edge::Participant participant(fleet::dds_edge::ResolveDomainId(domain), "fault");
+    fleet::dds_edge::Participant participant(fleet::dds_edge::ResolveDomainId(domain), "fault",
+                                             fleet::dds_edge::ParticipantRole::kMain,
+                                             fleet::dds_edge::Identity(fleet::dds_edge::kFaultToolIdentity));
     fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType> writer(participant,
                                                                                      fleet::dds_edge::kFaultTopic);
     fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType> events(participant, fleet::dds_edge::kEventTopic);
