@@ -7,11 +7,13 @@
 #   scripts/inject_fault.sh restore 1-2
 #   scripts/inject_fault.sh topology ring            # or line, all_to_all, edges 1-2,2-3
 #   scripts/inject_fault.sh delay 3                  # 3 control ticks of delay
-# Options: --at SECONDS, --one-way, --domain N (default $FLEET_DOMAIN, else 0)
+# Options: --at SECONDS, --one-way, --domain N (default $FLEET_DOMAIN, else 0), --secure DIR (a
+# mission flown with DDS-Security: the fault tool's identity fault_tool in the PKI DIR; else
+# $FLEET_SECURITY_DIR)
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
-usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 (($#)) || usage
 kind="$1"; shift
 args=()
@@ -24,4 +26,13 @@ case "$kind" in
   -h|--help) usage ;;
   *) echo "inject_fault: unknown fault '$kind' (loss | cut | restore | topology | delay)" >&2; exit 2 ;;
 esac
-exec "$BIN/fleet_fault" "$kind" "${args[@]}" "$@"
+rest=()
+while (($#)); do
+  if [ "$1" = --secure ]; then
+    [ -d "${2:-}" ] || { echo "inject_fault: --secure needs a PKI directory (scripts/make_fleet_pki.sh)" >&2; exit 2; }
+    export FLEET_SECURITY_DIR="$(cd "$2" && pwd)"; shift 2
+  else
+    rest+=("$1"); shift
+  fi
+done
+exec "$BIN/fleet_fault" "$kind" "${args[@]}" "${rest[@]}"

@@ -6,7 +6,7 @@
 # Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
-#                               [--dds-profile NAME] [--discovery-server]
+#                               [--dds-profile NAME] [--discovery-server] [--secure PKI_DIR]
 # --radio: how coordination messages travel (default: world in lockstep, with the simulator's
 # ticks; dds in realtime, peer to peer). --stall ID AT SECONDS (a test fault): vehicle ID's tick
 # handler sleeps SECONDS at simulation time AT, as on an overloaded machine. --drop-tick K and
@@ -19,6 +19,9 @@
 # --discovery-server: discovery through a Fast DDS Discovery Server (fast-discovery-server, the
 # program behind `fastdds discovery`) on 127.0.0.1, UDP port $FLEET_DISCOVERY_PORT or
 # 5100 + domain; every process is its client (ROS_DISCOVERY_SERVER). Stopped with the rest.
+# --secure PKI_DIR: DDS-Security (authentication, access control, encryption), every process with
+# its own identity from PKI_DIR (scripts/make_fleet_pki.sh; sets FLEET_SECURITY_DIR); a mission
+# file's security: {pki: DIR} does the same; an identity's missing file stops the run, named.
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
 #       3 completed, but a vehicle was lost; 130 interrupted.
 # Ctrl-C or SIGTERM stops every process this script started. RUNDIR/pids.txt lists them.
@@ -28,11 +31,11 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
 PYTHON=/usr/bin/python3
 
-usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "run_mission: $*" >&2; exit 1; }
 
 MISSION="" OUT="" MODE_ARGS=() VEHICLE_ARGS=() RADIO_ARGS=() STALL_ID="" STALL_ARGS=() SIM_FAULT_ARGS=() PLOT=1 LOG_LEVEL=info WALL_TIMEOUT=0 DOMAIN="${FLEET_DOMAIN:-0}"
-GROUND_NS="" VEHICLE_NS="" DISCOVERY_SERVER=0
+GROUND_NS="" VEHICLE_NS="" DISCOVERY_SERVER=0 SECURE=""
 while (($#)); do
   case "$1" in
     --out) OUT="${2:-}"; shift 2 ;;
@@ -49,6 +52,7 @@ while (($#)); do
     --vehicle-netns) VEHICLE_NS="${2:-}"; shift 2 ;;
     --dds-profile) [ -n "${2:-}" ] || die "--dds-profile needs a profile set name"; export FLEET_DDS_PROFILE="$2"; shift 2 ;;
     --discovery-server) DISCOVERY_SERVER=1; shift ;;
+    --secure) [ -n "${2:-}" ] || die "--secure needs a PKI directory (scripts/make_fleet_pki.sh)"; SECURE="$2"; shift 2 ;;
     -h|--help) usage ;;
     -*) echo "run_mission: unknown option $1" >&2; usage ;;
     *) [ -z "$MISSION" ] || die "one mission file only (got $MISSION and $1)"; MISSION="$1"; shift ;;
@@ -65,6 +69,26 @@ export FLEET_DOMAIN="$DOMAIN"
 
 # Validate the mission before anything starts; the planner names the bad field.
 IDS="$("$BIN/fleet_planner" --mission "$MISSION" --list-vehicles --log-level error)" || die "invalid mission $MISSION"
+
+# DDS-Security: --secure DIR, else the mission's security.pki, else $FLEET_SECURITY_DIR (the
+# processes read it; each loads its own identity's credentials and checks them itself).
+[ -n "$SECURE" ] || SECURE="$("$BIN/fleet_planner" --mission "$MISSION" --print-security-pki --log-level error)" ||
+  die "invalid mission $MISSION"
+[ -n "$SECURE" ] || SECURE="${FLEET_SECURITY_DIR:-}"
+if [ -n "$SECURE" ]; then
+  [ -d "$SECURE" ] || die "DDS-Security: PKI directory $SECURE does not exist (make one: scripts/make_fleet_pki.sh $SECURE --mission $MISSION)"
+  SECURE="$(cd "$SECURE" && pwd)"
+  for f in ca.pem governance.p7s; do [ -f "$SECURE/$f" ] || die "DDS-Security: $SECURE/$f is missing"; done
+  for name in planner sim recorder $(for id in $IDS; do echo "vehicle_$id"; done); do
+    for f in cert.pem key.pem permissions.p7s; do
+      [ -f "$SECURE/$name/$f" ] || die "DDS-Security: $SECURE/$name/$f is missing (identity $name; scripts/make_fleet_pki.sh $SECURE --mission $MISSION adds it)"
+    done
+  done
+  ((DISCOVERY_SERVER == 0)) || die "--discovery-server with DDS-Security is not supported (the server has no identity)"
+  export FLEET_SECURITY_DIR="$SECURE"
+else
+  unset FLEET_SECURITY_DIR
+fi
 mkdir -p "$OUT/logs" || die "cannot create $OUT"
 rm -f "$OUT"/{states,guidance,events,obstacles}.csv "$OUT"/summary.json "$OUT"/plan.json "$OUT"/plan_*.json "$OUT"/pids.txt
 # The mission flown, for the tools that read the run (plot_run.py: the road, the points of interest,
@@ -103,7 +127,7 @@ stop_discovery_server() {  # its own process group (setsid): TERM the group, KIL
 trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; stop_discovery_server; exit 130' INT TERM
 trap 'stop_all; stop_discovery_server' EXIT
 
-echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))${FLEET_DDS_PROFILE:+, DDS profile set $FLEET_DDS_PROFILE}"
+echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))${FLEET_DDS_PROFILE:+, DDS profile set $FLEET_DDS_PROFILE}${SECURE:+, DDS-Security on (PKI $SECURE)}"
 if ((DISCOVERY_SERVER)); then
   DS_PORT="${FLEET_DISCOVERY_PORT:-$((5100 + DOMAIN))}"
   DS_EXE="$(command -v fast-discovery-server || true)"
