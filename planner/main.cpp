@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/domain.hpp"
+#include "idl/dds/participant.hpp"
 #include "idl/dds/process.hpp"
 #include "planner/mission/mission.hpp"
 #include "planner/mission/plan_file.hpp"
@@ -90,10 +91,19 @@ int main(int argc, char** argv) {
       return plan.status == fleet::mission::PlanStatus::kInfeasible ? kExitInfeasible : 1;
     }
     if (no_publish) return 0;
-    fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain), mission.security_pki);
-    publisher.Publish(plan, 1);
-    publisher.Serve(fleet::dds_edge::StopRequested());
-    return 0;
+    std::vector<std::uint16_t> ids;
+    for (const auto& v : mission.vehicles) ids.push_back(v.id);
+    const std::set<std::string> fleet_names = fleet::dds_edge::FleetParticipantNames(ids);
+    for (int attempt = 1;; ++attempt) {
+      // Made again (and the plan published again, the same plan id) when a DDS-Security handshake hangs.
+      fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain), mission.security_pki);
+      publisher.Publish(plan, 1);
+      if (!publisher.Serve(fleet::dds_edge::StopRequested(), fleet_names)) return 0;
+      if (attempt >= fleet::dds_edge::kMaxRejoins) {
+        spdlog::error("DDS-Security: handshakes still hang after {} attempts", attempt);
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

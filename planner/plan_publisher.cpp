@@ -13,7 +13,9 @@ PlanPublisher::PlanPublisher(int domain_id, const std::optional<std::filesystem:
     : participant_(domain_id, "planner", dds_edge::ParticipantRole::kMain,
                    dds_edge::Identity(dds_edge::kPlannerIdentity, pki)),
       trajectory_writer_(participant_, dds_edge::kTrajectoryTopic),
-      event_writer_(participant_, dds_edge::kEventTopic) {}
+      event_writer_(participant_, dds_edge::kEventTopic) {
+  participant_.Enable();  // joins the domain with its writers
+}
 
 void PlanPublisher::Publish(const mission::FleetPlan& plan, std::uint32_t plan_id) {
   for (const mission::VehiclePlan& vehicle : plan.vehicles) {
@@ -32,9 +34,14 @@ void PlanPublisher::Publish(const mission::FleetPlan& plan, std::uint32_t plan_i
                trajectory_writer_.topic_name());
 }
 
-void PlanPublisher::Serve(const std::atomic<bool>& stop) {
+bool PlanPublisher::Serve(const std::atomic<bool>& stop, const std::set<std::string>& fleet) {
   int last_matched = -1;
   while (!stop.load()) {
+    if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
+      spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                   stuck.front());
+      return true;
+    }
     if (const int matched = trajectory_writer_.matched(); matched != last_matched) {
       spdlog::info("serving the plan: {} reader(s) matched", matched);
       last_matched = matched;
@@ -42,6 +49,7 @@ void PlanPublisher::Serve(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   event_writer_.WaitForAcknowledgments(std::chrono::seconds(1));
+  return false;
 }
 
 }  // namespace fleet::planner

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <set>
+#include <string>
 
 #include "fleet/status.h"
 #include "fleet/statusPubSubTypes.h"
@@ -24,8 +26,10 @@ class PlanPublisher {
   /// Publishes every vehicle's trajectory with this plan id. Throws on a message that cannot be built.
   void Publish(const mission::FleetPlan& plan, std::uint32_t plan_id);
 
-  /// Serves the plan until `stop`, logging how many readers have matched.
-  void Serve(const std::atomic<bool>& stop);
+  /// Serves the plan until `stop` (false), logging how many readers have matched, or until a
+  /// DDS-Security handshake with one of `fleet` hangs (true: make a new publisher, publish again;
+  /// Participant::StuckHandshakes).
+  bool Serve(const std::atomic<bool>& stop, const std::set<std::string>& fleet);
 
  private:
   dds_edge::Participant participant_;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/domain.hpp"
+#include "idl/dds/participant.hpp"
 #include "idl/dds/process.hpp"
 #include "planner/mission/mission.hpp"
 #include "simulator/sim_node.hpp"
@@ -34,8 +35,15 @@ int main(int argc, char** argv) {
       mission.simulation.mode =
           mode == "realtime" ? fleet::mission::ClockMode::kRealtime : fleet::mission::ClockMode::kLockstep;
     }
-    fleet::sim::SimNode node(mission, fleet::dds_edge::ResolveDomainId(domain), options);
-    return node.Run(fleet::dds_edge::StopRequested());
+    for (int attempt = 1;; ++attempt) {
+      fleet::sim::SimNode node(mission, fleet::dds_edge::ResolveDomainId(domain), options);
+      const int rc = node.Run(fleet::dds_edge::StopRequested());
+      if (rc != fleet::dds_edge::kExitRejoin) return rc;
+      if (attempt >= fleet::dds_edge::kMaxRejoins) {
+        spdlog::error("DDS-Security: handshakes still hang after {} attempts", attempt);
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

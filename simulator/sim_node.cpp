@@ -149,6 +149,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                  "sigma {} m, {} m/s)", obstacle_field_.size(), mission.avoidance.detection_range,
                  mission.avoidance.track_noise_position, mission.avoidance.track_noise_velocity);
   }
+  participant_.Enable();  // joins the domain with its writers and readers, the vehicles' slots made
 }
 
 void SimNode::OnCommand(const fleet::VehicleCommand& command) {
@@ -211,7 +212,16 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
   auto next_report = Clock::now() + std::chrono::seconds(2);
   spdlog::info("waiting for {} vehicle(s) to be ready (startup_timeout {} s)", vehicles_.size(),
                mission_.simulation.startup_timeout);
+  std::vector<std::uint16_t> ids;
+  for (const Vehicle& v : vehicles_) ids.push_back(v.id);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
   while (!stop.load()) {
+    if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
+      spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                   stuck.front());
+      rejoin_ = true;
+      return false;
+    }
     std::vector<std::uint16_t> missing;
     std::size_t with_plan = 0;
     {
@@ -249,9 +259,10 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       if (tick_writer_.matched() >= ready && command_reader_.matched() >= ready) return true;
     }
     if (now > next_report) {
-      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}", ready, vehicles_.size(),
-                   missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
-                   options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "");
+      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched",
+                   ready, vehicles_.size(), missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
+                   options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "",
+                   tick_writer_.matched(), command_reader_.matched());
       next_report = now + std::chrono::seconds(2);
     }
     std::this_thread::sleep_for(kPollPeriod);
@@ -549,6 +560,7 @@ int SimNode::Run(const std::atomic<bool>& stop) {
   const auto& sim = mission_.simulation;
   const bool lockstep = sim.mode == mission::ClockMode::kLockstep;
   if (!WaitUntilReady(stop)) {
+    if (rejoin_ && !stop.load()) return dds_edge::kExitRejoin;
     PublishEvent(-1.0, "run_end", stop.load() ? "interrupted before start" : "could not start");
     event_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
     return stop.load() ? 130 : 1;

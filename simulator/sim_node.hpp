@@ -42,7 +42,8 @@ class SimNode {
   SimNode(const mission::Mission& mission, int domain_id, SimOptions options);
 
   /// Runs the whole simulation; 0 when it ran to its end, 1 when it could not start, 130 when
-  /// stopped by a signal.
+  /// stopped by a signal, dds_edge::kExitRejoin when a DDS-Security handshake hung before the
+  /// start (main() makes the node again: Participant::StuckHandshakes).
   int Run(const std::atomic<bool>& stop);
 
  private:
@@ -70,6 +71,7 @@ class SimNode {
   void OnTrajectory(const fleet::Trajectory& trajectory);
 
   bool WaitUntilReady(const std::atomic<bool>& stop);
+  bool rejoin_ = false;  ///< WaitUntilReady gave up on a hung handshake
   // The clock, all with mutex_ held. BeginTick publishes tick k (lockstep: and awaits every live
   // vehicle's answer); EndTick applies the commands, records, integrates one period and, in
   // lockstep, begins the next tick.

@@ -53,6 +53,7 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
   delivered_.reserve(4 * mission.vehicles.size());
   awaited_.reserve(mission.vehicles.size());
   listen_.reserve(mission.vehicles.size());
+  participant_.Enable();  // joins the domain with the radio's writer and readers
 }
 
 void CoordinationLink::UpdateListening(std::uint64_t m) {

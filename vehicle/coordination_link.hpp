@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,11 @@ class CoordinationLink {
 
   /// The radio's one-way delivery latency report.
   std::string LatencyReport();
+
+  /// The radio participant's hung DDS-Security handshakes (dds_edge::Participant::StuckHandshakes).
+  std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const {
+    return participant_.StuckHandshakes(names);
+  }
 
   /// Realtime clock: the radio's delivery threads may run at realtime priority.
   void SetRealtime() { radio_->SetRealtime(); }

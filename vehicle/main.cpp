@@ -36,12 +36,20 @@ int main(int argc, char** argv) {
     const bool lockstep = !realtime && mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
     const std::string radio = radio_name.empty() ? (lockstep ? "world" : "dds") : radio_name;
     spdlog::info("coordination radio: {}", radio);
-    fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id), fleet::dds_edge::ResolveDomainId(domain),
-                                     radio == "world" ? fleet::vehicle::RadioKind::kWorld
-                                                      : fleet::vehicle::RadioKind::kDds,
-                                     stall.empty() ? std::nullopt : std::optional<double>(stall[0]),
-                                     stall.empty() ? 0.0 : stall[1]);
-    return node.Run(fleet::dds_edge::StopRequested());
+    for (int attempt = 1;; ++attempt) {
+      fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id),
+                                       fleet::dds_edge::ResolveDomainId(domain),
+                                       radio == "world" ? fleet::vehicle::RadioKind::kWorld
+                                                        : fleet::vehicle::RadioKind::kDds,
+                                       stall.empty() ? std::nullopt : std::optional<double>(stall[0]),
+                                       stall.empty() ? 0.0 : stall[1]);
+      const int rc = node.Run(fleet::dds_edge::StopRequested());
+      if (rc != fleet::dds_edge::kExitRejoin) return rc;
+      if (attempt >= fleet::dds_edge::kMaxRejoins) {
+        spdlog::error("DDS-Security: handshakes still hang after {} attempts", attempt);
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

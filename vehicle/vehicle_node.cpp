@@ -55,6 +55,11 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       spec_(FindSpec(mission, id)),
       id_(id),
       name_("vehicle" + std::to_string(id)),
+      fleet_names_(dds_edge::FleetParticipantNames([&mission] {
+        std::vector<std::uint16_t> ids;
+        for (const mission::VehicleSpec& v : mission.vehicles) ids.push_back(v.id);
+        return ids;
+      }())),
       core_(GuidanceParamsFor(mission, id)),
       avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
@@ -80,6 +85,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);
+  participant_.Enable();  // joins the domain with its writers and readers
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
@@ -149,6 +155,13 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
       if (!ticking_.load()) {
         ApplyPendingTrajectory(-1.0);
         PublishReadiness();
+        std::vector<std::string> stuck = participant_.StuckHandshakes(fleet_names_);
+        if (stuck.empty() && coordination_) stuck = coordination_->StuckHandshakes(fleet_names_);
+        if (!stuck.empty()) {
+          spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                       stuck.front());
+          return dds_edge::kExitRejoin;
+        }
       }
     }
     std::unique_lock<std::mutex> lock(mutex_);

@@ -9,6 +9,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
+#include <string>
 #include <vector>
 
 #include "fleet/lockstep.h"
@@ -37,7 +39,8 @@ class VehicleNode {
               std::optional<double> stall_at = std::nullopt, double stall_for = 0.0);
 
   /// Runs until the simulator's final tick (0), until `stop` (0), or until the simulator
-  /// declares this vehicle lost (2).
+  /// declares this vehicle lost (2); dds_edge::kExitRejoin when a DDS-Security handshake hung
+  /// before the clock started (main() makes the node again: Participant::StuckHandshakes).
   int Run(const std::atomic<bool>& stop);
 
   // The DDS listeners' entry points (tests call them directly): a trajectory, a tick.
@@ -80,6 +83,7 @@ class VehicleNode {
   const mission::VehicleSpec& spec_;
   const std::uint16_t id_;
   const std::string name_;
+  const std::set<std::string> fleet_names_;  // the fleet's participants (StuckHandshakes)
 
   // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
   std::mutex guidance_mutex_;

@@ -1,6 +1,9 @@
 #include "idl/dds/participant.hpp"
 
+#include <sstream>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantFactoryQos.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
@@ -18,7 +21,7 @@ constexpr std::uint32_t kUserMulticastOffset = 1;
 
 }  // namespace
 
-WriterPartitions::Lookup WriterPartitions::Find(const eprosima::fastrtps::rtps::GUID_t& writer,
+DiscoveryListener::Lookup DiscoveryListener::Find(const eprosima::fastrtps::rtps::GUID_t& writer,
                                                  std::string& partition) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = writers_.find(writer);
@@ -29,12 +32,12 @@ WriterPartitions::Lookup WriterPartitions::Find(const eprosima::fastrtps::rtps::
   return Lookup::kOne;
 }
 
-void WriterPartitions::Add(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions) {
+void DiscoveryListener::Add(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions) {
   std::lock_guard<std::mutex> lock(mutex_);
   writers_[writer] = std::move(partitions);
 }
 
-void WriterPartitions::on_publisher_discovery(eds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
+void DiscoveryListener::on_publisher_discovery(eds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) {
   using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
   if (info.status == Status::REMOVED_WRITER) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -44,6 +47,73 @@ void WriterPartitions::on_publisher_discovery(eds::DomainParticipant*, eprosima:
   // Before the writer is matched with any local reader (EDP: the proxy is stored and reported,
   // then paired), so its samples always find it here.
   Add(info.info.guid(), info.info.m_qos.m_partition.getNames());
+}
+
+void DiscoveryListener::on_participant_discovery(eds::DomainParticipant*,
+                                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  const std::string name = info.info.m_participantName.to_string();
+  std::ostringstream guid;
+  guid << info.info.m_guid.guidPrefix;
+  if (info.status == Status::CHANGED_QOS_PARTICIPANT) return;
+  const bool discovered = info.status == Status::DISCOVERED_PARTICIPANT;
+  spdlog::debug("{}: {} participant {} ({})", owner_, discovered ? "discovered" : "lost", name, guid.str());
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!discovered) {
+    peers_.erase(info.info.m_guid.guidPrefix);
+    return;
+  }
+  Peer& peer = peers_[info.info.m_guid.guidPrefix];
+  peer.name = name;
+  if (!peer.discovered) peer.discovered = std::chrono::steady_clock::now();
+}
+
+void DiscoveryListener::onParticipantAuthentication(eds::DomainParticipant*,
+                                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  std::ostringstream guid;
+  guid << info.guid.guidPrefix;
+  std::string name;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Peer& peer = peers_[info.guid.guidPrefix];
+    peer.settled = true;
+    name = peer.name.empty() ? "" : peer.name + " ";
+  }
+  if (info.status == eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+    spdlog::debug("{}: DDS-Security: authenticated participant {}({})", owner_, name, guid.str());
+    return;
+  }
+  const auto n = ++refused_;
+  spdlog::info("{}: DDS-Security: refused participant {}({}): authentication or access control failed ({} so far)",
+               owner_, name, guid.str(), n);
+}
+
+std::vector<std::string> DiscoveryListener::StuckHandshakes(const std::set<std::string>& names,
+                                                            std::chrono::steady_clock::duration after) const {
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<std::string> stuck;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& [prefix, peer] : peers_) {
+    if (!peer.settled && peer.discovered && now - *peer.discovered >= after &&
+        (names.empty() || names.count(peer.name) != 0)) {
+      stuck.push_back(peer.name);
+    }
+  }
+  return stuck;
+}
+
+std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids) {
+  std::set<std::string> names{"planner", "sim", "recorder"};
+  for (const std::uint16_t id : vehicle_ids) {
+    names.insert("vehicle" + std::to_string(id));
+    names.insert("vehicle" + std::to_string(id) + "_radio");
+  }
+  return names;
+}
+
+std::vector<std::string> Participant::StuckHandshakes(const std::set<std::string>& names) const {
+  if (subject_.empty()) return {};
+  return discovery_.StuckHandshakes(names, kStuckHandshake);
 }
 
 Participant::Participant(int domain_id, const std::string& name, ParticipantRole role, Identity identity)
@@ -70,9 +140,21 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
     subject_ = CheckCredentials(*credentials);  // throws naming the file
     AddSecurityProperties(*credentials, qos.properties());
   }
+  discovery_.set_owner(name);
+  // Disabled until Enable(): the participant joins the domain with all its endpoints (see the class).
+  {
+    static std::mutex factory_mutex;
+    std::lock_guard<std::mutex> lock(factory_mutex);
+    eds::DomainParticipantFactoryQos factory_qos;
+    factory->get_qos(factory_qos);
+    if (factory_qos.entity_factory().autoenable_created_entities) {
+      factory_qos.entity_factory().autoenable_created_entities = false;
+      factory->set_qos(factory_qos);
+    }
+  }
   // The listener records every remote writer's partitions (readers check samples against them);
   // no status is delivered to it (StatusMask::none): entities keep their own listeners.
-  participant_ = factory->create_participant(domain_id, qos, &writers_, eds::StatusMask::none());
+  participant_ = factory->create_participant(domain_id, qos, &discovery_, eds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("cannot create a " + std::string(credentials ? "secure " : "") + "DDS participant on domain " +
                    std::to_string(domain_id) + " from profile " + profile + " (" + profiles_.Describe() + ")" +
@@ -92,6 +174,50 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
     Destroy();
     throw DdsError("cannot create a publisher or subscriber on domain " + std::to_string(domain_id));
   }
+}
+
+void Participant::Enable() {
+  if (enabled_) return;
+  if (participant_->enable() != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("cannot enable the DDS participant on domain " + std::to_string(domain_id_) +
+                   (subject_.empty() ? std::string() : " (DDS-Security: Fast DDS's error is printed above)"));
+  }
+  enabled_ = true;
+  const std::string hint =
+      subject_.empty() ? std::string() : " (DDS-Security: do the permissions of " + subject_ + " allow it?)";
+  for (PendingWriter& w : pending_writers_) {
+    if (!w.writer->is_enabled()) throw DdsError("cannot enable " + w.what + hint);
+    FileWriter(w.writer, std::move(w.partitions));
+  }
+  for (const auto& [reader, what] : pending_readers_) {
+    if (!reader->is_enabled()) throw DdsError("cannot enable " + what + hint);
+  }
+  pending_writers_.clear();
+  pending_readers_.clear();
+}
+
+void Participant::FileWriter(eds::DataWriter* writer, std::vector<std::string> partitions) {
+  // The participant's GUID prefix is final once enabled (DDS-Security derives it from the
+  // identity): a writer made before keeps the provisional one in DataWriter::guid().
+  eprosima::fastrtps::rtps::GUID_t guid(participant_->guid().guidPrefix, writer->guid().entityId);
+  discovery_.Add(guid, std::move(partitions));
+}
+
+void Participant::Track(eds::DataWriter* writer, std::vector<std::string> partitions, std::string what) {
+  if (enabled_) {
+    if (!writer->is_enabled()) throw DdsError("cannot enable " + what);
+    FileWriter(writer, std::move(partitions));
+    return;
+  }
+  pending_writers_.push_back(PendingWriter{writer, std::move(partitions), std::move(what)});
+}
+
+void Participant::Track(eds::DataReader* reader, std::string what) {
+  if (enabled_) {
+    if (!reader->is_enabled()) throw DdsError("cannot enable " + what);
+    return;
+  }
+  pending_readers_.emplace_back(reader, std::move(what));
 }
 
 eds::Publisher* Participant::PublisherFor(const std::string& partition) {

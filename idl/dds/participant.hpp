@@ -58,11 +58,12 @@ struct Identity {
   bool from_environment = true;
 };
 
-/// The partitions every writer seen by a participant publishes in, by writer GUID: remote ones
-/// from discovery (Fast DDS reports a writer before it can match a reader, so a sample never
-/// comes from a writer not listed here), local ones when created. A reader looks up the writer
-/// of each sample (SampleInfo::publication_handle) to check its payload against the partition.
-class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListener {
+/// A participant's listener. It files the partitions every writer seen by the participant
+/// publishes in, by writer GUID: remote ones from discovery (Fast DDS reports a writer before it
+/// can match a reader, so a sample never comes from a writer not listed here), local ones when
+/// created; a reader looks up the writer of each sample (SampleInfo::publication_handle) to check
+/// its payload against the partition. And it follows the remote participants' authentication.
+class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
   enum class Lookup { kOne, kUnknown, kNone, kSeveral };
   /// The writer's partition into `partition` (its capacity reused: no allocation) when it
@@ -72,11 +73,44 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
 
   void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  /// Logs (debug) the participants discovered and lost, by name.
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  /// DDS-Security: logs every remote participant refused (info: "refused participant ...", and how
+  /// many so far) or authenticated (debug).
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant* participant,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+
+  /// The name of the participant this listener belongs to (for its logs).
+  void set_owner(std::string name) { owner_ = std::move(name); }
+
+  /// DDS-Security: the remote participants named in `names` (empty: any) discovered at least
+  /// `after` ago whose authentication has neither succeeded nor failed (Participant::StuckHandshakes).
+  std::vector<std::string> StuckHandshakes(const std::set<std::string>& names,
+                                           std::chrono::steady_clock::duration after) const;
 
  private:
+  struct Peer {
+    std::string name;
+    std::optional<std::chrono::steady_clock::time_point> discovered;
+    bool settled = false;  // authenticated or refused
+  };
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> writers_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
+  std::string owner_;
+  std::atomic<std::uint64_t> refused_{0};
 };
+
+/// The exit status of a process that leaves the domain to join it again (see StuckHandshakes);
+/// its main() makes its node again, at most kMaxRejoins times.
+inline constexpr int kExitRejoin = 75;
+inline constexpr int kMaxRejoins = 8;
+/// How long a handshake may take before it counts as stuck (they take 0.1 s, or 1 s with one
+/// resend of a request the other side dropped because it had not discovered this one yet).
+inline constexpr std::chrono::seconds kStuckHandshake{4};
+/// The participant names of a fleet: planner, sim, recorder, vehicle<id>, vehicle<id>_radio.
+std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids);
 
 /// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
 /// The default set is UDPv4 only with data-sharing off: Fast DDS's shared-memory transport and
@@ -89,6 +123,12 @@ class WriterPartitions : public eprosima::fastdds::dds::DomainParticipantListene
 /// Writers publish in the partition of the participant's identity; each reader subscribes to
 /// the partitions it names (origin.hpp). With DDS-Security on (security.hpp) the participant
 /// authenticates with its identity's credentials, which are checked first.
+///
+/// A participant is made disabled: it joins the domain (discovery, the security handshakes) only
+/// when Enable() is called, once its owner has made its writers and readers. With DDS-Security,
+/// endpoints made while a remote participant was being authenticated sometimes never exchanged
+/// their keys with it in Fast DDS 2.9.1 (a vehicle and the simulator that never matched, about one
+/// start in four); announced with all its endpoints, a participant matched every time.
 class Participant {
  public:
   /// Creates the participant (named `name` in discovery) on `domain_id` from the profile of
@@ -141,6 +181,18 @@ class Participant {
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind) const;
 
+  /// Joins the domain with every writer and reader made so far (later ones join as they are made).
+  /// Throws DdsError when one cannot be enabled (DDS-Security: its permissions refuse it).
+  /// Idempotent.
+  void Enable();
+  bool enabled() const { return enabled_; }
+
+  /// A writer or reader made on this participant: the writer's partitions are filed for this
+  /// participant's readers (its GUID is final only once enabled); before Enable() the entity is
+  /// checked when it is enabled. `what` names it in errors.
+  void Track(eprosima::fastdds::dds::DataWriter* writer, std::vector<std::string> partitions, std::string what);
+  void Track(eprosima::fastdds::dds::DataReader* reader, std::string what);
+
   /// The publisher of the identity's partition (no partition without an identity).
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   /// A publisher in `partition` (test tools that write where their identity may not), made once.
@@ -149,9 +201,16 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* SubscriberFor(const Partitions& partitions);
   int domain_id() const { return domain_id_; }
   const std::string& identity() const { return identity_; }
+  /// DDS-Security on: the fleet's participants (among `names`; empty: any) this one discovered more than
+  /// kStuckHandshake ago and neither authenticated nor refused. Fast DDS 2.9.1 leaves about one
+  /// handshake in 25 hanging for good when many participants start together (both sides
+  /// discovered each other, no error, no retry that helps); a process that sees one before its
+  /// run starts leaves the domain and joins again with a new participant (kExitRejoin). Empty
+  /// with security off.
+  std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const;
   /// DDS-Security on: the certificate's subject; empty when off.
   const std::string& secure_subject() const { return subject_; }
-  WriterPartitions& writer_partitions() { return writers_; }
+  DiscoveryListener& discovery() { return discovery_; }
 
  private:
   void Destroy();
@@ -160,7 +219,7 @@ class Participant {
   const Profiles& profiles_;
   std::string identity_;
   std::string subject_;
-  WriterPartitions writers_;  // the participant's listener: outlives the participant
+  DiscoveryListener discovery_;  // the participant's listener: outlives the participant
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;  // reads any default-partition writer
@@ -168,6 +227,15 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
   std::map<Partitions, eprosima::fastdds::dds::Subscriber*> subscribers_;
+  bool enabled_ = false;
+  struct PendingWriter {
+    eprosima::fastdds::dds::DataWriter* writer;
+    std::vector<std::string> partitions;
+    std::string what;
+  };
+  std::vector<PendingWriter> pending_writers_;  // made before Enable()
+  std::vector<std::pair<eprosima::fastdds::dds::DataReader*, std::string>> pending_readers_;
+  void FileWriter(eprosima::fastdds::dds::DataWriter* writer, std::vector<std::string> partitions);
 };
 
 /// A typed writer. Write() logs a failure with the topic name and returns false.
@@ -229,8 +297,9 @@ class Writer {
                           : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
     }
     // Its own samples are checked like anybody's by this participant's readers.
-    participant.writer_partitions().Add(writer_->guid(),
-                                        partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition});
+    participant.Track(writer_, partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition},
+                      std::string("the writer on ") + topic.name +
+                          (partition.empty() ? std::string() : " in partition " + partition));
   }
 
   eprosima::fastdds::dds::Publisher* publisher_;
@@ -267,18 +336,19 @@ class Reader {
   Reader(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::TopicDescription* description,
          From<T> from, Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
       : subscriber_(participant.SubscriberFor(from.partitions)),
-        listener_(topic.name, participant.writer_partitions(), std::move(validate), std::move(from.check),
+        listener_(topic.name, participant.discovery(), std::move(validate), std::move(from.check),
                   std::move(on_sample), delivery) {
     reader_ = subscriber_->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
+    std::string partitions;
+    for (const std::string& p : from.partitions) partitions += (partitions.empty() ? "" : ", ") + p;
+    const std::string what = std::string("the reader on ") + description->get_name() + " in partitions " + partitions;
     if (reader_ == nullptr) {
-      std::string partitions;
-      for (const std::string& p : from.partitions) partitions += (partitions.empty() ? "" : ", ") + p;
-      throw DdsError(std::string("cannot create a reader on ") + description->get_name() + " in partitions " +
-                     partitions +
+      throw DdsError("cannot create " + what +
                      (participant.secure_subject().empty()
                           ? std::string()
                           : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
     }
+    participant.Track(reader_, what);
   }
   ~Reader() {
     reader_->set_listener(nullptr);
@@ -300,7 +370,7 @@ class Reader {
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
-    Listener(std::string topic_name, const WriterPartitions& writer_partitions, Validator<T> check,
+    Listener(std::string topic_name, const DiscoveryListener& writer_partitions, Validator<T> check,
              OriginCheck<T> origin_check, Handler handler, Delivery mode)
         : name(std::move(topic_name)),
           writers(writer_partitions),
@@ -320,11 +390,11 @@ class Reader {
             continue;
           }
           const eprosima::fastrtps::rtps::GUID_t writer = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
-          const WriterPartitions::Lookup found = writers.Find(writer, partition);
+          const DiscoveryListener::Lookup found = writers.Find(writer, partition);
           if (origin) {
-            if (found != WriterPartitions::Lookup::kOne) {
+            if (found != DiscoveryListener::Lookup::kOne) {
               Reject(forged, "rejected sample, not from the partition of its id",
-                     found == WriterPartitions::Lookup::kUnknown ? "from an unknown writer"
+                     found == DiscoveryListener::Lookup::kUnknown ? "from an unknown writer"
                                                                  : "from a writer not in exactly one partition");
               continue;
             }
@@ -354,13 +424,13 @@ class Reader {
       if (count <= 5 || count % 1000 == 0) spdlog::warn("{}: {} ({} so far): {}", name, what, count, why);
     }
 
-    void Count(const eprosima::fastrtps::rtps::GUID_t& writer, WriterPartitions::Lookup found) {
+    void Count(const eprosima::fastrtps::rtps::GUID_t& writer, DiscoveryListener::Lookup found) {
       const char* label = nullptr;
       switch (found) {
-        case WriterPartitions::Lookup::kOne: break;
-        case WriterPartitions::Lookup::kNone: label = "(no partition)"; break;
-        case WriterPartitions::Lookup::kUnknown: label = "(unknown writer)"; break;
-        case WriterPartitions::Lookup::kSeveral: label = "(several partitions)"; break;
+        case DiscoveryListener::Lookup::kOne: break;
+        case DiscoveryListener::Lookup::kNone: label = "(no partition)"; break;
+        case DiscoveryListener::Lookup::kUnknown: label = "(unknown writer)"; break;
+        case DiscoveryListener::Lookup::kSeveral: label = "(several partitions)"; break;
       }
       std::lock_guard<std::mutex> lock(stats_mutex);
       ++accepted_total;
@@ -379,7 +449,7 @@ class Reader {
     }
 
     std::string name;
-    const WriterPartitions& writers;
+    const DiscoveryListener& writers;
     Validator<T> validate;
     OriginCheck<T> origin;
     Handler on_sample;

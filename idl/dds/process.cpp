@@ -11,6 +11,7 @@
 #include <string>
 #include <stdexcept>
 
+#include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -43,6 +44,16 @@ void InitLogging(const std::string& name, const std::string& level) {
   spdlog::set_default_logger(logger);
   spdlog::set_level(parsed);
   spdlog::flush_every(std::chrono::seconds(1));
+  // Fast DDS's own log (stdout): errors only, unless FLEET_FASTDDS_LOG=warning (e.g. to watch
+  // DDS-Security refuse a participant) or info (only a debug build of Fast DDS logs info).
+  if (const char* fastdds = std::getenv("FLEET_FASTDDS_LOG"); fastdds != nullptr) {
+    using eprosima::fastdds::dds::Log;
+    const std::string kind(fastdds);
+    if (kind == "warning") Log::SetVerbosity(Log::Kind::Warning);
+    else if (kind == "info") Log::SetVerbosity(Log::Kind::Info);
+    else if (kind == "error") Log::SetVerbosity(Log::Kind::Error);
+    else throw std::invalid_argument("FLEET_FASTDDS_LOG = '" + kind + "' (must be error|warning|info)");
+  }
 }
 
 std::uint64_t MonotonicNs() {

@@ -14,7 +14,8 @@ std::atomic<bool>& StopRequested();
 /// Installs the SIGINT/SIGTERM handlers, and asks for SIGTERM when the parent process dies.
 void InstallStopHandlers();
 
-/// spdlog default logger named `name` on stderr at `level` (trace|debug|info|warn|error|off).
+/// spdlog default logger named `name` on stderr at `level` (trace|debug|info|warn|error|off);
+/// Fast DDS's own log at $FLEET_FASTDDS_LOG (error, the default, warning or info).
 /// Throws std::invalid_argument on an unknown level.
 void InitLogging(const std::string& name, const std::string& level);
 

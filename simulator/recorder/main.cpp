@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/domain.hpp"
+#include "idl/dds/participant.hpp"
 #include "idl/dds/process.hpp"
 #include "planner/mission/mission.hpp"
 #include "simulator/recorder/recorder_node.hpp"
@@ -23,8 +24,15 @@ int main(int argc, char** argv) {
     fleet::dds_edge::InitLogging("recorder", log_level);
     fleet::dds_edge::InstallStopHandlers();
     const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
-    fleet::sim::RecorderNode node(mission, out_dir, fleet::dds_edge::ResolveDomainId(domain));
-    return node.Run(fleet::dds_edge::StopRequested());
+    for (int attempt = 1;; ++attempt) {
+      fleet::sim::RecorderNode node(mission, out_dir, fleet::dds_edge::ResolveDomainId(domain));
+      const int rc = node.Run(fleet::dds_edge::StopRequested());
+      if (rc != fleet::dds_edge::kExitRejoin) return rc;
+      if (attempt >= fleet::dds_edge::kMaxRejoins) {
+        spdlog::error("DDS-Security: handshakes still hang after {} attempts", attempt);
+        return 1;
+      }
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

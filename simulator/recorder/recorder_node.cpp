@@ -93,7 +93,9 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                        ReceivedPlan plan = FromMessage(m, true);
                        std::lock_guard<std::mutex> lock(mutex_);
                        plan_queue_.push_back(std::move(plan));
-                     }) {}
+                     }) {
+  participant_.Enable();  // joins the domain with its writers and readers
+}
 
 RecorderNode::ReceivedPlan RecorderNode::FromMessage(const fleet::Trajectory& m, bool replan) {
   ReceivedPlan plan;
@@ -243,6 +245,9 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   }
   auto next_flush = Clock::now() + kFlushPeriod;
   std::optional<Clock::time_point> end_seen;
+  std::vector<std::uint16_t> ids;
+  for (const mission::VehicleSpec& v : mission_.vehicles) ids.push_back(v.id);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
@@ -250,6 +255,13 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       started = run_started_;
+    }
+    if (!started) {
+      if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
+        spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                     stuck.front());
+        return dds_edge::kExitRejoin;
+      }
     }
     if (!started && plan_ids_.size() == mission_.vehicles.size()) {
       fleet::Event ready;

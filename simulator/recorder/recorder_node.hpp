@@ -33,7 +33,9 @@ class RecorderNode {
   ~RecorderNode();
 
   /// Records until the simulator's run_end (plus a grace period for late rows) or `stop`;
-  /// writes summary.json. Returns 0, or 1 when the summary cannot be written.
+  /// writes summary.json. Returns 0, or 1 when the summary cannot be written, or
+  /// dds_edge::kExitRejoin when a DDS-Security handshake hung before the run started (main() makes
+  /// the node again: Participant::StuckHandshakes).
   int Run(const std::atomic<bool>& stop);
 
  private:

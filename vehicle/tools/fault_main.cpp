@@ -2,6 +2,7 @@
 // scripts/inject_fault.sh is the friendly front end.
 #include <chrono>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -100,16 +101,37 @@ int main(int argc, char** argv) {
     }
     if (auto why = fleet::dds_edge::Validate(command)) throw std::invalid_argument(*why);
 
-    fleet::dds_edge::Participant participant(fleet::dds_edge::ResolveDomainId(domain), "fault",
-                                             fleet::dds_edge::ParticipantRole::kMain,
-                                             fleet::dds_edge::Identity(fleet::dds_edge::kFaultToolIdentity));
-    fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType> writer(participant,
-                                                                                     fleet::dds_edge::kFaultTopic);
-    fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType> events(participant, fleet::dds_edge::kEventTopic);
-    if (!writer.WaitForMatches(expect, std::chrono::seconds(30), fleet::dds_edge::StopRequested())) {
-      spdlog::error("no vehicle is listening on domain {} (is a mission running?)", participant.domain_id());
-      return 1;
+    const int domain_id = fleet::dds_edge::ResolveDomainId(domain);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    std::unique_ptr<fleet::dds_edge::Participant> participant;
+    std::unique_ptr<fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType>> writer_ptr;
+    std::unique_ptr<fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType>> events_ptr;
+    for (int attempt = 1;; ++attempt) {
+      writer_ptr.reset();
+      events_ptr.reset();
+      participant = std::make_unique<fleet::dds_edge::Participant>(
+          domain_id, "fault", fleet::dds_edge::ParticipantRole::kMain,
+          fleet::dds_edge::Identity(fleet::dds_edge::kFaultToolIdentity));
+      writer_ptr = std::make_unique<fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType>>(
+          *participant, fleet::dds_edge::kFaultTopic);
+      events_ptr = std::make_unique<fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType>>(
+          *participant, fleet::dds_edge::kEventTopic);
+      participant->Enable();
+      bool stuck = false;
+      while (writer_ptr->matched() < expect && !stuck) {
+        if (fleet::dds_edge::StopRequested().load() || std::chrono::steady_clock::now() > deadline) {
+          spdlog::error("no vehicle is listening on domain {} (is a mission running?)", domain_id);
+          return 1;
+        }
+        // DDS-Security, Fast DDS 2.9.1: a hung handshake (Participant::StuckHandshakes): join again.
+        stuck = !participant->StuckHandshakes({}).empty() && attempt < fleet::dds_edge::kMaxRejoins;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!stuck) break;
+      spdlog::warn("DDS-Security: a handshake hangs (Fast DDS 2.9.1); joining the domain again");
     }
+    auto& writer = *writer_ptr;
+    auto& events = *events_ptr;
     if (!writer.Write(command)) return 1;
     std::ostringstream detail;
     detail << kind << " loss=" << command.loss() << " delay_ticks=" << delay_ticks << " topology=" << topology
