@@ -1,0 +1,534 @@
+#!/usr/bin/python3
+"""DDS-Security tests (ctest label `security`): the PKI, credentials refused by name, missions flown
+secured, and an intruder that tries to fool a flying fleet.
+
+Usage: security_case.py CASE --root SRC --work DIR --domain N
+Cases:
+  pki                 make_fleet_pki.sh's files verify (openssl), the roles' permissions, and every
+                      kind of missing or bad credential stops a process with a message naming the file
+  mission             config/given_plan_three.yaml with --secure: flies, passes; states.csv and
+                      summary.json byte-identical to the run with security off
+  road_search         config/road_search.yaml secured by its mission file (security: {pki: DIR}):
+                      every verdict passes, UAV 3's replan reaches the recorder
+  intruder_none       while a secured mission flies (lockstep), an intruder without credentials
+                      publishes a fake trajectory, fake coordination states (γ: on fleet/coordination
+                      and inside fake commands, where the world radio carries it), fake commands and
+                      fault commands; the fleet accepts none, states.csv and summary.json
+                      byte-identical to the run without it
+  intruder_foreign_ca the same with a certificate (and documents) of another CA
+  intruder_no_permission  the same with a valid identity (the recorder's) that may write none of it
+  intruder_forged_permissions  the recorder's valid identity with permissions to write everything,
+                      signed by another CA
+  intruder_vehicle    vehicle 3's valid identity: refused in vehicle 2's partition, it writes in its
+                      own, claiming to be vehicle 2; the receivers reject every such sample
+  intruder_vehicle_dds_radio  the same with the DDS radio (γ peer to peer on fleet/coordination):
+                      every vehicle rejects the fake γ; a best-effort radio under the intruder's
+                      flood may lose a real message (then counted dropped, as a lossy link's), so
+                      states.csv is compared to 1 mm, not byte for byte
+  intruder_control    the intruder without credentials against the fleet with security off: it
+                      fools the fleet (the check that the intruder tests above can fail)
+Every run is compared with one of the same seed without the intruder.
+"""
+import argparse
+import csv
+import filecmp
+import glob
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "multiprocess"))
+import mission_case as mc  # noqa: E402  (fly, check, check_flew_well, variant)
+
+check = mc.check
+VICTIM = 2
+INSIDER = 3  # intruder_vehicle: the compromised vehicle
+
+
+def run(cmd, env=None, **kwargs):
+    print("+", " ".join(cmd), flush=True)
+    return subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kwargs)
+
+
+def make_pki(args, name, vehicles="1,2,3"):
+    pki = os.path.join(args.work, name)
+    shutil.rmtree(pki, ignore_errors=True)
+    r = run([os.path.join(args.root, "scripts", "make_fleet_pki.sh"), pki, "--vehicles", vehicles])
+    print(r.stdout)
+    check(r.returncode == 0, f"make_fleet_pki.sh failed: {r.stdout}")
+    return pki
+
+
+def bin_path(name):
+    return os.path.join(os.environ.get("FLEET_BIN", ""), name)
+
+
+# ----- reader reports ("<topic>: accepted N sample(s) from W writer(s): P n, ...; rejected I invalid,
+# F not from the partition of their id"), logged by every reader when it is destroyed -----
+REPORT = re.compile(r"\] (fleet/[a-z_]+): accepted (\d+) sample\(s\) from (\d+) writer\(s\)(?:: (.*?))?; "
+                    r"rejected (\d+) invalid, (\d+) not from the partition of their id")
+
+
+def reader_reports(out):
+    """{process: {topic: {accepted, writers, partitions: {p: n}, invalid, forged}}} from RUNDIR/logs."""
+    reports = {}
+    for log in glob.glob(os.path.join(out, "logs", "*.log")):
+        process = os.path.basename(log)[:-len(".log")]
+        with open(log, errors="replace") as f:
+            for line in f:
+                m = REPORT.search(line)
+                if not m:
+                    continue
+                partitions = {}
+                for item in (m.group(4) or "").split(", "):
+                    if item:
+                        p, n = item.rsplit(" ", 1)
+                        partitions[p] = int(n)
+                reports.setdefault(process, {})[m.group(1)] = {
+                    "accepted": int(m.group(2)), "writers": int(m.group(3)), "partitions": partitions,
+                    "invalid": int(m.group(5)), "forged": int(m.group(6))}
+    return reports
+
+
+def report(reports, process, topic):
+    check(process in reports and topic in reports[process], f"{process} logged no report of its {topic} reader")
+    return reports[process][topic]
+
+
+def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=()):
+    """Every reader of the fleet took samples only from the fleet's own writers: the vehicles one
+    plan each from the planner, the simulator the commands of the three vehicles from their own
+    partitions, the recorder no fault commands and no replan; `forged_expected` lists (process,
+    topic) whose receiver must have rejected samples as not from the partition of their id (and
+    every other reader none). Returns the reports."""
+    reports = reader_reports(out)
+    ids = [str(i) for i in vehicles]
+    # A planner whose handshake hung joined the domain again and published the plan again: one
+    # trajectory writer per generation, each the plan (Participant::StuckHandshakes).
+    planners = 1 + rejoins(out, "planner")
+
+    def check_plan(process, traj):
+        check(set(traj["partitions"]) == {"planner"} and 1 <= traj["writers"] <= planners and
+              len(ids) <= traj["accepted"] <= len(ids) * traj["writers"],
+              f"{process} accepted trajectories {traj} (expected the plan, {len(ids)} trajectories, from the "
+              f"planner alone: {planners} generation(s))")
+
+    for i in ids:
+        check_plan(f"vehicle {i}", report(reports, f"vehicle{i}", "fleet/trajectory"))
+        fault = report(reports, f"vehicle{i}", "fleet/fault")
+        check(fault["accepted"] == 0, f"vehicle {i} accepted fault commands: {fault}")
+        if dds_radio:
+            coord = report(reports, f"vehicle{i}", "fleet/coordination")
+            others = {f"vehicle_{j}" for j in ids if j != i}
+            check(coord["writers"] == len(others) and set(coord["partitions"]) == others,
+                  f"vehicle {i} accepted coordination states from {coord} (expected {sorted(others)} alone)")
+    commands = report(reports, "sim", "fleet/vehicle_command")
+    check(commands["writers"] == len(ids) and set(commands["partitions"]) == {f"vehicle_{i}" for i in ids},
+          f"the simulator accepted commands {commands} (expected from the vehicles' own writers alone)")
+    check_plan("the simulator", report(reports, "sim", "fleet/trajectory"))
+    replan = report(reports, "recorder", "fleet/replan")
+    check(replan["accepted"] == 0, f"the recorder accepted replans: {replan}")
+    check_plan("the recorder", report(reports, "recorder", "fleet/trajectory"))
+    for process, topics in sorted(reports.items()):
+        for topic, r in sorted(topics.items()):
+            print(f"  {process:9s} {topic:22s} accepted {r['accepted']:6d} from {r['writers']} writer(s) "
+                  f"{sorted(r['partitions'])}; rejected {r['invalid']} invalid, {r['forged']} forged")
+            check(r["invalid"] == 0, f"{process} rejected invalid samples on {topic}: {r}")
+            if (process, topic) in forged_expected:
+                check(r["forged"] > 0, f"{process} rejected no sample on {topic} as not from its id's partition: {r}")
+            else:
+                check(r["forged"] == 0, f"{process} rejected samples on {topic} as not from their partition: {r}")
+    return reports
+
+
+def rejoins(out, process):
+    """How many times `process` left the domain to join it again (a hung DDS-Security handshake)."""
+    with open(os.path.join(out, "logs", process + ".log"), errors="replace") as f:
+        return f.read().count("joining the domain again")
+
+
+def check_secure_logs(out, vehicles):
+    for process in ["planner", "sim", "recorder"] + [f"vehicle{i}" for i in vehicles]:
+        with open(os.path.join(out, "logs", process + ".log"), errors="replace") as f:
+            text = f.read()
+        check("DDS-Security on: participant" in text, f"{process} did not log that DDS-Security is on")
+    for i in vehicles:
+        with open(os.path.join(out, "logs", f"vehicle{i}.log"), errors="replace") as f:
+            text = f.read()
+        for participant in (f"vehicle{i}", f"vehicle{i}_radio"):
+            check(f"participant {participant} is CN=vehicle_{i},O=fleet" in text,
+                  f"vehicle {i}: participant {participant} did not authenticate as vehicle_{i}")
+
+
+def same_run(a, b, what):
+    check(filecmp.cmp(os.path.join(a, "states.csv"), os.path.join(b, "states.csv"), shallow=False),
+          f"states.csv differs {what}")
+    with open(os.path.join(a, "summary.json")) as fa, open(os.path.join(b, "summary.json")) as fb:
+        check(json.load(fa) == json.load(fb), f"summary.json differs {what}")
+
+
+# ----- pki -----
+
+def expect_refused(cmd, env, needles, what):
+    """A process started with bad credentials stops (exit 1) with a message naming the file (and
+    saying what is wrong with it: every string of `needles`)."""
+    r = run(cmd, env=env, timeout=60)
+    lines = [line for line in r.stdout.splitlines() if "DDS-Security" in line or "error" in line]
+    print("  " + "\n  ".join(lines[-3:]))
+    check(r.returncode != 0, f"{what}: the process ran (exit 0)")
+    for needle in ([needles] if isinstance(needles, str) else needles):
+        check(needle in r.stdout, f"{what}: the message does not say {needle}:\n{r.stdout[-2000:]}")
+
+
+def case_pki(args):
+    pki = make_pki(args, "pki")
+    names = ["planner", "sim", "recorder", "fault_tool", "vehicle_1", "vehicle_2", "vehicle_3"]
+    for name in names:
+        for f in ("cert.pem", "key.pem", "permissions.xml", "permissions.p7s"):
+            check(os.path.isfile(os.path.join(pki, name, f)), f"{name}/{f} missing")
+        r = run(["openssl", "verify", "-CAfile", os.path.join(pki, "ca.pem"), os.path.join(pki, name, "cert.pem")])
+        check(r.returncode == 0, f"{name}'s certificate does not verify: {r.stdout}")
+        r = run(["openssl", "x509", "-in", os.path.join(pki, name, "cert.pem"), "-noout", "-text"])
+        check("prime256v1" in r.stdout or "P-256" in r.stdout, f"{name}'s key is not EC prime256v1")
+        r = run(["openssl", "smime", "-verify", "-in", os.path.join(pki, name, "permissions.p7s"), "-CAfile",
+                 os.path.join(pki, "ca.pem"), "-out", os.devnull])
+        check(r.returncode == 0, f"{name}'s permissions do not verify: {r.stdout}")
+    r = run(["openssl", "smime", "-verify", "-in", os.path.join(pki, "governance.p7s"), "-CAfile",
+             os.path.join(pki, "ca.pem"), "-out", os.devnull])
+    check(r.returncode == 0, f"the governance does not verify: {r.stdout}")
+    # The roles: who may publish what, where.
+    import xml.etree.ElementTree as ET
+    publishes = {}
+    for name in names:
+        grant = ET.parse(os.path.join(pki, name, "permissions.xml")).getroot().find("permissions/grant")
+        topics = {}
+        for rule in grant.findall("allow_rule"):
+            for pub in rule.findall("publish"):
+                for t in pub.findall("topics/topic"):
+                    topics[t.text] = [p.text for p in pub.findall("partitions/partition")]
+        publishes[name] = topics
+        check(grant.find("default").text == "DENY", f"{name}: default is not DENY")
+        check(grant.find("subject_name").text == f"CN={name},O=fleet", f"{name}: subject {grant.find('subject_name').text}")
+    check(set(publishes["planner"]) == {"fleet/trajectory", "fleet/event"}, f"planner publishes {publishes['planner']}")
+    check(set(publishes["sim"]) == {"fleet/sim_tick", "fleet/sim_truth", "fleet/event"}, f"sim publishes {publishes['sim']}")
+    check(set(publishes["recorder"]) == {"fleet/event"}, f"recorder publishes {publishes['recorder']}")
+    check(set(publishes["fault_tool"]) == {"fleet/fault", "fleet/event"}, f"fault_tool publishes {publishes['fault_tool']}")
+    for i in (1, 2, 3):
+        p = publishes[f"vehicle_{i}"]
+        check(set(p) == {"fleet/vehicle_command", "fleet/vehicle_status", "fleet/event", "fleet/replan",
+                         "fleet/coordination"}, f"vehicle_{i} publishes {p}")
+        check(all(parts == [f"vehicle_{i}"] for parts in p.values()), f"vehicle_{i} may publish outside its partition: {p}")
+    for name, topics in publishes.items():
+        if not name.startswith("vehicle_"):
+            check(all(parts == [name] for parts in topics.values()), f"{name} may publish outside its partition")
+    print("PKI: every certificate and document verifies; the roles' permissions as designed")
+
+    # --mission reads the ids from a mission file; a second run keeps the CA.
+    mission = os.path.join(args.root, "config", "road_search_l5.yaml")
+    r = run([os.path.join(args.root, "scripts", "make_fleet_pki.sh"), pki, "--mission", mission])
+    check(r.returncode == 0 and "keeping the CA" in r.stdout, f"make_fleet_pki.sh --mission: {r.stdout}")
+    for i in (4, 5):
+        check(os.path.isfile(os.path.join(pki, f"vehicle_{i}", "cert.pem")), f"--mission made no vehicle_{i}")
+    r = run(["openssl", "verify", "-CAfile", os.path.join(pki, "ca.pem"), os.path.join(pki, "vehicle_5", "cert.pem")])
+    check(r.returncode == 0, "vehicle_5's certificate is not signed by the kept CA")
+
+    # Bad credentials: each stops the process with a message naming the file.
+    other = make_pki(args, "pki_other_ca")
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    planner = [bin_path("fleet_planner"), "--mission", mission, "--domain", str(args.domain)]
+    cases = []
+
+    def broken(name, mutate):
+        d = os.path.join(args.work, "pki_broken_" + name)
+        shutil.rmtree(d, ignore_errors=True)
+        shutil.copytree(pki, d)
+        return d, mutate(d)
+
+    def remove(rel):
+        return lambda d: (os.remove(os.path.join(d, rel)), os.path.join(d, rel))[1]
+
+    def garbage(rel):
+        def f(d):
+            with open(os.path.join(d, rel), "w") as out:
+                out.write("not a credential\n")
+            return os.path.join(d, rel)
+        return f
+
+    def replace_from_other(*rels):
+        def f(d):
+            for rel in rels:
+                shutil.copy(os.path.join(other, rel), os.path.join(d, rel))
+            return os.path.join(d, rels[0])
+        return f
+
+    def swap_permissions(d):
+        shutil.copy(os.path.join(d, "sim", "permissions.p7s"), os.path.join(d, "planner", "permissions.p7s"))
+        return os.path.join(d, "planner", "permissions.p7s")
+
+    cases = [
+        ("missing certificate", remove("planner/cert.pem"), "no such file"),
+        ("missing key", remove("planner/key.pem"), "no such file"),
+        ("missing CA", remove("ca.pem"), "no such file"),
+        ("missing governance", remove("governance.p7s"), "no such file"),
+        ("missing permissions", remove("planner/permissions.p7s"), "no such file"),
+        ("garbage key", garbage("planner/key.pem"), "not an unencrypted PEM private key"),
+        ("garbage certificate", garbage("planner/cert.pem"), "not a PEM X.509 certificate"),
+        ("garbage permissions", garbage("planner/permissions.p7s"), "not an S/MIME signed document"),
+        ("certificate of another CA", replace_from_other("planner/cert.pem", "planner/key.pem"),
+         "does not verify against the identity CA"),
+        ("key of another certificate", replace_from_other("planner/key.pem"), "does not belong to the certificate"),
+        ("governance of another CA", replace_from_other("governance.p7s"), "does not verify against the permissions CA"),
+        ("permissions of another identity", swap_permissions, "grants nothing to CN=planner,O=fleet"),
+    ]
+    for what, mutate, why in cases:
+        d, file = broken(what.replace(" ", "_"), mutate)
+        env = dict(os.environ, FLEET_SECURITY_DIR=d)
+        expect_refused(planner, env, [file, why], what)
+    # The other processes too, each with its own identity.
+    d, _ = broken("no_vehicle_2", lambda d: shutil.rmtree(os.path.join(d, "vehicle_2")))
+    env = dict(os.environ, FLEET_SECURITY_DIR=d)
+    expect_refused([bin_path("fleet_vehicle"), "--mission", mission, "--id", "2", "--domain", str(args.domain)], env,
+                   os.path.join(d, "vehicle_2", "cert.pem"), "vehicle 2 without its identity")
+    d, _ = broken("no_sim", lambda d: shutil.rmtree(os.path.join(d, "sim")))
+    env = dict(os.environ, FLEET_SECURITY_DIR=d)
+    expect_refused([bin_path("fleet_sim"), "--mission", mission, "--domain", str(args.domain)], env,
+                   os.path.join(d, "sim", "cert.pem"), "the simulator without its identity")
+    d, _ = broken("no_recorder", lambda d: shutil.rmtree(os.path.join(d, "recorder")))
+    env = dict(os.environ, FLEET_SECURITY_DIR=d)
+    expect_refused([bin_path("fleet_recorder"), "--mission", mission, "--out", os.path.join(args.work, "rec_refused"),
+                    "--domain", str(args.domain)], env, os.path.join(d, "recorder", "cert.pem"),
+                   "the recorder without its identity")
+    d, _ = broken("no_fault_tool", lambda d: shutil.rmtree(os.path.join(d, "fault_tool")))
+    env = dict(os.environ, FLEET_SECURITY_DIR=d)
+    expect_refused([bin_path("fleet_fault"), "loss", "--loss", "0.5", "--domain", str(args.domain)], env,
+                   os.path.join(d, "fault_tool", "cert.pem"), "the fault tool without its identity")
+    # run_mission.sh names a missing identity before it starts anything.
+    d, _ = broken("run_no_vehicle_3", lambda d: shutil.rmtree(os.path.join(d, "vehicle_3")))
+    r = run([os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", os.path.join(args.work, "refused"),
+             "--no-plot", "--domain", str(args.domain), "--secure", d])
+    check(r.returncode == 1 and os.path.join(d, "vehicle_3", "cert.pem") in r.stdout,
+          f"run_mission.sh --secure without vehicle_3's identity: exit {r.returncode}: {r.stdout[-1000:]}")
+    print("every missing or bad credential stopped its process with a message naming the file")
+
+
+# ----- missions -----
+
+def case_mission(args):
+    pki = make_pki(args, "pki")
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    out, summary = mc.fly(args, mission, "secure", extra=["--secure", pki])
+    mc.check_flew_well(summary, vehicles=3)
+    check(summary["verdicts"]["mission_ok"], "mission_ok is false")
+    check_secure_logs(out, (1, 2, 3))
+    check_fleet_accepted_only_itself(out, (1, 2, 3), dds_radio=False)
+    reference, _ = mc.fly(args, mission, "insecure")
+    same_run(out, reference, "between security on and off")
+    print("secured: flew and passed; states.csv and summary.json byte-identical to the run with security off")
+
+
+def case_road_search(args):
+    pki = make_pki(args, "pki")
+    mission = mc.variant(args, os.path.join(args.root, "config", "road_search.yaml"), "road_search_secure",
+                         append=f"security: {{pki: {pki}}}\n")
+    out, summary = mc.fly(args, mission, "road_search_secure")
+    v = summary["verdicts"]
+    print("verdicts:", v)
+    check(v["mission_ok"], f"mission_ok is false: {v}")
+    check(summary["completed"] and v["all_arrived"], "not completed, or not every vehicle arrived")
+    check_secure_logs(out, (1, 2, 3))
+    reports = reader_reports(out)
+    replan = report(reports, "recorder", "fleet/replan")
+    check(replan["accepted"] >= 1 and set(replan["partitions"]) == {"vehicle_3"},
+          f"the recorder's replans: {replan} (expected UAV 3's detour from vehicle_3)")
+    check(glob.glob(os.path.join(out, "plan_*.json")), "no plan_<k>.json: the replan did not reach the recorder")
+    events = report(reports, "recorder", "fleet/event")
+    check(events["forged"] == 0, f"events rejected: {events}")
+    print("road search secured by its mission file: every verdict passes, UAV 3's replan recorded")
+
+
+# ----- intruders -----
+
+def forge_permissions(args, pki, other, name):
+    """Permissions for `name` of `pki` that let it write and read everything, signed by the CA of
+    `other`: what an intruder with a stolen identity would make for itself."""
+    path = os.path.join(args.work, f"forged_{name}.xml")
+    with open(os.path.join(pki, name, "permissions.xml")) as f:
+        text = f.read()
+    start, end = text.index("<allow_rule>"), text.rindex("</allow_rule>") + len("</allow_rule>")
+    everything = ("<allow_rule><domains><id_range><min>0</min><max>232</max></id_range></domains>"
+                  "<publish><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions></publish>"
+                  "<subscribe><topics><topic>*</topic></topics><partitions><partition>*</partition></partitions>"
+                  "</subscribe></allow_rule>")
+    with open(path, "w") as f:
+        f.write(text[:start] + everything + text[end:])
+    signed = path[:-len(".xml")] + ".p7s"
+    r = run(["openssl", "smime", "-sign", "-in", path, "-text", "-out", signed, "-signer", os.path.join(other, "ca.pem"),
+             "-inkey", os.path.join(other, "ca.key")])
+    check(r.returncode == 0, f"cannot sign the forged permissions: {r.stdout}")
+    return signed
+
+
+def intruder_credentials(args, mode, pki):
+    """The intruder's command-line credentials for `mode`, and the partition it falls back to."""
+    if mode in ("none", "control"):
+        return [], ""
+    if mode == "foreign_ca":
+        # The victim's name from another CA, which lets it write and read everything.
+        other = make_pki(args, "pki_other_ca")
+        forged = forge_permissions(args, other, other, f"vehicle_{VICTIM}")
+        name = f"vehicle_{VICTIM}"
+        return ["--identity-ca", os.path.join(other, "ca.pem"), "--certificate", os.path.join(other, name, "cert.pem"),
+                "--private-key", os.path.join(other, name, "key.pem"), "--permissions-ca",
+                os.path.join(other, "ca.pem"), "--governance", os.path.join(other, "governance.p7s"),
+                "--permissions", forged], ""
+    if mode == "no_permission":
+        return ["--pki", pki, "--identity", "recorder"], "recorder"
+    if mode == "forged_permissions":
+        other = make_pki(args, "pki_other_ca")
+        forged = forge_permissions(args, pki, other, "recorder")
+        return ["--identity-ca", os.path.join(pki, "ca.pem"), "--certificate", os.path.join(pki, "recorder", "cert.pem"),
+                "--private-key", os.path.join(pki, "recorder", "key.pem"), "--permissions-ca",
+                os.path.join(other, "ca.pem"), "--governance", os.path.join(other, "governance.p7s"),
+                "--permissions", forged], ""
+    if mode == "vehicle":
+        return ["--pki", pki, "--identity", f"vehicle_{INSIDER}"], f"vehicle_{INSIDER}"
+    sys.exit(f"unknown intruder mode {mode}")
+
+
+def close_states(a, b, tolerance):
+    """states.csv of two runs: the same rows (t, id), positions within `tolerance` [m]."""
+    with open(os.path.join(a, "states.csv")) as fa, open(os.path.join(b, "states.csv")) as fb:
+        ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
+    check(len(ra) == len(rb), f"states.csv: {len(ra)} rows against {len(rb)}")
+    worst = 0.0
+    for x, y in zip(ra, rb):
+        check(x["t"] == y["t"] and x["id"] == y["id"], f"states.csv: row {x['t']},{x['id']} against {y['t']},{y['id']}")
+        worst = max(worst, max(abs(float(x[k]) - float(y[k])) for k in ("px", "py", "pz")))
+    print(f"states.csv: largest position difference {worst:.2e} m (tolerance {tolerance} m)")
+    check(worst <= tolerance, f"states.csv: positions differ by {worst} m > {tolerance} m")
+
+
+def case_intruder(args, mode):
+    dds_radio = mode.endswith("_dds_radio")
+    mode = mode[:-len("_dds_radio")] if dds_radio else mode
+    secure = mode != "control"
+    pki = make_pki(args, "pki") if secure else None
+    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    # Lockstep with the world radio (the default: γ travels in the commands and ticks, runs are
+    # byte-reproducible), or the DDS radio (γ peer to peer on fleet/coordination).
+    extra = (["--radio", "dds"] if dds_radio else []) + (["--secure", pki] if secure else [])
+    credentials, own = intruder_credentials(args, mode, pki)
+    report_file = os.path.join(args.work, f"intruder_{mode}.json")
+    intruder = {}
+
+    def start_intruder(out, proc):
+        log = open(os.path.join(args.work, f"intruder_{mode}.log"), "w")
+        cmd = [bin_path("fleet_intruder"), "--mission", mission, "--victim", str(VICTIM), "--domain", str(args.domain),
+               "--duration", "300", "--report", report_file, *credentials] + (["--own-partition", own] if own else [])
+        print("+", " ".join(cmd), flush=True)
+        env = dict(os.environ)
+        env.pop("FLEET_SECURITY_DIR", None)
+        intruder["proc"] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+
+    try:
+        out, summary = mc.fly(args, mission, f"intruder_{mode}", extra=extra, on_running=start_intruder,
+                              expect_rc=(0,) if secure else (0, 1, 3))
+    finally:
+        if "proc" in intruder:
+            intruder["proc"].send_signal(signal.SIGTERM)
+            intruder["proc"].wait(timeout=30)
+    with open(report_file) as f:
+        tried = json.load(f)
+    print("intruder:", json.dumps(tried))
+    with open(os.path.join(args.work, f"intruder_{mode}.log")) as f:
+        print("intruder log (tail):\n  " + "\n  ".join(f.read().splitlines()[-12:]))
+    reference, _ = mc.fly(args, mission, f"intruder_{mode}_reference", extra=extra,
+                          expect_rc=(0,) if secure else (0, 1, 3))
+
+    check(tried.get("participant") == "created", f"the intruder could not even make its participant: {tried}")
+    attacks = tried["attacks"]
+    written = {name: a["written"] for name, a in attacks.items()}
+    if not secure:
+        # The control: with security off the same intruder fools the fleet.
+        reports = reader_reports(out)
+        fooled = []
+        if report(reports, "sim", "fleet/vehicle_command")["writers"] > 3:
+            fooled.append("the simulator took commands from the intruder")
+        if report(reports, f"vehicle{VICTIM}", "fleet/trajectory")["accepted"] > 3:
+            fooled.append(f"vehicle {VICTIM} took the intruder's trajectory")
+        if report(reports, "vehicle1", "fleet/fault")["accepted"] > 0:
+            fooled.append("vehicle 1 took the intruder's fault commands")
+        if not filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(reference, "states.csv"), shallow=False):
+            fooled.append("states.csv differs from the run without the intruder")
+        print("security off, the intruder fooled the fleet:", "; ".join(fooled) or "no")
+        check(len(fooled) == 4, f"with security off the intruder should fool the fleet in every way: {fooled}")
+        return
+
+    mc.check_flew_well(summary, vehicles=3)
+    check_secure_logs(out, (1, 2, 3))
+    if mode in ("none", "foreign_ca", "forged_permissions"):
+        # It could make its writers (nothing stops it locally), but the fleet never matched them.
+        for name in ("trajectory", "coordination", "command", "fault"):
+            check(attacks[name]["partition"] is not None, f"{name}: the intruder could not make its writer: {attacks[name]}")
+            check(written[name] > 0, f"{name}: the intruder wrote nothing")
+        check(tried["ticks_seen"] == 0, f"the intruder read {tried['ticks_seen']} ticks of the secured fleet")
+        forged = ()
+    elif mode == "no_permission":
+        # A valid identity that may write none of it: every writer refused where it claims to be and in its own partition.
+        for name in ("trajectory", "coordination", "command", "fault", "replan"):
+            check(attacks[name]["partition"] is None, f"{name}: the recorder's identity could write: {attacks[name]}")
+        check(tried["ticks_seen"] == 0, "the recorder's identity read the simulator's ticks")
+        # It may write events in its own partition: claiming to be the simulator, they are rejected.
+        check(attacks["event"]["partition"] == "recorder" and written["event"] > 0, f"event: {attacks['event']}")
+        forged = (("recorder", "fleet/event"), ("sim", "fleet/event"))
+    else:  # vehicle: refused in vehicle 2's partition and the others' roles', it writes in its own
+        for name in ("trajectory", "fault"):
+            check(attacks[name]["partition"] is None, f"{name}: vehicle {INSIDER}'s identity could write: {attacks[name]}")
+        for name in ("coordination", "command", "replan", "event"):
+            check(attacks[name]["partition"] == f"vehicle_{INSIDER}" and written[name] > 0,
+                  f"{name}: expected writes in vehicle_{INSIDER}'s partition: {attacks[name]}")
+            check(any(f"vehicle_{VICTIM}" in r or "sim:" in r for r in attacks[name]["refused"]),
+                  f"{name}: the victim's partition was not refused: {attacks[name]}")
+        check(tried["ticks_seen"] > 0, "vehicle 3's identity could not read the clock")
+        forged = (("sim", "fleet/vehicle_command"), ("recorder", "fleet/replan"), ("recorder", "fleet/event"))
+        if dds_radio:  # vehicle 2's filter keeps its own id out: vehicles 1 and 3 see the fake γ
+            forged += (("vehicle1", "fleet/coordination"), ("vehicle3", "fleet/coordination"))
+    check_fleet_accepted_only_itself(out, (1, 2, 3), dds_radio=dds_radio, forged_expected=forged)
+    if dds_radio:
+        close_states(out, reference, 1e-3)
+        mc.check_coordinated(summary)
+    else:
+        same_run(out, reference, "with the intruder and without")
+    print(f"intruder ({mode}{', DDS radio' if dds_radio else ''}): wrote {written}; the fleet accepted none of it; "
+          + ("states.csv within 1 mm of the run without the intruder, coordinated" if dds_radio else
+             "states.csv and summary.json byte-identical to the run without the intruder"))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("case")
+    parser.add_argument("--root", required=True)
+    parser.add_argument("--work", required=True)
+    parser.add_argument("--domain", type=int, required=True)
+    args = parser.parse_args()
+    args.work = os.path.join(args.work, args.case)  # each case its own folder (PKIs, runs)
+    os.makedirs(args.work, exist_ok=True)
+    if args.case == "pki":
+        case_pki(args)
+    elif args.case == "mission":
+        case_mission(args)
+    elif args.case == "road_search":
+        case_road_search(args)
+    elif args.case.startswith("intruder_"):
+        case_intruder(args, args.case[len("intruder_"):])
+    else:
+        sys.exit(f"unknown case {args.case}")
+    print("PASS", args.case)
+
+
+if __name__ == "__main__":
+    main()
