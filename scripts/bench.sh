@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|starts|latency|discovery|planner|min_distance|avoidance|road|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|security|starts|latency|discovery|planner|min_distance|avoidance|road|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -11,6 +11,10 @@ if [[ "$what" == all || "$what" == rtf ]]; then
   echo "== lockstep real-time factor (tests/bench/lockstep_rtf.py)"
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10,25 --repeat 3 --coordination off
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 3,10,25 --repeat 3 --coordination on
+fi
+if [[ "$what" == all || "$what" == security ]]; then
+  echo "== lockstep real-time factor, DDS-Security off | on (run_mission.sh --secure; tests/bench/lockstep_rtf.py --security both)"
+  /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 1,3,10 --repeat 3 --coordination on --security both
 fi
 if [[ "$what" == all || "$what" == starts ]]; then
   echo "== 20 starts of a 25-vehicle lockstep mission, coordination on (each must reach run_start and end)"

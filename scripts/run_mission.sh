@@ -103,7 +103,6 @@ start() {  # start NAME COMMAND... : a child process with its log in RUNDIR/logs
   "$@" --log-level "$LOG_LEVEL" >"$OUT/logs/$name.log" 2>&1 &
   PIDS+=("$!")
   echo "$name $!" >>"$OUT/pids.txt"
-  [ -z "${FLEET_START_GAP:-}" ] || sleep "$FLEET_START_GAP"
 }
 alive() { kill -0 "$1" 2>/dev/null; }
 stop_all() {  # TERM every child still running, KILL after 5 s

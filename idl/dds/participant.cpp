@@ -84,6 +84,7 @@ void DiscoveryListener::onParticipantAuthentication(eds::DomainParticipant*,
     return;
   }
   const auto n = ++refused_;
+  if (n > 5 && n % 100 != 0) return;  // rate-limited: a refused participant keeps trying
   spdlog::info("{}: DDS-Security: refused participant {}({}): authentication or access control failed ({} so far)",
                owner_, name, guid.str(), n);
 }

@@ -76,8 +76,8 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   /// Logs (debug) the participants discovered and lost, by name.
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
-  /// DDS-Security: logs every remote participant refused (info: "refused participant ...", and how
-  /// many so far) or authenticated (debug).
+  /// DDS-Security: logs the remote participants refused (info: "refused participant ...", and how
+  /// many so far: the first 5, then every 100th) and authenticated (debug).
   void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant* participant,
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 

@@ -5,9 +5,13 @@ simulator's steady-state real-time factor (sim_stats.json: start-up and the firs
 mission excluded).
 
 Usage: lockstep_rtf.py [--vehicles 1,3,10,25] [--duration 20] [--repeat 3] [--work DIR] [--coordination off|on]
+                      [--security off|on|both]
+--security on flies with DDS-Security (run_mission.sh --secure, a PKI made for the run by
+scripts/make_fleet_pki.sh); both prints the two figures side by side, the runs interleaved.
 """
 import argparse
 import copy
+import itertools
 import json
 import os
 import statistics
@@ -55,20 +59,30 @@ def main():
     parser.add_argument("--domain-base", type=int, default=60, help="DDS domain = base + N %% 30 (tests use 100-140)")
     parser.add_argument("--coordination", choices=["on", "off"], default="off",
                         help="time coordination (Eq. 24) and its vehicle-to-vehicle traffic")
+    parser.add_argument("--security", choices=["off", "on", "both"], default="off",
+                        help="DDS-Security (authentication, access control, encryption)")
     args = parser.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="fleet_bench_")
+    modes = {"off": [False], "on": [True], "both": [False, True]}[args.security]
     print(f"lockstep real-time factor, dt_ctrl 10 ms, dt_phys 1 ms, recorder on, coordination {args.coordination}, "
-          f"{args.duration:.0f} s missions, median of {args.repeat}")
+          f"{args.duration:.0f} s missions, median of {args.repeat}"
+          + {"off": "", "on": ", DDS-Security on", "both": ", DDS-Security off | on"}[args.security])
     print(f"{'vehicles':>8}  {'RTF median':>10}  {'runs':>20}")
     for n in [int(x) for x in args.vehicles.split(",")]:
         directory = os.path.join(work, f"n{n}_{args.coordination}")
         os.makedirs(directory, exist_ok=True)
         mission = make_mission(directory, n, args.duration, args.coordination == "on")
-        factors = []
-        for r in range(args.repeat):
-            out = os.path.join(directory, f"run{r}")
+        pki = None
+        if True in modes:
+            pki = os.path.join(directory, "pki")
+            subprocess.run([os.path.join(ROOT, "scripts", "make_fleet_pki.sh"), pki, "--vehicles",
+                            ",".join(str(i + 1) for i in range(n))], stdout=subprocess.DEVNULL, check=True)
+        factors = {False: [], True: []}
+        for r, secure in itertools.product(range(args.repeat), modes):
+            out = os.path.join(directory, f"run{r}{'_secure' if secure else ''}")
             rc = subprocess.run([os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
-                                 "--domain", str(args.domain_base + n % 30), "--log-level", "warn"],
+                                 "--domain", str(args.domain_base + n % 30), "--log-level", "warn"]
+                                + (["--secure", pki] if secure else []),
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
             stats_path = os.path.join(out, "sim_stats.json")
             if args.repeat > 3:  # start reliability: the clock started and ran to its end
@@ -78,7 +92,7 @@ def main():
                         text = f.read()
                     started, completed = ",sim,run_start," in text, ",sim,run_end,completed" in text
                 if started and completed:
-                    factors.append(0.0)
+                    factors[secure].append(0.0)
                 else:
                     print(f"{n:>8}  run {r} did not start or complete; see {out}/logs", file=sys.stderr)
                 continue
@@ -86,12 +100,17 @@ def main():
                 print(f"{n:>8}  run {r} failed (exit {rc}); see {out}/logs", file=sys.stderr)
                 continue
             with open(stats_path) as f:
-                factors.append(json.load(f)["real_time_factor"])
-        if args.repeat > 3:
-            print(f"{n:>8}  {len(factors)} of {args.repeat} runs started and completed", flush=True)
-        elif factors:
-            runs = " ".join(f"{x:.1f}" for x in factors)
-            print(f"{n:>8}  {statistics.median(factors):>9.1f}x  {runs:>20}", flush=True)
+                factors[secure].append(json.load(f)["real_time_factor"])
+        cells = []
+        for secure in modes:
+            f = factors[secure]
+            if args.repeat > 3:
+                cells.append(f"{len(f)} of {args.repeat} runs started and completed")
+            elif f:
+                cells.append(f"{statistics.median(f):>9.1f}x  {' '.join(f'{x:.1f}' for x in f):>20}")
+            else:
+                cells.append("no run completed")
+        print(f"{n:>8}  " + "  |  ".join(cells), flush=True)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ Cases:
   mission             config/given_plan_three.yaml with --secure: flies, passes; states.csv and
                       summary.json byte-identical to the run with security off
   road_search         config/road_search.yaml secured by its mission file (security: {pki: DIR}):
-                      every verdict passes, UAV 3's replan reaches the recorder
+                      every verdict passes, UAV 3's replan reaches the recorder; byte-identical to
+                      the run with security off
   intruder_none       while a secured mission flies (lockstep), an intruder without credentials
                       publishes a fake trajectory, fake coordination states (γ: on fleet/coordination
                       and inside fake commands, where the world radio carries it), fake commands and
@@ -347,7 +348,10 @@ def case_road_search(args):
     check(glob.glob(os.path.join(out, "plan_*.json")), "no plan_<k>.json: the replan did not reach the recorder")
     events = report(reports, "recorder", "fleet/event")
     check(events["forged"] == 0, f"events rejected: {events}")
-    print("road search secured by its mission file: every verdict passes, UAV 3's replan recorded")
+    reference, _ = mc.fly(args, os.path.join(args.root, "config", "road_search.yaml"), "road_search_insecure")
+    same_run(out, reference, "between security on and off")
+    print("road search secured by its mission file: every verdict passes, UAV 3's replan recorded; states.csv and "
+          "summary.json byte-identical to the run with security off")
 
 
 # ----- intruders -----
