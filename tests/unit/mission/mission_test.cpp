@@ -550,13 +550,27 @@ TEST(MissionTest, MessageFormatIsExact) {
   EXPECT_EQ(ErrorOf(text), "m.yaml: vehicles[2].limits.v_d_max = -3 (must be > 0)");
 }
 
+TEST(MissionTest, SecurityPkiIsResolvedBesideTheFile) {
+  EXPECT_FALSE(ParseMission(kBase, "/data/m.yaml").security_pki.has_value());
+  const Mission relative = ParseMission(kBase + "security: {pki: pki/fleet}\n", "/data/missions/m.yaml");
+  ASSERT_TRUE(relative.security_pki.has_value());
+  EXPECT_EQ(relative.security_pki->string(), "/data/missions/pki/fleet");
+  const Mission absolute = ParseMission(kBase + "security: {pki: /etc/fleet/pki}\n", "/data/missions/m.yaml");
+  EXPECT_EQ(absolute.security_pki->string(), "/etc/fleet/pki");
+  EXPECT_EQ(ErrorOf(kBase + "security: {pki: ''}\n"),
+            "m.yaml: security.pki: expected a directory (scripts/make_fleet_pki.sh makes one), got an empty string");
+  EXPECT_EQ(ErrorOf(kBase + "security: {}\n"), "m.yaml: security.pki: missing (required)");
+  EXPECT_EQ(ErrorOf(kBase + "security: {pky: x}\n"), "m.yaml: security.pky: unknown key (expected one of: pki)");
+}
+
 TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limts: {v_d_max: 5}\n")),
             "m.yaml: vehicles[0].limts: unknown key (expected one of: id, start, goal, limits, initial_position, "
             "route, airframe, start_delay)");
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
             "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, road, points_of_interest, obstacles, "
-            "disturbances, avoidance, simulation, airframe, vehicle_model, autopilot, path_following, coordination)");
+            "disturbances, avoidance, simulation, airframe, vehicle_model, autopilot, path_following, coordination, "
+            "security)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),
