@@ -87,17 +87,23 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
       options_(std::move(options)),
       obstacle_field_(MakeObstacleField(mission)),
       record_every_(RecordEvery(mission.simulation)),
-      participant_(domain_id, "sim"),
+      participant_(domain_id, "sim", dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::kSimIdentity, mission.security_pki)),
       tick_writer_(participant_, dds_edge::kSimTickTopic),
       truth_writer_(participant_, dds_edge::kSimTruthTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
-      command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::ValidateSample<fleet::VehicleCommand>,
+      // A vehicle's command (and the coordination state the world radio carries in it) only from
+      // that vehicle's own partition.
+      command_reader_(participant_, dds_edge::kVehicleCommandTopic, dds_edge::FromVehicles<fleet::VehicleCommand>(),
+                      dds_edge::ValidateSample<fleet::VehicleCommand>,
                       [this](const fleet::VehicleCommand& c) { OnCommand(c); }),
       status_reader_(std::make_unique<dds_edge::Reader<fleet::VehicleStatus, fleet::VehicleStatusPubSubType>>(
-          participant_, dds_edge::kVehicleStatusTopic, dds_edge::ValidateSample<fleet::VehicleStatus>,
+          participant_, dds_edge::kVehicleStatusTopic, dds_edge::FromVehicles<fleet::VehicleStatus>(),
+          dds_edge::ValidateSample<fleet::VehicleStatus>,
           [this](const fleet::VehicleStatus& s) { OnStatus(s); })),
       event_reader_(std::make_unique<dds_edge::Reader<fleet::Event, fleet::EventPubSubType>>(
-          participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+          participant_, dds_edge::kEventTopic, dds_edge::EventsFrom({dds_edge::kRecorderIdentity}),
+          dds_edge::ValidateSample<fleet::Event>,
           [this](const fleet::Event& e) {
             if (e.source() != "recorder" || e.event() != "recorder_ready") return;
             std::lock_guard<std::mutex> lock(mutex_);
@@ -105,6 +111,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
           })),
       // A trajectory sets the run's length: on its own (validated) and as the mission's.
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
                          [this](const fleet::Trajectory& t) -> std::optional<std::string> {
                            if (auto why = dds_edge::Validate(t)) return why;
                            return mission::CheckReceivedPlan(dds_edge::ToVehiclePlan(t), mission_);
@@ -151,6 +158,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                  "sigma {} m, {} m/s)", obstacle_field_.size(), mission.avoidance.detection_range,
                  mission.avoidance.track_noise_position, mission.avoidance.track_noise_velocity);
   }
+  participant_.Enable();  // joins the domain with its writers and readers, the vehicles' slots made
 }
 
 void SimNode::OnCommand(const fleet::VehicleCommand& command) {
@@ -197,9 +205,10 @@ void SimNode::OnCommand(const fleet::VehicleCommand& command) {
 }
 
 void SimNode::OnStatus(const fleet::VehicleStatus& status) {
-  if (!status.ready()) return;
+  // The newest status counts: a vehicle that joined the domain again (a hung DDS-Security
+  // handshake) says it is not ready until its plan has come again.
   std::lock_guard<std::mutex> lock(mutex_);
-  if (const auto it = index_of_.find(status.vehicle_id()); it != index_of_.end()) ready_[it->second] = true;
+  if (const auto it = index_of_.find(status.vehicle_id()); it != index_of_.end()) ready_[it->second] = status.ready();
 }
 
 void SimNode::OnTrajectory(const fleet::Trajectory& trajectory) {
@@ -217,7 +226,16 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
   auto next_report = Clock::now() + std::chrono::seconds(2);
   spdlog::info("waiting for {} vehicle(s) to be ready (startup_timeout {} s)", vehicles_.size(),
                mission_.simulation.startup_timeout);
+  std::vector<std::uint16_t> ids;
+  for (const Vehicle& v : vehicles_) ids.push_back(v.id);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
   while (!stop.load()) {
+    if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
+      spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                   stuck.front());
+      rejoin_ = true;
+      return false;
+    }
     std::vector<std::uint16_t> missing;
     std::size_t with_plan = 0;
     {
@@ -255,9 +273,10 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       if (tick_writer_.matched() >= ready && command_reader_.matched() >= ready) return true;
     }
     if (now > next_report) {
-      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}", ready, vehicles_.size(),
-                   missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
-                   options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "");
+      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched",
+                   ready, vehicles_.size(), missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
+                   options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "",
+                   tick_writer_.matched(), command_reader_.matched());
       next_report = now + std::chrono::seconds(2);
     }
     std::this_thread::sleep_for(kPollPeriod);
@@ -555,6 +574,7 @@ int SimNode::Run(const std::atomic<bool>& stop) {
   const auto& sim = mission_.simulation;
   const bool lockstep = sim.mode == mission::ClockMode::kLockstep;
   if (!WaitUntilReady(stop)) {
+    if (rejoin_ && !stop.load()) return dds_edge::kExitRejoin;
     PublishEvent(-1.0, "run_end", stop.load() ? "interrupted before start" : "could not start");
     event_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
     return stop.load() ? 130 : 1;

@@ -17,6 +17,19 @@ namespace fleet::vehicle {
 
 namespace {
 
+// The participants a vehicle's two participants exchange samples with: the planner, the simulator,
+// the recorder and, with the DDS radio, the other vehicles' radios. A hung DDS-Security handshake
+// with any other (another vehicle's main participant, or its radio under the world radio) costs
+// nothing, and rejoining for it would only race with the run's start (StuckHandshakes).
+std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t id, RadioKind radio) {
+  std::set<std::string> names{"planner", "sim", "recorder"};
+  if (radio != RadioKind::kDds || !mission.coordination.enabled) return names;
+  for (const mission::VehicleSpec& v : mission.vehicles) {
+    if (v.id != id) names.insert("vehicle" + std::to_string(v.id) + "_radio");
+  }
+  return names;
+}
+
 constexpr auto kHandshakePeriod = std::chrono::milliseconds(100);  // status while waiting for ticks
 
 const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint16_t id) {
@@ -55,17 +68,20 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       spec_(FindSpec(mission, id)),
       id_(id),
       name_("vehicle" + std::to_string(id)),
+      fleet_names_(PeersNeeded(mission, id, radio)),
       core_(GuidanceParamsFor(mission, id)),
       avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
       stall_for_(stall_for),
       tick_guard_(InputGuardParamsFor(mission, id)),
-      participant_(domain_id, name_),
+      participant_(domain_id, name_, dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki)),
       command_writer_(participant_, dds_edge::kVehicleCommandTopic),
       status_writer_(participant_, dds_edge::kVehicleStatusTopic),
       event_writer_(participant_, dds_edge::kEventTopic),
       replan_writer_(participant_, dds_edge::kReplanTopic),
       trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
                          [this](const fleet::Trajectory& m) { return CheckTrajectory(m); },
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
@@ -74,11 +90,13 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
-      tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::ValidateSample<fleet::SimTick>,
+      tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::FromRole<fleet::SimTick>(dds_edge::kSimIdentity),
+                   dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
   core_.SetHoldPoint(spec_.initial_position);
   state_ids_.reserve(mission.vehicles.size());
+  participant_.Enable();  // joins the domain with its writers and readers
 }
 
 std::optional<std::string> VehicleNode::CheckTrajectory(const fleet::Trajectory& message) const {
@@ -172,6 +190,13 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
       if (!ticking_.load()) {
         ApplyPendingTrajectory(-1.0);
         PublishReadiness();
+        std::vector<std::string> stuck = participant_.StuckHandshakes(fleet_names_);
+        if (stuck.empty() && coordination_) stuck = coordination_->StuckHandshakes(fleet_names_);
+        if (!stuck.empty()) {
+          spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                       stuck.front());
+          return dds_edge::kExitRejoin;
+        }
       }
     }
     if (ticking_.load()) {

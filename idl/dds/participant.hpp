@@ -8,16 +8,19 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -32,11 +35,83 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/dds_error.hpp"
+#include "idl/dds/origin.hpp"
 #include "idl/dds/profiles.hpp"
 #include "idl/dds/rejection_log.hpp"
+#include "idl/dds/security.hpp"
 #include "idl/dds/topics.hpp"
 
 namespace fleet::dds_edge {
+
+/// Who a participant is (origin.hpp): its identity names the partition its writers publish in
+/// and, with DDS-Security on, its credentials in the fleet's PKI (security.hpp).
+struct Identity {
+  Identity() = default;
+  explicit Identity(std::string identity_name, std::optional<std::filesystem::path> pki_dir = std::nullopt)
+      : name(std::move(identity_name)), pki(std::move(pki_dir)) {}
+
+  std::string name;  ///< planner | sim | recorder | fault_tool | vehicle_<id>; empty: no partition, no security
+  /// The mission's security.pki: the PKI when FLEET_SECURITY_DIR is not set.
+  std::optional<std::filesystem::path> pki;
+  /// Explicit credentials (test tools): override FLEET_SECURITY_DIR and `pki`.
+  std::optional<Credentials> credentials;
+  /// false: FLEET_SECURITY_DIR and `pki` are not looked at (security only with `credentials`).
+  bool from_environment = true;
+};
+
+/// A participant's listener. It files the partitions every writer seen by the participant
+/// publishes in, by writer GUID: remote ones from discovery (Fast DDS reports a writer before it
+/// can match a reader, so a sample never comes from a writer not listed here), local ones when
+/// created; a reader looks up the writer of each sample (SampleInfo::publication_handle) to check
+/// its payload against the partition. And it follows the remote participants' authentication.
+class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  enum class Lookup { kOne, kUnknown, kNone, kSeveral };
+  /// The writer's partition into `partition` (its capacity reused: no allocation) when it
+  /// publishes in exactly one.
+  Lookup Find(const eprosima::fastrtps::rtps::GUID_t& writer, std::string& partition) const;
+  void Add(const eprosima::fastrtps::rtps::GUID_t& writer, std::vector<std::string> partitions);
+
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  /// Logs (debug) the participants discovered and lost, by name.
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+  /// DDS-Security: logs the remote participants refused (info: "refused participant ...", and how
+  /// many so far: the first 5, then every 100th) and authenticated (debug).
+  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant* participant,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+
+  /// The name of the participant this listener belongs to (for its logs).
+  void set_owner(std::string name) { owner_ = std::move(name); }
+
+  /// DDS-Security: the remote participants named in `names` (empty: any) discovered at least
+  /// `after` ago whose authentication has neither succeeded nor failed (Participant::StuckHandshakes).
+  std::vector<std::string> StuckHandshakes(const std::set<std::string>& names,
+                                           std::chrono::steady_clock::duration after) const;
+
+ private:
+  struct Peer {
+    std::string name;
+    std::optional<std::chrono::steady_clock::time_point> discovered;
+    bool settled = false;  // authenticated or refused
+  };
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> writers_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
+  std::string owner_;
+  std::atomic<std::uint64_t> refused_{0};
+};
+
+/// The exit status of a process that leaves the domain to join it again (see StuckHandshakes);
+/// its main() makes its node again, at most kMaxRejoins times.
+inline constexpr int kExitRejoin = 75;
+inline constexpr int kMaxRejoins = 8;
+/// How long a handshake may take before it counts as stuck (they take 0.1 s, or 1 s with one
+/// resend of a request the other side dropped because it had not discovered this one yet).
+inline constexpr std::chrono::seconds kStuckHandshake{4};
+/// The participant names of a fleet: planner, sim, recorder, vehicle<id>, vehicle<id>_radio.
+std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids);
 
 /// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
 /// The default set is UDPv4 only with data-sharing off: Fast DDS's shared-memory transport and
@@ -45,11 +120,23 @@ namespace fleet::dds_edge {
 /// unlocking?") and its peers for seconds; a dead process must never take others down. The set
 /// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for
 /// runs where no process is killed; the radio participant stays on UDP even then.
+///
+/// Writers publish in the partition of the participant's identity; each reader subscribes to
+/// the partitions it names (origin.hpp). With DDS-Security on (security.hpp) the participant
+/// authenticates with its identity's credentials, which are checked first.
+///
+/// A participant is made disabled: it joins the domain (discovery, the security handshakes) only
+/// when Enable() is called, once its owner has made its writers and readers. With DDS-Security,
+/// endpoints made while a remote participant was being authenticated sometimes never exchanged
+/// their keys with it in Fast DDS 2.9.1 (a vehicle and the simulator that never matched, about one
+/// start in four); announced with all its endpoints, a participant matched every time.
 class Participant {
  public:
   /// Creates the participant (named `name` in discovery) on `domain_id` from the profile of
-  /// `role`. Throws DdsError (also when the profile file is missing or malformed).
-  Participant(int domain_id, const std::string& name, ParticipantRole role = ParticipantRole::kMain);
+  /// `role`, as `identity`. Throws DdsError (also when the profile file is missing or malformed,
+  /// or a credential file is missing or bad: the message names the file).
+  Participant(int domain_id, const std::string& name, ParticipantRole role = ParticipantRole::kMain,
+              Identity identity = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -95,32 +182,74 @@ class Participant {
   eprosima::fastdds::dds::DataWriterQos WriterQos(QosKind kind) const;
   eprosima::fastdds::dds::DataReaderQos ReaderQos(QosKind kind) const;
 
+  /// Joins the domain with every writer and reader made so far (later ones join as they are made).
+  /// Throws DdsError when one cannot be enabled (DDS-Security: its permissions refuse it).
+  /// Idempotent.
+  void Enable();
+  bool enabled() const { return enabled_; }
+
+  /// A writer or reader made on this participant: the writer's partitions are filed for this
+  /// participant's readers (its GUID is final only once enabled); before Enable() the entity is
+  /// checked when it is enabled. `what` names it in errors.
+  void Track(eprosima::fastdds::dds::DataWriter* writer, std::vector<std::string> partitions, std::string what);
+  void Track(eprosima::fastdds::dds::DataReader* reader, std::string what);
+
+  /// The publisher of the identity's partition (no partition without an identity).
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
-  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  /// A publisher in `partition` (test tools that write where their identity may not), made once.
+  eprosima::fastdds::dds::Publisher* PublisherFor(const std::string& partition);
+  /// The subscriber of a set of partitions, made once. Throws DdsError.
+  eprosima::fastdds::dds::Subscriber* SubscriberFor(const Partitions& partitions);
   int domain_id() const { return domain_id_; }
+  const std::string& identity() const { return identity_; }
+  /// DDS-Security on: the fleet's participants (among `names`; empty: any) this one discovered more than
+  /// kStuckHandshake ago and neither authenticated nor refused. Fast DDS 2.9.1 leaves about one
+  /// handshake in 25 hanging for good when many participants start together (both sides
+  /// discovered each other, no error, no retry that helps); a process that sees one before its
+  /// run starts leaves the domain and joins again with a new participant (kExitRejoin). Empty
+  /// with security off.
+  std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const;
+  /// DDS-Security on: the certificate's subject; empty when off.
+  const std::string& secure_subject() const { return subject_; }
+  DiscoveryListener& discovery() { return discovery_; }
 
  private:
   void Destroy();
 
   int domain_id_;
   const Profiles& profiles_;
+  std::string identity_;
+  std::string subject_;
+  DiscoveryListener discovery_;  // the participant's listener: outlives the participant
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;  // reads any default-partition writer
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;
+  std::map<Partitions, eprosima::fastdds::dds::Subscriber*> subscribers_;
+  bool enabled_ = false;
+  struct PendingWriter {
+    eprosima::fastdds::dds::DataWriter* writer;
+    std::vector<std::string> partitions;
+    std::string what;
+  };
+  std::vector<PendingWriter> pending_writers_;  // made before Enable()
+  std::vector<std::pair<eprosima::fastdds::dds::DataReader*, std::string>> pending_readers_;
+  void FileWriter(eprosima::fastdds::dds::DataWriter* writer, std::vector<std::string> partitions);
 };
 
 /// A typed writer. Write() logs a failure with the topic name and returns false.
 template <class T, class PubSubT>
 class Writer {
  public:
-  Writer(Participant& participant, const TopicInfo& topic) : participant_(participant), name_(topic.name) {
-    writer_ = participant.publisher()->create_datawriter(participant.GetTopic<PubSubT>(topic.name),
-                                                         participant.WriterQos(topic.qos));
-    if (writer_ == nullptr) throw DdsError(std::string("cannot create a writer on ") + topic.name);
-  }
-  ~Writer() { participant_.publisher()->delete_datawriter(writer_); }
+  /// A writer in the partition of the participant's identity.
+  Writer(Participant& participant, const TopicInfo& topic)
+      : Writer(participant, topic, participant.publisher(), participant.identity()) {}
+  /// A writer in `partition` (test tools: DDS-Security refuses it unless the permissions allow).
+  Writer(Participant& participant, const TopicInfo& topic, const std::string& partition)
+      : Writer(participant, topic, participant.PublisherFor(partition), partition) {}
+  ~Writer() { publisher_->delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -157,7 +286,24 @@ class Writer {
   const std::string& topic_name() const { return name_; }
 
  private:
-  Participant& participant_;
+  Writer(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::Publisher* publisher,
+         const std::string& partition)
+      : publisher_(publisher), name_(topic.name) {
+    writer_ = publisher_->create_datawriter(participant.GetTopic<PubSubT>(topic.name), participant.WriterQos(topic.qos));
+    if (writer_ == nullptr) {
+      throw DdsError(std::string("cannot create a writer on ") + topic.name +
+                     (partition.empty() ? std::string() : " in partition " + partition) +
+                     (participant.secure_subject().empty()
+                          ? std::string()
+                          : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
+    }
+    // Its own samples are checked like anybody's by this participant's readers.
+    participant.Track(writer_, partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition},
+                      std::string("the writer on ") + topic.name +
+                          (partition.empty() ? std::string() : " in partition " + partition));
+  }
+
+  eprosima::fastdds::dds::Publisher* publisher_;
   std::string name_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
@@ -171,29 +317,44 @@ using Validator = std::function<std::optional<std::string>(const T&)>;
 enum class Delivery { kEvery, kNewest };
 
 /// A typed reader whose listener is a firewall: it drains every available sample, validates it,
-/// hands valid ones to `on_sample` (which must be quick and must not block) and counts and logs
-/// invalid ones (the first few, then every 1000th). No exception escapes it.
+/// checks it against the partition its writer publishes in (From::check: the id in the payload
+/// must be that of the partition), hands valid ones to `on_sample` (which must be quick and must
+/// not block) and counts and logs the rejected ones (the first few of each kind, then every
+/// 1000th). No exception escapes it. Destroyed, it logs what it accepted from which partition and
+/// what it rejected ("<topic>: accepted ... rejected ...").
 template <class T, class PubSubT>
 class Reader {
  public:
   using Handler = std::function<void(const T&)>;
 
-  Reader(Participant& participant, const TopicInfo& topic, Validator<T> validate, Handler on_sample,
+  Reader(Participant& participant, const TopicInfo& topic, From<T> from, Validator<T> validate, Handler on_sample,
          Delivery delivery = Delivery::kEvery)
-      : Reader(participant, topic, participant.GetTopic<PubSubT>(topic.name), std::move(validate), std::move(on_sample),
-               delivery) {}
+      : Reader(participant, topic, participant.GetTopic<PubSubT>(topic.name), std::move(from), std::move(validate),
+               std::move(on_sample), delivery) {}
 
   /// A reader on `description` (the topic, or a filtered view of it: GetFilteredTopic) with the
   /// QoS of `topic`.
   Reader(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::TopicDescription* description,
-         Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
-      : participant_(participant), listener_(topic.name, std::move(validate), std::move(on_sample), delivery) {
-    reader_ = participant.subscriber()->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
-    if (reader_ == nullptr) throw DdsError(std::string("cannot create a reader on ") + description->get_name());
+         From<T> from, Validator<T> validate, Handler on_sample, Delivery delivery = Delivery::kEvery)
+      : subscriber_(participant.SubscriberFor(from.partitions)),
+        listener_(topic.name, participant.discovery(), std::move(validate), std::move(from.check),
+                  std::move(on_sample), delivery) {
+    reader_ = subscriber_->create_datareader(description, participant.ReaderQos(topic.qos), &listener_);
+    std::string partitions;
+    for (const std::string& p : from.partitions) partitions += (partitions.empty() ? "" : ", ") + p;
+    const std::string what = std::string("the reader on ") + description->get_name() + " in partitions " + partitions;
+    if (reader_ == nullptr) {
+      throw DdsError("cannot create " + what +
+                     (participant.secure_subject().empty()
+                          ? std::string()
+                          : " (DDS-Security: do the permissions of " + participant.secure_subject() + " allow it?)"));
+    }
+    participant.Track(reader_, what);
   }
   ~Reader() {
     reader_->set_listener(nullptr);
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
+    listener_.Report();
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -204,13 +365,22 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
-  std::uint64_t rejected() const { return listener_.rejections.count(); }
+  /// Samples rejected: invalid, or not from the partition of their id.
+  std::uint64_t rejected() const { return listener_.invalid.count() + listener_.forged.count(); }
+  std::uint64_t forged() const { return listener_.forged.count(); }
 
  private:
   struct Listener : eprosima::fastdds::dds::DataReaderListener {
-    Listener(std::string topic_name, Validator<T> check, Handler handler, Delivery mode)
-        : name(topic_name), validate(std::move(check)), on_sample(std::move(handler)), delivery(mode),
-          rejections(std::move(topic_name)) {}
+    Listener(std::string topic_name, const DiscoveryListener& writer_partitions, Validator<T> check,
+             OriginCheck<T> origin_check, Handler handler, Delivery mode)
+        : name(std::move(topic_name)),
+          writers(writer_partitions),
+          validate(std::move(check)),
+          origin(std::move(origin_check)),
+          on_sample(std::move(handler)),
+          delivery(mode),
+          invalid(name),
+          forged(name + " (not from the partition of its id)") {}
 
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
       try {
@@ -218,10 +388,25 @@ class Reader {
         bool have_newest = false;
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
+          // Who wrote it before what it says: a forged sample counts as forged, however it reads.
+          const eprosima::fastrtps::rtps::GUID_t writer = eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle);
+          const DiscoveryListener::Lookup found = writers.Find(writer, partition);
+          if (origin) {
+            if (found != DiscoveryListener::Lookup::kOne) {
+              forged.Reject(found == DiscoveryListener::Lookup::kUnknown ? "from an unknown writer"
+                                                                   : "from a writer not in exactly one partition");
+              continue;
+            }
+            if (auto why = origin(sample, partition)) {
+              forged.Reject(*why);
+              continue;
+            }
+          }
           if (auto why = validate(sample)) {
-            rejections.Reject(*why);
+            invalid.Reject(*why);
             continue;
           }
+          Count(writer, found);
           if (delivery == Delivery::kNewest) {
             newest = sample;
             have_newest = true;
@@ -237,16 +422,48 @@ class Reader {
       }
     }
 
+    void Count(const eprosima::fastrtps::rtps::GUID_t& writer, DiscoveryListener::Lookup found) {
+      const char* label = nullptr;
+      switch (found) {
+        case DiscoveryListener::Lookup::kOne: break;
+        case DiscoveryListener::Lookup::kNone: label = "(no partition)"; break;
+        case DiscoveryListener::Lookup::kUnknown: label = "(unknown writer)"; break;
+        case DiscoveryListener::Lookup::kSeveral: label = "(several partitions)"; break;
+      }
+      std::lock_guard<std::mutex> lock(stats_mutex);
+      ++accepted_total;
+      writers_seen.insert(writer);  // allocates for a new writer only
+      auto it = label == nullptr ? accepted.find(partition) : accepted.find(label);
+      if (it == accepted.end()) it = accepted.emplace(label == nullptr ? partition : std::string(label), 0).first;
+      ++it->second;
+    }
+
+    void Report() {
+      std::lock_guard<std::mutex> lock(stats_mutex);
+      std::string from;
+      for (const auto& [p, n] : accepted) from += (from.empty() ? ": " : ", ") + p + " " + std::to_string(n);
+      spdlog::info("{}: accepted {} sample(s) from {} writer(s){}; rejected {} invalid, {} not from the partition of "
+                   "their id", name, accepted_total, writers_seen.size(), from, invalid.count(), forged.count());
+    }
+
     std::string name;
+    const DiscoveryListener& writers;
     Validator<T> validate;
+    OriginCheck<T> origin;
     Handler on_sample;
     Delivery delivery;
     T sample;  // reused: no allocation per sample for bounded types
     T newest;
-    RejectionLog rejections;
+    std::string partition;  // the writer's partition of the sample being handled (capacity reused)
+    RejectionLog invalid;  // samples that fail validation
+    RejectionLog forged;   // samples not from the partition of their id
+    std::mutex stats_mutex;
+    std::uint64_t accepted_total = 0;
+    std::map<std::string, std::uint64_t, std::less<>> accepted;  // by the writer's partition
+    std::set<eprosima::fastrtps::rtps::GUID_t> writers_seen;     // the writers accepted from
   };
 
-  Participant& participant_;
+  eprosima::fastdds::dds::Subscriber* subscriber_;
   Listener listener_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };

@@ -58,14 +58,19 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                           "gamma_ddot,neighbours")),
       events_(Open("events.csv", "t,source,event,detail")),
       obstacles_(Open("obstacles.csv", "t,id,px,py,pz,radius,vx,vy,vz")),
-      participant_(domain_id, "recorder"),
+      participant_(domain_id, "recorder", dds_edge::ParticipantRole::kMain,
+                   dds_edge::Identity(dds_edge::kRecorderIdentity, mission.security_pki)),
       event_writer_(participant_, dds_edge::kEventTopic),
-      truth_reader_(participant_, dds_edge::kSimTruthTopic, [this](const fleet::SimTruth& m) { return CheckTruth(m); },
+      truth_reader_(participant_, dds_edge::kSimTruthTopic, dds_edge::FromRole<fleet::SimTruth>(dds_edge::kSimIdentity),
+                    [this](const fleet::SimTruth& m) { return CheckTruth(m); },
                     [this](const fleet::SimTruth& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       truth_queue_.push_back(m);
                     }),
-      event_reader_(participant_, dds_edge::kEventTopic, dds_edge::ValidateSample<fleet::Event>,
+      event_reader_(participant_, dds_edge::kEventTopic,
+                    dds_edge::EventsFrom({dds_edge::kPlannerIdentity, dds_edge::kSimIdentity, dds_edge::kRecorderIdentity,
+                                          dds_edge::kFaultToolIdentity, dds_edge::kAnyVehiclePartition}),
+                    dds_edge::ValidateSample<fleet::Event>,
                     [this](const fleet::Event& m) {
                       std::lock_guard<std::mutex> lock(mutex_);
                       event_queue_.push_back(m);
@@ -75,18 +80,23 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                         run_completed_ = m.detail() == "completed";
                       }
                     }),
-      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic, [this](const fleet::Trajectory& m) { return CheckPlan(m); },
+      trajectory_reader_(participant_, dds_edge::kTrajectoryTopic,
+                         dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
+                         [this](const fleet::Trajectory& m) { return CheckPlan(m); },
                          [this](const fleet::Trajectory& m) {
                            ReceivedPlan plan = FromMessage(m, false);
                            std::lock_guard<std::mutex> lock(mutex_);
                            plan_queue_.push_back(std::move(plan));
                          }),
-      replan_reader_(participant_, dds_edge::kReplanTopic, [this](const fleet::Trajectory& m) { return CheckPlan(m); },
+      replan_reader_(participant_, dds_edge::kReplanTopic, dds_edge::FromVehicles<fleet::Trajectory>(),
+                     [this](const fleet::Trajectory& m) { return CheckPlan(m); },
                      [this](const fleet::Trajectory& m) {
                        ReceivedPlan plan = FromMessage(m, true);
                        std::lock_guard<std::mutex> lock(mutex_);
                        plan_queue_.push_back(std::move(plan));
-                     }) {}
+                     }) {
+  participant_.Enable();  // joins the domain with its writers and readers
+}
 
 std::optional<std::string> RecorderNode::CheckTruth(const fleet::SimTruth& m) const {
   if (auto why = dds_edge::Validate(m)) return why;
@@ -255,6 +265,9 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   }
   auto next_flush = Clock::now() + kFlushPeriod;
   std::optional<Clock::time_point> end_seen;
+  std::vector<std::uint16_t> ids;
+  for (const mission::VehicleSpec& v : mission_.vehicles) ids.push_back(v.id);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
@@ -262,6 +275,13 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       started = run_started_;
+    }
+    if (!started) {
+      if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
+        spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",
+                     stuck.front());
+        return dds_edge::kExitRejoin;
+      }
     }
     if (!started && plan_ids_.size() == mission_.vehicles.size()) {
       fleet::Event ready;

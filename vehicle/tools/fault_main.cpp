@@ -6,9 +6,10 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <mutex>
-#include <set>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -115,44 +116,86 @@ int main(int argc, char** argv) {
     if (auto why = fleet::dds_edge::Validate(command)) throw std::invalid_argument(*why);
 
     std::vector<std::uint16_t> fleet_ids;  // who must acknowledge; empty: any `expect` of them
+    std::optional<std::filesystem::path> security_pki;  // the mission's security.pki, if any
     if (!mission_file.empty()) {
-      for (const auto& v : fleet::mission::LoadMission(mission_file).vehicles) fleet_ids.push_back(v.id);
+      const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+      for (const auto& v : mission.vehicles) fleet_ids.push_back(v.id);
       expect = static_cast<int>(fleet_ids.size());
+      security_pki = mission.security_pki;
     }
-    fleet::dds_edge::Participant participant(fleet::dds_edge::ResolveDomainId(domain), "fault");
     // Each vehicle reports "fault_applied" with "command <id>: ..." when it applies the command.
     std::mutex acks_mutex;
     std::condition_variable acks_changed;
     std::set<std::uint16_t> acknowledged;
     const std::string ack_prefix = "command " + std::to_string(command.command_id()) + ":";
-    fleet::dds_edge::Reader<fleet::Event, fleet::EventPubSubType> acks(
-        participant, fleet::dds_edge::kEventTopic, fleet::dds_edge::ValidateSample<fleet::Event>,
-        [&](const fleet::Event& e) {
-          const std::string source = e.source().to_string();
-          if (e.event() != "fault_applied" || source.rfind("vehicle", 0) != 0 ||
-              e.detail().to_string().rfind(ack_prefix, 0) != 0) {
-            return;
-          }
-          const int id = std::atoi(source.c_str() + 7);
-          if (id <= 0 || id > 65535) return;
-          std::lock_guard<std::mutex> lock(acks_mutex);
-          acknowledged.insert(static_cast<std::uint16_t>(id));
-          acks_changed.notify_all();
-        });
-    fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType> writer(participant,
-                                                                                     fleet::dds_edge::kFaultTopic);
-    fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType> events(participant, fleet::dds_edge::kEventTopic);
+    const auto on_event = [&](const fleet::Event& e) {
+      const std::string source = e.source().to_string();
+      if (e.event() != "fault_applied" || source.rfind("vehicle", 0) != 0 ||
+          e.detail().to_string().rfind(ack_prefix, 0) != 0) {
+        return;
+      }
+      const int id = std::atoi(source.c_str() + 7);
+      if (id <= 0 || id > 65535) return;
+      std::lock_guard<std::mutex> lock(acks_mutex);
+      acknowledged.insert(static_cast<std::uint16_t>(id));
+      acks_changed.notify_all();
+    };
+    using EventReader = fleet::dds_edge::Reader<fleet::Event, fleet::EventPubSubType>;
+    using FaultWriter = fleet::dds_edge::Writer<fleet::FaultCommand, fleet::FaultCommandPubSubType>;
+    using EventWriter = fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType>;
     // With the fleet's list, one listener is enough to send: the acknowledgements name the rest.
     const int listeners = fleet_ids.empty() ? expect : 1;
-    if (!writer.WaitForMatches(listeners, std::chrono::seconds(30), fleet::dds_edge::StopRequested())) {
-      spdlog::error("no vehicle is listening on domain {} (is a mission running?)", participant.domain_id());
-      return 1;
+    const int domain_id = fleet::dds_edge::ResolveDomainId(domain);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    std::unique_ptr<fleet::dds_edge::Participant> participant;
+    std::unique_ptr<EventReader> acks;
+    std::unique_ptr<FaultWriter> writer_ptr;
+    std::unique_ptr<EventWriter> events_ptr;
+    for (int attempt = 1;; ++attempt) {
+      acks.reset();
+      writer_ptr.reset();
+      events_ptr.reset();
+      participant = std::make_unique<fleet::dds_edge::Participant>(
+          domain_id, "fault", fleet::dds_edge::ParticipantRole::kMain,
+          fleet::dds_edge::Identity(fleet::dds_edge::kFaultToolIdentity, security_pki));
+      acks = std::make_unique<EventReader>(*participant, fleet::dds_edge::kEventTopic,
+                                           fleet::dds_edge::EventsFrom({fleet::dds_edge::kAnyVehiclePartition}),
+                                           fleet::dds_edge::ValidateSample<fleet::Event>, on_event);
+      writer_ptr = std::make_unique<FaultWriter>(*participant, fleet::dds_edge::kFaultTopic);
+      events_ptr = std::make_unique<EventWriter>(*participant, fleet::dds_edge::kEventTopic);
+      participant->Enable();
+      bool stuck = false;
+      while (writer_ptr->matched() < listeners && !stuck) {
+        if (fleet::dds_edge::StopRequested().load() || std::chrono::steady_clock::now() > deadline) {
+          spdlog::error("no vehicle is listening on domain {} (is a mission running?)", domain_id);
+          return 1;
+        }
+        // DDS-Security, Fast DDS 2.9.1: a hung handshake (Participant::StuckHandshakes): join again.
+        stuck = !participant->StuckHandshakes({}).empty() && attempt < fleet::dds_edge::kMaxRejoins;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!stuck) break;
+      spdlog::warn("DDS-Security: a handshake hangs (Fast DDS 2.9.1); joining the domain again");
     }
-    // The acknowledgements travel on the (volatile) event topic: be matched to the vehicles'
-    // event writers before sending, or an early acknowledgement is lost.
+    auto& writer = *writer_ptr;
+    auto& events = *events_ptr;
+    // The acknowledgements travel on the (volatile) event topic: be matched to the event writer
+    // of every vehicle that listens before sending, or an early acknowledgement is lost. A vehicle
+    // of the list that does not fly never matches: once the listeners have stopped coming (none
+    // new for kSettle), every one of them matched is enough.
+    constexpr auto kSettle = std::chrono::milliseconds(500);
     const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (acks.matched() < listeners + (fleet_ids.empty() ? 0 : static_cast<int>(fleet_ids.size()) - 1) &&
-           std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
+    const int everyone = fleet_ids.empty() ? expect : static_cast<int>(fleet_ids.size());
+    int listening = writer.matched();
+    auto listening_since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
+      const auto now = std::chrono::steady_clock::now();
+      if (writer.matched() != listening) {
+        listening = writer.matched();
+        listening_since = now;
+      }
+      const int acks_matched = acks->matched();
+      if (acks_matched >= everyone || (acks_matched >= listening && now - listening_since >= kSettle)) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
