@@ -208,7 +208,10 @@ void SimNode::OnStatus(const fleet::VehicleStatus& status) {
   // The newest status counts: a vehicle that joined the domain again (a hung DDS-Security
   // handshake) says it is not ready until its plan has come again.
   std::lock_guard<std::mutex> lock(mutex_);
-  if (const auto it = index_of_.find(status.vehicle_id()); it != index_of_.end()) ready_[it->second] = status.ready();
+  if (const auto it = index_of_.find(status.vehicle_id()); it != index_of_.end()) {
+    ready_[it->second] = status.ready();
+    vehicles_[it->second].join_ready = status.ready();
+  }
 }
 
 void SimNode::OnTrajectory(const fleet::Trajectory& trajectory) {
@@ -267,8 +270,14 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       }
       if (!recorder) spdlog::warn("the recorder does not hold every vehicle's plan: its summary will lack them");
       for (std::uint16_t id : missing) {
-        DeclareLost(vehicles_[index_of_[id]], -1.0,
-                    "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
+        Vehicle& v = vehicles_[index_of_[id]];
+        if (mission_.simulation.late_vehicles == mission::LateVehicles::kProceed) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          StartWithoutVehicle(v);
+        } else {
+          DeclareLost(v, -1.0,
+                      "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
+        }
       }
       if (tick_writer_.matched() >= ready && command_reader_.matched() >= ready) return true;
     }
@@ -295,9 +304,36 @@ void SimNode::DeclareLost(Vehicle& vehicle, double t, const std::string& reason)
   PublishEvent(t, "vehicle_lost", "vehicle " + std::to_string(vehicle.id) + ": " + reason);
 }
 
+void SimNode::StartWithoutVehicle(Vehicle& v) {
+  v.alive = false;
+  v.waiting_to_join = true;
+  v.hold_point_W = v.body.state().p_W;
+  --live_count_;
+  ++late_count_;
+  const std::string why = fmt::format("not ready within startup_timeout = {} s: the run starts without it, its "
+                                     "autopilot holding it where it was spawned (late_vehicles: proceed)",
+                                     mission_.simulation.startup_timeout);
+  spdlog::warn("vehicle {} {}", v.id, why);
+  PublishEvent(-1.0, "vehicle_late", "vehicle " + std::to_string(v.id) + ": " + why);
+}
+
+void SimNode::JoinLateVehicles(double t) {
+  for (Vehicle& v : vehicles_) {
+    if (!v.waiting_to_join || !v.join_ready) continue;
+    v.waiting_to_join = false;
+    v.alive = true;
+    v.hold_point_W.reset();
+    ++live_count_;
+    spdlog::info("t = {:.2f} s: vehicle {} is ready and joins the run", t, v.id);
+    --late_count_;
+    PublishEvent(t, "vehicle_joined", fmt::format("vehicle {} joins at t = {:.2f} s", v.id, t));
+  }
+}
+
 void SimNode::BeginTick() {
   const auto& sim = mission_.simulation;
   const double t = static_cast<double>(clock_.k) * sim.dt_ctrl;
+  if (late_count_ > 0) JoinLateVehicles(t);
   if (!clock_.steady_wall_start && t >= sim.start_time + kSteadyAfter) {
     clock_.steady_wall_start = Clock::now();
     clock_.steady_tick = clock_.k;
@@ -328,6 +364,11 @@ void SimNode::EndTick() {
   }
   awaited_count_ = 0;
   if (sim.mode == mission::ClockMode::kRealtime) HoldOverrunVehicles(t);
+  if (late_count_ > 0) {
+    for (Vehicle& v : vehicles_) {
+      if (v.waiting_to_join) HoldPosition(v);
+    }
+  }
   // The state at t_k with the guidance that answered tick k.
   if (clock_.k % record_every_ == 0) RecordTruth(clock_.k, t);
   for (Vehicle& v : vehicles_) {
@@ -390,20 +431,23 @@ void SimNode::HoldOverrunVehicles(double t) {
       PublishEvent(t, "overrun_ended", "vehicle " + std::to_string(v.id) + ": commands fresh again");
     }
     if (v.hold_point_W) {
-      // The autopilot's failsafe: hold the point where the commands went stale, on its own state.
-      const RigidBodyState& x = v.body.state();
-      vehicle::VehicleState state;
-      state.p_W = x.p_W;
-      state.v_W = x.v_W;
-      state.q_WB = x.q_WB;
-      state.w_B = x.w_B;
-      vehicle::TargetCommand hold;
-      hold.p_W = *v.hold_point_W;
-      const vehicle::ThrustRateCommand held = v.failsafe.Compute(state, hold).command;
-      v.command = ThrustRateCommand{held.thrust, held.w_B};
+      HoldPosition(v);  // the point where the commands went stale
       ++held_ticks_;
     }
   }
+}
+
+void SimNode::HoldPosition(Vehicle& v) {
+  const RigidBodyState& x = v.body.state();
+  vehicle::VehicleState state;
+  state.p_W = x.p_W;
+  state.v_W = x.v_W;
+  state.q_WB = x.q_WB;
+  state.w_B = x.w_B;
+  vehicle::TargetCommand hold;
+  hold.p_W = *v.hold_point_W;
+  const vehicle::ThrustRateCommand held = v.failsafe.Compute(state, hold).command;
+  v.command = ThrustRateCommand{held.thrust, held.w_B};
 }
 
 void SimNode::DeclareSilentLost() {
@@ -579,7 +623,14 @@ int SimNode::Run(const std::atomic<bool>& stop) {
     event_writer_.WaitForAcknowledgments(std::chrono::seconds(2));
     return stop.load() ? 130 : 1;
   }
-  status_reader_.reset();
+  // The start-up readers are not needed in flight (one thread less on the lockstep path), but a
+  // late vehicle's readiness is (late_vehicles: proceed).
+  bool late = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    late = late_count_ > 0;
+  }
+  if (!late) status_reader_.reset();
   event_reader_.reset();
   double plan_duration = 0.0;
   {

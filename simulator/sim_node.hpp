@@ -66,6 +66,10 @@ class SimNode {
     std::optional<ObstacleSensor> obstacle_sensor;
     std::vector<std::uint16_t> sensed_ids;  ///< the obstacles it sensed at the last tick (an event on change)
     CommandBounds command_bounds;           ///< what any of its commands can be (command_check.hpp)
+    /// simulation.late_vehicles: proceed: not ready at the start; its autopilot holds it where it
+    /// was spawned (hold_point_W) until it says it is ready, then it joins at the next tick.
+    bool waiting_to_join = false;
+    bool join_ready = false;  ///< its newest status says ready (guarded by mutex_)
   };
 
   // Listener side (guarded by mutex_).
@@ -85,6 +89,12 @@ class SimNode {
   /// Realtime: a vehicle whose newest command is older than the overrun budget is held on its
   /// autopilot's failsafe (position hold where it went stale), with an `overrun` event.
   void HoldOverrunVehicles(double t);
+  /// The autopilot's failsafe: v's command holds v.hold_point_W, from v's own true state.
+  void HoldPosition(Vehicle& v);
+  /// With simulation.late_vehicles: proceed, a vehicle not ready by startup_timeout.
+  void StartWithoutVehicle(Vehicle& v);
+  /// Late vehicles that are ready now join: live, and awaited from this tick on.
+  void JoinLateVehicles(double t);
   /// Realtime: the vehicles whose newest command is older than vehicle_timeout.
   void DeclareLongSilentLost(double t);
   void DeclareLost(Vehicle& vehicle, double t, const std::string& reason);
@@ -110,6 +120,7 @@ class SimNode {
   std::map<std::uint16_t, std::size_t> index_of_;
   std::uint64_t record_every_ = 1;
   std::size_t live_count_ = 0;
+  std::size_t late_count_ = 0;  ///< vehicles waiting to join (late_vehicles: proceed)
 
   struct CommandSlot {
     std::optional<std::uint64_t> tick;  ///< tick of the newest command received

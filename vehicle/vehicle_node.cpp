@@ -141,6 +141,20 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
     if (tick.final_tick() && exit_code_.load() == 0) AnswerFinalTick(tick);  // the first answer was lost
     return;
   }
+  if (!joined_) {
+    // late_vehicles: proceed, and the run started without this vehicle: it goes on telling the
+    // simulator whether it is ready (Run) and joins when a tick lists it.
+    if (!tick.final_tick() && !OwnSlot(tick) && mission_.simulation.late_vehicles == mission::LateVehicles::kProceed) {
+      if (!waiting_logged_) {
+        spdlog::warn("t = {:.2f} s: the run started without this vehicle (late_vehicles: proceed); it joins once "
+                     "the simulator has its readiness", tick.t());
+        waiting_logged_ = true;
+      }
+      return;
+    }
+    if (waiting_logged_) spdlog::info("t = {:.2f} s: joined the run", tick.t());
+    joined_ = true;
+  }
   ticking_.store(true);
   last_tick_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count());
   last_tick_t_.store(tick.t());

@@ -126,6 +126,8 @@ class VehicleNode {
   // simulator repeats that tick (the lockstep topics are best effort: the first copy was lost).
   fleet::VehicleCommand command_;
   std::optional<std::uint64_t> answered_tick_;
+  bool joined_ = false;          ///< a tick listed this vehicle live (guidance_mutex_)
+  bool waiting_logged_ = false;  ///< said once that the run started without it
   std::size_t own_slot_ = 0;  // this vehicle's position in the last tick's live list
   // The tick checks against the mission and the ticks acted on (guarded by guidance_mutex_).
   TickGuard tick_guard_;

@@ -447,7 +447,7 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   const MapView m(r, node, "simulation",
                   {"mode", "dt_ctrl", "dt_phys", "duration", "end_margin", "start_time", "seed", "noise",
                    "delay", "vehicle_timeout", "startup_timeout", "clock_timeout", "record_period", "overrun_budget",
-                   "max_real_time_factor"});
+                   "max_real_time_factor", "late_vehicles"});
   SimulationSpec s;
   if (m.Has("mode")) {
     s.mode = r.Choice(m.Get("mode"), m.Path("mode"), {"lockstep", "realtime"}) == 0 ? ClockMode::kLockstep
@@ -482,6 +482,11 @@ SimulationSpec ParseSimulation(const Reader& r, const YAML::Node& node) {
   }
   m.Number("vehicle_timeout", s.vehicle_timeout, kPositiveTime);
   m.Number("startup_timeout", s.startup_timeout, kPositiveTime);
+  if (m.Has("late_vehicles")) {
+    s.late_vehicles = r.Choice(m.Get("late_vehicles"), m.Path("late_vehicles"), {"wait", "proceed"}) == 0
+                          ? LateVehicles::kWait
+                          : LateVehicles::kProceed;
+  }
   if (m.Has("clock_timeout")) s.clock_timeout = r.Number(m.Get("clock_timeout"), m.Path("clock_timeout"), kPositiveTime);
   if (!(s.ClockTimeout() > s.vehicle_timeout)) {
     r.Fail(m.Path("clock_timeout"), " = " + FormatNumber(s.ClockTimeout()) + " (must be > vehicle_timeout = " +

@@ -134,6 +134,10 @@ struct PointOfInterestSpec {
 };
 
 enum class ClockMode { kLockstep, kRealtime };
+/// What the simulator does with a vehicle not ready by startup_timeout: kWait declares it lost
+/// (the run goes on without it); kProceed starts the run without it, holds it hovering where it
+/// was spawned, and lets it join the run when it is ready (it then flies its plan from its start).
+enum class LateVehicles { kWait, kProceed };
 
 struct SimulationSpec {
   ClockMode mode = ClockMode::kLockstep;
@@ -147,6 +151,7 @@ struct SimulationSpec {
   double delay = 0.0;                    ///< state transmission delay [s], ≥ 0
   double vehicle_timeout = 2.0;          ///< lockstep: wall seconds of silence before "lost"
   double startup_timeout = 30.0;         ///< wall seconds to wait for every vehicle to be ready
+  LateVehicles late_vehicles = LateVehicles::kWait;  ///< a vehicle not ready by startup_timeout
   /// Wall seconds without a tick, once the clock runs, after which a vehicle (and the recorder)
   /// takes the simulator for gone and stops; > vehicle_timeout (a lockstep tick may wait that long
   /// for a slow vehicle). Default: vehicle_timeout + 3 s.

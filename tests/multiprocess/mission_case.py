@@ -11,6 +11,7 @@ import argparse
 import csv
 import filecmp
 import json
+import math
 import os
 import shutil
 import signal
@@ -881,6 +882,55 @@ def case_late_vehicle(args):
     print("vehicle 2 started 4 s late: the fleet waited for it; states.csv byte-identical to the run without")
 
 
+def case_late_vehicle_proceed(args):
+    """simulation.late_vehicles: proceed. Vehicle 2's process starts 4 s after the others, past
+    startup_timeout (2 s): the run starts without it, its autopilot holds it where it was spawned,
+    and it joins when it is ready, flying its plan from its start; the others wait for it
+    (coordination) and the fleet arrives together. The control is the same mission with the default
+    `wait`: vehicle 2 is declared lost and vehicles 1 and 3 arrive on time without it."""
+    base = os.path.join(args.root, "config", "given_plan_three.yaml")
+    timing = "  mode: lockstep\n  startup_timeout: 2\n  duration: 30\n  max_real_time_factor: 2\n"
+    mission = variant(args, base, "late_vehicle_proceed",
+                      replace=(("  mode: lockstep\n", timing + "  late_vehicles: proceed\n"),))
+    out, summary = fly(args, mission, "late_vehicle_proceed", extra=("--late-vehicle", "2", "4"))
+    events = read_rows(os.path.join(out, "events.csv"))
+    late = [e for e in events if e["event"] == "vehicle_late"]
+    joined = [e for e in events if e["event"] == "vehicle_joined"]
+    run_start = [e for e in events if e["event"] == "run_start"]
+    check(len(late) == 1 and late[0]["detail"].startswith("vehicle 2:"), f"vehicle_late events: {late}")
+    check(run_start and run_start[0]["detail"].startswith("2 vehicles"), f"the run did not start without vehicle 2: {run_start}")
+    start = float(summary["mission_start"])
+    check(len(joined) == 1 and joined[0]["detail"].startswith("vehicle 2 joins") and float(joined[0]["t"]) > start,
+          f"vehicle 2 did not join after the mission's start: {joined}")
+    check_flew_well(summary, vehicles=3)
+    check(summary["verdicts"]["no_vehicle_lost"], "a vehicle was lost")
+    # Together at the end, from the true states (the progress error counts only ticks at which
+    # every plan is under way in mission time, and vehicle 2's is not: it set off late).
+    spread = summary["arrival_spread"]
+    check(spread is not None and spread < ARRIVAL_SPREAD_LIMIT_S, f"arrival spread {spread} s")
+    check(summary["final_coordination_error"] < COORDINATION_ERROR_LIMIT,
+          f"final coordination error {summary['final_coordination_error']}")
+    # Until it joined, vehicle 2 hovered where it was spawned (its true states).
+    t_join = float(joined[0]["t"])
+    spawn = (0.0, 6.0, 2.0)
+    drift = max(math.dist(spawn, (float(r["px"]), float(r["py"]), float(r["pz"])))
+                for r in read_rows(os.path.join(out, "states.csv")) if r["id"] == "2" and float(r["t"]) < t_join)
+    check(drift < 0.1, f"vehicle 2 moved {drift:.3f} m from its spawn point before it joined")
+
+    control_mission = variant(args, base, "late_vehicle_wait", replace=(("  mode: lockstep\n", timing),))
+    control_out, control = fly(args, control_mission, "late_vehicle_wait", extra=("--late-vehicle", "2", "4"),
+                               expect_rc=(3,))
+    lost = {x["id"]: x["lost"] for x in control["vehicles"]}
+    check(lost.get(2) and not lost.get(1) and not lost.get(3), f"control (wait): expected vehicle 2 lost alone: {lost}")
+    arrival = {x["id"]: x["arrival_time"] for x in summary["vehicles"]}
+    control_arrival = {x["id"]: x["arrival_time"] for x in control["vehicles"]}
+    for i in (1, 3):
+        check(arrival[i] is not None and control_arrival[i] is not None and arrival[i] > control_arrival[i] + 0.5,
+              f"vehicle {i} did not wait for vehicle 2: arrival {arrival[i]} s, {control_arrival[i]} s without it")
+    print(f"late_vehicles: proceed: vehicle 2 joined at t = {t_join:.2f} s (hovering within {drift:.3f} m of its spawn "
+          f"point until then); arrivals {arrival} against {control_arrival} with vehicle 2 lost (wait)")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
@@ -903,6 +953,8 @@ def main():
         same = filecmp.cmp(os.path.join(a, "states.csv"), os.path.join(b, "states.csv"), shallow=False)
         check(same, "two lockstep runs of the same seed gave different states.csv")
         print("states.csv byte-identical across two runs")
+    elif args.case == "late_vehicle_proceed":
+        case_late_vehicle_proceed(args)
     elif args.case == "lockstep_loss":
         case_lockstep_loss(args)
     elif args.case == "kill_vehicle":

@@ -421,7 +421,11 @@ def case_intruder(args, mode):
     mode = mode[:-len("_dds_radio")] if dds_radio else mode
     secure = mode != "control"
     pki = make_pki(args, "pki") if secure else None
-    mission = os.path.join(args.root, "config", "given_plan_three.yaml")
+    # At most 3x real time (no result changes in lockstep): the flight lasts about 6 s of wall
+    # time, long enough for the intruder, started with the mission, to be discovered by every
+    # reader (on a loaded machine a 9x flight of 2 s could end first).
+    mission = mc.variant(args, os.path.join(args.root, "config", "given_plan_three.yaml"), f"intruder_{mode}",
+                         replace=(("  mode: lockstep\n", "  mode: lockstep\n  max_real_time_factor: 3\n"),))
     # Lockstep with the world radio (the default: γ travels in the commands and ticks, runs are
     # byte-reproducible), or the DDS radio (γ peer to peer on fleet/coordination).
     extra = (["--radio", "dds"] if dds_radio else []) + (["--secure", pki] if secure else [])

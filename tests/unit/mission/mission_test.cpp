@@ -301,6 +301,14 @@ TEST(MissionTest, EmptySectionsReadAsDefaults) {
   EXPECT_EQ(m.simulation.dt_ctrl, SimulationSpec{}.dt_ctrl);
 }
 
+TEST(MissionTest, LateVehiclesWaitByDefaultOrProceed) {
+  EXPECT_EQ(Parse(kTwoVehicles).simulation.late_vehicles, LateVehicles::kWait);
+  EXPECT_EQ(Parse(std::string(kTwoVehicles) + "simulation: {late_vehicles: wait}").simulation.late_vehicles,
+            LateVehicles::kWait);
+  EXPECT_EQ(Parse(std::string(kTwoVehicles) + "simulation: {late_vehicles: proceed}").simulation.late_vehicles,
+            LateVehicles::kProceed);
+}
+
 TEST(MissionTest, ControlPeriodMayBeAnyIntegerMultipleOfThePhysicsStep) {
   // 0.01 / 0.001 and 0.03 / 0.001 are not exact in binary; they must still pass.
   for (const char* periods : {"{dt_ctrl: 0.01, dt_phys: 0.001}", "{dt_ctrl: 0.03, dt_phys: 0.001}",
@@ -470,6 +478,8 @@ std::vector<BadCase> BadCases() {
       {"MaxRealTimeFactorNegative", kBase + "simulation: {max_real_time_factor: -1}\n",
        "simulation.max_real_time_factor = -1 (must be >= 0)"},
       {"ModeUnknown", kBase + "simulation: {mode: fast}\n", "simulation.mode = fast (must be one of: lockstep, realtime)"},
+      {"LateVehiclesUnknown", kBase + "simulation: {late_vehicles: skip}\n",
+       "simulation.late_vehicles = skip (must be one of: wait, proceed)"},
       {"MassZero", kBase + "airframe: {mass: 0}\n", "airframe.mass = 0 (must be > 0)"},
       {"InertiaComponentZero", kBase + "airframe: {inertia: [0.03, 0, 0.05]}\n",
        "airframe.inertia[1] = 0 (must be > 0)"},
