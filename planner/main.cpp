@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     if (no_publish) return 0;
     std::vector<std::uint16_t> ids;
     for (const auto& v : mission.vehicles) ids.push_back(v.id);
-    const std::set<std::string> fleet_names = fleet::dds_edge::FleetParticipantNames(ids);
+    const std::set<std::string> fleet_names = fleet::dds_edge::FleetParticipantNames(ids, false);
     for (int attempt = 1;; ++attempt) {
       // Made again (and the plan published again, the same plan id) when a DDS-Security handshake hangs.
       fleet::planner::PlanPublisher publisher(fleet::dds_edge::ResolveDomainId(domain), mission.security_pki);

@@ -231,7 +231,7 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
                mission_.simulation.startup_timeout);
   std::vector<std::uint16_t> ids;
   for (const Vehicle& v : vehicles_) ids.push_back(v.id);
-  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids, false);
   while (!stop.load()) {
     if (const auto stuck = participant_.StuckHandshakes(fleet); !stuck.empty()) {
       spdlog::warn("DDS-Security: the handshake with {} hangs (Fast DDS 2.9.1); joining the domain again",

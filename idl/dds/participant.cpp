@@ -103,11 +103,11 @@ std::vector<std::string> DiscoveryListener::StuckHandshakes(const std::set<std::
   return stuck;
 }
 
-std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids) {
+std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids, bool radios) {
   std::set<std::string> names{"planner", "sim", "recorder"};
   for (const std::uint16_t id : vehicle_ids) {
     names.insert("vehicle" + std::to_string(id));
-    names.insert("vehicle" + std::to_string(id) + "_radio");
+    if (radios) names.insert("vehicle" + std::to_string(id) + "_radio");
   }
   return names;
 }

@@ -110,8 +110,10 @@ inline constexpr int kMaxRejoins = 8;
 /// How long a handshake may take before it counts as stuck (they take 0.1 s, or 1 s with one
 /// resend of a request the other side dropped because it had not discovered this one yet).
 inline constexpr std::chrono::seconds kStuckHandshake{4};
-/// The participant names of a fleet: planner, sim, recorder, vehicle<id>, vehicle<id>_radio.
-std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids);
+/// The participant names of a fleet: planner, sim, recorder, vehicle<id>, and vehicle<id>_radio
+/// with `radios` (only the vehicles' radios and the fault tool talk to those: the planner, the
+/// simulator and the recorder need not wait for a handshake with them).
+std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids, bool radios = true);
 
 /// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
 /// The default set is UDPv4 only with data-sharing off: Fast DDS's shared-memory transport and

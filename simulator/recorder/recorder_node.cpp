@@ -267,7 +267,7 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   std::optional<Clock::time_point> end_seen;
   std::vector<std::uint16_t> ids;
   for (const mission::VehicleSpec& v : mission_.vehicles) ids.push_back(v.id);
-  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids);
+  const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids, false);
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
