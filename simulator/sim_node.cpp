@@ -268,7 +268,10 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
         spdlog::error("no recorder within {} s (startup_timeout)", mission_.simulation.startup_timeout);
         return false;
       }
-      if (!recorder) spdlog::warn("the recorder does not hold every vehicle's plan: its summary will lack them");
+      if (!recorder) {
+        spdlog::warn("the recorder is not ready (it lacks a plan, or does not hear every vehicle yet): its summary "
+                     "and events may lack them");
+      }
       for (std::uint16_t id : missing) {
         Vehicle& v = vehicles_[index_of_[id]];
         if (mission_.simulation.late_vehicles == mission::LateVehicles::kProceed) {

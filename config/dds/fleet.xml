@@ -136,7 +136,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ===== record: truth, status, events. RELIABLE, KEEP_ALL: the recorder loses nothing;
+    <!-- ===== record: truth, status, replans. RELIABLE, KEEP_ALL: the recorder loses nothing;
          limits, not allocations (max_samples covers max_instances x per instance) ===== -->
     <data_writer profile_name="record">
       <topic>
@@ -163,7 +163,8 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ===== command: fault commands. RELIABLE + TRANSIENT_LOCAL, KEEP_ALL ===== -->
+    <!-- ===== command: fault commands and events. RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: a reader
+         that matches a writer late still gets every sample it wrote ===== -->
     <data_writer profile_name="command">
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
       <qos>

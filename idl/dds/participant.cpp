@@ -117,6 +117,11 @@ std::vector<std::string> Participant::StuckHandshakes(const std::set<std::string
   return discovery_.StuckHandshakes(names, kStuckHandshake);
 }
 
+std::vector<std::string> Participant::PendingHandshakes(const std::set<std::string>& names) const {
+  if (subject_.empty()) return {};
+  return discovery_.StuckHandshakes(names, std::chrono::steady_clock::duration::zero());
+}
+
 Participant::Participant(int domain_id, const std::string& name, ParticipantRole role, Identity identity)
     : domain_id_(domain_id), profiles_(Profiles::Process()), identity_(identity.name) {
   auto* factory = eds::DomainParticipantFactory::get_instance();

@@ -211,6 +211,8 @@ class Participant {
   /// run starts leaves the domain and joins again with a new participant (kExitRejoin). Empty
   /// with security off.
   std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const;
+  /// Like StuckHandshakes, but every handshake under way, however young (empty with security off).
+  std::vector<std::string> PendingHandshakes(const std::set<std::string>& names) const;
   /// DDS-Security on: the certificate's subject; empty when off.
   const std::string& secure_subject() const { return subject_; }
   DiscoveryListener& discovery() { return discovery_; }

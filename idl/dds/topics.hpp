@@ -12,7 +12,7 @@ enum class QosKind {
   kLockstep,      ///< RELIABLE + TRANSIENT_LOCAL (a lost tick stalls lockstep); data-sharing off but in the set "shm"
   kCoordination,  ///< BEST_EFFORT: the lossy vehicle-to-vehicle network
   kRecord,        ///< RELIABLE, KEEP_ALL, blocking writer: the recorder loses nothing
-  kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands
+  kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands and events (a late reader gets them all)
 };
 
 struct TopicInfo {
@@ -25,7 +25,9 @@ inline constexpr TopicInfo kSimTickTopic{"fleet/sim_tick", QosKind::kLockstep};
 inline constexpr TopicInfo kVehicleCommandTopic{"fleet/vehicle_command", QosKind::kLockstep};
 inline constexpr TopicInfo kSimTruthTopic{"fleet/sim_truth", QosKind::kRecord};
 inline constexpr TopicInfo kVehicleStatusTopic{"fleet/vehicle_status", QosKind::kRecord};
-inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kRecord};
+// Events are few and each matters: one written before a reader matched its writer (a slow
+// DDS-Security handshake, a recorder that joined again) still reaches it.
+inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kCommand};
 inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
 inline constexpr TopicInfo kReplanTopic{"fleet/replan", QosKind::kRecord};
 inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};

@@ -283,7 +283,12 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
         return dds_edge::kExitRejoin;
       }
     }
-    if (!started && plan_ids_.size() == mission_.vehicles.size()) {
+    // Ready once it holds every plan and hears every vehicle (its replan and event writers) and
+    // the simulator: with DDS-Security a reader can stay unmatched to one vehicle (a hung
+    // handshake, then rejoined above), and all of that vehicle's events would be lost.
+    const int vehicles = static_cast<int>(mission_.vehicles.size());
+    if (!started && plan_ids_.size() == mission_.vehicles.size() && replan_reader_.matched() >= vehicles &&
+        event_reader_.matched() >= vehicles + 2) {
       fleet::Event ready;
       ready.t(-1.0);
       ready.source("recorder");

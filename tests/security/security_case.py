@@ -8,6 +8,8 @@ Cases:
                       kind of missing or bad credential stops a process with a message naming the file
   mission             config/given_plan_three.yaml with --secure: flies, passes; states.csv and
                       summary.json byte-identical to the run with security off
+  fault_tool          inject_fault.sh --secure into a secured mission: every vehicle applies and
+                      acknowledges the command (the tool exits 0)
   road_search         config/road_search.yaml secured by its mission file (security: {pki: DIR}):
                       every verdict passes, UAV 3's replan reaches the recorder; byte-identical to
                       the run with security off
@@ -134,6 +136,11 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
     replan = report(reports, "recorder", "fleet/replan")
     check(replan["accepted"] == 0, f"the recorder accepted replans: {replan}")
     check_plan("the recorder", report(reports, "recorder", "fleet/trajectory"))
+    # Nothing lost: the recorder heard every vehicle's events (a reader left unmatched to one
+    # vehicle by a slow handshake would miss them all; fleet/event is TRANSIENT_LOCAL).
+    events = report(reports, "recorder", "fleet/event")
+    check(all(f"vehicle_{i}" in events["partitions"] and "sim" in events["partitions"] for i in ids),
+          f"the recorder did not hear every vehicle's and the simulator's events: {events}")
     for process, topics in sorted(reports.items()):
         for topic, r in sorted(topics.items()):
             print(f"  {process:9s} {topic:22s} accepted {r['accepted']:6d} from {r['writers']} writer(s) "
@@ -329,6 +336,37 @@ def case_mission(args):
     reference, _ = mc.fly(args, mission, "insecure")
     same_run(out, reference, "between security on and off")
     print("secured: flew and passed; states.csv and summary.json byte-identical to the run with security off")
+
+
+def case_fault_tool(args):
+    """inject_fault.sh --secure while a secured mission flies: the fault tool's own identity may
+    write fault commands and read the vehicles' acknowledgements; every vehicle applies the
+    command (fault_applied) and acknowledges it, so the tool exits 0 (--mission names them)."""
+    pki = make_pki(args, "pki")
+    # At most 2x real time (no result changes in lockstep): about 10 s of flight to inject into.
+    mission = mc.variant(args, os.path.join(args.root, "config", "given_plan_three.yaml"), "fault_tool",
+                         replace=(("  mode: lockstep\n", "  mode: lockstep\n  max_real_time_factor: 2\n"),))
+    tool = {}
+
+    def inject(out, proc):
+        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.2", "--at", "12", "--mission", mission,
+               "--secure", pki, "--domain", str(args.domain)]
+        print("+", " ".join(cmd), flush=True)
+        env = dict(os.environ)
+        env.pop("FLEET_SECURITY_DIR", None)
+        tool["run"] = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+        print(tool["run"].stdout + tool["run"].stderr)
+
+    out, summary = mc.fly(args, mission, "fault_tool", extra=["--secure", pki], on_running=inject)
+    r = tool["run"]
+    check(r.returncode == 0, f"inject_fault.sh --secure exited {r.returncode}")
+    check("applied by vehicles 1, 2, 3" in r.stdout + r.stderr, "not every vehicle acknowledged the fault command")
+    with open(os.path.join(out, "events.csv")) as f:
+        applied = sorted(e["source"] for e in csv.DictReader(f) if e["event"] == "fault_applied")
+    check(applied == ["vehicle1", "vehicle2", "vehicle3"], f"fault_applied events: {applied}")
+    mc.check_flew_well(summary, vehicles=3)
+    check_secure_logs(out, (1, 2, 3))
+    print("secured: the fault tool's command reached and was acknowledged by every vehicle")
 
 
 def case_road_search(args):
@@ -531,6 +569,8 @@ def main():
         case_mission(args)
     elif args.case == "road_search":
         case_road_search(args)
+    elif args.case == "fault_tool":
+        case_fault_tool(args)
     elif args.case.startswith("intruder_"):
         case_intruder(args, args.case[len("intruder_"):])
     else:

@@ -151,6 +151,15 @@ int main(int argc, char** argv) {
     std::unique_ptr<EventReader> acks;
     std::unique_ptr<FaultWriter> writer_ptr;
     std::unique_ptr<EventWriter> events_ptr;
+    // The vehicles' participants (all of them without a fleet list) whose hung handshakes matter.
+    const std::set<std::string> fleet =
+        fleet_ids.empty() ? std::set<std::string>{} : fleet::dds_edge::FleetParticipantNames(fleet_ids);
+    const int everyone = fleet_ids.empty() ? expect : static_cast<int>(fleet_ids.size());
+    // The acknowledgements travel on the (volatile) event topic: be matched to the event writer
+    // of every vehicle that listens before sending, or an early acknowledgement is lost. A vehicle
+    // of the list that does not fly never matches: once the listeners have stopped coming (none
+    // new for kSettle, no DDS-Security handshake under way), every one of them matched is enough.
+    constexpr auto kSettle = std::chrono::milliseconds(500);
     for (int attempt = 1;; ++attempt) {
       acks.reset();
       writer_ptr.reset();
@@ -164,40 +173,42 @@ int main(int argc, char** argv) {
       writer_ptr = std::make_unique<FaultWriter>(*participant, fleet::dds_edge::kFaultTopic);
       events_ptr = std::make_unique<EventWriter>(*participant, fleet::dds_edge::kEventTopic);
       participant->Enable();
-      bool stuck = false;
-      while (writer_ptr->matched() < listeners && !stuck) {
+      // DDS-Security, Fast DDS 2.9.1: a hung handshake (Participant::StuckHandshakes): join again.
+      const auto stuck = [&] {
+        return attempt < fleet::dds_edge::kMaxRejoins && !participant->StuckHandshakes(fleet).empty();
+      };
+      bool rejoin = false;
+      while (writer_ptr->matched() < listeners && !rejoin) {
         if (fleet::dds_edge::StopRequested().load() || std::chrono::steady_clock::now() > deadline) {
           spdlog::error("no vehicle is listening on domain {} (is a mission running?)", domain_id);
           return 1;
         }
-        // DDS-Security, Fast DDS 2.9.1: a hung handshake (Participant::StuckHandshakes): join again.
-        stuck = !participant->StuckHandshakes({}).empty() && attempt < fleet::dds_edge::kMaxRejoins;
+        rejoin = stuck();
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-      if (!stuck) break;
+      const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      int listening = writer_ptr->matched();
+      auto listening_since = std::chrono::steady_clock::now();
+      while (!rejoin && std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
+        const auto now = std::chrono::steady_clock::now();
+        if (writer_ptr->matched() != listening) {
+          listening = writer_ptr->matched();
+          listening_since = now;
+        }
+        const int acks_matched = acks->matched();
+        if (acks_matched >= everyone) break;
+        if (acks_matched >= listening && now - listening_since >= kSettle &&
+            participant->PendingHandshakes(fleet).empty()) {
+          break;
+        }
+        rejoin = stuck();
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (!rejoin) break;
       spdlog::warn("DDS-Security: a handshake hangs (Fast DDS 2.9.1); joining the domain again");
     }
     auto& writer = *writer_ptr;
     auto& events = *events_ptr;
-    // The acknowledgements travel on the (volatile) event topic: be matched to the event writer
-    // of every vehicle that listens before sending, or an early acknowledgement is lost. A vehicle
-    // of the list that does not fly never matches: once the listeners have stopped coming (none
-    // new for kSettle), every one of them matched is enough.
-    constexpr auto kSettle = std::chrono::milliseconds(500);
-    const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    const int everyone = fleet_ids.empty() ? expect : static_cast<int>(fleet_ids.size());
-    int listening = writer.matched();
-    auto listening_since = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
-      const auto now = std::chrono::steady_clock::now();
-      if (writer.matched() != listening) {
-        listening = writer.matched();
-        listening_since = now;
-      }
-      const int acks_matched = acks->matched();
-      if (acks_matched >= everyone || (acks_matched >= listening && now - listening_since >= kSettle)) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (!writer.Write(command)) return 1;
     std::ostringstream detail;

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   The fault tool (fleet_fault, scripts/inject_fault.sh): writes fault commands and its events
-  only.
+  only; reads the vehicles' events (each vehicle acknowledges a fault command it applied).
   Template: scripts/make_fleet_pki.sh replaces the at-sign placeholders (SUBJECT: the
   certificate's subject as openssl -nameopt RFC2253 prints it; NAME; ID; NOT_BEFORE, NOT_AFTER;
   PARTITION: the partition this identity writes in, its own name) and signs the result with
@@ -21,6 +21,13 @@
           <topics><topic>fleet/fault</topic><topic>fleet/event</topic></topics>
           <partitions><partition>@PARTITION@</partition></partitions>
         </publish>
+      </allow_rule>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <subscribe>
+          <topics><topic>fleet/event</topic></topics>
+          <partitions><partition>vehicle_*</partition></partitions>
+        </subscribe>
       </allow_rule>
       <default>DENY</default>
     </grant>
