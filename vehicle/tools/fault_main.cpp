@@ -196,7 +196,8 @@ int main(int argc, char** argv) {
           listening_since = now;
         }
         const int acks_matched = acks->matched();
-        if (acks_matched >= everyone) break;
+        // Every vehicle's radio (the fault reader) and main participant (the acknowledgement).
+        if (writer_ptr->matched() >= everyone && acks_matched >= everyone) break;
         if (acks_matched >= listening && now - listening_since >= kSettle &&
             participant->PendingHandshakes(fleet).empty()) {
           break;
