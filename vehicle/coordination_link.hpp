@@ -65,6 +65,8 @@ class CoordinationLink {
   /// The radio's one-way delivery latency report.
   std::string LatencyReport();
 
+  /// Whether the radio reaches the fleet (Radio::Connected).
+  bool Connected() const { return radio_->Connected(); }
   /// The radio participant's hung DDS-Security handshakes (dds_edge::Participant::StuckHandshakes).
   std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const {
     return participant_.StuckHandshakes(names);

@@ -60,6 +60,7 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
                   }},
               dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
+  peers_ = static_cast<int>(mission.vehicles.size()) - 1;
   inbox_.reserve(4 * mission.vehicles.size());
   max_inbox_ = kInboxPerVehicle * mission.vehicles.size();
   listening_.reserve(mission.vehicles.size());

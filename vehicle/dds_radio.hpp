@@ -39,6 +39,9 @@ class DdsRadio final : public Radio {
   void Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,
                std::vector<RadioMessage>& out) override;
   bool Waits(bool lockstep) const override { return lockstep; }
+  /// Matched to every other vehicle's radio, both ways (with DDS-Security a handshake can hang:
+  /// the vehicle then stays not ready and joins the domain again, StuckHandshakes).
+  bool Connected() const override { return writer_.matched() >= peers_ && reader_.matched() >= peers_; }
   std::string LatencyReport() override;
   bool Filters() const override { return true; }
   void Listen(const std::vector<std::uint16_t>& senders, bool all) override;
@@ -75,6 +78,7 @@ class DdsRadio final : public Radio {
 
   fleet::CoordinationState outgoing_;  // the tick's own state, reused
   VehicleIndex senders_;               // the mission's vehicles, O(1) membership
+  int peers_ = 0;  // the other vehicles of the mission
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

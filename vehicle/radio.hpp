@@ -63,6 +63,9 @@ class Radio {
 
   /// Messages the radio itself refused so far (validation, unknown senders, too far ahead).
   virtual std::uint64_t rejected() const { return 0; }
+
+  /// Whether the radio can reach the fleet: a vehicle reports itself ready only then.
+  virtual bool Connected() const { return true; }
 };
 
 }  // namespace fleet::vehicle

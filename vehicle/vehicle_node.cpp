@@ -525,7 +525,7 @@ void VehicleNode::ReportPace(double t, const PaceRequest& before) {
 void VehicleNode::PublishReadiness() {
   fleet::VehicleStatus status;
   status.vehicle_id(id_);
-  status.ready(core_.has_trajectory());
+  status.ready(core_.has_trajectory() && (!coordination_ || coordination_->Connected()));
   FillGuidance(status.guidance(), 0, -1.0, nullptr);
   status_writer_.Write(status);
 }
