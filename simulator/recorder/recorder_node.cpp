@@ -212,7 +212,7 @@ void RecorderNode::Drain() {
       // A vehicle's detour: the trajectory it flies from now; the figures follow it.
       flown_[plan.id] = std::move(flown);
       WriteReplan(plan);
-      summary_.SetTrajectory(plan.id, std::move(plan.trajectory), RunSummary::PlanOrigin::kReplan);
+      summary_.SetTrajectory(plan.id, std::move(plan.trajectory), RunSummary::PlanOrigin::kReplan, plan.plan_id);
       continue;
     }
     // Keep the newest plan per vehicle (TRANSIENT_LOCAL may deliver an older one late).
@@ -336,6 +336,11 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   const nlohmann::json summary = summary_.ToJson();
   spdlog::info("summary computed in {:.1f} ms",
                std::chrono::duration<double, std::milli>(Clock::now() - summary_begin).count());
+  if (summary_.late_rows() > 0) {
+    spdlog::warn("{} rows reached the recorder more than {} s (simulation time) behind newer ones: they are in the "
+                 "CSV files but not in the summary's figures (late_rows)",
+                 summary_.late_rows(), RunSummary::kFlushLag);
+  }
   const nlohmann::json& n = summary["network"];
   const auto number = [](const nlohmann::json& x, const char* format) {
     return x.is_number() ? fmt::format(fmt::runtime(format), x.get<double>()) : std::string("n/a");

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <unordered_map>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -30,6 +33,8 @@ struct VehicleFigures {
   std::optional<double> gamma_arrival_time;  // mission time at which γ reached the plan's end
   std::optional<double> arrival_time;        // mission time at which the vehicle reached p_f
   double closest_to_final_point = kInfinity; // min |p − p_f| over the rows from mission start [m]
+  // The arrival search's last row (simulation time, true position): the chords run between rows.
+  std::optional<std::pair<double, Eigen::Vector3d>> previous_row;
 };
 
 /// The earliest λ ∈ [0, 1] at which p(λ) = p_a + λ (p_b − p_a) is within `radius` of p_f and,
@@ -64,26 +69,6 @@ std::optional<double> EarliestArrivalOnChord(const Eigen::Vector3d& p_a, const E
   }
   if (lo > hi) return std::nullopt;
   return lo;
-}
-
-/// Vehicle arrival (see RunSummary::ToJson) on the time-ordered rows of one vehicle from
-/// mission start on: simulation time, or nullopt. Updates `closest` [m].
-std::optional<double> VehicleArrival(const std::vector<const TruthRow*>& rows, const planner::Trajectory& trajectory,
-                                     double* closest) {
-  const planner::TrajectoryPoint end = trajectory.Evaluate(trajectory.duration());
-  const Eigen::Vector3d normal =
-      end.v_W.norm() > RunSummary::kRestSpeed ? Eigen::Vector3d(end.v_W.normalized()) : Eigen::Vector3d::Zero();
-  std::optional<double> arrival;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const TruthRow& row = *rows[k];
-    *closest = std::min(*closest, (row.p_W - end.p_W).norm());
-    if (arrival) continue;
-    const TruthRow& previous = *rows[k > 0 ? k - 1 : 0];  // the first row: a chord of length 0
-    if (const auto lambda = EarliestArrivalOnChord(previous.p_W, row.p_W, end.p_W, normal, RunSummary::kArrivalRadius)) {
-      arrival = previous.t + *lambda * (row.t - previous.t);
-    }
-  }
-  return arrival;
 }
 
 /// τ(p): the planning time [s] ∈ [0, T] of the point of a trajectory nearest p, exactly: the
@@ -166,8 +151,6 @@ double RowPeriod(const mission::SimulationSpec& simulation) {
   return simulation.dt_ctrl * static_cast<double>(std::max<long long>(1, std::llround(simulation.record_period / simulation.dt_ctrl)));
 }
 
-std::uint64_t TruthKey(std::uint64_t tick, std::uint16_t id) { return (tick << 16) | id; }
-
 /// A closed interval of planning time [s].
 struct Window {
   double from = 0.0, to = 0.0;
@@ -206,208 +189,92 @@ struct Span {
   }
 };
 
-/// The road search's figures (RunSummary::ToJson): footprint overlap of lane-adjacent pairs and
-/// the along-road station spread, over the sweep, from the TRUE horizontal positions.
-struct RoadFigures {
-  nlohmann::json footprint_overlap = nullptr;
-  nlohmann::json station_spread = nullptr;
-  nlohmann::json verdict = nullptr;  // footprint_overlap_ok
+/// A closest approach to an obstacle's surface and where it happened.
+struct Clearance {
+  double value = kInfinity;  // min |p − p_o| − r [m]
+  double t = 0.0;            // simulation time of it [s]
+  std::uint16_t vehicle = 0, obstacle = 0;
+  double centre_distance = kInfinity;  // |p − p_o| there [m]
+  void Offer(double c, double d, double at, std::uint16_t v, std::uint16_t o) {
+    if (!(c < value)) return;
+    value = c;
+    centre_distance = d;
+    t = at;
+    vehicle = v;
+    obstacle = o;
+  }
 };
 
-/// `plan_time_of`: each vehicle's virtual time γ at a tick (TruthKey), where it has a guidance row.
-RoadFigures ComputeRoadFigures(const mission::Mission& mission, const std::vector<const TruthRow*>& rows,
-                               const std::map<std::uint16_t, planner::Trajectory>& trajectories,
-                               const std::map<std::uint16_t, std::vector<planner::Detour>>& planned_detours,
-                               const std::map<std::uint16_t, double>& lost,
-                               const std::unordered_map<std::uint64_t, double>& plan_time_of) {
-  RoadFigures out;
-  if (!mission.road || mission.vehicles.size() < 2) return out;
-  const mission::RoadSpec& road = *mission.road;
-  const double start = mission.simulation.start_time;
-  const std::size_t n = mission.vehicles.size();
-
-  // Per vehicle (file order), in planning time: its sweep (the end of its transition, the first
-  // segment, to the plan's end) and its excused windows (the planner's detours).
-  std::vector<std::optional<Window>> sweep(n);
-  std::vector<std::vector<Window>> excused(n);
-  std::vector<std::vector<Span>> excused_flown(n);
-  std::vector<double> lost_at(n, kInfinity);
-  std::unordered_map<std::uint16_t, std::size_t> index_of;
-  Window fleet{-kInfinity, kInfinity};
-  bool fleet_has_sweep = false;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint16_t id = mission.vehicles[k].id;
-    index_of.emplace(id, k);
-    if (const auto it = lost.find(id); it != lost.end()) lost_at[k] = it->second;
-    // A plan of one segment is a transition only: it has no sweep.
-    if (const auto it = trajectories.find(id); it != trajectories.end() && it->second.segments().size() >= 2) {
-      sweep[k] = Window{it->second.segments().front().duration, it->second.duration()};
-      fleet.from = std::max(fleet.from, sweep[k]->from);
-      fleet.to = std::min(fleet.to, sweep[k]->to);
-      fleet_has_sweep = true;
-    }
-    if (const auto it = planned_detours.find(id); it != planned_detours.end()) {
-      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
-    }
-    excused_flown[k].resize(excused[k].size());
-  }
-
+/// The road search's running figures (RunSummary::ToJson): footprint overlap of lane-adjacent
+/// pairs and the along-road station spread, over the sweep, from the TRUE horizontal positions.
+struct RoadFigures {
   struct Pair {
-    std::optional<Window> sweep;  // planning time
-    Span swept;                   // simulation time: both vehicles in it
+    Span swept;  // simulation time: both vehicles in the pair's sweep
     double min = kInfinity, min_t = 0.0, sum = 0.0;
     int ticks = 0, positive = 0;
   };
-  std::vector<Pair> pairs(n - 1);
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    if (sweep[k] && sweep[k + 1]) {
-      const Window both{std::max(sweep[k]->from, sweep[k + 1]->from), std::min(sweep[k]->to, sweep[k + 1]->to)};
-      if (both.to > both.from) pairs[k].sweep = both;
-    }
-  }
-  // A vehicle's place in its plan at a row: its own virtual time γ (a speed adjustment, Eq. 30,
-  // moves the sweep and every detour in simulation time), else the mission time.
-  const auto plan_time = [&](const TruthRow& r) {
-    const auto it = plan_time_of.find(TruthKey(r.tick, r.id));
-    return it != plan_time_of.end() ? it->second : r.t - start;
-  };
-  struct AtTick {
-    const TruthRow* row = nullptr;
-    double plan_time = 0.0;
-    bool counts = false;  // flying (alive, before its loss) and not excused
-  };
+  std::vector<Pair> pairs;                       // (file order k, k + 1)
+  std::vector<std::vector<Span>> excused_flown;  // per vehicle (file order), per planned detour
   double max_spread = -kInfinity, max_spread_t = 0.0;
   int spread_ticks = 0;
   Span spread_span;
-  std::vector<AtTick> at_tick(n);
-  for (std::size_t i = 0; i < rows.size();) {
-    std::size_t j = i;
-    std::fill(at_tick.begin(), at_tick.end(), AtTick{});
-    for (; j < rows.size() && rows[j]->tick == rows[i]->tick; ++j) {
-      const TruthRow* r = rows[j];
-      const auto it = index_of.find(r->id);
-      if (it == index_of.end()) continue;
-      const std::size_t k = it->second;
-      AtTick& a = at_tick[k];
-      a.row = r;
-      a.plan_time = plan_time(*r);
-      const bool flying = r->alive && r->t < lost_at[k];
-      bool in_detour = false;
-      for (std::size_t d = 0; d < excused[k].size(); ++d) {
-        if (!excused[k][d].Contains(a.plan_time)) continue;
-        in_detour = true;
-        if (flying) excused_flown[k][d].Offer(r->t);
-      }
-      a.counts = flying && !in_detour;
-    }
-    const double t = rows[i]->t;
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      Pair& pair = pairs[k];
-      const AtTick& a = at_tick[k];
-      const AtTick& b = at_tick[k + 1];
-      if (!pair.sweep || a.row == nullptr || b.row == nullptr || !pair.sweep->Contains(a.plan_time) ||
-          !pair.sweep->Contains(b.plan_time)) {
-        continue;
-      }
-      pair.swept.Offer(t);
-      if (!a.counts || !b.counts) continue;
-      const double overlap = road.footprint_width - (a.row->p_W.head<2>() - b.row->p_W.head<2>()).norm();
-      if (overlap < pair.min) {
-        pair.min = overlap;
-        pair.min_t = t;
-      }
-      pair.sum += overlap;
-      ++pair.ticks;
-      if (overlap > 0.0) ++pair.positive;
-    }
-    if (fleet_has_sweep && fleet.to > fleet.from) {
-      double lo = kInfinity, hi = -kInfinity;
-      int counted = 0;
-      for (const AtTick& a : at_tick) {
-        if (a.row == nullptr || !a.counts || !fleet.Contains(a.plan_time)) continue;
-        const double station = RoadStation(road, a.row->p_W.head<2>());
-        lo = std::min(lo, station);
-        hi = std::max(hi, station);
-        ++counted;
-      }
-      if (counted >= 2) {
-        ++spread_ticks;
-        spread_span.Offer(t);
-        if (hi - lo > max_spread) {
-          max_spread = hi - lo;
-          max_spread_t = t;
-        }
-      }
-    }
-    i = j;
-  }
-
-  nlohmann::json pair_list = nlohmann::json::array();
-  double overall = kInfinity, overall_t = 0.0;
-  std::pair<std::uint16_t, std::uint16_t> overall_pair{0, 0};
-  int ticks = 0;
-  Span swept;
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    const Pair& pair = pairs[k];
-    const std::uint16_t a = mission.vehicles[k].id, b = mission.vehicles[k + 1].id;
-    nlohmann::json windows = nlohmann::json::array();
-    std::vector<Window> both;
-    for (const std::size_t v : {k, k + 1}) {
-      for (std::size_t d = 0; d < excused[v].size(); ++d) {
-        const Window& w = excused[v][d];
-        windows.push_back({{"vehicle", mission.vehicles[v].id},
-                           {"from", w.from},
-                           {"to", w.to},
-                           {"flown", excused_flown[v][d].ToJson()}});
-        both.push_back(w);
-      }
-    }
-    const bool measured = pair.ticks > 0;
-    pair_list.push_back(
-        {{"pair", {a, b}},
-         {"sweep", pair.sweep ? nlohmann::json{{"from", pair.sweep->from}, {"to", pair.sweep->to}} : nlohmann::json(nullptr)},
-         {"swept", pair.swept.ToJson()},
-         {"min", NumberOrNull(pair.min)},
-         {"t", measured ? nlohmann::json(pair.min_t) : nlohmann::json(nullptr)},
-         {"mean", measured ? nlohmann::json(pair.sum / pair.ticks) : nlohmann::json(nullptr)},
-         {"fraction_positive", measured ? nlohmann::json(static_cast<double>(pair.positive) / pair.ticks)
-                                        : nlohmann::json(nullptr)},
-         {"ticks_used", pair.ticks},
-         {"excused_s", pair.sweep ? CoveredLength(both, *pair.sweep) : 0.0},
-         {"excused_windows", windows}});
-    ticks += pair.ticks;
-    if (std::isfinite(pair.swept.from)) {
-      swept.Offer(pair.swept.from);
-      swept.Offer(pair.swept.to);
-    }
-    if (pair.min < overall) {
-      overall = pair.min;
-      overall_t = pair.min_t;
-      overall_pair = {a, b};
-    }
-  }
-  const bool measured = ticks > 0;
-  out.footprint_overlap = {
-      {"footprint_width", road.footprint_width},
-      {"lateral_spacing", road.lateral_spacing},
-      {"sweep_plan_time", fleet_has_sweep && fleet.to > fleet.from ? nlohmann::json{{"from", fleet.from}, {"to", fleet.to}}
-                                                                  : nlohmann::json(nullptr)},
-      {"sweep_window", swept.ToJson()},
-      {"min", NumberOrNull(overall)},
-      {"min_at", measured ? nlohmann::json{{"t", overall_t}, {"pair", {overall_pair.first, overall_pair.second}}}
-                          : nlohmann::json(nullptr)},
-      {"ticks_used", ticks},
-      {"pairs", pair_list}};
-  out.station_spread = {{"max", NumberOrNull(max_spread)},
-                        {"t", spread_ticks > 0 ? nlohmann::json(max_spread_t) : nlohmann::json(nullptr)},
-                        {"window", spread_span.ToJson()},
-                        {"ticks_used", spread_ticks}};
-  // No counted tick: the sweep was not flown (or not recorded), so its coverage is not shown.
-  out.verdict = measured && overall > 0.0;
-  return out;
-}
+};
 
 }  // namespace
+
+/// A plan and what the figures derive from it.
+struct RunSummary::Plan {
+  explicit Plan(planner::Trajectory t) : trajectory(std::move(t)), progress(trajectory) {
+    const planner::TrajectoryPoint end = trajectory.Evaluate(trajectory.duration());
+    final_point = end.p_W;
+    if (end.v_W.norm() > kRestSpeed) arrival_normal = end.v_W.normalized();
+    // A plan of one segment is a transition only: it has no sweep.
+    if (trajectory.segments().size() >= 2) sweep = Window{trajectory.segments().front().duration, trajectory.duration()};
+  }
+  planner::Trajectory trajectory;
+  ProgressMap progress;
+  Eigen::Vector3d final_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d arrival_normal = Eigen::Vector3d::Zero();  // zero: a plan that ends at rest
+  std::optional<Window> sweep;                               // planning time
+};
+
+/// The figures over the ticks taken so far: a few numbers per vehicle, pair and obstacle, and the
+/// measured graph's last T seconds. Copyable: ToJson takes the buffered ticks on a copy.
+struct RunSummary::Figures {
+  std::map<std::uint16_t, std::size_t> index_of;  // the mission's vehicles, file order
+  std::map<std::uint16_t, VehicleFigures> vehicles;
+  double last_row_t = -kInfinity;
+  // Separation.
+  double min_distance = kInfinity, min_distance_t = 0.0;
+  std::pair<int, int> min_pair{0, 0};
+  // Progress.
+  double max_progress_error = 0.0, final_progress_error = 0.0;
+  int progress_ticks = 0;
+  // Obstacle clearance.
+  Clearance min_clearance;
+  std::map<std::uint16_t, Clearance> clearance_of_vehicle;
+  std::map<std::uint16_t, std::map<std::uint16_t, Clearance>> clearance_of_obstacle;  // obstacle → vehicle
+  std::map<std::uint16_t, double> radius_of;
+  int clearance_ticks = 0;
+  // Coordination (Eq. 26) and its measured rate: the first largest error and the first time
+  // after it that the error is down to 1/e of it (mission time).
+  double max_coordination_error = 0.0, final_coordination_error = 0.0;
+  int coordination_ticks = 0;
+  std::optional<std::pair<double, double>> peak;  // (mission time, error)
+  std::optional<double> below_peak;
+  // The graph actually used (Eq. 23): waiting for every vehicle to follow its plan, then the
+  // tick after it, then recording until the first loss.
+  enum class Graph { kWaiting, kFirstTick, kRecording, kEnded };
+  Graph graph = Graph::kWaiting;
+  bool guidance_from_start = false;
+  double graph_from = 0.0, graph_last_t = 0.0;
+  Eigen::MatrixXd last_adjacency;
+  std::size_t graph_pieces = 0;
+  std::optional<vehicle::StreamingPeLevel> pe;
+  std::optional<std::string> pe_error;
+  RoadFigures road;
+  std::uint64_t late_rows = 0;
+};
 
 double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p) {
   const auto& c = road.centreline;
@@ -430,29 +297,15 @@ double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p) {
   return station;
 }
 
-RunSummary::RunSummary(const mission::Mission& mission) : mission_(mission) {}
+namespace {
 
-void RunSummary::AddTruth(const TruthRow& row) { truth_.push_back(row); }
-void RunSummary::AddGuidance(const GuidanceRow& row) { guidance_.push_back(row); }
-void RunSummary::AddObstacle(const ObstacleRow& row) { obstacles_.push_back(row); }
-
-void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin) {
-  if (origin == PlanOrigin::kPlanner) planned_detours_[id] = trajectory.detours();
-  if (trajectory.empty()) {
-    trajectories_.erase(id);
-    planned_detours_.erase(id);
-  } else {
-    trajectories_[id] = std::move(trajectory);
-  }
-}
-
-nlohmann::json RunSummary::NetworkReport() const {
+nlohmann::json ComputeNetworkReport(const mission::Mission& mission) {
   std::vector<std::uint16_t> ids;
-  for (const auto& v : mission_.vehicles) ids.push_back(v.id);
-  nlohmann::json report = {{"loss", mission_.network.loss}, {"delay_ticks", mission_.network.delay_ticks}};
+  for (const auto& v : mission.vehicles) ids.push_back(v.id);
+  nlohmann::json report = {{"loss", mission.network.loss}, {"delay_ticks", mission.network.delay_ticks}};
   try {
-    const auto schedule = vehicle::GraphScheduleFromNetwork(mission_.network, ids);
-    const auto window = vehicle::ChooseWindow(schedule, mission_.coordination.a, mission_.coordination.b);
+    const auto schedule = vehicle::GraphScheduleFromNetwork(mission.network, ids);
+    const auto window = vehicle::ChooseWindow(schedule, mission.coordination.a, mission.coordination.b);
     report["pe_window_T"] = window.T;
     report["pe_mu"] = window.mu;
     report["guaranteed_rate"] = window.rate;
@@ -462,154 +315,514 @@ nlohmann::json RunSummary::NetworkReport() const {
   return report;
 }
 
-nlohmann::json RunSummary::ToJson() const {
+}  // namespace
+
+RunSummary::RunSummary(const mission::Mission& mission, double flush_lag)
+    : mission_(mission),
+      flush_lag_(flush_lag),
+      network_report_(ComputeNetworkReport(mission)),
+      newest_t_(-kInfinity),
+      figures_(std::make_unique<Figures>()) {
+  if (!(flush_lag > 0.0)) throw std::invalid_argument("RunSummary: flush_lag must be > 0");
+  for (const auto& v : mission_.vehicles) figures_->index_of.emplace(v.id, figures_->index_of.size());
+  for (const auto& v : mission_.vehicles) figures_->vehicles[v.id];
+  const std::size_t n = figures_->index_of.size();
+  if (n >= 1 && network_report_.contains("pe_window_T")) {
+    figures_->pe.emplace(static_cast<int>(n), network_report_["pe_window_T"].get<double>());
+  }
+  if (mission_.road && n >= 2) {
+    figures_->road.pairs.resize(n - 1);
+    figures_->road.excused_flown.resize(n);
+  }
+}
+
+RunSummary::~RunSummary() = default;
+RunSummary::RunSummary(RunSummary&&) noexcept = default;
+
+std::uint64_t RunSummary::late_rows() const { return figures_->late_rows; }
+
+bool RunSummary::Accept(std::uint64_t tick, double t) {
+  if (taken_through_ && tick <= *taken_through_) {
+    ++figures_->late_rows;
+    return false;
+  }
+  newest_t_ = std::max(newest_t_, t);
+  return true;
+}
+
+void RunSummary::AddTruth(const TruthRow& row) {
+  if (!Accept(row.tick, row.t)) return;
+  pending_[row.tick].truth.push_back(row);
+  TakeDue();
+}
+
+void RunSummary::AddGuidance(const GuidanceRow& row) {
+  if (!Accept(row.tick, row.t)) return;
+  pending_[row.tick].guidance.push_back(row);
+  TakeDue();
+}
+
+void RunSummary::AddObstacle(const ObstacleRow& row) {
+  if (!Accept(row.tick, row.t)) return;
+  pending_[row.tick].obstacles.push_back(row);
+  TakeDue();
+}
+
+void RunSummary::TakeDue() {
+  while (!pending_.empty()) {
+    auto oldest = pending_.begin();
+    const TickRows& rows = oldest->second;
+    const double t = !rows.truth.empty()      ? rows.truth.front().t
+                     : !rows.guidance.empty() ? rows.guidance.front().t
+                                              : rows.obstacles.front().t;
+    if (!(t < newest_t_ - flush_lag_)) return;
+    Take(oldest->first, oldest->second, *figures_);
+    taken_through_ = oldest->first;
+    pending_.erase(oldest);
+  }
+}
+
+void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin,
+                               std::uint64_t from_tick) {
+  if (origin == PlanOrigin::kPlanner) planned_detours_[id] = trajectory.detours();
+  if (trajectory.empty()) {
+    plans_.erase(id);
+    planned_detours_.erase(id);
+    return;
+  }
+  auto plan = std::make_shared<const Plan>(std::move(trajectory));
+  auto& plans = plans_[id];
+  if (origin == PlanOrigin::kPlanner) {
+    plans.clear();
+    from_tick = 0;  // every tick not yet taken
+  }
+  plans[from_tick] = std::move(plan);
+}
+
+const RunSummary::Plan* RunSummary::PlanAt(std::uint16_t id, std::uint64_t tick) const {
+  const auto it = plans_.find(id);
+  if (it == plans_.end()) return nullptr;
+  const auto in_force = it->second.upper_bound(tick);
+  return in_force == it->second.begin() ? nullptr : std::prev(in_force)->second.get();
+}
+
+const RunSummary::Plan* RunSummary::NewestPlan(std::uint16_t id) const {
+  const auto it = plans_.find(id);
+  return it == plans_.end() || it->second.empty() ? nullptr : it->second.rbegin()->second.get();
+}
+
+double RunSummary::LostAt(std::uint16_t id) const {
+  const auto it = lost_.find(id);
+  return it == lost_.end() ? kInfinity : it->second;
+}
+
+void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
   const double start = mission_.simulation.start_time;
-  std::map<std::uint16_t, VehicleFigures> figures;
-  for (const auto& v : mission_.vehicles) figures[v.id];
-  const auto lost_at = [&](std::uint16_t id) {
-    const auto it = lost_.find(id);
-    return it == lost_.end() ? kInfinity : it->second;
+  // Truth and obstacles in id order, a repeated (tick, id) dropped (the first copy kept).
+  const auto by_id = [](const auto& a, const auto& b) { return a.id < b.id; };
+  const auto same_id = [](const auto& a, const auto& b) { return a.id == b.id; };
+  std::stable_sort(rows.truth.begin(), rows.truth.end(), by_id);
+  rows.truth.erase(std::unique(rows.truth.begin(), rows.truth.end(), same_id), rows.truth.end());
+  std::stable_sort(rows.obstacles.begin(), rows.obstacles.end(), by_id);
+  rows.obstacles.erase(std::unique(rows.obstacles.begin(), rows.obstacles.end(), same_id), rows.obstacles.end());
+  const std::vector<TruthRow>& truth = rows.truth;
+  const auto truth_of = [&](std::uint16_t id) -> const TruthRow* {
+    const auto it = std::lower_bound(truth.begin(), truth.end(), id,
+                                     [](const TruthRow& r, std::uint16_t value) { return r.id < value; });
+    return it != truth.end() && it->id == id ? &*it : nullptr;
   };
   // A vehicle takes part in the coordination while alive, before its loss.
-  const auto flying = [&](std::uint16_t id, double t, bool alive) { return alive && t < lost_at(id); };
+  const auto flying = [&](const TruthRow& r) { return r.alive && r.t < LostAt(r.id); };
 
-  // Truth in (tick, id) order; duplicates of a (tick, id) are dropped.
-  std::vector<const TruthRow*> rows;
-  rows.reserve(truth_.size());
-  for (const TruthRow& r : truth_) rows.push_back(&r);
-  std::stable_sort(rows.begin(), rows.end(), [](const TruthRow* a, const TruthRow* b) {
-    return a->tick != b->tick ? a->tick < b->tick : a->id < b->id;
-  });
-  rows.erase(std::unique(rows.begin(), rows.end(),
-                         [](const TruthRow* a, const TruthRow* b) { return a->tick == b->tick && a->id == b->id; }),
-             rows.end());
-  std::unordered_map<std::uint64_t, const TruthRow*> truth_of;  // by TruthKey(tick, id)
-  truth_of.reserve(rows.size());
-  for (const TruthRow* r : rows) truth_of.emplace(TruthKey(r->tick, r->id), r);
-
-  // The window of the speed and acceleration figures: mission start to run end (or last row).
-  double last_row_t = -kInfinity;
-  for (const TruthRow* r : rows) last_row_t = std::max(last_row_t, r->t);
-  const double window_to = run_end_ ? *run_end_ : std::isfinite(last_row_t) ? last_row_t : kInfinity;
-
-  // Per tick: speeds, accelerations, inter-vehicle distances (every row, alive or not: the
-  // simulator flies a lost vehicle on), progress.
-  std::map<std::uint16_t, ProgressMap> progress_maps;
-  for (const auto& [id, trajectory] : trajectories_) progress_maps.emplace(id, ProgressMap(trajectory));
-  std::map<std::uint16_t, std::vector<const TruthRow*>> rows_of;  // from mission start, by time
-  double min_distance = kInfinity, min_distance_t = 0.0;
-  std::pair<int, int> min_pair{0, 0};
-  double max_progress_error = 0.0, final_progress_error = 0.0;
-  int progress_ticks = 0;
+  // Speeds, accelerations, inter-vehicle distances (every row, alive or not: the simulator flies
+  // a lost vehicle on), progress, arrival.
   std::vector<double> progress;
-  for (std::size_t i = 0; i < rows.size();) {
-    std::size_t j = i;
-    while (j < rows.size() && rows[j]->tick == rows[i]->tick) ++j;
-    progress.clear();
-    for (std::size_t a = i; a < j; ++a) {
-      const TruthRow& r = *rows[a];
-      for (std::size_t b = a + 1; b < j; ++b) {
-        const double d = (r.p_W - rows[b]->p_W).norm();
-        if (d < min_distance) {
-          min_distance = d;
-          min_distance_t = r.t;
-          min_pair = {r.id, rows[b]->id};
-        }
-      }
-      if (r.t < start) continue;
-      rows_of[r.id].push_back(&r);
-      if (r.alive && r.t <= window_to) {
-        auto& f = figures[r.id];
-        f.max_speed = std::max(f.max_speed, r.v_W.norm());
-        f.max_acceleration = std::max(f.max_acceleration, r.a_W.norm());
-      }
-      if (const auto m = progress_maps.find(r.id); m != progress_maps.end() && flying(r.id, r.t, r.alive)) {
-        progress.push_back(m->second(r.p_W));
+  for (std::size_t a = 0; a < truth.size(); ++a) {
+    const TruthRow& r = truth[a];
+    f.last_row_t = std::max(f.last_row_t, r.t);
+    for (std::size_t b = a + 1; b < truth.size(); ++b) {
+      const double d = (r.p_W - truth[b].p_W).norm();
+      if (d < f.min_distance) {
+        f.min_distance = d;
+        f.min_distance_t = r.t;
+        f.min_pair = {r.id, truth[b].id};
       }
     }
-    // Position → planning time is ill-conditioned where the plan barely moves (at rest, 1 cm is
-    // 0.3 s of a start from rest): only ticks at which every plan is under way count.
-    bool under_way = i < j && rows[i]->t >= start;
-    for (const auto& [id, trajectory] : trajectories_) {
-      if (!under_way) break;
-      const double t_d = rows[i]->t - start;
-      under_way = t_d <= trajectory.duration() && trajectory.Evaluate(t_d).v_W.norm() >= kProgressMinPlannedSpeed;
+    if (r.t < start) continue;
+    if (r.alive && (!run_end_ || r.t <= *run_end_)) {
+      VehicleFigures& v = f.vehicles[r.id];
+      v.max_speed = std::max(v.max_speed, r.v_W.norm());
+      v.max_acceleration = std::max(v.max_acceleration, r.a_W.norm());
     }
-    if (progress.size() >= 2 && under_way) {
-      final_progress_error = DisagreementNorm(progress);
-      max_progress_error = std::max(max_progress_error, final_progress_error);
-      ++progress_ticks;
+    const Plan* plan = PlanAt(r.id, tick);
+    if (plan == nullptr) continue;
+    if (flying(r)) progress.push_back(plan->progress(r.p_W));
+    // Arrival on the chords between the rows before the loss: a lost vehicle arrives only if it
+    // reached its final point before it was lost.
+    if (!(r.t < LostAt(r.id))) continue;
+    VehicleFigures& v = f.vehicles[r.id];
+    v.closest_to_final_point = std::min(v.closest_to_final_point, (r.p_W - plan->final_point).norm());
+    if (!v.arrival_time) {
+      const auto [t0, p0] = v.previous_row ? *v.previous_row : std::make_pair(r.t, r.p_W);  // the first: length 0
+      if (const auto lambda = EarliestArrivalOnChord(p0, r.p_W, plan->final_point, plan->arrival_normal, kArrivalRadius)) {
+        v.arrival_time = t0 + *lambda * (r.t - t0) - start;
+      }
     }
-    i = j;
+    v.previous_row = std::make_pair(r.t, r.p_W);
   }
-  // Obstacle clearance: each truth row against every obstacle row of the same tick, to the
-  // obstacle's surface. Obstacle rows in (tick, id) order, duplicates dropped, merged with the
-  // truth rows (already in tick order).
-  std::vector<const ObstacleRow*> obstacle_rows;
-  obstacle_rows.reserve(obstacles_.size());
-  for (const ObstacleRow& o : obstacles_) obstacle_rows.push_back(&o);
-  std::stable_sort(obstacle_rows.begin(), obstacle_rows.end(), [](const ObstacleRow* a, const ObstacleRow* b) {
-    return a->tick != b->tick ? a->tick < b->tick : a->id < b->id;
-  });
-  obstacle_rows.erase(std::unique(obstacle_rows.begin(), obstacle_rows.end(),
-                                  [](const ObstacleRow* a, const ObstacleRow* b) {
-                                    return a->tick == b->tick && a->id == b->id;
-                                  }),
-                      obstacle_rows.end());
-  struct Clearance {
-    double value = kInfinity;  // min |p − p_o| − r [m]
-    double t = 0.0;            // simulation time of it [s]
-    std::uint16_t vehicle = 0, obstacle = 0;
-    double centre_distance = kInfinity;  // |p − p_o| there [m]
-    void Offer(double c, double d, double at, std::uint16_t v, std::uint16_t o) {
-      if (!(c < value)) return;
-      value = c;
-      centre_distance = d;
-      t = at;
-      vehicle = v;
-      obstacle = o;
-    }
-  };
-  Clearance min_clearance;
-  std::map<std::uint16_t, Clearance> clearance_of_vehicle;
-  std::map<std::uint16_t, std::map<std::uint16_t, Clearance>> clearance_of_obstacle;  // obstacle → vehicle
-  std::map<std::uint16_t, double> radius_of;
-  std::uint64_t last_clearance_tick = 0;
-  int clearance_ticks = 0;
-  for (std::size_t o = 0, r = 0; r < rows.size() && !obstacle_rows.empty(); ++r) {
-    const TruthRow& row = *rows[r];
-    while (o < obstacle_rows.size() && obstacle_rows[o]->tick < row.tick) ++o;
-    for (std::size_t q = o; q < obstacle_rows.size() && obstacle_rows[q]->tick == row.tick; ++q) {
-      const ObstacleRow& ob = *obstacle_rows[q];
+  // Position → planning time is ill-conditioned where the plan barely moves (at rest, 1 cm is
+  // 0.3 s of a start from rest): only ticks at which every plan is under way count.
+  bool under_way = !truth.empty() && truth.front().t >= start;
+  for (const auto& [id, plans] : plans_) {
+    if (!under_way) break;
+    const Plan* plan = PlanAt(id, tick);
+    if (plan == nullptr) continue;
+    const double t_d = truth.front().t - start;
+    under_way = t_d <= plan->trajectory.duration() &&
+                plan->trajectory.Evaluate(t_d).v_W.norm() >= kProgressMinPlannedSpeed;
+  }
+  if (progress.size() >= 2 && under_way) {
+    f.final_progress_error = DisagreementNorm(progress);
+    f.max_progress_error = std::max(f.max_progress_error, f.final_progress_error);
+    ++f.progress_ticks;
+  }
+
+  // Obstacle clearance: each truth row against every obstacle row of the tick, to the surface.
+  bool clearance_tick = false;
+  for (const TruthRow& row : truth) {
+    for (const ObstacleRow& ob : rows.obstacles) {
       const double d = (row.p_W - ob.p_W).norm();
-      const double c = d - ob.radius;  // to the surface
-      min_clearance.Offer(c, d, row.t, row.id, ob.id);
-      clearance_of_vehicle[row.id].Offer(c, d, row.t, row.id, ob.id);
-      clearance_of_obstacle[ob.id][row.id].Offer(c, d, row.t, row.id, ob.id);
-      radius_of.emplace(ob.id, ob.radius);
-      if (clearance_ticks == 0 || row.tick != last_clearance_tick) {
-        ++clearance_ticks;
-        last_clearance_tick = row.tick;
+      const double c = d - ob.radius;
+      f.min_clearance.Offer(c, d, row.t, row.id, ob.id);
+      f.clearance_of_vehicle[row.id].Offer(c, d, row.t, row.id, ob.id);
+      f.clearance_of_obstacle[ob.id][row.id].Offer(c, d, row.t, row.id, ob.id);
+      f.radius_of.emplace(ob.id, ob.radius);
+      clearance_tick = true;
+    }
+  }
+  if (clearance_tick) ++f.clearance_ticks;
+
+  // Guidance joined with the truth of the tick: path-following error, γ arrival.
+  for (const GuidanceRow& g : rows.guidance) {
+    VehicleFigures& v = f.vehicles[g.id];
+    if (g.following) {
+      if (const TruthRow* r = truth_of(g.id); r != nullptr && r->alive) {
+        const double e = (g.p_c_W - r->p_W).norm();
+        v.max_path_error = std::max(v.max_path_error, e);
+        if (g.t - start >= kSettleTime) v.max_path_error_settled = std::max(v.max_path_error_settled, e);
+        v.final_path_error = e;
+      }
+    }
+    if (const Plan* plan = PlanAt(g.id, tick); plan != nullptr && !v.gamma_arrival_time && g.following &&
+                                               g.gamma >= plan->trajectory.duration() - 1e-9) {
+      v.gamma_arrival_time = g.t - start;
+    }
+  }
+  // Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), at every tick with ≥ 2 reporters, a lost
+  // vehicle's γ up to its loss.
+  std::map<std::uint16_t, double> gamma_of;
+  double t_tick = 0.0;
+  for (const GuidanceRow& g : rows.guidance) {
+    if (g.t < start || !(g.t < LostAt(g.id))) continue;
+    gamma_of[g.id] = g.gamma;
+    t_tick = g.t;
+  }
+  if (gamma_of.size() >= 2) {
+    std::vector<double> gammas;
+    for (const auto& [id, gamma] : gamma_of) gammas.push_back(gamma);
+    const double e = DisagreementNorm(gammas);
+    f.max_coordination_error = std::max(f.max_coordination_error, e);
+    f.final_coordination_error = e;
+    ++f.coordination_ticks;
+    const double m = t_tick - start;
+    if (!f.peak || e > f.peak->second) {
+      f.peak = std::make_pair(m, e);
+      f.below_peak.reset();
+    } else if (!f.below_peak && e <= f.peak->second / std::exp(1.0)) {
+      f.below_peak = m;
+    }
+  }
+
+  // The graph the vehicles actually used (Eq. 23 on it): A_ij = (used_ij + used_ji)/2 over the
+  // mission's vehicles (a lost or silent vehicle: no links of its own), each tick's graph
+  // holding until the next recorded tick. It starts one tick after every vehicle follows its
+  // plan (a vehicle that has not set off sends nothing yet, and what a vehicle sends at a tick is
+  // usable from the next) and ends at the first loss (a lost vehicle is a node without links
+  // from then on, which would read as a network that never connects again).
+  std::vector<const GuidanceRow*> from_start;
+  for (const GuidanceRow& g : rows.guidance) {
+    if (g.t >= start) from_start.push_back(&g);
+  }
+  if (!from_start.empty()) {
+    f.guidance_from_start = true;
+    const int n = static_cast<int>(f.index_of.size());
+    const double t = from_start.front()->t;
+    double first_loss = kInfinity;
+    for (const auto& [id, at] : lost_) first_loss = std::min(first_loss, at);
+    switch (f.graph) {
+      case Figures::Graph::kWaiting:
+        if (std::count_if(from_start.begin(), from_start.end(), [](const GuidanceRow* g) { return g->following; }) >= n) {
+          f.graph = Figures::Graph::kFirstTick;
+        }
+        break;
+      case Figures::Graph::kFirstTick:
+        f.graph_from = t;
+        f.graph = Figures::Graph::kRecording;
+        [[fallthrough]];
+      case Figures::Graph::kRecording: {
+        if (!(t < first_loss)) {
+          f.graph = Figures::Graph::kEnded;
+          break;
+        }
+        Eigen::MatrixXd used = Eigen::MatrixXd::Zero(n, n);
+        for (const GuidanceRow* g : from_start) {
+          const auto i = f.index_of.find(g->id);
+          if (i == f.index_of.end()) continue;
+          for (const std::uint16_t neighbour : g->neighbours_used) {
+            const auto j = f.index_of.find(neighbour);
+            if (j != f.index_of.end() && j->second != i->second) {
+              used(static_cast<Eigen::Index>(i->second), static_cast<Eigen::Index>(j->second)) = 1.0;
+            }
+          }
+        }
+        const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
+        f.graph_last_t = t;
+        if (f.graph_pieces == 0 || f.last_adjacency != adjacency) {
+          const double piece_start = f.graph_pieces == 0 ? 0.0 : t - f.graph_from;
+          if (f.pe && !f.pe_error) {
+            try {
+              f.pe->Add(piece_start, adjacency);
+            } catch (const std::exception& e) {
+              f.pe_error = e.what();  // the summary is written all the same
+            }
+          }
+          ++f.graph_pieces;
+          f.last_adjacency = adjacency;
+        }
+        break;
+      }
+      case Figures::Graph::kEnded:
+        break;
+    }
+  }
+
+  if (mission_.road && f.index_of.size() >= 2) TakeRoad(tick, rows, f);
+}
+
+void RunSummary::TakeRoad(std::uint64_t tick, const TickRows& rows, Figures& f) const {
+  const mission::RoadSpec& road = *mission_.road;
+  const double start = mission_.simulation.start_time;
+  const std::size_t n = mission_.vehicles.size();
+  RoadFigures& out = f.road;
+  // Per vehicle (file order), in planning time: its sweep (the end of its transition to the
+  // plan's end, from the plan in force) and its excused windows (the planner's detours).
+  std::vector<std::optional<Window>> sweep(n);
+  std::vector<std::vector<Window>> excused(n);
+  Window fleet{-kInfinity, kInfinity};
+  bool fleet_has_sweep = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint16_t id = mission_.vehicles[k].id;
+    if (const Plan* plan = PlanAt(id, tick); plan != nullptr && plan->sweep) {
+      sweep[k] = plan->sweep;
+      fleet.from = std::max(fleet.from, sweep[k]->from);
+      fleet.to = std::min(fleet.to, sweep[k]->to);
+      fleet_has_sweep = true;
+    }
+    if (const auto it = planned_detours_.find(id); it != planned_detours_.end()) {
+      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
+    }
+    if (out.excused_flown[k].size() < excused[k].size()) out.excused_flown[k].resize(excused[k].size());
+  }
+  // A vehicle's place in its plan at a row: its own virtual time γ (a speed adjustment, Eq. 30,
+  // moves the sweep and every detour in simulation time), else the mission time.
+  const auto plan_time = [&](const TruthRow& r) {
+    for (const GuidanceRow& g : rows.guidance) {
+      if (g.id == r.id) return g.gamma;
+    }
+    return r.t - start;
+  };
+  struct AtTick {
+    const TruthRow* row = nullptr;
+    double plan_time = 0.0;
+    bool counts = false;  // flying (alive, before its loss) and not excused
+  };
+  std::vector<AtTick> at_tick(n);
+  for (const TruthRow& r : rows.truth) {
+    const auto it = f.index_of.find(r.id);
+    if (it == f.index_of.end()) continue;
+    const std::size_t k = it->second;
+    AtTick& a = at_tick[k];
+    a.row = &r;
+    a.plan_time = plan_time(r);
+    const bool flying = r.alive && r.t < LostAt(r.id);
+    bool in_detour = false;
+    for (std::size_t d = 0; d < excused[k].size(); ++d) {
+      if (!excused[k][d].Contains(a.plan_time)) continue;
+      in_detour = true;
+      if (flying) out.excused_flown[k][d].Offer(r.t);
+    }
+    a.counts = flying && !in_detour;
+  }
+  if (rows.truth.empty()) return;
+  const double t = rows.truth.front().t;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    RoadFigures::Pair& pair = out.pairs[k];
+    const AtTick& a = at_tick[k];
+    const AtTick& b = at_tick[k + 1];
+    if (!sweep[k] || !sweep[k + 1] || a.row == nullptr || b.row == nullptr) continue;
+    const Window both{std::max(sweep[k]->from, sweep[k + 1]->from), std::min(sweep[k]->to, sweep[k + 1]->to)};
+    if (!(both.to > both.from) || !both.Contains(a.plan_time) || !both.Contains(b.plan_time)) continue;
+    pair.swept.Offer(t);
+    if (!a.counts || !b.counts) continue;
+    const double overlap = road.footprint_width - (a.row->p_W.head<2>() - b.row->p_W.head<2>()).norm();
+    if (overlap < pair.min) {
+      pair.min = overlap;
+      pair.min_t = t;
+    }
+    pair.sum += overlap;
+    ++pair.ticks;
+    if (overlap > 0.0) ++pair.positive;
+  }
+  if (fleet_has_sweep && fleet.to > fleet.from) {
+    double lo = kInfinity, hi = -kInfinity;
+    int counted = 0;
+    for (const AtTick& a : at_tick) {
+      if (a.row == nullptr || !a.counts || !fleet.Contains(a.plan_time)) continue;
+      const double station = RoadStation(road, a.row->p_W.head<2>());
+      lo = std::min(lo, station);
+      hi = std::max(hi, station);
+      ++counted;
+    }
+    if (counted >= 2) {
+      ++out.spread_ticks;
+      out.spread_span.Offer(t);
+      if (hi - lo > out.max_spread) {
+        out.max_spread = hi - lo;
+        out.max_spread_t = t;
       }
     }
   }
+}
+
+nlohmann::json RunSummary::RoadJson(const Figures& f) const {
+  nlohmann::json out = {{"footprint_overlap", nullptr}, {"sweep_station_spread", nullptr}, {"verdict", nullptr}};
+  if (!mission_.road || mission_.vehicles.size() < 2) return out;
+  const mission::RoadSpec& road = *mission_.road;
+  const RoadFigures& figures = f.road;
+  const std::size_t n = mission_.vehicles.size();
+  // The sweeps and excused windows of the newest plans (a detour leaves the segments as they are).
+  std::vector<std::optional<Window>> sweep(n);
+  std::vector<std::vector<Window>> excused(n);
+  Window fleet{-kInfinity, kInfinity};
+  bool fleet_has_sweep = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint16_t id = mission_.vehicles[k].id;
+    if (const Plan* plan = NewestPlan(id); plan != nullptr && plan->sweep) {
+      sweep[k] = plan->sweep;
+      fleet.from = std::max(fleet.from, sweep[k]->from);
+      fleet.to = std::min(fleet.to, sweep[k]->to);
+      fleet_has_sweep = true;
+    }
+    if (const auto it = planned_detours_.find(id); it != planned_detours_.end()) {
+      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
+    }
+  }
+  nlohmann::json pair_list = nlohmann::json::array();
+  double overall = kInfinity, overall_t = 0.0;
+  std::pair<std::uint16_t, std::uint16_t> overall_pair{0, 0};
+  int ticks = 0;
+  Span swept;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const RoadFigures::Pair& pair = figures.pairs[k];
+    std::optional<Window> pair_sweep;
+    if (sweep[k] && sweep[k + 1]) {
+      const Window both{std::max(sweep[k]->from, sweep[k + 1]->from), std::min(sweep[k]->to, sweep[k + 1]->to)};
+      if (both.to > both.from) pair_sweep = both;
+    }
+    const std::uint16_t a = mission_.vehicles[k].id, b = mission_.vehicles[k + 1].id;
+    nlohmann::json windows = nlohmann::json::array();
+    std::vector<Window> both;
+    for (const std::size_t v : {k, k + 1}) {
+      for (std::size_t d = 0; d < excused[v].size(); ++d) {
+        const Window& w = excused[v][d];
+        const Span flown = d < figures.excused_flown[v].size() ? figures.excused_flown[v][d] : Span{};
+        windows.push_back({{"vehicle", mission_.vehicles[v].id}, {"from", w.from}, {"to", w.to}, {"flown", flown.ToJson()}});
+        both.push_back(w);
+      }
+    }
+    const bool measured = pair.ticks > 0;
+    pair_list.push_back(
+        {{"pair", {a, b}},
+         {"sweep", pair_sweep ? nlohmann::json{{"from", pair_sweep->from}, {"to", pair_sweep->to}} : nlohmann::json(nullptr)},
+         {"swept", pair.swept.ToJson()},
+         {"min", NumberOrNull(pair.min)},
+         {"t", measured ? nlohmann::json(pair.min_t) : nlohmann::json(nullptr)},
+         {"mean", measured ? nlohmann::json(pair.sum / pair.ticks) : nlohmann::json(nullptr)},
+         {"fraction_positive", measured ? nlohmann::json(static_cast<double>(pair.positive) / pair.ticks)
+                                        : nlohmann::json(nullptr)},
+         {"ticks_used", pair.ticks},
+         {"excused_s", pair_sweep ? CoveredLength(both, *pair_sweep) : 0.0},
+         {"excused_windows", windows}});
+    ticks += pair.ticks;
+    if (std::isfinite(pair.swept.from)) {
+      swept.Offer(pair.swept.from);
+      swept.Offer(pair.swept.to);
+    }
+    if (pair.min < overall) {
+      overall = pair.min;
+      overall_t = pair.min_t;
+      overall_pair = {a, b};
+    }
+  }
+  const bool measured = ticks > 0;
+  out["footprint_overlap"] = {
+      {"footprint_width", road.footprint_width},
+      {"lateral_spacing", road.lateral_spacing},
+      {"sweep_plan_time", fleet_has_sweep && fleet.to > fleet.from ? nlohmann::json{{"from", fleet.from}, {"to", fleet.to}}
+                                                                  : nlohmann::json(nullptr)},
+      {"sweep_window", swept.ToJson()},
+      {"min", NumberOrNull(overall)},
+      {"min_at", measured ? nlohmann::json{{"t", overall_t}, {"pair", {overall_pair.first, overall_pair.second}}}
+                          : nlohmann::json(nullptr)},
+      {"ticks_used", ticks},
+      {"pairs", pair_list}};
+  out["sweep_station_spread"] = {{"max", NumberOrNull(figures.max_spread)},
+                                 {"t", figures.spread_ticks > 0 ? nlohmann::json(figures.max_spread_t) : nlohmann::json(nullptr)},
+                                 {"window", figures.spread_span.ToJson()},
+                                 {"ticks_used", figures.spread_ticks}};
+  // No counted tick: the sweep was not flown (or not recorded), so its coverage is not shown.
+  out["verdict"] = measured && overall > 0.0;
+  return out;
+}
+
+nlohmann::json RunSummary::ToJson() const {
+  Figures f = *figures_;
+  for (const auto& [tick, buffered] : pending_) {
+    TickRows rows = buffered;
+    Take(tick, rows, f);
+  }
+  const double start = mission_.simulation.start_time;
+  // The window of the speed and acceleration figures: mission start to run end (or last row).
+  const double window_to = run_end_ ? *run_end_ : std::isfinite(f.last_row_t) ? f.last_row_t : kInfinity;
+
   const double d_safe = mission_.avoidance.d_safe;
+  const Clearance& min_clearance = f.min_clearance;
   const bool clearance_measured = std::isfinite(min_clearance.value);
   const bool clearance_ok = !clearance_measured || min_clearance.value > d_safe;  // more than d_safe, strictly
   nlohmann::json obstacles = nlohmann::json::array();
   {
     std::vector<std::uint16_t> obstacle_ids;
     for (const auto& o : mission_.obstacles) obstacle_ids.push_back(o.id);
-    for (const auto& [id, by_vehicle] : clearance_of_obstacle) {
+    for (const auto& [id, by_vehicle] : f.clearance_of_obstacle) {
       if (std::find(obstacle_ids.begin(), obstacle_ids.end(), id) == obstacle_ids.end()) obstacle_ids.push_back(id);
     }
     for (const std::uint16_t id : obstacle_ids) {
       nlohmann::json entry = {{"id", id}, {"min_clearance", nullptr}, {"vehicle", nullptr}, {"t", nullptr}};
       const auto spec = std::find_if(mission_.obstacles.begin(), mission_.obstacles.end(),
                                      [&](const mission::ObstacleSpec& o) { return o.id == id; });
-      entry["radius"] = spec != mission_.obstacles.end() ? spec->radius : radius_of.at(id);
+      entry["radius"] = spec != mission_.obstacles.end() ? spec->radius : f.radius_of.at(id);
       nlohmann::json by_vehicle = nlohmann::json::array();
-      if (const auto it = clearance_of_obstacle.find(id); it != clearance_of_obstacle.end()) {
+      if (const auto it = f.clearance_of_obstacle.find(id); it != f.clearance_of_obstacle.end()) {
         Clearance least;
         for (const auto& [vehicle, c] : it->second) {
           by_vehicle.push_back({{"vehicle", vehicle}, {"min_clearance", c.value}, {"t", c.t}});
@@ -624,130 +837,25 @@ nlohmann::json RunSummary::ToJson() const {
     }
   }
 
-  for (auto& [id, vehicle_rows] : rows_of) {
-    std::stable_sort(vehicle_rows.begin(), vehicle_rows.end(),
-                     [](const TruthRow* a, const TruthRow* b) { return a->t < b->t; });
-    if (const auto plan = trajectories_.find(id); plan != trajectories_.end()) {
-      auto& f = figures[id];
-      // A lost vehicle's arrival counts only if it reached its final point before the loss.
-      const double loss = lost_at(id);
-      vehicle_rows.erase(std::remove_if(vehicle_rows.begin(), vehicle_rows.end(),
-                                        [&](const TruthRow* r) { return !(r->t < loss); }),
-                         vehicle_rows.end());
-      if (const auto t = VehicleArrival(vehicle_rows, plan->second, &f.closest_to_final_point)) f.arrival_time = *t - start;
-    }
-  }
-
-  // Guidance joined with the truth of the same tick: path-following error, γ arrival,
-  // coordination, the graph actually used.
-  std::map<std::uint64_t, std::map<std::uint16_t, double>> gamma_by_tick;
-  std::map<std::uint64_t, double> t_of_tick;
-  std::map<std::uint64_t, std::vector<const GuidanceRow*>> guidance_by_tick;  // from mission start
-  for (const GuidanceRow& g : guidance_) {
-    auto& f = figures[g.id];
-    if (g.following) {
-      if (const auto it = truth_of.find(TruthKey(g.tick, g.id)); it != truth_of.end() && it->second->alive) {
-        const double e = (g.p_c_W - it->second->p_W).norm();
-        f.max_path_error = std::max(f.max_path_error, e);
-        if (g.t - start >= kSettleTime) f.max_path_error_settled = std::max(f.max_path_error_settled, e);
-        f.final_path_error = e;
-      }
-    }
-    if (const auto plan = trajectories_.find(g.id); plan != trajectories_.end() && !f.gamma_arrival_time &&
-                                                    g.following && g.gamma >= plan->second.duration() - 1e-9) {
-      f.gamma_arrival_time = g.t - start;
-    }
-    if (g.t >= start) {
-      guidance_by_tick[g.tick].push_back(&g);
-      if (g.t < lost_at(g.id)) {
-        gamma_by_tick[g.tick][g.id] = g.gamma;
-        t_of_tick[g.tick] = g.t;
-      }
-    }
-  }
-  // Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), over every tick with ≥ 2 reporters.
-  double max_coordination_error = 0.0, final_coordination_error = 0.0;
-  int coordination_ticks = 0;
-  std::vector<std::pair<double, double>> coordination_series;  // (mission time, error)
-  std::vector<double> gammas;
-  for (const auto& [tick, by_id] : gamma_by_tick) {
-    if (by_id.size() < 2) continue;
-    gammas.clear();
-    for (const auto& [id, gamma] : by_id) gammas.push_back(gamma);
-    const double e = DisagreementNorm(gammas);
-    max_coordination_error = std::max(max_coordination_error, e);
-    final_coordination_error = e;
-    ++coordination_ticks;
-    coordination_series.emplace_back(t_of_tick[tick] - start, e);
-  }
   // Measured convergence rate: 1 / (time from the peak of the error to 1/e of it).
   std::optional<double> measured_rate;
-  if (!coordination_series.empty()) {
-    const auto peak = std::max_element(coordination_series.begin(), coordination_series.end(),
-                                       [](const auto& a, const auto& b) { return a.second < b.second; });
-    if (peak->second > 1e-6) {
-      const auto below = std::find_if(peak, coordination_series.end(),
-                                      [&](const auto& p) { return p.second <= peak->second / std::exp(1.0); });
-      if (below != coordination_series.end() && below->first > peak->first) {
-        measured_rate = 1.0 / (below->first - peak->first);
-      }
-    }
+  if (f.peak && f.peak->second > 1e-6 && f.below_peak && *f.below_peak > f.peak->first) {
+    measured_rate = 1.0 / (*f.below_peak - f.peak->first);
   }
 
-  // The graph the vehicles actually used (Eq. 23 on it): per tick A_ij = (used_ij + used_ji)/2
-  // over the mission's vehicles (a lost or silent vehicle: no links of its own), each tick's
-  // graph holding until the next recorded tick, the last one for one row period.
-  nlohmann::json network = NetworkReport();
+  nlohmann::json network = network_report_;
   std::optional<double> measured_mu, measured_interval;
-  std::size_t measured_pieces = 0;
-  if (!guidance_by_tick.empty()) {
-    std::map<std::uint16_t, int> index_of;
-    for (const auto& v : mission_.vehicles) index_of.emplace(v.id, static_cast<int>(index_of.size()));
-    const int n = static_cast<int>(index_of.size());
-    std::vector<vehicle::GraphPiece> pieces;
-    Eigen::MatrixXd used(n, n);
-    // The interval starts one tick after every vehicle follows its plan (a vehicle that has not
-    // set off sends nothing yet, and what a vehicle sends at a tick is usable from the next).
-    auto first = guidance_by_tick.begin();
-    while (first != guidance_by_tick.end() &&
-           std::count_if(first->second.begin(), first->second.end(), [](const GuidanceRow* g) { return g->following; }) <
-               n) {
-      ++first;
-    }
-    if (first != guidance_by_tick.end()) ++first;
-    const double from = first != guidance_by_tick.end() ? first->second.front()->t : start;
-    double last_t = from;
-    // It ends at the first loss: a lost vehicle is a node without links from then on, which
-    // would read as a network that never connects again.
-    double first_loss = kInfinity;
-    for (const auto& [id, t] : lost_) first_loss = std::min(first_loss, t);
-    for (auto it = first; it != guidance_by_tick.end() && it->second.front()->t < first_loss; ++it) {
-      const auto& tick_rows = it->second;
-      used.setZero();
-      for (const GuidanceRow* g : tick_rows) {
-        const auto i = index_of.find(g->id);
-        if (i == index_of.end()) continue;
-        for (const std::uint16_t neighbour : g->neighbours_used) {
-          const auto j = index_of.find(neighbour);
-          if (j != index_of.end() && j->second != i->second) used(i->second, j->second) = 1.0;
-        }
-      }
-      const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
-      last_t = tick_rows.front()->t;
-      if (pieces.empty() || pieces.back().adjacency != adjacency) {
-        pieces.push_back({pieces.empty() ? 0.0 : last_t - from, adjacency});
-      }
-    }
-    measured_pieces = pieces.size();
-    if (!pieces.empty()) measured_interval = last_t - from + RowPeriod(mission_.simulation);
+  if (f.guidance_from_start) {
+    const bool recorded = f.graph == Figures::Graph::kRecording || f.graph == Figures::Graph::kEnded;
+    const double from = recorded ? f.graph_from : start;
+    if (f.graph_pieces > 0) measured_interval = f.graph_last_t - from + RowPeriod(mission_.simulation);
     network["measured_from"] = from;
-    if (measured_interval && network.contains("pe_window_T")) {
+    if (f.pe_error) network["measured_mu_error"] = *f.pe_error;
+    if (measured_interval && f.pe && !f.pe_error) {
       const double T = network["pe_window_T"].get<double>();
       if (*measured_interval >= T - 1e-9) {
-        vehicle::GraphSchedule recorded;
-        recorded.pieces = std::move(pieces);
         try {
-          measured_mu = vehicle::PeLevelWithin(recorded, T, std::max(T, *measured_interval));
+          measured_mu = f.pe->Finish(std::max(T, *measured_interval));
         } catch (const std::exception& e) {
           network["measured_mu_error"] = e.what();  // the summary is written all the same
         }
@@ -761,28 +869,29 @@ nlohmann::json RunSummary::ToJson() const {
   double first_arrival = kInfinity, last_arrival = -kInfinity;
   double first_gamma_arrival = kInfinity, last_gamma_arrival = -kInfinity;
   bool speed_ok = true, acceleration_ok = true;
-  for (const auto& [id, f] : figures) {
+  for (const auto& [id, v_figures] : f.vehicles) {
+    const VehicleFigures& fv = v_figures;
     const bool lost = lost_.count(id) > 0;
     const mission::VehicleSpec* spec = mission_.FindVehicle(id);
-    const auto plan = trajectories_.find(id);
-    const double planned = plan != trajectories_.end() ? plan->second.duration() : kInfinity;
+    const Plan* plan = NewestPlan(id);
+    const double planned = plan != nullptr ? plan->trajectory.duration() : kInfinity;
     nlohmann::json v = {
         {"id", id},
         {"lost", lost},
         {"planned_duration", NumberOrNull(planned)},
-        {"arrival_time", NumberOrNull(f.arrival_time)},
-        {"arrival_delay", f.arrival_time ? NumberOrNull(*f.arrival_time - planned) : nlohmann::json(nullptr)},
-        {"closest_to_final_point", NumberOrNull(f.closest_to_final_point)},
-        {"gamma_arrival_time", NumberOrNull(f.gamma_arrival_time)},
+        {"arrival_time", NumberOrNull(fv.arrival_time)},
+        {"arrival_delay", fv.arrival_time ? NumberOrNull(*fv.arrival_time - planned) : nlohmann::json(nullptr)},
+        {"closest_to_final_point", NumberOrNull(fv.closest_to_final_point)},
+        {"gamma_arrival_time", NumberOrNull(fv.gamma_arrival_time)},
         {"gamma_arrival_delay",
-         f.gamma_arrival_time ? NumberOrNull(*f.gamma_arrival_time - planned) : nlohmann::json(nullptr)},
-        {"max_path_error", f.max_path_error},
-        {"max_path_error_after_settle", f.max_path_error_settled},
-        {"final_path_error", NumberOrNull(f.final_path_error)},
-        {"max_speed", f.max_speed},
-        {"max_acceleration", f.max_acceleration}};
-    if (plan != trajectories_.end()) {
-      const Eigen::Vector3d p_f = plan->second.Evaluate(planned).p_W;
+         fv.gamma_arrival_time ? NumberOrNull(*fv.gamma_arrival_time - planned) : nlohmann::json(nullptr)},
+        {"max_path_error", fv.max_path_error},
+        {"max_path_error_after_settle", fv.max_path_error_settled},
+        {"final_path_error", NumberOrNull(fv.final_path_error)},
+        {"max_speed", fv.max_speed},
+        {"max_acceleration", fv.max_acceleration}};
+    if (plan != nullptr) {
+      const Eigen::Vector3d& p_f = plan->final_point;
       v["final_point"] = {p_f.x(), p_f.y(), p_f.z()};
     } else {
       v["final_point"] = nullptr;
@@ -790,16 +899,16 @@ nlohmann::json RunSummary::ToJson() const {
     if (spec != nullptr) {
       const planner::Limits& l = spec->limits;
       v["limits"] = {{"v_d_max", l.v_d_max}, {"a_d_max", l.a_d_max}, {"v_max", l.v_max}, {"a_max", l.a_max}};
-      v["speed_within_v_max"] = f.max_speed <= l.v_max;
-      v["acceleration_within_a_max"] = f.max_acceleration <= l.a_max;
+      v["speed_within_v_max"] = fv.max_speed <= l.v_max;
+      v["acceleration_within_a_max"] = fv.max_acceleration <= l.a_max;
       // Every vehicle, lost or not: its rows while alive are its own flight.
-      speed_ok = speed_ok && f.max_speed <= l.v_max;
-      acceleration_ok = acceleration_ok && f.max_acceleration <= l.a_max;
+      speed_ok = speed_ok && fv.max_speed <= l.v_max;
+      acceleration_ok = acceleration_ok && fv.max_acceleration <= l.a_max;
     } else {
       v["limits"] = nullptr;
     }
     if (lost) v["lost_at"] = lost_.at(id);
-    if (const auto c = clearance_of_vehicle.find(id); c != clearance_of_vehicle.end()) {
+    if (const auto c = f.clearance_of_vehicle.find(id); c != f.clearance_of_vehicle.end()) {
       v["min_obstacle_distance"] = c->second.value;
       v["min_obstacle_distance_at"] = {{"t", c->second.t}, {"obstacle", c->second.obstacle}};
     } else {
@@ -808,26 +917,21 @@ nlohmann::json RunSummary::ToJson() const {
     }
     vehicles.push_back(v);
     if (lost) continue;  // the spreads and verdicts are the fleet's that still flies its mission
-    if (f.arrival_time) {
-      first_arrival = std::min(first_arrival, *f.arrival_time);
-      last_arrival = std::max(last_arrival, *f.arrival_time);
+    if (fv.arrival_time) {
+      first_arrival = std::min(first_arrival, *fv.arrival_time);
+      last_arrival = std::max(last_arrival, *fv.arrival_time);
     }
-    if (f.gamma_arrival_time) {
-      first_gamma_arrival = std::min(first_gamma_arrival, *f.gamma_arrival_time);
-      last_gamma_arrival = std::max(last_gamma_arrival, *f.gamma_arrival_time);
+    if (fv.gamma_arrival_time) {
+      first_gamma_arrival = std::min(first_gamma_arrival, *fv.gamma_arrival_time);
+      last_gamma_arrival = std::max(last_gamma_arrival, *fv.gamma_arrival_time);
     }
-    all_arrived = all_arrived && f.arrival_time.has_value();
-    max_path_error_settled = std::max(max_path_error_settled, f.max_path_error_settled);
-    max_speed = std::max(max_speed, f.max_speed);
-    max_acceleration = std::max(max_acceleration, f.max_acceleration);
+    all_arrived = all_arrived && fv.arrival_time.has_value();
+    max_path_error_settled = std::max(max_path_error_settled, fv.max_path_error_settled);
+    max_speed = std::max(max_speed, fv.max_speed);
+    max_acceleration = std::max(max_acceleration, fv.max_acceleration);
   }
-  const bool separation_ok = !(min_distance < mission_.E);
-  std::unordered_map<std::uint64_t, double> gamma_of;  // by TruthKey(tick, id)
-  if (mission_.road) {
-    gamma_of.reserve(guidance_.size());
-    for (const GuidanceRow& g : guidance_) gamma_of.emplace(TruthKey(g.tick, g.id), g.gamma);
-  }
-  const RoadFigures road = ComputeRoadFigures(mission_, rows, trajectories_, planned_detours_, lost_, gamma_of);
+  const bool separation_ok = !(f.min_distance < mission_.E);
+  const nlohmann::json road = RoadJson(f);
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [id, t] : lost_) lost.push_back({{"id", id}, {"t", t}});
   const auto spread = [](double first, double last) {
@@ -841,15 +945,15 @@ nlohmann::json RunSummary::ToJson() const {
       {"mission_start", start},
       {"settle_time", kSettleTime},
       {"figures_window", {{"from", start}, {"to", NumberOrNull(window_to)}}},
-      {"min_inter_vehicle_distance", NumberOrNull(min_distance)},
-      {"min_inter_vehicle_distance_at", {{"t", min_distance_t}, {"pair", {min_pair.first, min_pair.second}}}},
+      {"min_inter_vehicle_distance", NumberOrNull(f.min_distance)},
+      {"min_inter_vehicle_distance_at", {{"t", f.min_distance_t}, {"pair", {f.min_pair.first, f.min_pair.second}}}},
       {"required_separation", mission_.E},
-      {"max_coordination_error", max_coordination_error},
-      {"final_coordination_error", final_coordination_error},
-      {"coordination_ticks_used", coordination_ticks},
-      {"max_progress_error", max_progress_error},
-      {"final_progress_error", final_progress_error},
-      {"progress_ticks_used", progress_ticks},
+      {"max_coordination_error", f.max_coordination_error},
+      {"final_coordination_error", f.final_coordination_error},
+      {"coordination_ticks_used", f.coordination_ticks},
+      {"max_progress_error", f.max_progress_error},
+      {"final_progress_error", f.final_progress_error},
+      {"progress_ticks_used", f.progress_ticks},
       {"arrival_radius", kArrivalRadius},
       {"arrival_spread", spread(first_arrival, last_arrival)},
       {"gamma_arrival_spread", spread(first_gamma_arrival, last_gamma_arrival)},
@@ -866,17 +970,18 @@ nlohmann::json RunSummary::ToJson() const {
       {"obstacle_distance_measure", "surface"},
       {"d_safe", d_safe},
       {"avoidance_enabled", mission_.avoidance.enabled},
-      {"obstacle_ticks_used", clearance_ticks},
+      {"obstacle_ticks_used", f.clearance_ticks},
       {"obstacles", obstacles},
-      {"footprint_overlap", road.footprint_overlap},
-      {"sweep_station_spread", road.station_spread},
+      {"footprint_overlap", road["footprint_overlap"]},
+      {"sweep_station_spread", road["sweep_station_spread"]},
       {"vehicles_lost", lost},
       {"vehicles", vehicles},
+      {"late_rows", f.late_rows},
   };
   network["measured_rate"] = NumberOrNull(measured_rate);
   network["measured_mu"] = NumberOrNull(measured_mu);
   network["measured_interval"] = NumberOrNull(measured_interval);
-  network["measured_graph_pieces"] = measured_pieces;
+  network["measured_graph_pieces"] = f.graph_pieces;
   summary["network"] = network;
   // A control run (avoidance off) reports its clearance without failing on it. The footprint
   // overlap counts for a road mission (null without a road).
@@ -884,9 +989,10 @@ nlohmann::json RunSummary::ToJson() const {
   summary["bounds"] = {{"path_error_after_settle", kPathErrorBound},
                        {"final_coordination_error", kFinalCoordinationErrorBound},
                        {"arrival_spread", kArrivalSpreadBound}};
+  const nlohmann::json& road_verdict = road["verdict"];
   nlohmann::json counts = {"separation_ok", "all_arrived", "no_vehicle_lost", "completed"};
   if (mission_.avoidance.enabled && clearance_measured) counts.push_back("obstacle_clearance_ok");
-  if (!road.verdict.is_null()) counts.push_back("footprint_overlap_ok");
+  if (!road_verdict.is_null()) counts.push_back("footprint_overlap_ok");
   summary["mission_ok_counts"] = counts;
   const bool arrived_somebody = std::isfinite(first_arrival);
   summary["verdicts"] = {{"separation_ok", separation_ok},
@@ -895,15 +1001,15 @@ nlohmann::json RunSummary::ToJson() const {
                          {"completed", completed_},
                          {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok)
                                                                       : nlohmann::json(nullptr)},
-                         {"footprint_overlap_ok", road.verdict},
+                         {"footprint_overlap_ok", road_verdict},
                          {"speed_within_v_max", speed_ok},
                          {"acceleration_within_a_max", acceleration_ok},
                          {"path_following_ok", max_path_error_settled <= kPathErrorBound},
-                         {"coordination_ok", final_coordination_error <= kFinalCoordinationErrorBound},
+                         {"coordination_ok", f.final_coordination_error <= kFinalCoordinationErrorBound},
                          {"arrival_spread_ok", arrived_somebody ? nlohmann::json(last_arrival - first_arrival <= kArrivalSpreadBound)
                                                                 : nlohmann::json(nullptr)},
                          {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_ &&
-                                            clearance_counts && (road.verdict.is_null() || road.verdict.get<bool>())}};
+                                            clearance_counts && (road_verdict.is_null() || road_verdict.get<bool>())}};
   return summary;
 }
 

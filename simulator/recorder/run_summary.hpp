@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,8 +61,18 @@ struct GuidanceRow {
 /// forwards, so a vehicle short of the road's start has a negative station).
 double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p);
 
+/// Streaming: rows are buffered by tick and each tick's figures are taken once a row kFlushLag
+/// newer in simulation time has arrived, so memory holds the last kFlushLag seconds of rows and
+/// a few figures per vehicle, pair and obstacle, whatever the length of the run (a 30-minute
+/// soak stays flat). What a taken tick needs must be known by then: its rows (they come with
+/// the tick), the plans in force and the losses. A row of a tick already taken is counted
+/// (late_rows in the JSON) and dropped.
 class RunSummary {
  public:
+  /// How far behind the newest row a tick's figures are taken [s] (simulation time). Rows of a
+  /// tick arrive together (SimTruth), losses within a control period of theirs, so this is a
+  /// wide margin; it bounds what is buffered, not what is computed.
+  static constexpr double kFlushLag = 5.0;
   /// Time after mission start from which the path-following error counts as settled [s].
   static constexpr double kSettleTime = 4.0;
   /// A vehicle has arrived once its true position is this close to its final point [m]
@@ -89,17 +100,26 @@ class RunSummary {
   /// detour, Eq. 31), which changes the figures' trajectory but not the excused windows.
   enum class PlanOrigin { kPlanner, kReplan };
 
-  explicit RunSummary(const mission::Mission& mission);
+  /// `flush_lag` [s] > 0 (infinity: every figure at ToJson).
+  explicit RunSummary(const mission::Mission& mission, double flush_lag = kFlushLag);
+  ~RunSummary();
+  RunSummary(RunSummary&&) noexcept;
+  RunSummary(const RunSummary&) = delete;
+  RunSummary& operator=(const RunSummary&) = delete;
 
   void AddTruth(const TruthRow& row);
   void AddGuidance(const GuidanceRow& row);
   void AddObstacle(const ObstacleRow& row);
-  /// The plan vehicle `id` flies (the newest one: a later call replaces an earlier one).
+  /// The plan vehicle `id` flies from tick `from_tick` on: a kPlanner plan replaces every earlier
+  /// one of the vehicle from the first tick not yet taken; a kReplan one (a detour that applies
+  /// from `from_tick`) holds for the ticks from then, in place of the one before.
   /// Its final point p_f = trajectory.Evaluate(duration).p_W defines the vehicle's arrival;
   /// its curves define the vehicle's progress τ_i; its first segment is the transition (the road
   /// sweep starts at its end). An empty trajectory clears the plan. A kPlanner trajectory's
-  /// detours replace the vehicle's excused windows; a kReplan one keeps them.
-  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin = PlanOrigin::kPlanner);
+  /// detours replace the vehicle's excused windows; a kReplan one keeps them. The JSON's
+  /// planned duration and final point are the newest plan's.
+  void SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin = PlanOrigin::kPlanner,
+                     std::uint64_t from_tick = 0);
   /// Vehicle `id` was declared lost at simulation time t [s] (the first call counts).
   void AddLost(std::uint16_t id, double t) { lost_.emplace(id, t); }
   /// The simulator's run_end at simulation time t [s].
@@ -154,22 +174,51 @@ class RunSummary {
   ///    (path_following_ok), final coordination error ≤ kFinalCoordinationErrorBound
   ///    (coordination_ok), arrival spread ≤ kArrivalSpreadBound (arrival_spread_ok; null without
   ///    an arrival); "bounds" holds the bounds, "mission_ok_counts" names the verdicts mission_ok is.
+  ///  The ticks still buffered are taken on a copy of the figures: ToJson may be called at any
+  ///  time, and again.
   nlohmann::json ToJson() const;
 
   /// The configured network's PE-like connectivity (Eq. 23): window T, μ(T) and the article's
   /// guaranteed convergence rate ("Convergence properties"), for the start-up log and the summary.
-  nlohmann::json NetworkReport() const;
+  const nlohmann::json& NetworkReport() const { return network_report_; }
+
+  std::size_t buffered_ticks() const { return pending_.size(); }  ///< not yet taken
+  std::uint64_t late_rows() const;  ///< rows dropped: their tick was already taken
 
  private:
+  struct Plan;     // a trajectory and what the figures derive from it
+  struct Figures;  // the figures over the ticks taken so far
+  struct TickRows {
+    std::vector<TruthRow> truth;
+    std::vector<GuidanceRow> guidance;
+    std::vector<ObstacleRow> obstacles;
+  };
+  /// The plan of `id` in force at `tick`, or nullptr.
+  const Plan* PlanAt(std::uint16_t id, std::uint64_t tick) const;
+  const Plan* NewestPlan(std::uint16_t id) const;
+  double LostAt(std::uint16_t id) const;
+  /// Whether a row of `tick` still counts (its tick not taken); counts the late row otherwise.
+  bool Accept(std::uint64_t tick, double t);
+  /// Takes every buffered tick older than the newest row by more than the flush lag.
+  void TakeDue();
+  /// Takes one tick's rows into `figures` (sorts them by id, drops repeats).
+  void Take(std::uint64_t tick, TickRows& rows, Figures& figures) const;
+  void TakeRoad(std::uint64_t tick, const TickRows& rows, Figures& figures) const;
+  /// {footprint_overlap, sweep_station_spread, verdict} of the road search (nulls without a road).
+  nlohmann::json RoadJson(const Figures& figures) const;
+
   const mission::Mission& mission_;
-  std::vector<TruthRow> truth_;
-  std::vector<GuidanceRow> guidance_;
-  std::vector<ObstacleRow> obstacles_;
-  std::map<std::uint16_t, planner::Trajectory> trajectories_;
+  const double flush_lag_;
+  const nlohmann::json network_report_;
+  std::map<std::uint64_t, TickRows> pending_;
+  std::optional<std::uint64_t> taken_through_;  // the newest tick taken
+  double newest_t_;
+  std::map<std::uint16_t, std::map<std::uint64_t, std::shared_ptr<const Plan>>> plans_;  // by first tick
   std::map<std::uint16_t, std::vector<planner::Detour>> planned_detours_;  // the planner's (points of interest)
   std::map<std::uint16_t, double> lost_;
   std::optional<double> run_end_;
   bool completed_ = false;
+  std::unique_ptr<Figures> figures_;
 };
 
 }  // namespace fleet::sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -54,16 +55,18 @@ void CheckSchedule(const GraphSchedule& schedule) {
 // ∫_0^x L(τ) dτ for the schedule, x ≥ 0, exact over the pieces.
 /// min over the window starts t of λ_min((1/(N T)) Q (∫_0^{t+T} L − ∫_0^t L) Qᵀ)  (Eq. 23), for
 /// `integral(x)` = ∫_0^x L; ≥ 0 (the exact value is, L ⪰ 0: rounding below it is dropped).
+/// λ_min((1/(N T)) Q (∫_0^{t+T} L − ∫_0^t L) Qᵀ) of one window, from its two integrals (Eq. 23).
+double WindowLevel(const Eigen::MatrixXd& q, int n, double T, const Eigen::MatrixXd& to, const Eigen::MatrixXd& from) {
+  const Eigen::MatrixXd m = q * (to - from) * q.transpose() / (n * T);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(m, Eigen::EigenvaluesOnly);
+  return solver.eigenvalues()(0);
+}
+
 template <class Integral>
 double MinOverWindows(const Eigen::MatrixXd& q, int n, double T, const std::vector<double>& starts,
                       const Integral& integral) {
   double mu = std::numeric_limits<double>::infinity();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
-  for (const double t : starts) {
-    const Eigen::MatrixXd m = q * (integral(t + T) - integral(t)) * q.transpose() / (n * T);  // Eq. (23)
-    solver.compute(m, Eigen::EigenvaluesOnly);
-    mu = std::min(mu, solver.eigenvalues()(0));
-  }
+  for (const double t : starts) mu = std::min(mu, WindowLevel(q, n, T, integral(t + T), integral(t)));
   return std::max(0.0, mu);
 }
 
@@ -257,31 +260,85 @@ double PeLevelWithin(const GraphSchedule& schedule, double T, double horizon) {
     throw std::invalid_argument("PeLevelWithin: T = " + std::to_string(T) + ", horizon = " + std::to_string(horizon) +
                                 " (must be finite with horizon >= T > 0)");
   }
-  const int n = schedule.size();
-  if (n < 2) return 1.0;
-  // Prefix integrals ∫_0^{start_k} L: the integral up to x is one look-up and one product.
-  std::vector<Eigen::MatrixXd> laplacians, prefix;
-  std::vector<double> starts;
-  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(n, n);
-  for (std::size_t k = 0; k < schedule.pieces.size(); ++k) {
-    if (k > 0) sum += (schedule.pieces[k].start - schedule.pieces[k - 1].start) * laplacians.back();
-    laplacians.push_back(Laplacian(schedule.pieces[k].adjacency));
-    prefix.push_back(sum);
-    starts.push_back(schedule.pieces[k].start);
+  StreamingPeLevel level(schedule.size(), T);
+  for (const GraphPiece& piece : schedule.pieces) level.Add(piece.start, piece.adjacency);
+  return level.Finish(horizon);
+}
+
+StreamingPeLevel::StreamingPeLevel(int n, double T) : n_(n), T_(T) {
+  if (n < 1 || !std::isfinite(T) || T <= 0.0) {
+    throw std::invalid_argument("StreamingPeLevel: n = " + std::to_string(n) + ", T = " + std::to_string(T) +
+                                " (need n >= 1 and a finite T > 0)");
   }
-  const auto integral = [&](double x) -> Eigen::MatrixXd {
-    const auto it = std::upper_bound(starts.begin(), starts.end(), x);
-    const std::size_t k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (it - starts.begin()) - 1));
-    return prefix[k] + (x - starts[k]) * laplacians[k];
-  };
-  const double last_start = horizon - T;
-  std::vector<double> candidates{0.0, last_start};
-  for (const double s : starts) {
-    for (const double t : {s, s - T}) {
-      if (t > 0.0 && t < last_start) candidates.push_back(t);
-    }
+  q_ = ConsensusProjector(n);
+  sum_ = Eigen::MatrixXd::Zero(n, n);
+  mu_ = std::numeric_limits<double>::infinity();
+}
+
+void StreamingPeLevel::Add(double start, const Eigen::MatrixXd& adjacency) {
+  const std::string where = "StreamingPeLevel: piece at " + std::to_string(start);
+  if (adjacency.rows() != n_ || adjacency.cols() != n_) {
+    throw std::invalid_argument(where + ": adjacency is not " + std::to_string(n_) + "x" + std::to_string(n_));
   }
-  return MinOverWindows(ConsensusProjector(n), n, T, candidates, integral);
+  if (!adjacency.allFinite() || (adjacency.array() < 0.0).any() || !(adjacency == adjacency.transpose())) {
+    throw std::invalid_argument(where + ": adjacency must be finite, >= 0 and symmetric");
+  }
+  if (!std::isfinite(start) || (!started_ && start != 0.0) || (started_ && start < pieces_.back().start)) {
+    throw std::invalid_argument(where + " (the first must start at 0, the others at finite, non-decreasing starts)");
+  }
+  if (started_) sum_ += (start - pieces_.back().start) * pieces_.back().laplacian;
+  pieces_.push_back({start, Laplacian(adjacency), sum_});
+  const auto later = std::greater<double>();  // min-heap
+  // The candidates of PeLevelWithin: 0, every piece start and every start − T (those inside
+  // (0, horizon − T) at Finish; the ones evaluated before it lie inside by construction).
+  if (!started_) {
+    pending_.push_back(0.0);
+    std::push_heap(pending_.begin(), pending_.end(), later);
+  }
+  started_ = true;
+  for (const double t : {start, start - T_}) {
+    if (!(t > 0.0)) continue;
+    pending_.push_back(t);
+    std::push_heap(pending_.begin(), pending_.end(), later);
+  }
+  if (n_ < 2) return;
+  // A window ending before this start is known for good: no later piece starts inside it.
+  while (!pending_.empty() && pending_.front() + T_ < start) {
+    mu_ = std::min(mu_, Level(pending_.front()));
+    std::pop_heap(pending_.begin(), pending_.end(), later);
+    pending_.pop_back();
+  }
+  // Every window still to evaluate starts at or after start − T (pending ones: not before it;
+  // later pieces' candidates: later still); keep the piece holding there and the ones after.
+  const double lower = start - T_;
+  std::size_t drop = 0;
+  while (drop + 1 < pieces_.size() && pieces_[drop + 1].start <= lower) ++drop;
+  if (drop > 0) pieces_.erase(pieces_.begin(), pieces_.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+Eigen::MatrixXd StreamingPeLevel::Integral(double x) const {
+  const auto it = std::upper_bound(pieces_.begin(), pieces_.end(), x,
+                                   [](double value, const Piece& piece) { return value < piece.start; });
+  const Piece& piece = it == pieces_.begin() ? pieces_.front() : *(it - 1);
+  return piece.prefix + (x - piece.start) * piece.laplacian;
+}
+
+double StreamingPeLevel::Level(double t) const { return WindowLevel(q_, n_, T_, Integral(t + T_), Integral(t)); }
+
+double StreamingPeLevel::Finish(double horizon) const {
+  if (!started_) throw std::invalid_argument("StreamingPeLevel: no pieces");
+  if (!std::isfinite(horizon) || horizon < T_ || horizon < pieces_.back().start) {
+    throw std::invalid_argument("StreamingPeLevel: horizon = " + std::to_string(horizon) + " (must be finite, >= T = " +
+                                std::to_string(T_) + " and >= the last start " + std::to_string(pieces_.back().start) +
+                                ")");
+  }
+  if (n_ < 2) return 1.0;
+  const double last_start = horizon - T_;
+  double mu = std::min(mu_, Level(last_start));
+  for (const double t : pending_) {
+    if (t == 0.0 || t < last_start) mu = std::min(mu, Level(t));
+  }
+  return std::max(0.0, mu);
 }
 
 double GuaranteedRate(double a, double b, int n, double T, double mu) {

@@ -69,6 +69,44 @@ double PeLevel(const GraphSchedule& schedule, double T);
 /// the schedule is valid and non-periodic and horizon ≥ T > 0.
 double PeLevelWithin(const GraphSchedule& schedule, double T, double horizon);
 
+/// PeLevelWithin fed one piece at a time, as a recording grows (the recorder's measured μ of a
+/// run of any length). A window start is evaluated once the pieces over its window are known
+/// (a piece starting after the window's end has arrived), and only the pieces a later window
+/// can still reach are kept, those of about the last T seconds: memory is bounded by T, not by
+/// the recording. The candidates and the arithmetic are PeLevelWithin's (which is built on it).
+class StreamingPeLevel {
+ public:
+  /// n ≥ 1 vehicles, window T > 0 [s]; throws std::invalid_argument otherwise.
+  StreamingPeLevel(int n, double T);
+  /// The next piece, from `start` [s]: the first at 0, then non-decreasing; n×n, finite, ≥ 0,
+  /// symmetric. Throws std::invalid_argument otherwise, and the piece is not taken.
+  void Add(double start, const Eigen::MatrixXd& adjacency);
+  /// μ(T) over the window starts in [0, horizon − T], the last piece holding until `horizon`.
+  /// Throws std::invalid_argument without pieces, or unless horizon is finite, ≥ T and ≥ the
+  /// last piece's start.
+  double Finish(double horizon) const;
+  std::size_t pieces() const { return pieces_.size(); }  ///< kept now (bounded by T)
+  bool empty() const { return !started_; }
+
+ private:
+  struct Piece {
+    double start = 0.0;
+    Eigen::MatrixXd laplacian;
+    Eigen::MatrixXd prefix;  ///< ∫_0^start L
+  };
+  Eigen::MatrixXd Integral(double x) const;  ///< ∫_0^x L over the kept pieces
+  double Level(double t) const;              ///< λ_min of the window [t, t + T] (Eq. 23)
+
+  int n_ = 0;
+  double T_ = 0.0;
+  Eigen::MatrixXd q_;
+  std::vector<Piece> pieces_;    // kept, in start order (the oldest dropped from the front)
+  std::vector<double> pending_;  // window starts not yet evaluated: a min-heap
+  Eigen::MatrixXd sum_;          // ∫_0^{last start} L
+  double mu_ = 0.0;              // min over the evaluated windows (+∞ before any)
+  bool started_ = false;
+};
+
 /// The guaranteed exponential rate of the coordination errors ("Convergence properties"):
 ///   (a/b) N μ / (T (1 + (a/b) N T)²)  [1/s].
 /// For fixed T, μ it is largest, μ/(4T²), at a/b = 1/(N T).

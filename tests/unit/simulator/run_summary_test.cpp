@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -873,6 +874,87 @@ TEST(RunSummaryTest, RoadStationProjectsOntoTheNearestLeg) {
   EXPECT_NEAR(RoadStation(road, {12, 4}), 14.0, kExact);   // 2 m from leg 2, √20 m from the corner
   EXPECT_NEAR(RoadStation(road, {10, 15}), 25.0, kExact);  // past the end
   EXPECT_NEAR(RoadStation(road, {8, 1}), 8.0, kExact);     // 1 m from leg 1, 2 m from leg 2
+}
+
+// Streaming: the figures of a run taken tick by tick, a short lag behind the newest row, are
+// those of every tick taken at the end (flush lag ∞), on a run with a road, an obstacle, a
+// switching graph, a replan that applies from a later tick and a loss; the buffer holds the lag
+// only.
+TEST(RunSummaryTest, StreamingGivesTheFiguresOfTakingEveryTickAtTheEnd) {
+  mission::Mission mission = MakeRoadMission();
+  mission.obstacles = {ObstacleSpecOf(4, 0.5)};
+  mission.avoidance.enabled = true;
+  constexpr double kShortLag = 0.25;
+  RunSummary at_end(mission, std::numeric_limits<double>::infinity());
+  RunSummary streamed(mission);
+  RunSummary short_lag(mission, kShortLag);
+  RunSummary* const all[] = {&at_end, &streamed, &short_lag};
+  const planner::Detour inspect = DetourAt(8.0, 1.0);
+  for (RunSummary* s : all) {
+    for (int k = 0; k < 3; ++k) {
+      s->SetTrajectory(static_cast<std::uint16_t>(k + 1), RoadPlan(k, k == 2 ? std::vector{inspect} : std::vector<planner::Detour>{}));
+    }
+  }
+  std::size_t most_buffered = 0;
+  const int ticks = static_cast<int>(std::lround(17.5 / kDt));
+  for (int k = 0; k <= ticks; ++k) {
+    const double m = -0.5 + k * kDt;
+    const bool switch_a = (k / 37) % 2 == 0;
+    for (RunSummary* s : all) {
+      if (std::abs(m - 12.0) < 1e-9) {  // vehicle 3's replan, applying 0.5 s later
+        s->SetTrajectory(3, RoadPlan(2, {inspect, DetourAt(13.0, 1.0)}), RunSummary::PlanOrigin::kReplan, TickAt(12.5));
+      }
+      if (std::abs(m - 14.0) < 1e-9) s->AddLost(1, kStart + m);
+      for (int v = 0; v < 3; ++v) {
+        const auto id = static_cast<std::uint16_t>(v + 1);
+        const double wobble = 0.05 * std::sin(1.3 * m + v);
+        TruthRow r = Truth(id, m, RoadPosition(v, m, 0.4 * v) + Eigen::Vector3d(0, wobble, wobble));
+        r.v_W = Eigen::Vector3d(kRoadSpeed, wobble, 0);
+        r.a_W = Eigen::Vector3d(0, 1.3 * wobble, 0);
+        r.alive = !(id == 1 && m >= 14.0);
+        s->AddTruth(r);
+        std::vector<std::uint16_t> used;
+        if (switch_a || v != 2) used = {static_cast<std::uint16_t>(v == 0 ? 2 : 1)};
+        GuidanceRow g = Guidance(id, m, m - 0.1 * v * std::exp(-std::max(0.0, m)), used);
+        g.following = m >= 0.2 * v;
+        g.p_c_W = RoadPosition(v, m, 0.4 * v);
+        s->AddGuidance(g);
+      }
+      s->AddObstacle(Obstacle(4, m, {10 + 0.5 * m, 1.0, 2}, 0.5));
+    }
+    most_buffered = std::max(most_buffered, short_lag.buffered_ticks());
+  }
+  for (RunSummary* s : all) s->SetRunEnd(kStart + 17.0, true);
+  EXPECT_LE(most_buffered, static_cast<std::size_t>(kShortLag / kDt) + 2);
+  EXPECT_EQ(at_end.buffered_ticks(), static_cast<std::size_t>(ticks + 1));
+  const nlohmann::json expected = at_end.ToJson();
+  ASSERT_GT(expected["coordination_ticks_used"].get<int>(), 1000) << expected.dump(2);
+  ASSERT_TRUE(expected["network"]["measured_mu"].is_number()) << expected["network"].dump(2);
+  ASSERT_TRUE(expected["min_obstacle_distance"].is_number());
+  ASSERT_GT(expected["footprint_overlap"]["ticks_used"].get<int>(), 0);
+  ASSERT_EQ(expected["vehicles_lost"].size(), 1u);
+  EXPECT_EQ(streamed.ToJson(), expected) << streamed.ToJson().dump(2);
+  EXPECT_EQ(short_lag.ToJson(), expected) << short_lag.ToJson().dump(2);
+  EXPECT_EQ(short_lag.ToJson(), expected) << "ToJson again";
+  EXPECT_EQ(short_lag.late_rows(), 0u);
+}
+
+// A row of a tick whose figures are already taken is counted and dropped, not folded in.
+TEST(RunSummaryTest, ALateRowIsCountedAndDropped) {
+  mission::Mission mission = MakeMission({1, 2});
+  mission.E = 1.0;
+  RunSummary summary(mission, 0.5);
+  for (int k = 0; k <= 200; ++k) {
+    const double m = k * kDt;
+    summary.AddTruth(Truth(1, m, {0, 0, 2}));
+    summary.AddTruth(Truth(2, m, {3, 0, 2}));
+  }
+  summary.AddTruth(Truth(2, 0.5, {0.1, 0, 2}));  // 1.5 s behind the newest: too late
+  const nlohmann::json s = summary.ToJson();
+  EXPECT_EQ(summary.late_rows(), 1u);
+  EXPECT_EQ(s["late_rows"].get<int>(), 1);
+  EXPECT_NEAR(s["min_inter_vehicle_distance"].get<double>(), 3.0, kExact) << s.dump(2);
+  EXPECT_THROW(RunSummary(mission, 0.0), std::invalid_argument);
 }
 
 }  // namespace

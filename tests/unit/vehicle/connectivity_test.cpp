@@ -184,6 +184,36 @@ TEST(ConnectivityTest, PeLevelWithinARecordingMatchesThePeriodicSchedule) {
   EXPECT_THROW(PeLevelWithin(recorded, 2.0, 1.0), std::invalid_argument);
 }
 
+// Fed a piece at a time, a long recording keeps only the pieces of about the last T seconds,
+// and still gives the periodic schedule's μ; a stuck stretch at its end shows, and bad pieces
+// are refused naming why.
+TEST(ConnectivityTest, StreamingPeLevelKeepsTheLastWindowOnly) {
+  const GraphSchedule periodic = AlternatingHalves(1.0);
+  constexpr double kStep = 0.5;  // pieces every half second: each half of the period twice
+  constexpr int kPieces = 4000;  // 2000 s
+  for (const double T : {1.5, 4.0}) {
+    StreamingPeLevel level(3, T);
+    std::size_t most_kept = 0;
+    for (int k = 0; k < kPieces; ++k) {
+      level.Add(k * kStep, periodic.pieces[(k / 2) % 2].adjacency);
+      most_kept = std::max(most_kept, level.pieces());
+    }
+    EXPECT_LE(most_kept, static_cast<std::size_t>(T / kStep) + 2) << "T = " << T;
+    EXPECT_NEAR(level.Finish(kPieces * kStep), PeLevel(periodic, T), kRounding) << "T = " << T;
+    StreamingPeLevel stuck = level;  // then 1–2 only for 10 s
+    stuck.Add(kPieces * kStep, periodic.pieces[0].adjacency);
+    EXPECT_NEAR(stuck.Finish(kPieces * kStep + 10.0), 0.0, kRounding) << "T = " << T;
+  }
+  StreamingPeLevel level(3, 1.0);
+  EXPECT_THROW(level.Finish(2.0), std::invalid_argument);                       // no pieces
+  EXPECT_THROW(level.Add(0.5, periodic.pieces[0].adjacency), std::invalid_argument);  // must start at 0
+  level.Add(0.0, periodic.pieces[0].adjacency);
+  EXPECT_THROW(level.Add(-1.0, periodic.pieces[1].adjacency), std::invalid_argument);  // backwards
+  EXPECT_THROW(level.Add(1.0, Eigen::MatrixXd::Ones(2, 2)), std::invalid_argument);    // wrong size
+  EXPECT_THROW(level.Finish(0.5), std::invalid_argument);                              // horizon < T
+  EXPECT_THROW(StreamingPeLevel(0, 1.0), std::invalid_argument);
+}
+
 TEST(ConnectivityTest, NeverConnectedUnionHasZeroMu) {
   const Ids ids{1, 2, 3};
   GraphSchedule s;
