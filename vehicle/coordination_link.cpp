@@ -38,7 +38,7 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       guard_(InputGuardParamsFor(mission, id)),
       // The vehicle's identity, as its main participant's.
-      participant_(domain_id, "vehicle" + std::to_string(id) + "_radio", dds_edge::ParticipantRole::kRadio,
+      participant_(domain_id, dds_edge::RadioParticipantName(id), dds_edge::ParticipantRole::kRadio,
                    dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki)),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
                                        : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),

@@ -25,7 +25,7 @@ std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t
   std::set<std::string> names{"planner", "sim", "recorder"};
   if (radio != RadioKind::kDds || !mission.coordination.enabled) return names;
   for (const mission::VehicleSpec& v : mission.vehicles) {
-    if (v.id != id) names.insert("vehicle" + std::to_string(v.id) + "_radio");
+    if (v.id != id) names.insert(dds_edge::RadioParticipantName(v.id));
   }
   return names;
 }
@@ -67,7 +67,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
     : mission_(mission),
       spec_(FindSpec(mission, id)),
       id_(id),
-      name_("vehicle" + std::to_string(id)),
+      name_(dds_edge::VehicleParticipantName(id)),
       fleet_names_(PeersNeeded(mission, id, radio)),
       core_(GuidanceParamsFor(mission, id)),
       avoidance_(id, AvoidanceParamsFor(mission, id)),

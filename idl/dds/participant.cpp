@@ -103,11 +103,14 @@ std::vector<std::string> DiscoveryListener::StuckHandshakes(const std::set<std::
   return stuck;
 }
 
+std::string VehicleParticipantName(std::uint16_t id) { return "vehicle" + std::to_string(id); }
+std::string RadioParticipantName(std::uint16_t id) { return VehicleParticipantName(id) + "_radio"; }
+
 std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids, bool radios) {
   std::set<std::string> names{"planner", "sim", "recorder"};
   for (const std::uint16_t id : vehicle_ids) {
-    names.insert("vehicle" + std::to_string(id));
-    if (radios) names.insert("vehicle" + std::to_string(id) + "_radio");
+    names.insert(VehicleParticipantName(id));
+    if (radios) names.insert(RadioParticipantName(id));
   }
   return names;
 }

@@ -110,6 +110,11 @@ inline constexpr int kMaxRejoins = 8;
 /// How long a handshake may take before it counts as stuck (they take 0.1 s, or 1 s with one
 /// resend of a request the other side dropped because it had not discovered this one yet).
 inline constexpr std::chrono::seconds kStuckHandshake{4};
+/// The DDS participant name of vehicle `id`'s main participant ("vehicle<id>") and of its radio
+/// ("vehicle<id>_radio"): the names discovery and the rejoin logic know them by.
+std::string VehicleParticipantName(std::uint16_t id);
+std::string RadioParticipantName(std::uint16_t id);
+
 /// The participant names of a fleet: planner, sim, recorder, vehicle<id>, and vehicle<id>_radio
 /// with `radios` (only the vehicles' radios and the fault tool talk to those: the planner, the
 /// simulator and the recorder need not wait for a handshake with them).
