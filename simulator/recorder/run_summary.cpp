@@ -222,6 +222,16 @@ struct RoadFigures {
 
 }  // namespace
 
+/// Per vehicle (file order), in planning time: its sweep (the end of its transition, the first
+/// segment, to the plan's end) and its excused windows (the planner's detours); the fleet's sweep
+/// is their intersection.
+struct RunSummary::RoadWindows {
+  std::vector<std::optional<Window>> sweep;
+  std::vector<std::vector<Window>> excused;
+  Window fleet;
+  bool fleet_has_sweep = false;
+};
+
 /// A plan and what the figures derive from it.
 struct RunSummary::Plan {
   explicit Plan(planner::Trajectory t) : trajectory(std::move(t)), progress(trajectory) {
@@ -609,28 +619,36 @@ void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
   if (mission_.road && f.index_of.size() >= 2) TakeRoad(tick, rows, f);
 }
 
+template <class PlanOf>
+RunSummary::RoadWindows RunSummary::RoadWindowsOf(const PlanOf& plan_of) const {
+  const std::size_t n = mission_.vehicles.size();
+  RoadWindows w;
+  w.sweep.resize(n);
+  w.excused.resize(n);
+  w.fleet = Window{-kInfinity, kInfinity};
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint16_t id = mission_.vehicles[k].id;
+    if (const Plan* plan = plan_of(id); plan != nullptr && plan->sweep) {
+      w.sweep[k] = plan->sweep;
+      w.fleet.from = std::max(w.fleet.from, plan->sweep->from);
+      w.fleet.to = std::min(w.fleet.to, plan->sweep->to);
+      w.fleet_has_sweep = true;
+    }
+    if (const auto it = planned_detours_.find(id); it != planned_detours_.end()) {
+      for (const planner::Detour& d : it->second) w.excused[k].push_back({d.start, d.start + d.duration});
+    }
+  }
+  return w;
+}
+
 void RunSummary::TakeRoad(std::uint64_t tick, const TickRows& rows, Figures& f) const {
   const mission::RoadSpec& road = *mission_.road;
   const double start = mission_.simulation.start_time;
   const std::size_t n = mission_.vehicles.size();
   RoadFigures& out = f.road;
-  // Per vehicle (file order), in planning time: its sweep (the end of its transition to the
-  // plan's end, from the plan in force) and its excused windows (the planner's detours).
-  std::vector<std::optional<Window>> sweep(n);
-  std::vector<std::vector<Window>> excused(n);
-  Window fleet{-kInfinity, kInfinity};
-  bool fleet_has_sweep = false;
+  const RoadWindows windows = RoadWindowsOf([&](std::uint16_t id) { return PlanAt(id, tick); });
+  const auto& [sweep, excused, fleet, fleet_has_sweep] = windows;
   for (std::size_t k = 0; k < n; ++k) {
-    const std::uint16_t id = mission_.vehicles[k].id;
-    if (const Plan* plan = PlanAt(id, tick); plan != nullptr && plan->sweep) {
-      sweep[k] = plan->sweep;
-      fleet.from = std::max(fleet.from, sweep[k]->from);
-      fleet.to = std::min(fleet.to, sweep[k]->to);
-      fleet_has_sweep = true;
-    }
-    if (const auto it = planned_detours_.find(id); it != planned_detours_.end()) {
-      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
-    }
     if (out.excused_flown[k].size() < excused[k].size()) out.excused_flown[k].resize(excused[k].size());
   }
   // A vehicle's place in its plan at a row: its own virtual time γ (a speed adjustment, Eq. 30,
@@ -711,22 +729,8 @@ nlohmann::json RunSummary::RoadJson(const Figures& f) const {
   const RoadFigures& figures = f.road;
   const std::size_t n = mission_.vehicles.size();
   // The sweeps and excused windows of the newest plans (a detour leaves the segments as they are).
-  std::vector<std::optional<Window>> sweep(n);
-  std::vector<std::vector<Window>> excused(n);
-  Window fleet{-kInfinity, kInfinity};
-  bool fleet_has_sweep = false;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint16_t id = mission_.vehicles[k].id;
-    if (const Plan* plan = NewestPlan(id); plan != nullptr && plan->sweep) {
-      sweep[k] = plan->sweep;
-      fleet.from = std::max(fleet.from, sweep[k]->from);
-      fleet.to = std::min(fleet.to, sweep[k]->to);
-      fleet_has_sweep = true;
-    }
-    if (const auto it = planned_detours_.find(id); it != planned_detours_.end()) {
-      for (const planner::Detour& d : it->second) excused[k].push_back({d.start, d.start + d.duration});
-    }
-  }
+  const RoadWindows windows = RoadWindowsOf([&](std::uint16_t id) { return NewestPlan(id); });
+  const auto& [sweep, excused, fleet, fleet_has_sweep] = windows;
   nlohmann::json pair_list = nlohmann::json::array();
   double overall = kInfinity, overall_t = 0.0;
   std::pair<std::uint16_t, std::uint16_t> overall_pair{0, 0};

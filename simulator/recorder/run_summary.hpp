@@ -188,6 +188,10 @@ class RunSummary {
  private:
   struct Plan;     // a trajectory and what the figures derive from it
   struct Figures;  // the figures over the ticks taken so far
+  struct RoadWindows;
+  /// The road's windows from each vehicle's plan `plan_of(id)` (a const Plan*, or nullptr).
+  template <class PlanOf>
+  RoadWindows RoadWindowsOf(const PlanOf& plan_of) const;
   struct TickRows {
     std::vector<TruthRow> truth;
     std::vector<GuidanceRow> guidance;
