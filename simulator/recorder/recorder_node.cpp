@@ -6,6 +6,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/conversions.hpp"
@@ -163,6 +164,8 @@ RecorderNode::File RecorderNode::Open(const char* name, const char* header) {
   std::filesystem::create_directories(run_dir_);
   File file{std::fopen((run_dir_ / name).c_str(), "w"), run_dir_ / name};
   if (file.handle == nullptr) throw std::runtime_error("cannot write " + file.path.string());
+  // A large buffer: one write(2) per hundreds of rows (the file is flushed once a second anyway).
+  std::setvbuf(file.handle, nullptr, _IOFBF, std::size_t{1} << 20);
   std::fprintf(file.handle, "%s\n", header);
   return file;
 }
@@ -176,11 +179,9 @@ void RecorderNode::WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& 
   const auto& pc = g.p_c();
   const auto& vc = g.v_c();
   // neighbours: the ids whose γ_j entered this tick's law, joined by ';' (a CSV field).
-  std::string neighbours;
-  for (const std::uint16_t j : g.neighbours_used()) neighbours += (neighbours.empty() ? "" : ";") + std::to_string(j);
-  std::fprintf(guidance_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%s,%.6f,%u,%.6f,%s\n", g.t(),
-               id, g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
-               ModeName(g.mode()), g.path_error(), g.plan_id(), g.gamma_ddot(), neighbours.c_str());
+  WriteRow(guidance_.handle, "{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.6f},{},{:.6f},{}\n",
+           g.t(), id, g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
+           ModeName(g.mode()), g.path_error(), g.plan_id(), g.gamma_ddot(), fmt::join(g.neighbours_used(), ";"));
   GuidanceRow row;
   row.tick = g.tick();
   row.t = g.t();
@@ -225,10 +226,11 @@ void RecorderNode::Drain() {
   for (const fleet::SimTruth& m : truths) {
     for (const fleet::TrueState& s : m.states()) {
       const auto& p = s.p_W(); const auto& v = s.v_W(); const auto& q = s.q_WB(); const auto& w = s.w_B(); const auto& a = s.a_W();
-      std::fprintf(states_.handle,
-                   "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%d\n",
-                   s.t(), s.vehicle_id(), p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), q.w(), q.x(), q.y(), q.z(), w.x(),
-                   w.y(), w.z(), a.x(), a.y(), a.z(), s.alive() ? 1 : 0);
+      WriteRow(states_.handle,
+               "{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},"
+               "{:.5f},{:.5f},{}\n",
+               s.t(), s.vehicle_id(), p.x(), p.y(), p.z(), v.x(), v.y(), v.z(), q.w(), q.x(), q.y(), q.z(), w.x(), w.y(),
+               w.z(), a.x(), a.y(), a.z(), s.alive() ? 1 : 0);
       summary_.AddTruth(TruthRow{s.tick(), s.t(), s.vehicle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
                                  dds_edge::ToEigen(a), s.alive()});
       if (s.has_guidance()) WriteGuidance(s.vehicle_id(), s.guidance());
@@ -236,8 +238,8 @@ void RecorderNode::Drain() {
     // The obstacles' true states at the same (recorded) ticks: one row per obstacle present.
     for (const fleet::ObstacleTruth& o : m.obstacles()) {
       const auto& p = o.p_W(); const auto& v = o.v_W();
-      std::fprintf(obstacles_.handle, "%.3f,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", o.t(), o.obstacle_id(), p.x(),
-                   p.y(), p.z(), o.radius(), v.x(), v.y(), v.z());
+      WriteRow(obstacles_.handle, "{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", o.t(), o.obstacle_id(),
+               p.x(), p.y(), p.z(), o.radius(), v.x(), v.y(), v.z());
       summary_.AddObstacle(ObstacleRow{o.tick(), o.t(), o.obstacle_id(), dds_edge::ToEigen(p), dds_edge::ToEigen(v),
                                        o.radius()});
     }

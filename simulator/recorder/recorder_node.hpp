@@ -5,12 +5,16 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <set>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "fleet/lockstep.h"
 #include "fleet/lockstepPubSubTypes.h"
@@ -47,6 +51,15 @@ class RecorderNode {
   File Open(const char* name, const char* header);
   void Drain();  // writes the queued rows
   void WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& guidance);
+  /// One CSV row, formatted with fmt into row_ (the digits printf gives, about twice as fast:
+  /// the per-tick rows were the recorder's largest cost).
+  template <typename... Args>
+  void WriteRow(std::FILE* file, fmt::format_string<Args...> format, Args&&... args) {
+    row_.clear();
+    fmt::format_to(std::back_inserter(row_), format, std::forward<Args>(args)...);
+    std::fwrite(row_.data(), 1, row_.size(), file);
+  }
+  fmt::memory_buffer row_;
   void WriteEvent(double t, const std::string& source, const std::string& event, const std::string& detail);
 
   const mission::Mission& mission_;
