@@ -33,6 +33,8 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
     : mission_(mission),
       id_(id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
+      send_every_(static_cast<std::uint64_t>(
+          std::max(1LL, std::llround(mission.network.send_period / mission.simulation.dt_ctrl)))),
       publish_event_(std::move(publish_event)),
       pace_(pace),
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
@@ -102,7 +104,7 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
     faults.swap(pending_faults_);
   }
   awaited_.clear();
-  if (radio_->Waits(tick.lockstep()) && m_signed >= 1) {
+  if (radio_->Waits(tick.lockstep()) && m_signed >= 1 && SendsAt(k - 1)) {
     // The tick k − 1 messages of the live neighbours that had set off and whose link delivers.
     const double t_sent = static_cast<double>(k - 1) * mission_.simulation.dt_ctrl;
     for (const std::uint16_t j : live) {
@@ -148,6 +150,10 @@ GammaSpan CoordinationLink::Gather(std::uint64_t k, double t, const fleet::SimTi
 }
 
 void CoordinationLink::Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) {
+  if (!SendsAt(k)) {
+    command.radio().valid(false);  // the world radio carries nothing of this vehicle this tick
+    return;
+  }
   radio_->Send(k, state, command);
 }
 

@@ -59,6 +59,9 @@ class CoordinationLink {
   /// so the first Gather files the neighbours' newest messages rather than a backlog.
   void Idle(std::uint64_t k, double t, const fleet::SimTick& tick);
 
+  /// Whether the vehicles send their coordination state at simulation tick k (network.send_period).
+  bool SendsAt(std::uint64_t k) const { return k % send_every_ == 0; }
+
   /// Mission tick of simulation tick k (negative before the mission starts).
   std::int64_t MissionTick(std::uint64_t k) const { return static_cast<std::int64_t>(k) - start_tick_; }
 
@@ -93,6 +96,7 @@ class CoordinationLink {
   const mission::Mission& mission_;
   const std::uint16_t id_;
   const std::int64_t start_tick_;
+  const std::uint64_t send_every_;  ///< network.send_period in control ticks, ≥ 1
   EventSink publish_event_;
   SharedPace& pace_;
   CoordinationReceiver receiver_;

@@ -344,7 +344,8 @@ Topology ParseTopology(const Reader& r, const YAML::Node& node, const std::strin
 
 NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set<std::uint16_t>& ids) {
   const MapView m(r, node, "network",
-                  {"topology", "schedule", "switch_period", "loss", "delay_ticks", "seed", "neighbor_timeout"});
+                  {"topology", "schedule", "switch_period", "loss", "delay_ticks", "seed", "neighbor_timeout",
+                   "send_period"});
   NetworkSpec n;
   if (m.Has("topology")) n.topology = ParseTopology(r, m.Get("topology"), m.Path("topology"), ids);
   const auto schedule = r.List(m.Get("schedule"), m.Path("schedule"));
@@ -379,6 +380,7 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
     n.seed = r.Integer(m.Get("seed"), m.Path("seed"), 0, std::numeric_limits<std::uint64_t>::max());
   }
   m.Number("neighbor_timeout", n.neighbor_timeout, kPositiveTime);
+  m.Number("send_period", n.send_period, kTime);  // against dt_ctrl and neighbor_timeout in ParseMission
   return n;
 }
 
@@ -776,6 +778,23 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   }
 
   mission.simulation = ParseSimulation(r, top.Get("simulation"));
+  if (const double period = mission.network.send_period; period > 0.0) {
+    const double dt = mission.simulation.dt_ctrl;
+    const double ticks = period / dt;
+    if (ticks < 1.0 - 1e-9 || std::abs(ticks - std::round(ticks)) > 1e-6 * ticks) {
+      r.Fail("network.send_period", " = " + FormatNumber(period) + " (must be a whole number of control periods, " +
+                                        "simulation.dt_ctrl = " + FormatNumber(dt) + ")");
+    }
+    // The oldest message a receiver may hold: one send period, the network's delay and the tick
+    // it travels. A neighbour must not time out between two of its messages.
+    const double oldest = period + (mission.network.delay_ticks + 1) * dt;
+    if (!(oldest < mission.network.neighbor_timeout)) {
+      r.Fail("network.send_period", " = " + FormatNumber(period) + " (with delay_ticks = " +
+                                        std::to_string(mission.network.delay_ticks) + " a message can be " +
+                                        FormatNumber(oldest) + " s old: must be < network.neighbor_timeout = " +
+                                        FormatNumber(mission.network.neighbor_timeout) + ")");
+    }
+  }
   mission.airframe = ParseAirframe(r, top.Get("airframe"));
   mission.vehicle_model = ParseVehicleModel(r, top.Get("vehicle_model"), mission.airframe);
   // A vehicle's own airframe (a heterogeneous fleet) starts from the fleet's.

@@ -5,7 +5,7 @@ set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
   table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun
   discovery_server shm_profile lockstep_loss fig9 fig10 fig9_loss fig10_hold road_search road_l5
-  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed)
+  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed send_period)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})

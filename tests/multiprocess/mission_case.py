@@ -13,6 +13,7 @@ import filecmp
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -882,6 +883,42 @@ def case_late_vehicle(args):
     print("vehicle 2 started 4 s late: the fleet waited for it; states.csv byte-identical to the run without")
 
 
+def received_counts(out):
+    """Per vehicle, the coordination messages its DDS radio received ("coordination latency: n = N")."""
+    counts = {}
+    for name in sorted(os.listdir(os.path.join(out, "logs"))):
+        if not re.fullmatch(r"vehicle\d+\.log", name):
+            continue
+        with open(os.path.join(out, "logs", name)) as f:
+            found = re.search(r"coordination latency: n = (\d+)", f.read())
+        check(found is not None, f"{name}: no coordination latency report")
+        counts[name[:-len(".log")]] = int(found.group(1))
+    return counts
+
+
+def case_send_period(args):
+    """network.send_period = 0.05 s (every 5th control tick): on the DDS radio in lockstep (the
+    vehicles then wait for a neighbour's message only at the ticks it sends) and on the world
+    radio the fleet still comes together against its control (coordination off), and each radio
+    receives about a fifth of the messages of the run that sends every tick."""
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "coord_delayed_start.yaml")
+    periodic = variant(args, mission, "send_period", append="network: {topology: all_to_all, send_period: 0.05}\n")
+    out, summary = fly(args, periodic, "send_period_dds", extra=("--radio", "dds"))
+    check_flew_well(summary, vehicles=3)
+    _, control = fly(args, variant(args, periodic, "send_period_control", append="coordination: {enabled: false}\n"),
+                     "send_period_control", extra=("--radio", "dds"))
+    check_coordinated(summary, control)
+    every_out, _ = fly(args, mission, "send_period_every_tick", extra=("--radio", "dds"))
+    slow, every = received_counts(out), received_counts(every_out)
+    for name in sorted(every):
+        ratio = slow[name] / every[name]
+        print(f"{name}: {slow[name]} messages received sending every 0.05 s, {every[name]} every tick: {ratio:.3f}")
+        check(0.15 < ratio < 0.25, f"{name}: received {ratio:.3f} of the every-tick run's messages (expected ~0.2)")
+    _, world = fly(args, periodic, "send_period_world")
+    check_flew_well(world, vehicles=3)
+    check_coordinated(world, control)
+
+
 def case_late_vehicle_proceed(args):
     """simulation.late_vehicles: proceed. Vehicle 2's process starts 4 s after the others, past
     startup_timeout (2 s): the run starts without it, its autopilot holds it where it was spawned,
@@ -995,6 +1032,8 @@ def main():
         case_realtime_overrun(args)
     elif args.case == "model_mismatch":
         case_model_mismatch(args)
+    elif args.case == "send_period":
+        case_send_period(args)
     elif args.case == "coord_offset":
         case_offset(args)
     elif args.case == "coord_switching":

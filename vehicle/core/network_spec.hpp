@@ -28,6 +28,11 @@ struct NetworkSpec {
   int delay_ticks = 0;                  ///< extra delivery delay in control ticks, ≥ 0
   std::uint64_t seed = 1;
   double neighbor_timeout = 0.5;        ///< a neighbour silent this long is dropped [s], > 0
+  /// A vehicle sends its coordination state at every simulation tick k with k % n = 0, n =
+  /// send_period / dt_ctrl (a whole number ≥ 1; 0: every control tick). Between messages the
+  /// receivers extrapolate γ_j by its age (AgeCompensation::kExtrapolate): a radio slower than
+  /// the control loop, and 1/n of the coordination traffic.
+  double send_period = 0.0;
 };
 
 }  // namespace fleet::vehicle

@@ -44,6 +44,7 @@ network:
   delay_ticks: 3
   seed: 18446744073709551615
   neighbor_timeout: 0.75
+  send_period: 0.06
 obstacles:
   - {id: 1, radius: 0.5, position: [30, 40, 6], velocity: [0, -1.5, 0], appear_at: 8.0}
   - {id: 2, radius: 1.0, position: [100, 66, 10]}
@@ -162,6 +163,7 @@ TEST(MissionTest, FullMissionParsesEveryField) {
   EXPECT_EQ(m.network.delay_ticks, 3);
   EXPECT_EQ(m.network.seed, 18446744073709551615ull) << "a 64-bit seed must not pass through a double";
   EXPECT_EQ(m.network.neighbor_timeout, 0.75);
+  EXPECT_EQ(m.network.send_period, 0.06);
 
   ASSERT_EQ(m.obstacles.size(), 2u);
   EXPECT_EQ(m.obstacles[0].id, 1);
@@ -263,6 +265,7 @@ TEST(MissionTest, DefaultsApplyToAbsentFields) {
   EXPECT_EQ(m.network.delay_ticks, d.network.delay_ticks);
   EXPECT_EQ(m.network.seed, d.network.seed);
   EXPECT_EQ(m.network.neighbor_timeout, d.network.neighbor_timeout);
+  EXPECT_EQ(m.network.send_period, 0.0);  // every control tick
   EXPECT_TRUE(m.obstacles.empty());
   EXPECT_EQ(m.avoidance.detection_range, d.avoidance.detection_range);
   EXPECT_EQ(m.avoidance.d_safe, d.avoidance.d_safe);
@@ -417,6 +420,15 @@ std::vector<BadCase> BadCases() {
       {"SeedNegative", kBase + "network: {seed: -4}\n", "network.seed = -4 (must be an integer >= 0)"},
       {"NeighborTimeoutZero", kBase + "network: {neighbor_timeout: 0}\n",
        "network.neighbor_timeout = 0 (must be in (0, 1e+06])"},
+      {"SendPeriodNegative", kBase + "network: {send_period: -0.05}\n",
+       "network.send_period = -0.05 (must be in [0, 1e+06])"},
+      {"SendPeriodNotWholeTicks", kBase + "network: {send_period: 0.025}\n",
+       "network.send_period = 0.025 (must be a whole number of control periods, simulation.dt_ctrl = 0.01)"},
+      {"SendPeriodBelowOneTick", kBase + "network: {send_period: 0.004}\n",
+       "network.send_period = 0.004 (must be a whole number of control periods, simulation.dt_ctrl = 0.01)"},
+      {"SendPeriodOutlastsNeighbours", kBase + "network: {send_period: 0.5, delay_ticks: 2}\n",
+       "network.send_period = 0.5 (with delay_ticks = 2 a message can be 0.53 s old: must be < "
+       "network.neighbor_timeout = 0.5)"},
       {"TopologyUnknown", kBase + "network: {topology: star}\n",
        "network.topology = star (must be one of: all_to_all, ring, line, {edges: [[i, j], ...]})"},
       {"TopologyMapWithoutEdges", kBase + "network: {topology: {}}\n", "network.topology.edges: missing (required)"},
