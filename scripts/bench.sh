@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|security|starts|latency|discovery|planner|min_distance|avoidance|road|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|security|starts|latency|realtime|discovery|planner|min_distance|avoidance|road|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -19,6 +19,10 @@ fi
 if [[ "$what" == all || "$what" == starts ]]; then
   echo "== 20 starts of a 25-vehicle lockstep mission, coordination on (each must reach run_start and end)"
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 25 --repeat 20 --duration 2 --coordination on
+fi
+if [[ "$what" == all || "$what" == realtime ]]; then
+  echo "== realtime, 25 vehicles on the DDS radio: every tick, network.send_period 0.05, and that without realtime priorities (tests/bench/realtime_fleet.py)"
+  /usr/bin/python3 tests/bench/realtime_fleet.py --vehicles 25 --variants every,send50,send50_nort,world
 fi
 if [[ "$what" == all || "$what" == latency ]]; then
   echo "== coordination-message latency, realtime mode, 3 vehicles (one-way, per receiving vehicle)"
