@@ -86,7 +86,6 @@ class StreamingPeLevel {
   /// last piece's start.
   double Finish(double horizon) const;
   std::size_t pieces() const { return pieces_.size(); }  ///< kept now (bounded by T)
-  bool empty() const { return !started_; }
 
  private:
   struct Piece {
