@@ -285,9 +285,11 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
         return dds_edge::kExitRejoin;
       }
     }
-    // Ready once it holds every plan and hears every vehicle (its replan and event writers) and
-    // the simulator: with DDS-Security a reader can stay unmatched to one vehicle (a hung
-    // handshake, then rejoined above), and all of that vehicle's events would be lost.
+    // Ready once it holds every plan and its readers are matched to every vehicle's replan writer
+    // and to N + 2 event writers: the vehicles', its own and one of the simulator's or the
+    // planner's (a count cannot say whose). With DDS-Security a reader can stay unmatched to one
+    // vehicle (a hung handshake, then rejoined above); fleet/event is TRANSIENT_LOCAL, so a
+    // writer matched later still delivers everything it wrote.
     const int vehicles = static_cast<int>(mission_.vehicles.size());
     if (!started && plan_ids_.size() == mission_.vehicles.size() && replan_reader_.matched() >= vehicles &&
         event_reader_.matched() >= vehicles + 2) {
