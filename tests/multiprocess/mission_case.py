@@ -33,13 +33,23 @@ OFFSET_DELAY_MIN_S = 0.03     # Fig. 5: the offset vehicle makes everybody arriv
 OFFSET_SLOWDOWN_MIN = 0.02    # ... and every target slows down more than in the control
 
 
+# The console logs of the flights so far, newest last. A flight's console goes to a file, not to
+# this test's output, so that a failure is the first thing a reader of the (truncated) ctest
+# output sees; check() prints the newest consoles' tails after it.
+CONSOLES = []
+CONSOLE_TAIL_LINES = 20
+
+
 def fly(args, mission, name, expect_rc=(0,), on_running=None, extra=()):
     out = os.path.join(args.work, name)
     shutil.rmtree(out, ignore_errors=True)  # no stale states.csv / pids.txt from an earlier run
     cmd = [os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
            "--domain", str(args.domain), "--wall-timeout", str(WALL_TIMEOUT_S), *extra]
-    print("+", " ".join(cmd), flush=True)
-    proc = subprocess.Popen(cmd)
+    console = out + ".console.log"
+    print("+", " ".join(cmd), ">", console, flush=True)
+    CONSOLES.append(console)
+    with open(console, "w") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
     try:
         if on_running:
             on_running(out, proc)
@@ -48,15 +58,29 @@ def fly(args, mission, name, expect_rc=(0,), on_running=None, extra=()):
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=30)
         raise
+    with open(console, errors="replace") as f:
+        overall = [line.strip() for line in f if line.lstrip().startswith(("overall:", "mission "))]
+    print(f"  {name}: exit {rc}; " + ("; ".join(overall) or "no verdict"), flush=True)
     check(rc in expect_rc, f"run_mission.sh exited {rc}, expected {expect_rc}")
     with open(os.path.join(out, "summary.json")) as f:
         return out, json.load(f)
 
 
-def check(condition, message):
+def check(condition, message, code=1):
+    """Exit `code` (printing why, then the newest flights' console tails) unless `condition`."""
     if not condition:
         print("FAIL:", message, flush=True)
-        sys.exit(1)
+        for console in CONSOLES[-2:]:  # what went wrong in the newest flights: warnings, errors, verdicts
+            try:
+                with open(console, errors="replace") as f:
+                    lines = f.read().splitlines()
+            except OSError:
+                continue
+            worse = [line for line in lines if "[warning]" in line or "[error]" in line or "FAIL" in line]
+            tail = worse[-CONSOLE_TAIL_LINES:] + [line for line in lines[-8:] if line not in worse]
+            print(f"--- {console} (its warnings and errors, and its last lines):\n  " + "\n  ".join(tail),
+                  flush=True)
+        sys.exit(code)
 
 
 def check_flew_well(summary, vehicles, path_limit=PATH_ERROR_LIMIT_M):

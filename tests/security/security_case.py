@@ -52,6 +52,28 @@ VICTIM = 2
 INSIDER = 3  # intruder_vehicle: the compromised vehicle
 
 
+# A check that something was heard at all (a reader matched the intruder's writer, the recorder
+# matched every writer of events) fails with this code: a DDS-Security handshake of Fast DDS 2.9.1
+# that hangs leaves a pair of endpoints unmatched (README, "Security"). Such a failure, or any
+# failure of a run in which a process had to join the domain again, is retried once; a check
+# that the fleet accepted something it must not is never retried unless a handshake hung.
+EXIT_NOT_HEARD = 2
+
+
+def heard(condition, message):
+    check(condition, message, code=EXIT_NOT_HEARD)
+
+
+def handshakes_hung(work):
+    """The processes of the case's runs (and its intruder) that joined the domain again."""
+    hung = []
+    for log in sorted(glob.glob(os.path.join(work, "**", "*.log"), recursive=True)):
+        with open(log, errors="replace") as f:
+            if "joining the domain again" in f.read():
+                hung.append(os.path.relpath(log, work))
+    return hung
+
+
 def run(cmd, env=None, **kwargs):
     print("+", " ".join(cmd), flush=True)
     return subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kwargs)
@@ -139,7 +161,7 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
     # Nothing lost: the recorder heard every vehicle's events (a reader left unmatched to one
     # vehicle by a slow handshake would miss them all; fleet/event is TRANSIENT_LOCAL).
     events = report(reports, "recorder", "fleet/event")
-    check(all(f"vehicle_{i}" in events["partitions"] and "sim" in events["partitions"] for i in ids),
+    heard(all(f"vehicle_{i}" in events["partitions"] and "sim" in events["partitions"] for i in ids),
           f"the recorder did not hear every vehicle's and the simulator's events: {events}")
     for process, topics in sorted(reports.items()):
         for topic, r in sorted(topics.items()):
@@ -147,7 +169,7 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
                   f"{sorted(r['partitions'])}; rejected {r['invalid']} invalid, {r['forged']} forged")
             check(r["invalid"] == 0, f"{process} rejected invalid samples on {topic}: {r}")
             if (process, topic) in forged_expected:
-                check(r["forged"] > 0, f"{process} rejected no sample on {topic} as not from its id's partition: {r}")
+                heard(r["forged"] > 0, f"{process} rejected no sample on {topic} as not from its id's partition: {r}")
             else:
                 check(r["forged"] == 0, f"{process} rejected samples on {topic} as not from their partition: {r}")
     return reports
@@ -491,7 +513,8 @@ def case_intruder(args, mode):
         tried = json.load(f)
     print("intruder:", json.dumps(tried))
     with open(os.path.join(args.work, f"intruder_{mode}.log")) as f:
-        print("intruder log (tail):\n  " + "\n  ".join(f.read().splitlines()[-12:]))
+        own = [line for line in f.read().splitlines() if "] [intruder] [" in line]  # not Fast DDS's own errors
+        print("intruder log (tail):\n  " + "\n  ".join(own[-6:]))
     reference, _ = mc.fly(args, mission, f"intruder_{mode}_reference", extra=extra,
                           expect_rc=(0,) if secure else (0, 1, 3))
 
@@ -520,7 +543,7 @@ def case_intruder(args, mode):
         # It could make its writers (nothing stops it locally), but the fleet never matched them.
         for name in ("trajectory", "coordination", "command", "fault"):
             check(attacks[name]["partition"] is not None, f"{name}: the intruder could not make its writer: {attacks[name]}")
-            check(written[name] > 0, f"{name}: the intruder wrote nothing")
+            heard(written[name] > 0, f"{name}: the intruder wrote nothing")
         check(tried["ticks_seen"] == 0, f"the intruder read {tried['ticks_seen']} ticks of the secured fleet")
         forged = ()
     elif mode == "no_permission":
@@ -539,7 +562,7 @@ def case_intruder(args, mode):
                   f"{name}: expected writes in vehicle_{INSIDER}'s partition: {attacks[name]}")
             check(any(f"vehicle_{VICTIM}" in r or "sim:" in r for r in attacks[name]["refused"]),
                   f"{name}: the victim's partition was not refused: {attacks[name]}")
-        check(tried["ticks_seen"] > 0, "vehicle 3's identity could not read the clock")
+        heard(tried["ticks_seen"] > 0, "vehicle 3's identity could not read the clock")
         forged = (("sim", "fleet/vehicle_command"), ("recorder", "fleet/replan"), ("recorder", "fleet/event"))
         if dds_radio:  # vehicle 2's filter keeps its own id out: vehicles 1 and 3 see the fake γ
             forged += (("vehicle1", "fleet/coordination"), ("vehicle3", "fleet/coordination"))
@@ -554,15 +577,7 @@ def case_intruder(args, mode):
              "states.csv and summary.json byte-identical to the run without the intruder"))
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("case")
-    parser.add_argument("--root", required=True)
-    parser.add_argument("--work", required=True)
-    parser.add_argument("--domain", type=int, required=True)
-    args = parser.parse_args()
-    args.work = os.path.join(args.work, args.case)  # each case its own folder (PKIs, runs)
-    os.makedirs(args.work, exist_ok=True)
+def run_case(args):
     if args.case == "pki":
         case_pki(args)
     elif args.case == "mission":
@@ -575,6 +590,33 @@ def main():
         case_intruder(args, args.case[len("intruder_"):])
     else:
         sys.exit(f"unknown case {args.case}")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("case")
+    parser.add_argument("--root", required=True)
+    parser.add_argument("--work", required=True)
+    parser.add_argument("--domain", type=int, required=True)
+    args = parser.parse_args()
+    args.work = os.path.join(args.work, args.case)  # each case its own folder (PKIs, runs)
+    shutil.rmtree(args.work, ignore_errors=True)  # no logs of an earlier run in handshakes_hung
+    os.makedirs(args.work, exist_ok=True)
+    for attempt in (1, 2):
+        try:
+            run_case(args)
+            break
+        except SystemExit as e:
+            if e.code in (0, None):
+                break
+            hung = handshakes_hung(args.work)
+            if attempt == 2 or not (e.code == EXIT_NOT_HEARD or hung):
+                raise
+            why = (f"a DDS-Security handshake hung ({', '.join(hung)} joined the domain again)" if hung else
+                   "a reader never matched its writer")
+            print(f"RETRY {args.case}: {why} (Fast DDS 2.9.1, README \"Security\"); the case once more", flush=True)
+            shutil.rmtree(args.work, ignore_errors=True)
+            os.makedirs(args.work, exist_ok=True)
     print("PASS", args.case)
 
 
