@@ -28,7 +28,8 @@ target_link_libraries(fleet_vehicle_config PUBLIC fleet_vehicle_core fleet_missi
 
 if(FLEET_BUILD_DDS)
   # fleet_vehicle_edge: the vehicle's DDS edge (a library so unit tests drive its tick path).
-  add_library(fleet_vehicle_edge vehicle_node.cpp coordination_link.cpp world_radio.cpp dds_radio.cpp)
+  add_library(fleet_vehicle_edge vehicle_node.cpp coordination_link.cpp world_radio.cpp dds_radio.cpp
+    sender_filter.cpp)
   target_link_libraries(fleet_vehicle_edge PUBLIC fleet_vehicle_config fleet_dds fleet_mission PRIVATE fleet_warnings)
 
   add_executable(fleet_vehicle main.cpp)

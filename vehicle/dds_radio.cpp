@@ -7,11 +7,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "fleet/coordinationTypeObject.h"
 #include "idl/dds/process.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/dds/validate.hpp"
 #include "vehicle/core/input_guard.hpp"
+#include "vehicle/sender_filter.hpp"
 
 namespace fleet::vehicle {
 
@@ -21,20 +21,18 @@ namespace {
 // out when the real network lost the packet (BEST_EFFORT); the message then counts as dropped.
 constexpr auto kNeighbourWait = std::chrono::milliseconds(100);
 constexpr std::size_t kMaxLatencySamples = 1 << 20;
-constexpr std::size_t kMaxFilterParameters = 100;  // DDS-SQL parameters %0 … %99
+constexpr std::size_t kMaxFilterParameters = 100;  // DDS allows %0 … %99
 constexpr const char* kFilterName = "fleet/coordination/neighbours";
-// Never this vehicle's own samples: the reader shares the writer's participant, so Fast DDS
-// would deliver them intra-process, inside the write call (the listener on the sender's thread).
-constexpr const char* kEveryOther = "sender <> %0";
 // Messages kept for later ticks, per vehicle of the mission: far more than a tick's worth even in
 // realtime (a stall of kRadioTicksAheadRealtime ticks is dropped by the newest-tick rule first).
 constexpr std::size_t kInboxPerVehicle = 64;
 
+// Never this vehicle's own samples: the reader shares the writer's participant, so Fast DDS
+// would deliver them intra-process, inside the write call (the listener on the sender's thread).
 eprosima::fastdds::dds::ContentFilteredTopic* MakeFilter(dds_edge::Participant& participant, std::uint16_t own_id) {
-  // The SQL filter reads the type's TypeObject, registered by the first sample constructed or here.
-  registercoordinationTypes();
   return participant.GetFilteredTopic<fleet::CoordinationStatePubSubType>(
-      kFilterName, dds_edge::kCoordinationTopic, kEveryOther, {std::to_string(own_id)});
+      kFilterName, dds_edge::kCoordinationTopic, SenderSet::kEveryoneBut, {std::to_string(own_id)},
+      kSenderFilterClass, &SenderFilterFactory::Instance());
 }
 
 }  // namespace
@@ -69,19 +67,13 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
 
 void DdsRadio::Listen(const std::vector<std::uint16_t>& senders, bool all) {
   if (all == listening_all_ && (all || senders == listening_)) return;
-  std::string expression;
   filter_parameters_.clear();
+  const char* expression = SenderSet::kOneOf;
   if (all || senders.size() >= kMaxFilterParameters) {
-    expression = kEveryOther;
-    filter_parameters_.push_back(std::to_string(id_));
-  } else if (senders.empty()) {
-    expression = "sender = %0 AND sender <> %0";  // nobody
+    expression = SenderSet::kEveryoneBut;
     filter_parameters_.push_back(std::to_string(id_));
   } else {
-    for (std::size_t i = 0; i < senders.size(); ++i) {
-      expression += (i == 0 ? "sender = %" : " OR sender = %") + std::to_string(i);
-      filter_parameters_.push_back(std::to_string(senders[i]));
-    }
+    for (const std::uint16_t sender : senders) filter_parameters_.push_back(std::to_string(sender));  // none: nobody
   }
   if (filter_->set_filter_expression(expression, filter_parameters_) != ReturnCode_t::RETCODE_OK) {
     spdlog::warn("{}: cannot set the filter '{}'; receiving as before", kFilterName, expression);

@@ -3,10 +3,11 @@
 ///
 /// Sent once: the coordination readers' profile (config/dds/fleet.xml) puts them on one multicast
 /// group, so a state goes out in one datagram whatever the number of neighbours. Received from
-/// neighbours only: the reader sits on a content filter on `sender` that Listen updates when the
-/// topology changes (every other vehicle when all are linked). Fast DDS evaluates the
-/// filter on the reader side for a multicast reader, before the listener (a non-neighbour's
-/// message wakes no listener), and on the writer side for a unicast one (nothing sent).
+/// neighbours only: the reader sits on a content filter on `sender` (sender_filter.hpp, not
+/// DDS-SQL) that Listen updates when the topology changes (every other vehicle when all are
+/// linked). Fast DDS evaluates the filter on the reader side for a multicast reader, before the
+/// listener (a non-neighbour's message wakes no listener), and on the writer side for a unicast
+/// one (nothing sent).
 /// Latency: the listener stamps the arrival first thing; in realtime its thread runs at
 /// dds_edge::kRadioPriority, above the vehicle's own tick handler.
 

@@ -172,14 +172,23 @@ class Participant {
   /// A content-filtered view `name` of the topic `topic` (DDS-SQL `expression` with %n
   /// `parameters`; an empty expression passes everything), created once; the participant deletes
   /// it. Fast DDS evaluates it on the writer side for unicast readers, on the reader side for
-  /// multicast ones, before the listener either way. Throws DdsError.
+  /// multicast ones, before the listener either way. With `filter_class` and its `factory` (which
+  /// must outlive the participant; registered here once) the filter is that class's instead of
+  /// DDS-SQL. Throws DdsError.
   template <class PubSubT>
-  eprosima::fastdds::dds::ContentFilteredTopic* GetFilteredTopic(const std::string& name, const TopicInfo& topic,
-                                                                 const std::string& expression,
-                                                                 const std::vector<std::string>& parameters) {
+  eprosima::fastdds::dds::ContentFilteredTopic* GetFilteredTopic(
+      const std::string& name, const TopicInfo& topic, const std::string& expression,
+      const std::vector<std::string>& parameters, const char* filter_class = nullptr,
+      eprosima::fastdds::dds::IContentFilterFactory* factory = nullptr) {
     auto* related = GetTopic<PubSubT>(topic.name);
     std::lock_guard<std::mutex> lock(mutex_);
-    auto* filtered = participant_->create_contentfilteredtopic(name, related, expression, parameters);
+    if (filter_class != nullptr && participant_->lookup_content_filter_factory(filter_class) == nullptr &&
+        participant_->register_content_filter_factory(filter_class, factory) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError(std::string("cannot register the content filter class ") + filter_class);
+    }
+    auto* filtered = filter_class != nullptr
+                         ? participant_->create_contentfilteredtopic(name, related, expression, parameters, filter_class)
+                         : participant_->create_contentfilteredtopic(name, related, expression, parameters);
     if (filtered == nullptr) throw DdsError("cannot create the filtered topic " + name + " on " + topic.name);
     return filtered;
   }
