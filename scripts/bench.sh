@@ -21,8 +21,9 @@ if [[ "$what" == all || "$what" == starts ]]; then
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 25 --repeat 20 --duration 2 --coordination on
 fi
 if [[ "$what" == all || "$what" == realtime ]]; then
-  echo "== realtime, 25 vehicles on the DDS radio: every tick, network.send_period 0.05, and that without realtime priorities (tests/bench/realtime_fleet.py)"
-  /usr/bin/python3 tests/bench/realtime_fleet.py --vehicles 25 --variants every,send50,send50_nort,world
+  echo "== realtime, 25 and 50 vehicles on the DDS radio: every tick (defaults, and with realtime priorities forced), network.send_period 0.05, the world radio (tests/bench/realtime_fleet.py)"
+  /usr/bin/python3 tests/bench/realtime_fleet.py --vehicles 25 --variants every,every_rt,send50,world
+  /usr/bin/python3 tests/bench/realtime_fleet.py --vehicles 50 --variants every,send50
 fi
 if [[ "$what" == all || "$what" == latency ]]; then
   echo "== coordination-message latency, realtime mode, 3 vehicles (one-way, per receiving vehicle)"

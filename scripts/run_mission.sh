@@ -131,6 +131,17 @@ stop_discovery_server() {  # its own process group (setsid): TERM the group, KIL
 trap 'echo "run_mission: interrupted, stopping every process" >&2; stop_all; stop_discovery_server; exit 130' INT TERM
 trap 'stop_all; stop_discovery_server' EXIT
 
+# Realtime priorities (SCHED_FIFO, realtime mode only) help the latency of a few vehicles per core
+# and starve everything once there are many: FIFO threads do not share a core by time slices. On
+# this 2-core host, 10 vehicles fly cleanly with them, 15 and 20 leave their paths by 4-5 m, 25 fly
+# at 0.35x real time; without them 15 and 20 fly cleanly and 25 completes (tests/bench/realtime_fleet.py).
+# So they stay off when more than 5 vehicles per core run here, unless FLEET_RT_PRIORITY says.
+VEHICLE_COUNT=$(echo $IDS | wc -w)
+CORES=$(nproc 2>/dev/null || echo 1)
+if [ -z "${FLEET_RT_PRIORITY+set}" ] && ((VEHICLE_COUNT > 5 * CORES)); then
+  export FLEET_RT_PRIORITY=0
+  echo "run_mission: $VEHICLE_COUNT vehicles on $CORES cores: realtime priorities off (more than 5 per core starve each other; FLEET_RT_PRIORITY=1 keeps them)"
+fi
 echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))${FLEET_DDS_PROFILE:+, DDS profile set $FLEET_DDS_PROFILE}${SECURE:+, DDS-Security on (PKI $SECURE)}"
 if ((DISCOVERY_SERVER)); then
   DS_PORT="${FLEET_DISCOVERY_PORT:-$((5100 + DOMAIN))}"

@@ -5,12 +5,13 @@ variants given, one run each. Prints per variant the simulator's real-time facto
 episodes and held vehicle-ticks, the applied commands' age (p50/p99/max), the max path-following
 error after settle and mission_ok, from sim_stats.json and summary.json.
 
-Variants: every   every vehicle sends its coordination state every control tick (the default);
+Variants: every   every vehicle sends its coordination state every control tick (the defaults:
+                  run_mission.sh turns realtime priorities off past 5 vehicles per core);
+          every_rt  the same with FLEET_RT_PRIORITY=1 (SCHED_FIFO whatever the fleet's size);
           send50  network.send_period 0.05 s;
-          send50_nort  the same with FLEET_RT_PRIORITY=0 (every thread on the default policy).
           world   the world radio (the simulator relays the states), every tick.
 
-Usage: realtime_fleet.py [--vehicles 25] [--variants every,send50,send50_nort] [--work DIR] [--domain N]
+Usage: realtime_fleet.py [--vehicles 25] [--variants every,every_rt,send50,world] [--discovery-server] [--work DIR] [--domain N]
 """
 import argparse
 import json
@@ -25,8 +26,8 @@ import lockstep_rtf  # noqa: E402  (the benchmark mission)
 ROOT = lockstep_rtf.ROOT
 VARIANTS = {
     "every": ("dds", "", {}),
+    "every_rt": ("dds", "", {"FLEET_RT_PRIORITY": "1"}),
     "send50": ("dds", "network: {topology: all_to_all, send_period: 0.05}\n", {}),
-    "send50_nort": ("dds", "network: {topology: all_to_all, send_period: 0.05}\n", {"FLEET_RT_PRIORITY": "0"}),
     "world": ("world", "", {}),
 }
 
@@ -34,16 +35,18 @@ VARIANTS = {
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--vehicles", type=int, default=25)
-    parser.add_argument("--variants", default="every,send50,send50_nort")
+    parser.add_argument("--variants", default="every,every_rt,send50,world")
     parser.add_argument("--work", default=None)
     parser.add_argument("--domain", type=int, default=77)
+    parser.add_argument("--discovery-server", action="store_true", help="run_mission.sh --discovery-server")
     args = parser.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="fleet_realtime_")
     os.makedirs(work, exist_ok=True)
     base = lockstep_rtf.make_mission(work, args.vehicles, 20.0, True)
     with open(base) as f:
         text = f.read().replace("mode: lockstep", "mode: realtime")
-    print(f"realtime, {args.vehicles} vehicles, coordination on (all-to-all), 20 s missions, one run each")
+    print(f"realtime, {args.vehicles} vehicles, coordination on (all-to-all), 20 s missions, one run each"
+          + (", Discovery Server" if args.discovery_server else ", simple discovery"))
     print(f"{'variant':>12}  {'RTF':>5}  {'overruns':>8}  {'held ticks':>10}  {'command age p50/p99/max [s]':>28}"
           f"  {'path error [m]':>14}  mission_ok")
     for name in args.variants.split(","):
@@ -53,7 +56,8 @@ def main():
             f.write(text + network)
         out = os.path.join(work, name)
         subprocess.run([os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
-                        "--domain", str(args.domain), "--radio", radio, "--log-level", "warn"],
+                        "--domain", str(args.domain), "--radio", radio, "--log-level", "warn"]
+                       + (["--discovery-server"] if args.discovery_server else []),
                        env={**os.environ, **env}, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             with open(os.path.join(out, "sim_stats.json")) as f:
