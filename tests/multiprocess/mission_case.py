@@ -992,13 +992,18 @@ def case_late_vehicle_proceed(args):
           f"point until then); arrivals {arrival} against {control_arrival} with vehicle 2 lost (wait)")
 
 
-def main():
+def case_arguments():
+    """CASE --root SRC --work DIR --domain N, the command line of every case script."""
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
     parser.add_argument("--root", required=True)
     parser.add_argument("--work", required=True)
     parser.add_argument("--domain", type=int, required=True)
-    args = parser.parse_args()
+    return parser.parse_args()
+
+
+def main():
+    args = case_arguments()
     os.makedirs(args.work, exist_ok=True)
     config = os.path.join(args.root, "config")
     if args.case == "fly_one":

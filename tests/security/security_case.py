@@ -32,7 +32,6 @@ Cases:
                       fools the fleet (the check that the intruder tests above can fail)
 Every run is compared with one of the same seed without the intruder.
 """
-import argparse
 import csv
 import filecmp
 import glob
@@ -593,12 +592,7 @@ def run_case(args):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("case")
-    parser.add_argument("--root", required=True)
-    parser.add_argument("--work", required=True)
-    parser.add_argument("--domain", type=int, required=True)
-    args = parser.parse_args()
+    args = mc.case_arguments()
     args.work = os.path.join(args.work, args.case)  # each case its own folder (PKIs, runs)
     shutil.rmtree(args.work, ignore_errors=True)  # no logs of an earlier run in handshakes_hung
     os.makedirs(args.work, exist_ok=True)
