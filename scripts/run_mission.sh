@@ -142,12 +142,6 @@ if [ -z "${FLEET_RT_PRIORITY+set}" ] && ((VEHICLE_COUNT > 5 * CORES)); then
   export FLEET_RT_PRIORITY=0
   echo "run_mission: $VEHICLE_COUNT vehicles on $CORES cores: realtime priorities off (more than 5 per core starve each other; FLEET_RT_PRIORITY=1 keeps them)"
 fi
-# Shared memory: a process killed earlier (here or by another run) can leave its port files in
-# /dev/shm; a participant that takes such a zombie port for a live peer's discovers nobody (seen
-# once: no vehicle ready). `fastdds shm clean` (fastdds-tools) removes only what no live process uses.
-if [[ "${FLEET_DDS_PROFILE:-}" == shm || "${FLEET_TRANSPORT:-}" == shm ]] && command -v fastdds >/dev/null; then
-  fastdds shm clean >/dev/null 2>&1 || echo "run_mission: fastdds shm clean failed; going on" >&2
-fi
 echo "run_mission: $MISSION -> $OUT (domain $DOMAIN, vehicles: $(echo $IDS))${FLEET_DDS_PROFILE:+, DDS profile set $FLEET_DDS_PROFILE}${SECURE:+, DDS-Security on (PKI $SECURE)}"
 if ((DISCOVERY_SERVER)); then
   DS_PORT="${FLEET_DISCOVERY_PORT:-$((5100 + DOMAIN))}"
