@@ -51,16 +51,25 @@ VICTIM = 2
 INSIDER = 3  # intruder_vehicle: the compromised vehicle
 
 
-# A check that something was heard at all (a reader matched the intruder's writer, the recorder
-# matched every writer of events) fails with this code: a DDS-Security handshake of Fast DDS 2.9.1
-# that hangs leaves a pair of endpoints unmatched (README, "Security"). Such a failure, or any
-# failure of a run in which a process had to join the domain again, is retried once; a check
-# that the fleet accepted something it must not is never retried unless a handshake hung.
+# Exit codes of a failed check, and what main() does with them (README, "Security"):
+# - EXIT_NOT_HEARD: something was not heard at all (a reader that should have matched the intruder
+#   rejected nothing, the recorder missed a writer of events, a plan arrived short). A DDS-Security
+#   handshake of Fast DDS 2.9.1 that hangs leaves a pair of endpoints unmatched: retried once.
+# - EXIT_BREACH: the fleet accepted, or the intruder could do, something it must not (a sample from
+#   outside its role's partitions, a fault command, a replan, an invalid sample that got through,
+#   a writer its permissions refuse, the clock read without permission): never retried.
+# - 1, anything else (a flight that failed, states that differ from the run without the
+#   intruder): retried once only when a process of the case's runs joined the domain again.
 EXIT_NOT_HEARD = 2
+EXIT_BREACH = 3
 
 
 def heard(condition, message):
     check(condition, message, code=EXIT_NOT_HEARD)
+
+
+def breach(condition, message):
+    check(condition, "security breach: " + message, code=EXIT_BREACH)
 
 
 def handshakes_hung(work):
@@ -136,26 +145,34 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
     planners = 1 + rejoins(out, "planner")
 
     def check_plan(process, traj):
-        check(set(traj["partitions"]) == {"planner"} and 1 <= traj["writers"] <= planners and
-              len(ids) <= traj["accepted"] <= len(ids) * traj["writers"],
-              f"{process} accepted trajectories {traj} (expected the plan, {len(ids)} trajectories, from the "
-              f"planner alone: {planners} generation(s))")
+        expected = (f"expected the plan, {len(ids)} trajectories, from the planner alone: "
+                    f"{planners} generation(s)")
+        breach(set(traj["partitions"]) <= {"planner"} and traj["writers"] <= planners and
+               traj["accepted"] <= len(ids) * max(1, traj["writers"]),
+               f"{process} accepted trajectories {traj} ({expected})")
+        heard(traj["partitions"] and traj["writers"] >= 1 and traj["accepted"] >= len(ids),
+              f"{process} accepted trajectories {traj} ({expected})")
 
     for i in ids:
         check_plan(f"vehicle {i}", report(reports, f"vehicle{i}", "fleet/trajectory"))
         fault = report(reports, f"vehicle{i}", "fleet/fault")
-        check(fault["accepted"] == 0, f"vehicle {i} accepted fault commands: {fault}")
+        breach(fault["accepted"] == 0, f"vehicle {i} accepted fault commands: {fault}")
         if dds_radio:
             coord = report(reports, f"vehicle{i}", "fleet/coordination")
             others = {f"vehicle_{j}" for j in ids if j != i}
-            check(coord["writers"] == len(others) and set(coord["partitions"]) == others,
-                  f"vehicle {i} accepted coordination states from {coord} (expected {sorted(others)} alone)")
+            breach(coord["writers"] <= len(others) and set(coord["partitions"]) <= others,
+                   f"vehicle {i} accepted coordination states from {coord} (expected {sorted(others)} alone)")
+            heard(coord["writers"] == len(others) and set(coord["partitions"]) == others,
+                  f"vehicle {i} accepted coordination states from {coord} (expected {sorted(others)})")
     commands = report(reports, "sim", "fleet/vehicle_command")
-    check(commands["writers"] == len(ids) and set(commands["partitions"]) == {f"vehicle_{i}" for i in ids},
-          f"the simulator accepted commands {commands} (expected from the vehicles' own writers alone)")
+    own = {f"vehicle_{i}" for i in ids}
+    breach(commands["writers"] <= len(ids) and set(commands["partitions"]) <= own,
+           f"the simulator accepted commands {commands} (expected from the vehicles' own writers alone)")
+    heard(commands["writers"] == len(ids) and set(commands["partitions"]) == own,
+          f"the simulator accepted commands {commands} (expected from every vehicle's own writer)")
     check_plan("the simulator", report(reports, "sim", "fleet/trajectory"))
     replan = report(reports, "recorder", "fleet/replan")
-    check(replan["accepted"] == 0, f"the recorder accepted replans: {replan}")
+    breach(replan["accepted"] == 0, f"the recorder accepted replans: {replan}")
     check_plan("the recorder", report(reports, "recorder", "fleet/trajectory"))
     # Nothing lost: the recorder heard every vehicle's events (a reader left unmatched to one
     # vehicle by a slow handshake would miss them all; fleet/event is TRANSIENT_LOCAL).
@@ -166,11 +183,11 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
         for topic, r in sorted(topics.items()):
             print(f"  {process:9s} {topic:22s} accepted {r['accepted']:6d} from {r['writers']} writer(s) "
                   f"{sorted(r['partitions'])}; rejected {r['invalid']} invalid, {r['forged']} forged")
-            check(r["invalid"] == 0, f"{process} rejected invalid samples on {topic}: {r}")
+            breach(r["invalid"] == 0, f"{process} rejected invalid samples on {topic}: {r}")
             if (process, topic) in forged_expected:
                 heard(r["forged"] > 0, f"{process} rejected no sample on {topic} as not from its id's partition: {r}")
             else:
-                check(r["forged"] == 0, f"{process} rejected samples on {topic} as not from their partition: {r}")
+                breach(r["forged"] == 0, f"{process} rejected samples on {topic} as not from their partition: {r}")
     return reports
 
 
@@ -543,23 +560,23 @@ def case_intruder(args, mode):
         for name in ("trajectory", "coordination", "command", "fault"):
             check(attacks[name]["partition"] is not None, f"{name}: the intruder could not make its writer: {attacks[name]}")
             heard(written[name] > 0, f"{name}: the intruder wrote nothing")
-        check(tried["ticks_seen"] == 0, f"the intruder read {tried['ticks_seen']} ticks of the secured fleet")
+        breach(tried["ticks_seen"] == 0, f"the intruder read {tried['ticks_seen']} ticks of the secured fleet")
         forged = ()
     elif mode == "no_permission":
         # A valid identity that may write none of it: every writer refused where it claims to be and in its own partition.
         for name in ("trajectory", "coordination", "command", "fault", "replan"):
-            check(attacks[name]["partition"] is None, f"{name}: the recorder's identity could write: {attacks[name]}")
-        check(tried["ticks_seen"] == 0, "the recorder's identity read the simulator's ticks")
+            breach(attacks[name]["partition"] is None, f"{name}: the recorder's identity could write: {attacks[name]}")
+        breach(tried["ticks_seen"] == 0, "the recorder's identity read the simulator's ticks")
         # It may write events in its own partition: claiming to be the simulator, they are rejected.
         check(attacks["event"]["partition"] == "recorder" and written["event"] > 0, f"event: {attacks['event']}")
         forged = (("recorder", "fleet/event"), ("sim", "fleet/event"))
     else:  # vehicle: refused in vehicle 2's partition and the others' roles', it writes in its own
         for name in ("trajectory", "fault"):
-            check(attacks[name]["partition"] is None, f"{name}: vehicle {INSIDER}'s identity could write: {attacks[name]}")
+            breach(attacks[name]["partition"] is None, f"{name}: vehicle {INSIDER}'s identity could write: {attacks[name]}")
         for name in ("coordination", "command", "replan", "event"):
             check(attacks[name]["partition"] == f"vehicle_{INSIDER}" and written[name] > 0,
                   f"{name}: expected writes in vehicle_{INSIDER}'s partition: {attacks[name]}")
-            check(any(f"vehicle_{VICTIM}" in r or "sim:" in r for r in attacks[name]["refused"]),
+            breach(any(f"vehicle_{VICTIM}" in r or "sim:" in r for r in attacks[name]["refused"]),
                   f"{name}: the victim's partition was not refused: {attacks[name]}")
         heard(tried["ticks_seen"] > 0, "vehicle 3's identity could not read the clock")
         forged = (("sim", "fleet/vehicle_command"), ("recorder", "fleet/replan"), ("recorder", "fleet/event"))
@@ -595,6 +612,7 @@ def main():
     args = mc.case_arguments()
     args.work = os.path.join(args.work, args.case)  # each case its own folder (PKIs, runs)
     shutil.rmtree(args.work, ignore_errors=True)  # no logs of an earlier run in handshakes_hung
+    shutil.rmtree(args.work + ".attempt1", ignore_errors=True)
     os.makedirs(args.work, exist_ok=True)
     for attempt in (1, 2):
         try:
@@ -604,14 +622,17 @@ def main():
             if e.code in (0, None):
                 break
             hung = handshakes_hung(args.work)
-            if attempt == 2 or not (e.code == EXIT_NOT_HEARD or hung):
+            if attempt == 2 or e.code == EXIT_BREACH or not (e.code == EXIT_NOT_HEARD or hung):
                 raise
             why = (f"a DDS-Security handshake hung ({', '.join(hung)} joined the domain again)" if hung else
                    "a reader never matched its writer")
-            print(f"RETRY {args.case}: {why} (Fast DDS 2.9.1, README \"Security\"); the case once more", flush=True)
-            shutil.rmtree(args.work, ignore_errors=True)
+            kept = args.work + ".attempt1"  # the first try's runs and logs, for whoever reads the failure
+            shutil.rmtree(kept, ignore_errors=True)
+            os.rename(args.work, kept)
             os.makedirs(args.work, exist_ok=True)
-    print("PASS", args.case)
+            print(f"RETRY {args.case}: {why} (Fast DDS 2.9.1, README \"Security\"); the case once more "
+                  f"(the first try is in {kept})", flush=True)
+    print("PASS", args.case, "(after RETRY)" if attempt == 2 else "")
 
 
 if __name__ == "__main__":
