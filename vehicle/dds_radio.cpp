@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -48,6 +49,7 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
         for (const mission::VehicleSpec& v : mission.vehicles) ids.push_back(v.id);
         return ids;
       }()),
+      discovery_(participant.discovery()),
       writer_(participant, dds_edge::kCoordinationTopic),
       // Every vehicle's partition; a state's sender must be the vehicle of the partition it came on.
       reader_(participant, dds_edge::kCoordinationTopic, filter_,
@@ -58,11 +60,27 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
                   }},
               dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
-  peers_ = static_cast<int>(mission.vehicles.size()) - 1;
+  for (const mission::VehicleSpec& v : mission.vehicles) {
+    if (v.id != own_id) peer_names_.push_back(dds_edge::RadioParticipantName(v.id));
+  }
   inbox_.reserve(4 * mission.vehicles.size());
   max_inbox_ = kInboxPerVehicle * mission.vehicles.size();
   listening_.reserve(mission.vehicles.size());
   filter_parameters_.reserve(mission.vehicles.size());
+}
+
+bool DdsRadio::Connected() const {
+  const auto names = [this](const std::vector<eprosima::fastrtps::rtps::GuidPrefix_t>& participants) {
+    std::set<std::string> out;
+    for (const auto& prefix : participants) out.insert(discovery_.NameOf(prefix));
+    return out;
+  };
+  const std::set<std::string> reached = names(writer_.matched_participants());
+  const std::set<std::string> heard = names(reader_.matched_participants());
+  for (const std::string& peer : peer_names_) {
+    if (reached.count(peer) == 0 || heard.count(peer) == 0) return false;
+  }
+  return true;
 }
 
 void DdsRadio::Listen(const std::vector<std::uint16_t>& senders, bool all) {

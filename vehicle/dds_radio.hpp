@@ -40,9 +40,11 @@ class DdsRadio final : public Radio {
   void Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,
                std::vector<RadioMessage>& out) override;
   bool Waits(bool lockstep) const override { return lockstep; }
-  /// Matched to every other vehicle's radio, both ways (with DDS-Security a handshake can hang:
-  /// the vehicle then stays not ready and joins the domain again, StuckHandshakes).
-  bool Connected() const override { return writer_.matched() >= peers_ && reader_.matched() >= peers_; }
+  /// Matched to every other vehicle's radio, both ways, by participant name: a count of matches
+  /// would also count a stranger with the rights of a vehicle (a compromised one) in place of a
+  /// radio that never matched. With DDS-Security a handshake can hang: the vehicle then stays
+  /// not ready and joins the domain again (StuckHandshakes).
+  bool Connected() const override;
   std::string LatencyReport() override;
   bool Filters() const override { return true; }
   void Listen(const std::vector<std::uint16_t>& senders, bool all) override;
@@ -79,7 +81,8 @@ class DdsRadio final : public Radio {
 
   fleet::CoordinationState outgoing_;  // the tick's own state, reused
   VehicleIndex senders_;               // the mission's vehicles, O(1) membership
-  int peers_ = 0;  // the other vehicles of the mission
+  const dds_edge::DiscoveryListener& discovery_;  // the radio participant's: names of matched peers
+  std::vector<std::string> peer_names_;           // the other vehicles' radio participants
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

@@ -89,6 +89,32 @@ void DiscoveryListener::onParticipantAuthentication(eds::DomainParticipant*,
                owner_, name, guid.str(), n);
 }
 
+std::string DiscoveryListener::NameOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = peers_.find(prefix);
+  return it == peers_.end() ? std::string() : it->second.name;
+}
+
+void MatchedEndpoints::Change(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, int count_change) {
+  const eprosima::fastrtps::rtps::GUID_t endpoint = eprosima::fastrtps::rtps::iHandle2GUID(handle);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (count_change > 0) {
+    matched_.insert(endpoint);
+  } else if (count_change < 0) {
+    matched_.erase(endpoint);
+  }
+}
+
+std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> MatchedEndpoints::Participants() const {
+  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> out;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& endpoint : matched_) {
+    // The set is ordered by GUID, prefix first: one participant's endpoints are adjacent.
+    if (out.empty() || !(out.back() == endpoint.guidPrefix)) out.push_back(endpoint.guidPrefix);
+  }
+  return out;
+}
+
 std::vector<std::string> DiscoveryListener::StuckHandshakes(const std::set<std::string>& names,
                                                             std::chrono::steady_clock::duration after) const {
   const auto now = std::chrono::steady_clock::now();

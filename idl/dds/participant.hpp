@@ -22,6 +22,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -82,6 +83,9 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant* participant,
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 
+  /// The discovery name of the remote participant `prefix` ("" when not discovered, or lost).
+  std::string NameOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+
   /// The name of the participant this listener belongs to (for its logs).
   void set_owner(std::string name) { owner_ = std::move(name); }
 
@@ -101,6 +105,21 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
   std::string owner_;
   std::atomic<std::uint64_t> refused_{0};
+};
+
+/// The remote endpoints a writer or reader is matched with, from its listener's matched-status
+/// callbacks: which participants it hears or reaches, where a count of matches cannot tell an
+/// expected peer from anybody else that matched (another participant with the same rights).
+class MatchedEndpoints {
+ public:
+  /// A match (+1) or unmatch (−1) of the remote endpoint `handle`.
+  void Change(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, int count_change);
+  /// The participants of the endpoints matched now, one entry per participant.
+  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> Participants() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
 };
 
 /// The exit status of a process that leaves the domain to join it again (see StuckHandshakes);
@@ -267,7 +286,10 @@ class Writer {
   /// A writer in `partition` (test tools: DDS-Security refuses it unless the permissions allow).
   Writer(Participant& participant, const TopicInfo& topic, const std::string& partition)
       : Writer(participant, topic, participant.PublisherFor(partition), partition) {}
-  ~Writer() { publisher_->delete_datawriter(writer_); }
+  ~Writer() {
+    writer_->set_listener(nullptr);
+    publisher_->delete_datawriter(writer_);
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -282,6 +304,10 @@ class Writer {
     eprosima::fastdds::dds::PublicationMatchedStatus status;
     writer_->get_publication_matched_status(status);
     return status.current_count;
+  }
+  /// The participants of the readers matched now.
+  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> matched_participants() const {
+    return listener_.matched.Participants();
   }
 
   /// Waits until at least `count` readers matched; false on timeout or when `stop` is set.
@@ -307,7 +333,8 @@ class Writer {
   Writer(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::Publisher* publisher,
          const std::string& partition)
       : publisher_(publisher), name_(topic.name) {
-    writer_ = publisher_->create_datawriter(participant.GetTopic<PubSubT>(topic.name), participant.WriterQos(topic.qos));
+    writer_ = publisher_->create_datawriter(participant.GetTopic<PubSubT>(topic.name), participant.WriterQos(topic.qos),
+                                            &listener_);
     if (writer_ == nullptr) {
       throw DdsError(std::string("cannot create a writer on ") + topic.name +
                      (partition.empty() ? std::string() : " in partition " + partition) +
@@ -321,8 +348,17 @@ class Writer {
                           (partition.empty() ? std::string() : " in partition " + partition));
   }
 
+  struct Listener : eprosima::fastdds::dds::DataWriterListener {
+    void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                const eprosima::fastdds::dds::PublicationMatchedStatus& info) override {
+      matched.Change(info.last_subscription_handle, info.current_count_change);
+    }
+    MatchedEndpoints matched;
+  };
+
   eprosima::fastdds::dds::Publisher* publisher_;
   std::string name_;
+  Listener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
@@ -383,6 +419,10 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
+  /// The participants of the writers matched now.
+  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> matched_participants() const {
+    return listener_.matched.Participants();
+  }
   /// Samples rejected: invalid, or not from the partition of their id.
   std::uint64_t rejected() const { return listener_.invalid.count() + listener_.forged.count(); }
   std::uint64_t forged() const { return listener_.forged.count(); }
@@ -440,6 +480,11 @@ class Reader {
       }
     }
 
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& info) override {
+      matched.Change(info.last_publication_handle, info.current_count_change);
+    }
+
     void Count(const eprosima::fastrtps::rtps::GUID_t& writer, DiscoveryListener::Lookup found) {
       const char* label = nullptr;
       switch (found) {
@@ -479,6 +524,7 @@ class Reader {
     std::uint64_t accepted_total = 0;
     std::map<std::string, std::uint64_t, std::less<>> accepted;  // by the writer's partition
     std::set<eprosima::fastrtps::rtps::GUID_t> writers_seen;     // the writers accepted from
+    MatchedEndpoints matched;
   };
 
   eprosima::fastdds::dds::Subscriber* subscriber_;
