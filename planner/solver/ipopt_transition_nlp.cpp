@@ -10,6 +10,26 @@
 #include <IpIpoptCalculatedQuantities.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <IpUtils.hpp>
+#include <time.h>
+
+// Ipopt 3.11.9 times each of its tasks (function evaluations, factorisations, line-search steps)
+// with CpuTime() and SysTime(), one getrusage system call each at every start and end: about 300
+// calls per iteration, 31 000 in the two Table I solves (strace -c), a third of Ipopt's time on
+// this machine (perf), for statistics nobody prints (print_level 0). Ipopt 3.13 made that timing
+// optional (timing_statistics); 3.11 has no switch. Its calls to these two functions go through
+// the PLT, so the definitions here take the place of the library's in every executable that
+// links this file: CpuTime reads the monotonic clock (vDSO: no system call), so `max_cpu_time`
+// bounds a solve's wall time (never less than its CPU time: the solver is single-threaded), and
+// SysTime is 0. tests/unit/planner/ipopt_clock_test.cpp checks the replacement is the one called.
+namespace Ipopt {
+Number CpuTime() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<Number>(now.tv_sec) + 1e-9 * static_cast<Number>(now.tv_nsec);
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace fleet::planner {
 

@@ -10,6 +10,7 @@ fleet_unit_test(trajectory_limits_test SOURCES trajectory_limits_test.cpp LIBS f
 fleet_unit_test(solver_plan_check_test SOURCES solver_plan_check_test.cpp LIBS fleet_planner_solver)
 fleet_unit_test(solver_transition_problem_test SOURCES solver_transition_problem_test.cpp LIBS fleet_planner_solver)
 fleet_unit_test(solver_generic_flight_test SOURCES solver_generic_flight_test.cpp LIBS fleet_planner_solver)
+fleet_unit_test(solver_ipopt_clock_test SOURCES solver_ipopt_clock_test.cpp LIBS fleet_planner_solver PkgConfig::IPOPT)
 fleet_unit_test(solver_mission_test SOURCES solver_mission_test.cpp LIBS fleet_planner_solver)
 target_compile_definitions(solver_mission_test PRIVATE FLEET_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 fleet_unit_test(solver_road_planner_test SOURCES solver_road_planner_test.cpp LIBS fleet_planner_solver)
