@@ -87,7 +87,7 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
       options_(std::move(options)),
       obstacle_field_(MakeObstacleField(mission)),
       record_every_(RecordEvery(mission.simulation)),
-      participant_(domain_id, "sim", dds_edge::ParticipantRole::kMain,
+      participant_(domain_id, dds_edge::kSimParticipantName, dds_edge::ParticipantRole::kMain,
                    dds_edge::Identity(dds_edge::kSimIdentity, mission.security_pki)),
       tick_writer_(participant_, dds_edge::kSimTickTopic),
       truth_writer_(participant_, dds_edge::kSimTruthTopic),
@@ -240,21 +240,31 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       return false;
     }
     std::vector<std::uint16_t> missing;
+    std::vector<std::string> ready_names;  // the ready vehicles' participants
     std::size_t with_plan = 0;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       for (std::size_t i = 0; i < vehicles_.size(); ++i) {
-        if (!ready_[i]) missing.push_back(vehicles_[i].id);
+        if (!ready_[i]) {
+          missing.push_back(vehicles_[i].id);
+        } else {
+          ready_names.push_back(dds_edge::VehicleParticipantName(vehicles_[i].id));
+        }
         with_plan += plan_durations_.count(vehicles_[i].id);
       }
     }
+    // Matched with every ready vehicle's tick reader and command writer, by participant name: a
+    // count would also count a stranger with a vehicle's rights in place of a vehicle.
+    const auto vehicles_matched = [&] {
+      return tick_writer_.unmatched(ready_names).empty() && command_reader_.unmatched(ready_names).empty();
+    };
     const int ready = static_cast<int>(vehicles_.size() - missing.size());
     bool recorder = !options_.wait_for_recorder;
     if (!recorder) {
       std::lock_guard<std::mutex> lock(mutex_);
       recorder = recorder_ready_ && truth_writer_.matched() >= 1;
     }
-    const bool matched = tick_writer_.matched() >= ready && command_reader_.matched() >= ready && recorder;
+    const bool matched = vehicles_matched() && recorder;
     if (missing.empty() && matched && with_plan == vehicles_.size()) return true;
 
     const auto now = Clock::now();
@@ -282,7 +292,7 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
                       "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
         }
       }
-      if (tick_writer_.matched() >= ready && command_reader_.matched() >= ready) return true;
+      if (vehicles_matched()) return true;
     }
     if (now > next_report) {
       spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched",

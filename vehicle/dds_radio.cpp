@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <set>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -49,7 +48,6 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
         for (const mission::VehicleSpec& v : mission.vehicles) ids.push_back(v.id);
         return ids;
       }()),
-      discovery_(participant.discovery()),
       writer_(participant, dds_edge::kCoordinationTopic),
       // Every vehicle's partition; a state's sender must be the vehicle of the partition it came on.
       reader_(participant, dds_edge::kCoordinationTopic, filter_,
@@ -70,17 +68,7 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
 }
 
 bool DdsRadio::Connected() const {
-  const auto names = [this](const std::vector<eprosima::fastrtps::rtps::GuidPrefix_t>& participants) {
-    std::set<std::string> out;
-    for (const auto& prefix : participants) out.insert(discovery_.NameOf(prefix));
-    return out;
-  };
-  const std::set<std::string> reached = names(writer_.matched_participants());
-  const std::set<std::string> heard = names(reader_.matched_participants());
-  for (const std::string& peer : peer_names_) {
-    if (reached.count(peer) == 0 || heard.count(peer) == 0) return false;
-  }
-  return true;
+  return writer_.unmatched(peer_names_).empty() && reader_.unmatched(peer_names_).empty();
 }
 
 void DdsRadio::Listen(const std::vector<std::uint16_t>& senders, bool all) {

@@ -81,8 +81,7 @@ class DdsRadio final : public Radio {
 
   fleet::CoordinationState outgoing_;  // the tick's own state, reused
   VehicleIndex senders_;               // the mission's vehicles, O(1) membership
-  const dds_edge::DiscoveryListener& discovery_;  // the radio participant's: names of matched peers
-  std::vector<std::string> peer_names_;           // the other vehicles' radio participants
+  std::vector<std::string> peer_names_;  // the other vehicles' radio participants
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

@@ -89,10 +89,20 @@ void DiscoveryListener::onParticipantAuthentication(eds::DomainParticipant*,
                owner_, name, guid.str(), n);
 }
 
-std::string DiscoveryListener::NameOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = peers_.find(prefix);
-  return it == peers_.end() ? std::string() : it->second.name;
+std::vector<std::string> DiscoveryListener::Unmatched(
+    const std::vector<eprosima::fastrtps::rtps::GuidPrefix_t>& participants, const std::vector<std::string>& names) const {
+  std::set<std::string> matched;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& prefix : participants) {
+      if (const auto it = peers_.find(prefix); it != peers_.end()) matched.insert(it->second.name);
+    }
+  }
+  std::vector<std::string> out;
+  for (const std::string& name : names) {
+    if (matched.count(name) == 0) out.push_back(name);
+  }
+  return out;
 }
 
 void MatchedEndpoints::Change(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, int count_change) {
@@ -133,7 +143,7 @@ std::string VehicleParticipantName(std::uint16_t id) { return "vehicle" + std::t
 std::string RadioParticipantName(std::uint16_t id) { return VehicleParticipantName(id) + "_radio"; }
 
 std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids, bool radios) {
-  std::set<std::string> names{"planner", "sim", "recorder"};
+  std::set<std::string> names{"planner", kSimParticipantName, "recorder"};
   for (const std::uint16_t id : vehicle_ids) {
     names.insert(VehicleParticipantName(id));
     if (radios) names.insert(RadioParticipantName(id));

@@ -83,8 +83,10 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant* participant,
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 
-  /// The discovery name of the remote participant `prefix` ("" when not discovered, or lost).
-  std::string NameOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+  /// Of `names`, those that no participant in `participants` is named in discovery (in the order
+  /// given): whose endpoints a writer or reader is not matched with (MatchedEndpoints).
+  std::vector<std::string> Unmatched(const std::vector<eprosima::fastrtps::rtps::GuidPrefix_t>& participants,
+                                     const std::vector<std::string>& names) const;
 
   /// The name of the participant this listener belongs to (for its logs).
   void set_owner(std::string name) { owner_ = std::move(name); }
@@ -132,6 +134,8 @@ inline constexpr std::chrono::seconds kStuckHandshake{4};
 /// The DDS participant name of vehicle `id`'s main participant ("vehicle<id>") and of its radio
 /// ("vehicle<id>_radio"): the names discovery and the rejoin logic know them by.
 std::string VehicleParticipantName(std::uint16_t id);
+/// The simulator's participant name.
+inline constexpr const char* kSimParticipantName = "sim";
 std::string RadioParticipantName(std::uint16_t id);
 
 /// The participant names of a fleet: planner, sim, recorder, vehicle<id>, and vehicle<id>_radio
@@ -305,9 +309,10 @@ class Writer {
     writer_->get_publication_matched_status(status);
     return status.current_count;
   }
-  /// The participants of the readers matched now.
-  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> matched_participants() const {
-    return listener_.matched.Participants();
+  /// Of the participants `names`, those none of whose readers is matched now: readiness by who
+  /// matched, where a count would also count a stranger with the same rights.
+  std::vector<std::string> unmatched(const std::vector<std::string>& names) const {
+    return discovery_.Unmatched(listener_.matched.Participants(), names);
   }
 
   /// Waits until at least `count` readers matched; false on timeout or when `stop` is set.
@@ -332,7 +337,7 @@ class Writer {
  private:
   Writer(Participant& participant, const TopicInfo& topic, eprosima::fastdds::dds::Publisher* publisher,
          const std::string& partition)
-      : publisher_(publisher), name_(topic.name) {
+      : publisher_(publisher), name_(topic.name), discovery_(participant.discovery()) {
     writer_ = publisher_->create_datawriter(participant.GetTopic<PubSubT>(topic.name), participant.WriterQos(topic.qos),
                                             &listener_);
     if (writer_ == nullptr) {
@@ -358,6 +363,7 @@ class Writer {
 
   eprosima::fastdds::dds::Publisher* publisher_;
   std::string name_;
+  const DiscoveryListener& discovery_;
   Listener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
@@ -419,9 +425,9 @@ class Reader {
     reader_->get_subscription_matched_status(status);
     return status.current_count;
   }
-  /// The participants of the writers matched now.
-  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> matched_participants() const {
-    return listener_.matched.Participants();
+  /// Of the participants `names`, those none of whose writers is matched now (Writer::unmatched).
+  std::vector<std::string> unmatched(const std::vector<std::string>& names) const {
+    return listener_.writers.Unmatched(listener_.matched.Participants(), names);
   }
   /// Samples rejected: invalid, or not from the partition of their id.
   std::uint64_t rejected() const { return listener_.invalid.count() + listener_.forged.count(); }

@@ -35,7 +35,7 @@ struct IpoptSettings {
   double stall_dual_infeasibility = 1e-4;
   double stall_mu = 1e-5;
   int max_iterations = 200;            ///< Ipopt `max_iter`
-  double max_cpu_time_s = 30.0;        ///< Ipopt `max_cpu_time` [s]
+  double max_cpu_time_s = 30.0;        ///< Ipopt `max_cpu_time` [s]: bounds wall time (see the .cpp)
   /// true: the finite-difference Lagrangian Hessian of TransitionProblem::LagrangianHessian;
   /// false: Ipopt's limited-memory quasi-Newton approximation.
   bool exact_hessian = true;

@@ -58,7 +58,7 @@ struct SolverOptions {
   int max_starts = 8;             ///< Ipopt runs at most (multi-start)
   double tolerance = 1e-6;        ///< Ipopt `tol` on the scaled problem
   int max_iterations = 200;       ///< Ipopt `max_iter` per start (and per pair round)
-  double max_time_per_start_s = 30.0;  ///< Ipopt `max_cpu_time` per start [s]
+  double max_time_per_start_s = 30.0;  ///< Ipopt `max_cpu_time` per start [s]: wall time (ipopt_transition_nlp.cpp)
   double margin = 1e-3;           ///< relative tightening of v_d_max, a_d_max, E_d while solving
   int pieces = 4;                 ///< sub-intervals of τ of the speed/acceleration rows (TransitionProblem)
   int separation_pieces = 2;      ///< sub-intervals of τ of the temporal separation rows

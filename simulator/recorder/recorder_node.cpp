@@ -270,6 +270,10 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   std::vector<std::uint16_t> ids;
   for (const mission::VehicleSpec& v : mission_.vehicles) ids.push_back(v.id);
   const std::set<std::string> fleet = dds_edge::FleetParticipantNames(ids, false);
+  std::vector<std::string> vehicle_names;
+  for (const std::uint16_t id : ids) vehicle_names.push_back(dds_edge::VehicleParticipantName(id));
+  std::vector<std::string> event_names = vehicle_names;
+  event_names.push_back(dds_edge::kSimParticipantName);
   while (!stop.load()) {
     std::this_thread::sleep_for(kDrainPeriod);
     Drain();
@@ -286,13 +290,12 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
       }
     }
     // Ready once it holds every plan and its readers are matched to every vehicle's replan writer
-    // and to N + 2 event writers: the vehicles', its own and one of the simulator's or the
-    // planner's (a count cannot say whose). With DDS-Security a reader can stay unmatched to one
-    // vehicle (a hung handshake, then rejoined above); fleet/event is TRANSIENT_LOCAL, so a
-    // writer matched later still delivers everything it wrote.
-    const int vehicles = static_cast<int>(mission_.vehicles.size());
-    if (!started && plan_ids_.size() == mission_.vehicles.size() && replan_reader_.matched() >= vehicles &&
-        event_reader_.matched() >= vehicles + 2) {
+    // and to the event writers of every vehicle and of the simulator, by participant name (a
+    // count would also count a stranger with a vehicle's rights). With DDS-Security a reader can
+    // stay unmatched to one vehicle (a hung handshake, then rejoined above); fleet/event is
+    // TRANSIENT_LOCAL, so a writer matched later still delivers everything it wrote.
+    if (!started && plan_ids_.size() == mission_.vehicles.size() && replan_reader_.unmatched(vehicle_names).empty() &&
+        event_reader_.unmatched(event_names).empty()) {
       fleet::Event ready;
       ready.t(-1.0);
       ready.source("recorder");
