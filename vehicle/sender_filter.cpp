@@ -98,6 +98,8 @@ std::optional<std::uint16_t> SerializedSender(const unsigned char* data, std::ui
     eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(const_cast<unsigned char*>(data)), length);
     eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
     cdr.read_encapsulation();
+    // A parameter list (PL_CDR) does not begin with the first member: not a state of this type.
+    if (cdr.getDDSCdrPlFlag() == eprosima::fastcdr::Cdr::DDS_CDR_WITH_PL) return std::nullopt;
     std::uint16_t sender = 0;
     cdr >> sender;
     return sender;

@@ -39,7 +39,7 @@ class SenderSet {
 };
 
 /// The sender of a serialized fleet::CoordinationState (its first member), nullopt when the
-/// payload is too short or its encapsulation unknown.
+/// payload is too short, its encapsulation unknown or a parameter list (PL_CDR).
 std::optional<std::uint16_t> SerializedSender(const unsigned char* data, std::uint32_t length);
 
 inline constexpr const char* kSenderFilterClass = "FLEET_SENDER";

@@ -205,9 +205,15 @@ class Participant {
       eprosima::fastdds::dds::IContentFilterFactory* factory = nullptr) {
     auto* related = GetTopic<PubSubT>(topic.name);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (filter_class != nullptr && participant_->lookup_content_filter_factory(filter_class) == nullptr &&
-        participant_->register_content_filter_factory(filter_class, factory) != ReturnCode_t::RETCODE_OK) {
-      throw DdsError(std::string("cannot register the content filter class ") + filter_class);
+    if (filter_class != nullptr) {
+      auto* registered = participant_->lookup_content_filter_factory(filter_class);
+      if (registered != nullptr && registered != factory) {
+        throw DdsError(std::string("another factory is registered for the content filter class ") + filter_class);
+      }
+      if (registered == nullptr &&
+          participant_->register_content_filter_factory(filter_class, factory) != ReturnCode_t::RETCODE_OK) {
+        throw DdsError(std::string("cannot register the content filter class ") + filter_class);
+      }
     }
     auto* filtered = filter_class != nullptr
                          ? participant_->create_contentfilteredtopic(name, related, expression, parameters, filter_class)

@@ -85,6 +85,11 @@ TEST(SenderFilterTest, ReadsTheSenderOfASerializedStateInEitherByteOrder) {
   EXPECT_FALSE(SerializedSender(payload.data, 5).has_value());
   EXPECT_FALSE(SerializedSender(payload.data, 0).has_value());
   EXPECT_FALSE(SerializedSender(nullptr, 16).has_value());
+  // A parameter list (PL_CDR_LE: 00 03) whose first two bytes would read as sender 7: refused.
+  unsigned char parameter_list[8] = {0x00, 0x03, 0x00, 0x00, 0x07, 0x00, 0x00, 0x00};
+  EXPECT_FALSE(SerializedSender(parameter_list, sizeof(parameter_list)).has_value());
+  parameter_list[1] = 0x01;  // the same bytes as plain CDR_LE: sender 7
+  EXPECT_EQ(SerializedSender(parameter_list, sizeof(parameter_list)), 7);
 }
 
 TEST(SenderFilterTest, PassesEveryoneButItsOwnOrTheListedSenders) {
