@@ -221,6 +221,11 @@ IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x
     // and its page faults dominated the solve time of these small systems; Ipopt enlarges it
     // by itself if MUMPS ever reports too little.
     options->SetIntegerValue("mumps_mem_percent", 10);
+    // No maximum-transversal permutation and scaling of the KKT matrix by MUMPS (ICNTL(6), default
+    // 7: automatic): the rows and variables are O(1) by construction. Over 30 seeds per N
+    // (tests/bench/planner_bench.cpp) it took Table I from 47/41 to 32/34 ms and N = 16 from
+    // 659/1193 to 537/702 ms median (worst 6.4/7.2 -> 2.9/4.7 s), with every plan re-checked.
+    options->SetIntegerValue("mumps_permuting_scaling", 0);
     options->SetNumericValue("tol", settings.tolerance);
     options->SetNumericValue("acceptable_tol", settings.acceptable_tolerance);
     options->SetIntegerValue("acceptable_iter", settings.acceptable_iterations);
