@@ -134,9 +134,9 @@ inline constexpr std::chrono::seconds kStuckHandshake{4};
 /// The DDS participant name of vehicle `id`'s main participant ("vehicle<id>") and of its radio
 /// ("vehicle<id>_radio"): the names discovery and the rejoin logic know them by.
 std::string VehicleParticipantName(std::uint16_t id);
+std::string RadioParticipantName(std::uint16_t id);
 /// The simulator's participant name.
 inline constexpr const char* kSimParticipantName = "sim";
-std::string RadioParticipantName(std::uint16_t id);
 
 /// The participant names of a fleet: planner, sim, recorder, vehicle<id>, and vehicle<id>_radio
 /// with `radios` (only the vehicles' radios and the fault tool talk to those: the planner, the

@@ -2,3 +2,4 @@
 fleet_unit_test(profiles_test SOURCES profiles_test.cpp LIBS fleet_dds)
 # the sample validators (hostile and bad input)
 fleet_unit_test(validate_test SOURCES validate_test.cpp LIBS fleet_dds)
+fleet_unit_test(matched_endpoints_test SOURCES matched_endpoints_test.cpp LIBS fleet_dds)

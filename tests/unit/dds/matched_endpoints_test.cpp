@@ -1,0 +1,83 @@
+// Readiness by who matched (participant.hpp): MatchedEndpoints follows the matched-status
+// callbacks, DiscoveryListener::Unmatched names the expected participants none of whose endpoints
+// is matched. Fed directly, no network: a stranger's endpoint must not stand in for a peer's.
+
+#include <string>
+#include <vector>
+
+#include <fastdds/rtps/attributes/RTPSParticipantAllocationAttributes.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <gtest/gtest.h>
+
+#include "idl/dds/participant.hpp"
+
+namespace {
+
+using eprosima::fastrtps::rtps::GUID_t;
+using eprosima::fastrtps::rtps::GuidPrefix_t;
+using eprosima::fastrtps::rtps::InstanceHandle_t;
+using fleet::dds_edge::DiscoveryListener;
+using fleet::dds_edge::MatchedEndpoints;
+
+GuidPrefix_t Prefix(unsigned char n) {
+  GuidPrefix_t prefix;
+  prefix.value[11] = n;
+  return prefix;
+}
+
+InstanceHandle_t Endpoint(unsigned char participant, unsigned char entity) {
+  GUID_t guid;
+  guid.guidPrefix = Prefix(participant);
+  guid.entityId.value[2] = entity;
+  return InstanceHandle_t(guid);
+}
+
+void Discover(DiscoveryListener& listener, unsigned char participant, const std::string& name) {
+  eprosima::fastrtps::rtps::RTPSParticipantAllocationAttributes allocation;
+  eprosima::fastrtps::rtps::ParticipantProxyData data(allocation);
+  data.m_guid.guidPrefix = Prefix(participant);
+  data.m_participantName = name;
+  listener.on_participant_discovery(nullptr, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo(data));
+}
+
+TEST(MatchedEndpointsTest, OneEntryPerParticipantWhileAnyOfItsEndpointsIsMatched) {
+  MatchedEndpoints matched;
+  matched.Change(Endpoint(1, 1), +1);
+  matched.Change(Endpoint(1, 2), +1);
+  matched.Change(Endpoint(2, 1), +1);
+  EXPECT_EQ(matched.Participants().size(), 2u);
+  matched.Change(Endpoint(1, 1), -1);
+  ASSERT_EQ(matched.Participants().size(), 2u);  // participant 1's second endpoint is still matched
+  matched.Change(Endpoint(1, 2), -1);
+  ASSERT_EQ(matched.Participants().size(), 1u);
+  EXPECT_EQ(matched.Participants().front(), Prefix(2));
+}
+
+TEST(MatchedEndpointsTest, AStrangerWithTheSameRightsDoesNotStandInForAPeer) {
+  DiscoveryListener discovery;
+  Discover(discovery, 1, "vehicle1_radio");
+  Discover(discovery, 2, "vehicle2_radio");
+  Discover(discovery, 3, "intruder");
+  MatchedEndpoints matched;
+  matched.Change(Endpoint(1, 1), +1);
+  matched.Change(Endpoint(3, 1), +1);  // two matches, as many as the peers: a count says ready
+  const std::vector<std::string> peers{"vehicle1_radio", "vehicle2_radio"};
+  EXPECT_EQ(discovery.Unmatched(matched.Participants(), peers), std::vector<std::string>{"vehicle2_radio"});
+  matched.Change(Endpoint(2, 4), +1);
+  EXPECT_TRUE(discovery.Unmatched(matched.Participants(), peers).empty());
+  // A participant lost from discovery no longer counts, even before its endpoints unmatch.
+  auto lost = [&] {
+    eprosima::fastrtps::rtps::RTPSParticipantAllocationAttributes allocation;
+    eprosima::fastrtps::rtps::ParticipantProxyData data(allocation);
+    data.m_guid.guidPrefix = Prefix(2);
+    eprosima::fastrtps::rtps::ParticipantDiscoveryInfo info(data);
+    info.status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT;
+    discovery.on_participant_discovery(nullptr, std::move(info));
+  };
+  lost();
+  EXPECT_EQ(discovery.Unmatched(matched.Participants(), peers), std::vector<std::string>{"vehicle2_radio"});
+}
+
+}  // namespace
