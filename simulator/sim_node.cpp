@@ -295,10 +295,18 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
       if (vehicles_matched()) return true;
     }
     if (now > next_report) {
-      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched",
+      // Which ready vehicles are not matched yet, by name: the tick reader or the command writer.
+      std::set<std::string> late;
+      for (const auto& names : {tick_writer_.unmatched(ready_names), command_reader_.unmatched(ready_names)}) {
+        late.insert(names.begin(), names.end());
+      }
+      std::string unmatched;
+      for (const std::string& name : late) unmatched += (unmatched.empty() ? "" : ", ") + name;
+      spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched{}",
                    ready, vehicles_.size(), missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
                    options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "",
-                   tick_writer_.matched(), command_reader_.matched());
+                   tick_writer_.matched(), command_reader_.matched(),
+                   unmatched.empty() ? "" : " (ready but not matched: " + unmatched + ")");
       next_report = now + std::chrono::seconds(2);
     }
     std::this_thread::sleep_for(kPollPeriod);
