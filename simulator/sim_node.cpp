@@ -253,18 +253,19 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
         with_plan += plan_durations_.count(vehicles_[i].id);
       }
     }
-    // Matched with every ready vehicle's tick reader and command writer, by participant name: a
-    // count would also count a stranger with a vehicle's rights in place of a vehicle.
-    const auto vehicles_matched = [&] {
-      return tick_writer_.unmatched(ready_names).empty() && command_reader_.unmatched(ready_names).empty();
-    };
+    // The ready vehicles whose tick reader or command writer is not matched yet, by participant
+    // name: a count would also count a stranger with a vehicle's rights in place of a vehicle.
+    std::set<std::string> unmatched;
+    for (const auto& names : {tick_writer_.unmatched(ready_names), command_reader_.unmatched(ready_names)}) {
+      unmatched.insert(names.begin(), names.end());
+    }
     const int ready = static_cast<int>(vehicles_.size() - missing.size());
     bool recorder = !options_.wait_for_recorder;
     if (!recorder) {
       std::lock_guard<std::mutex> lock(mutex_);
       recorder = recorder_ready_ && truth_writer_.matched() >= 1;
     }
-    const bool matched = vehicles_matched() && recorder;
+    const bool matched = unmatched.empty() && recorder;
     if (missing.empty() && matched && with_plan == vehicles_.size()) return true;
 
     const auto now = Clock::now();
@@ -292,21 +293,16 @@ bool SimNode::WaitUntilReady(const std::atomic<bool>& stop) {
                       "not ready within startup_timeout = " + std::to_string(mission_.simulation.startup_timeout) + " s");
         }
       }
-      if (vehicles_matched()) return true;
+      if (unmatched.empty()) return true;
     }
     if (now > next_report) {
-      // Which ready vehicles are not matched yet, by name: the tick reader or the command writer.
-      std::set<std::string> late;
-      for (const auto& names : {tick_writer_.unmatched(ready_names), command_reader_.unmatched(ready_names)}) {
-        late.insert(names.begin(), names.end());
-      }
-      std::string unmatched;
-      for (const std::string& name : late) unmatched += (unmatched.empty() ? "" : ", ") + name;
+      std::string not_matched;
+      for (const std::string& name : unmatched) not_matched += (not_matched.empty() ? "" : ", ") + name;
       spdlog::info("waiting: {}/{} vehicles ready{}, {} with a plan{}; tick readers {}, command writers {} matched{}",
                    ready, vehicles_.size(), missing.empty() ? "" : " (missing: " + Join(missing) + ")", with_plan,
                    options_.wait_for_recorder && truth_writer_.matched() < 1 ? ", no recorder yet" : "",
                    tick_writer_.matched(), command_reader_.matched(),
-                   unmatched.empty() ? "" : " (ready but not matched: " + unmatched + ")");
+                   not_matched.empty() ? "" : " (ready but not matched: " + not_matched + ")");
       next_report = now + std::chrono::seconds(2);
     }
     std::this_thread::sleep_for(kPollPeriod);
