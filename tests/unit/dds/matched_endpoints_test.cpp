@@ -34,12 +34,17 @@ InstanceHandle_t Endpoint(unsigned char participant, unsigned char entity) {
   return InstanceHandle_t(guid);
 }
 
-void Discover(DiscoveryListener& listener, unsigned char participant, const std::string& name) {
+using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+
+void Discover(DiscoveryListener& listener, unsigned char participant, const std::string& name,
+              Status status = Status::DISCOVERED_PARTICIPANT) {
   eprosima::fastrtps::rtps::RTPSParticipantAllocationAttributes allocation;
   eprosima::fastrtps::rtps::ParticipantProxyData data(allocation);
   data.m_guid.guidPrefix = Prefix(participant);
   data.m_participantName = name;
-  listener.on_participant_discovery(nullptr, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo(data));
+  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo info(data);
+  info.status = status;
+  listener.on_participant_discovery(nullptr, std::move(info));
 }
 
 TEST(MatchedEndpointsTest, OneEntryPerParticipantWhileAnyOfItsEndpointsIsMatched) {
@@ -68,15 +73,7 @@ TEST(MatchedEndpointsTest, AStrangerWithTheSameRightsDoesNotStandInForAPeer) {
   matched.Change(Endpoint(2, 4), +1);
   EXPECT_TRUE(discovery.Unmatched(matched.Participants(), peers).empty());
   // A participant lost from discovery no longer counts, even before its endpoints unmatch.
-  auto lost = [&] {
-    eprosima::fastrtps::rtps::RTPSParticipantAllocationAttributes allocation;
-    eprosima::fastrtps::rtps::ParticipantProxyData data(allocation);
-    data.m_guid.guidPrefix = Prefix(2);
-    eprosima::fastrtps::rtps::ParticipantDiscoveryInfo info(data);
-    info.status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT;
-    discovery.on_participant_discovery(nullptr, std::move(info));
-  };
-  lost();
+  Discover(discovery, 2, "vehicle2_radio", Status::REMOVED_PARTICIPANT);
   EXPECT_EQ(discovery.Unmatched(matched.Participants(), peers), std::vector<std::string>{"vehicle2_radio"});
 }
 
