@@ -16,7 +16,7 @@
 #   governance.xml governance.p7s
 #   NAME/key.pem NAME/cert.pem   for NAME in planner sim recorder fault_tool vehicle_<id>...
 #   NAME/permissions.xml NAME/permissions.p7s
-# A vehicle process's two participants (main and radio) share its identity vehicle_<id>.
+# A vehicle process's participants (main, and the DDS radio's) share its identity vehicle_<id>.
 # Fly with it: scripts/run_mission.sh M.yaml --out RUN --secure DIR (README, "Security").
 set -euo pipefail
 

@@ -28,8 +28,9 @@ std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
 
 }  // namespace
 
-CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
-                                   SharedPace& pace, EventSink publish_event)
+CoordinationLink::CoordinationLink(int domain_id, dds_edge::Participant& vehicle_participant,
+                                   const mission::Mission& mission, std::uint16_t id, RadioKind kind, SharedPace& pace,
+                                   EventSink publish_event)
     : mission_(mission),
       id_(id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
@@ -40,8 +41,12 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       guard_(InputGuardParamsFor(mission, id)),
       // The vehicle's identity, as its main participant's.
-      participant_(domain_id, dds_edge::RadioParticipantName(id), dds_edge::ParticipantRole::kRadio,
-                   dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki)),
+      radio_participant_(kind == RadioKind::kDds && DdsRadioHasOwnParticipant(mission)
+                             ? std::make_unique<dds_edge::Participant>(
+                                   domain_id, dds_edge::RadioParticipantName(id), dds_edge::ParticipantRole::kRadio,
+                                   dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki))
+                             : nullptr),
+      participant_(radio_participant_ ? *radio_participant_ : vehicle_participant),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
                                        : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
       fault_reader_(participant_, dds_edge::kFaultTopic,
@@ -51,7 +56,8 @@ CoordinationLink::CoordinationLink(int domain_id, const mission::Mission& missio
   delivered_.reserve(4 * mission.vehicles.size());
   awaited_.reserve(mission.vehicles.size());
   listen_.reserve(mission.vehicles.size());
-  participant_.Enable();  // joins the domain with the radio's writer and readers
+  // The radio's joins the domain with its writer and readers; the vehicle's is enabled by its owner.
+  if (radio_participant_) radio_participant_->Enable();
 }
 
 void CoordinationLink::UpdateListening(std::uint64_t m) {

@@ -33,14 +33,16 @@ class CoordinationLink {
  public:
   using EventSink = std::function<void(double t, const std::string& event, const std::string& detail)>;
 
-  /// The link has its own participant on UDP (the radio: fault commands, and the coordination
-  /// topic for the DDS radio), so a dead neighbour cannot stall it. Throws std::invalid_argument
-  /// when the mission's network section cannot make a fault model, dds_edge::DdsError when DDS
-  /// entities cannot be made.
+  /// The radio's topics (fleet/coordination for the DDS radio, and the fault commands) join
+  /// `vehicle_participant` (not enabled yet): one participant per vehicle, half the discovery
+  /// traffic of two. Only a DDS radio may get a participant of its own, on UDP
+  /// (DdsRadioHasOwnParticipant, dds_radio.hpp).
+  /// Throws std::invalid_argument when the mission's network section cannot make a fault model,
+  /// dds_edge::DdsError when DDS entities cannot be made.
   /// `pace`: the vehicle's shared pace, offered every delivered neighbour's request (it must
-  /// outlive the link).
-  CoordinationLink(int domain_id, const mission::Mission& mission, std::uint16_t id, RadioKind kind,
-                   SharedPace& pace, EventSink publish_event);
+  /// outlive the link, as must `vehicle_participant`).
+  CoordinationLink(int domain_id, dds_edge::Participant& vehicle_participant, const mission::Mission& mission,
+                   std::uint16_t id, RadioKind kind, SharedPace& pace, EventSink publish_event);
 
   /// Before the law runs at simulation tick k (mission tick m = k − k_start ≥ 0): applies the
   /// fault commands due, takes the neighbours' messages of earlier ticks from the radio (the
@@ -70,9 +72,10 @@ class CoordinationLink {
 
   /// Whether the radio reaches the fleet (Radio::Connected).
   bool Connected() const { return radio_->Connected(); }
-  /// The radio participant's hung DDS-Security handshakes (dds_edge::Participant::StuckHandshakes).
+  /// The radio participant's hung DDS-Security handshakes (dds_edge::Participant::StuckHandshakes);
+  /// none when the radio is on the vehicle's participant (its owner asks that one).
   std::vector<std::string> StuckHandshakes(const std::set<std::string>& names) const {
-    return participant_.StuckHandshakes(names);
+    return radio_participant_ ? radio_participant_->StuckHandshakes(names) : std::vector<std::string>{};
   }
 
   /// Realtime clock: the radio's delivery threads may run at realtime priority.
@@ -109,7 +112,8 @@ class CoordinationLink {
   std::mutex mutex_;  // guards the pending fault commands
   std::vector<fleet::FaultCommand> pending_faults_;
 
-  dds_edge::Participant participant_;
+  std::unique_ptr<dds_edge::Participant> radio_participant_;  // the DDS radio's own, if it needs one
+  dds_edge::Participant& participant_;  // the radio's, else the vehicle's
   std::unique_ptr<Radio> radio_;  // after the participant its entities live on
   dds_edge::Reader<fleet::FaultCommand, fleet::FaultCommandPubSubType> fault_reader_;
 };

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "idl/dds/process.hpp"
+#include "idl/dds/profiles.hpp"
 #include "idl/dds/topics.hpp"
 #include "idl/dds/validate.hpp"
 #include "vehicle/core/input_guard.hpp"
@@ -37,6 +38,15 @@ eprosima::fastdds::dds::ContentFilteredTopic* MakeFilter(dds_edge::Participant& 
 
 }  // namespace
 
+bool DdsRadioHasOwnParticipant(const mission::Mission& mission) {
+  return mission.simulation.mode == mission::ClockMode::kLockstep ||
+         dds_edge::Profiles::Process().RadioNeedsOwnParticipant();
+}
+
+std::string DdsRadioParticipantName(const mission::Mission& mission, std::uint16_t id) {
+  return DdsRadioHasOwnParticipant(mission) ? dds_edge::RadioParticipantName(id) : dds_edge::VehicleParticipantName(id);
+}
+
 DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id)
     : mission_(mission),
       id_(own_id),
@@ -59,7 +69,7 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
               dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
   for (const mission::VehicleSpec& v : mission.vehicles) {
-    if (v.id != own_id) peer_names_.push_back(dds_edge::RadioParticipantName(v.id));
+    if (v.id != own_id) peer_names_.push_back(DdsRadioParticipantName(mission, v.id));
   }
   inbox_.reserve(4 * mission.vehicles.size());
   max_inbox_ = kInboxPerVehicle * mission.vehicles.size();

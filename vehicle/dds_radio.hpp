@@ -28,9 +28,20 @@
 
 namespace fleet::vehicle {
 
+/// Whether the DDS radios of `mission` get participants of their own (every vehicle decides
+/// alike, from the mission and the profiles): in lockstep, where a radio waits for the neighbours'
+/// messages inside the tick handler, so they must come on receive threads other than the tick's;
+/// and where the radio's participant profile differs from the vehicle's
+/// (dds_edge::Profiles::RadioNeedsOwnParticipant: the shm set). Otherwise the radio shares the
+/// vehicle's participant: one participant per vehicle, half the discovery traffic of two.
+bool DdsRadioHasOwnParticipant(const mission::Mission& mission);
+/// The name of the participant vehicle `id`'s DDS radio is on (dds_edge::RadioParticipantName or
+/// VehicleParticipantName).
+std::string DdsRadioParticipantName(const mission::Mission& mission, std::uint16_t id);
+
 class DdsRadio final : public Radio {
  public:
-  /// Writer and reader on `participant` (the vehicle's radio participant, UDP). Throws
+  /// Writer and reader on `participant` (DdsRadioHasOwnParticipant says which). Throws
   /// dds_edge::DdsError when they cannot be made.
   DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id);
 
@@ -81,7 +92,7 @@ class DdsRadio final : public Radio {
 
   fleet::CoordinationState outgoing_;  // the tick's own state, reused
   VehicleIndex senders_;               // the mission's vehicles, O(1) membership
-  std::vector<std::string> peer_names_;  // the other vehicles' radio participants
+  std::vector<std::string> peer_names_;  // the participants of the other vehicles' radios
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

@@ -32,8 +32,9 @@ int main(int argc, char** argv) {
   try {
     fleet::dds_edge::InitLogging("vehicle" + std::to_string(id), log_level);
     fleet::dds_edge::InstallStopHandlers();
-    const fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
-    const bool lockstep = !realtime && mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
+    fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
+    if (realtime) mission.simulation.mode = fleet::mission::ClockMode::kRealtime;  // as the simulator's --mode
+    const bool lockstep = mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
     const std::string radio = radio_name.empty() ? (lockstep ? "world" : "dds") : radio_name;
     spdlog::info("coordination radio: {}", radio);
     for (int attempt = 1;; ++attempt) {

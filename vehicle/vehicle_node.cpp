@@ -11,21 +11,23 @@
 #include "idl/dds/conversions.hpp"
 #include "idl/dds/process.hpp"
 #include "idl/dds/validate.hpp"
+#include "vehicle/dds_radio.hpp"
 #include "vehicle/guidance_config.hpp"
 
 namespace fleet::vehicle {
 
 namespace {
 
-// The participants a vehicle's two participants exchange samples with: the planner, the simulator,
-// the recorder and, with the DDS radio, the other vehicles' radios. A hung DDS-Security handshake
-// with any other (another vehicle's main participant, or its radio under the world radio) costs
-// nothing, and rejoining for it would only race with the run's start (StuckHandshakes).
+// The participants a vehicle's participants (its own, and a DDS radio's own if it has one) exchange
+// samples with: the planner, the simulator, the recorder and, with the DDS radio, the participants
+// the other vehicles' radios are on. A hung DDS-Security handshake with any other (another
+// vehicle's participant under the world radio) costs nothing, and rejoining for it would only race
+// with the run's start (StuckHandshakes).
 std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t id, RadioKind radio) {
   std::set<std::string> names{"planner", "sim", "recorder"};
   if (radio != RadioKind::kDds || !mission.coordination.enabled) return names;
   for (const mission::VehicleSpec& v : mission.vehicles) {
-    if (v.id != id) names.insert(dds_edge::RadioParticipantName(v.id));
+    if (v.id != id) names.insert(DdsRadioParticipantName(mission, v.id));
   }
   return names;
 }
@@ -86,7 +88,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
-                        ? std::make_unique<CoordinationLink>(domain_id, mission, id, radio, pace_,
+                        ? std::make_unique<CoordinationLink>(domain_id, participant_, mission, id, radio, pace_,
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),

@@ -8,8 +8,11 @@
 
   Profile names:
     participant         every process's participant
-    radio               a vehicle's radio participant (fault commands, fleet/coordination);
-                        always UDP: a neighbour killed mid-send must not stall it
+    radio               a vehicle's DDS radio participant (fleet/coordination, fault commands),
+                        always UDP: a neighbour killed mid-send must not stall it. Made only
+                        in lockstep, or where a set gives it a profile other than participant
+                        (shm); else the radio, like the world radio, is on the vehicle's
+                        participant (vehicle/dds_radio.hpp)
     plan lockstep coordination record command
                         one data_writer and one data_reader profile per topic kind
                         (idl/dds/topics.hpp says which topic is which kind)

@@ -131,8 +131,9 @@ inline constexpr int kMaxRejoins = 8;
 /// How long a handshake may take before it counts as stuck (they take 0.1 s, or 1 s with one
 /// resend of a request the other side dropped because it had not discovered this one yet).
 inline constexpr std::chrono::seconds kStuckHandshake{4};
-/// The DDS participant name of vehicle `id`'s main participant ("vehicle<id>") and of its radio
-/// ("vehicle<id>_radio"): the names discovery and the rejoin logic know them by.
+/// The DDS participant name of vehicle `id`'s main participant ("vehicle<id>") and of its DDS
+/// radio's own participant ("vehicle<id>_radio", where it has one: vehicle/dds_radio.hpp): the
+/// names discovery and the rejoin logic know them by.
 std::string VehicleParticipantName(std::uint16_t id);
 std::string RadioParticipantName(std::uint16_t id);
 /// The simulator's participant name.

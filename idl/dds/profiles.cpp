@@ -6,8 +6,10 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <utility>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastrtps/attributes/ParticipantAttributes.h>
 #include <fastrtps/attributes/PublisherAttributes.h>
 #include <fastrtps/attributes/SubscriberAttributes.h>
@@ -152,6 +154,19 @@ std::string Profiles::Resolve(Entity entity, const std::string& role) const {
 std::string Profiles::Participant(ParticipantRole role) const {
   return Resolve(Entity::kParticipant, role == ParticipantRole::kRadio ? "radio" : "participant");
 }
+bool Profiles::RadioNeedsOwnParticipant() const {
+  auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
+  eprosima::fastdds::dds::DomainParticipantQos main;
+  eprosima::fastdds::dds::DomainParticipantQos radio;
+  for (const auto& [role, qos] : {std::pair{ParticipantRole::kMain, &main}, std::pair{ParticipantRole::kRadio, &radio}}) {
+    if (factory->get_participant_qos_from_profile(Participant(role), *qos) != ReturnCode_t::RETCODE_OK) {
+      throw DdsError(source_.file + ": cannot use participant profile " + Participant(role));
+    }
+  }
+  // Transports compare by descriptor: one XML transport_id is one descriptor object.
+  return !(main == radio);
+}
+
 std::string Profiles::Writer(QosKind kind) const { return Resolve(Entity::kWriter, ProfileRole(kind)); }
 std::string Profiles::Reader(QosKind kind) const { return Resolve(Entity::kReader, ProfileRole(kind)); }
 

@@ -43,6 +43,11 @@ class Profiles {
 
   /// Profile names: NAME.<role> when the set has it, else <role>.
   std::string Participant(ParticipantRole role) const;
+  /// Whether a vehicle's radio needs a participant of its own: only when the radio's participant
+  /// profile sets any QoS (transports, discovery, ...) other than the vehicle's main one does (the
+  /// "shm" set: the main participant on shared memory, the radio on UDP). Otherwise a second
+  /// participant would only double the discovery traffic. Throws DdsError on an unusable profile.
+  bool RadioNeedsOwnParticipant() const;
   std::string Writer(QosKind kind) const;
   std::string Reader(QosKind kind) const;
 

@@ -197,7 +197,7 @@ def rejoins(out, process):
         return f.read().count("joining the domain again")
 
 
-def check_secure_logs(out, vehicles):
+def check_secure_logs(out, vehicles, dds_radio=False):
     for process in ["planner", "sim", "recorder"] + [f"vehicle{i}" for i in vehicles]:
         with open(os.path.join(out, "logs", process + ".log"), errors="replace") as f:
             text = f.read()
@@ -205,7 +205,7 @@ def check_secure_logs(out, vehicles):
     for i in vehicles:
         with open(os.path.join(out, "logs", f"vehicle{i}.log"), errors="replace") as f:
             text = f.read()
-        for participant in (f"vehicle{i}", f"vehicle{i}_radio"):
+        for participant in (f"vehicle{i}",) + ((f"vehicle{i}_radio",) if dds_radio else ()):
             check(f"participant {participant} is CN=vehicle_{i},O=fleet" in text,
                   f"vehicle {i}: participant {participant} did not authenticate as vehicle_{i}")
 
@@ -554,7 +554,7 @@ def case_intruder(args, mode):
         return
 
     mc.check_flew_well(summary, vehicles=3)
-    check_secure_logs(out, (1, 2, 3))
+    check_secure_logs(out, (1, 2, 3), dds_radio=dds_radio)
     if mode in ("none", "foreign_ca", "forged_permissions"):
         # It could make its writers (nothing stops it locally), but the fleet never matched them.
         for name in ("trajectory", "coordination", "command", "fault"):

@@ -138,6 +138,13 @@ TEST(Profiles, DefaultParticipantIsUdpOnly) {
   }
 }
 
+// The radio shares the vehicle's participant unless its profile differs: in the default set the
+// two profiles are the same UDP participant; the shm set puts only the main one on shared memory.
+TEST(Profiles, RadioNeedsItsOwnParticipantOnlyWhereItsProfileDiffers) {
+  EXPECT_FALSE(Profiles::Process().RadioNeedsOwnParticipant());
+  EXPECT_TRUE(Profiles(ProfileSource{Profiles::Process().source().file, "shm"}).RadioNeedsOwnParticipant());
+}
+
 TEST(Profiles, ShmSetOverridesTheMainParticipantAndLockstepOnly) {
   Profiles profiles(ProfileSource{Profiles::Process().source().file, "shm"});
   EXPECT_EQ(profiles.Participant(ParticipantRole::kMain), "shm.participant");
