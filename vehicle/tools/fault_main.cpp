@@ -11,7 +11,9 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -53,6 +55,46 @@ std::vector<fleet::Link> ParseLinks(const std::string& text, bool both) {
     }
   }
   return links;
+}
+
+// Who listens to a fault command: the vehicles whose fault reader matched the tool's writer, and
+// whether each of them has its event writer matched to the tool's reader too (an acknowledgement
+// on the volatile event topic written before that match would be lost).
+struct Listeners {
+  int listening = 0;
+  bool acknowledging = false;
+};
+
+// Without the fleet's list: by counts.
+template <class FaultWriter, class EventReader>
+Listeners CountListeners(const FaultWriter& faults, const EventReader& acks) {
+  const int listening = faults.matched();
+  return {listening, acks.matched() >= listening};
+}
+
+// With it, by participant name (a count would also count a stranger with a vehicle's rights). A
+// vehicle's fault reader is on its participant, or on its DDS radio's own (vehicle/dds_radio.hpp).
+template <class FaultWriter, class EventReader>
+Listeners NameListeners(const FaultWriter& faults, const EventReader& acks, const std::vector<std::uint16_t>& ids) {
+  std::vector<std::string> vehicles;
+  std::vector<std::string> radios;
+  for (const std::uint16_t id : ids) {
+    vehicles.push_back(fleet::dds_edge::VehicleParticipantName(id));
+    radios.push_back(fleet::dds_edge::RadioParticipantName(id));
+  }
+  const std::vector<std::string> no_fault_reader = faults.unmatched(vehicles);
+  const std::vector<std::string> no_radio_fault_reader = faults.unmatched(radios);
+  const std::vector<std::string> no_event_writer = acks.unmatched(vehicles);
+  const auto in = [](const std::vector<std::string>& names, const std::string& name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  Listeners out{0, true};
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (in(no_fault_reader, vehicles[i]) && in(no_radio_fault_reader, radios[i])) continue;
+    ++out.listening;
+    if (in(no_event_writer, vehicles[i])) out.acknowledging = false;
+  }
+  return out;
 }
 
 }  // namespace
@@ -191,15 +233,14 @@ int main(int argc, char** argv) {
       auto listening_since = std::chrono::steady_clock::now();
       while (!rejoin && std::chrono::steady_clock::now() < match_deadline && !fleet::dds_edge::StopRequested().load()) {
         const auto now = std::chrono::steady_clock::now();
-        if (writer_ptr->matched() != listening) {
-          listening = writer_ptr->matched();
+        const Listeners seen = fleet_ids.empty() ? CountListeners(*writer_ptr, *acks)
+                                                 : NameListeners(*writer_ptr, *acks, fleet_ids);
+        if (seen.listening != listening) {
+          listening = seen.listening;
           listening_since = now;
         }
-        const int acks_matched = acks->matched();
-        // Every vehicle's radio (the fault reader) and main participant (the acknowledgement).
-        if (writer_ptr->matched() >= everyone && acks_matched >= everyone) break;
-        if (acks_matched >= listening && now - listening_since >= kSettle &&
-            participant->PendingHandshakes(fleet).empty()) {
+        if (seen.listening >= everyone && seen.acknowledging) break;
+        if (seen.acknowledging && now - listening_since >= kSettle && participant->PendingHandshakes(fleet).empty()) {
           break;
         }
         rejoin = stuck();
