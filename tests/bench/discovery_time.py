@@ -78,7 +78,8 @@ def main():
     parser.add_argument("--vehicles", default="10,25,50")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--coordination", choices=["on", "off"], default="on",
-                        help="on: every vehicle also has its radio participant (2 participants per vehicle)")
+                        help="on: every vehicle also has the fault reader and the coordination endpoints "
+                             "(on its one participant: the world radio)")
     parser.add_argument("--work", default=None)
     parser.add_argument("--domain", type=int, default=205)
     args = parser.parse_args()
