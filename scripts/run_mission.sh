@@ -43,7 +43,7 @@ while (($#)); do
   case "$1" in
     --out) OUT="${2:-}"; shift 2 ;;
     --realtime) MODE_ARGS=(--mode realtime); VEHICLE_ARGS=(--realtime); shift ;;
-    --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(); shift ;;
+    --lockstep) MODE_ARGS=(--mode lockstep); VEHICLE_ARGS=(--lockstep); shift ;;
     --radio) RADIO_ARGS=(--radio "${2:-}"); shift 2 ;;
     --stall) STALL_ID="${2:-}"; STALL_ARGS=(--stall "${3:-}" "${4:-}"); shift 4 ;;
     --late-vehicle) LATE_ID="${2:-}"; LATE_S="${3:-}"; shift 3 ;;

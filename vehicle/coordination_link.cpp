@@ -29,8 +29,8 @@ std::vector<std::uint16_t> VehicleIds(const mission::Mission& mission) {
 }  // namespace
 
 CoordinationLink::CoordinationLink(int domain_id, dds_edge::Participant& vehicle_participant,
-                                   const mission::Mission& mission, std::uint16_t id, RadioKind kind, SharedPace& pace,
-                                   EventSink publish_event)
+                                   bool own_radio_participant, const mission::Mission& mission, std::uint16_t id,
+                                   RadioKind kind, SharedPace& pace, EventSink publish_event)
     : mission_(mission),
       id_(id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
@@ -41,14 +41,15 @@ CoordinationLink::CoordinationLink(int domain_id, dds_edge::Participant& vehicle
       receiver_(mission.network, VehicleIds(mission), id, mission.simulation.dt_ctrl),
       guard_(InputGuardParamsFor(mission, id)),
       // The vehicle's identity, as its main participant's.
-      radio_participant_(kind == RadioKind::kDds && DdsRadioHasOwnParticipant(mission)
+      radio_participant_(kind == RadioKind::kDds && own_radio_participant
                              ? std::make_unique<dds_edge::Participant>(
                                    domain_id, dds_edge::RadioParticipantName(id), dds_edge::ParticipantRole::kRadio,
                                    dds_edge::Identity(dds_edge::VehicleIdentity(id), mission.security_pki))
                              : nullptr),
       participant_(radio_participant_ ? *radio_participant_ : vehicle_participant),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
-                                       : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, mission, id))),
+                                       : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, radio_participant_ != nullptr,
+                                                                                      mission, id))),
       fault_reader_(participant_, dds_edge::kFaultTopic,
                     dds_edge::FromRole<fleet::FaultCommand>(dds_edge::kFaultToolIdentity),
                     dds_edge::ValidateSample<fleet::FaultCommand>,

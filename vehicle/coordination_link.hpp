@@ -36,13 +36,14 @@ class CoordinationLink {
   /// The radio's topics (fleet/coordination for the DDS radio, and the fault commands) join
   /// `vehicle_participant` (not enabled yet): one participant per vehicle, half the discovery
   /// traffic of two. Only a DDS radio may get a participant of its own, on UDP
-  /// (DdsRadioHasOwnParticipant, dds_radio.hpp).
+  /// (`own_radio_participant`: DdsRadioHasOwnParticipant, dds_radio.hpp).
   /// Throws std::invalid_argument when the mission's network section cannot make a fault model,
   /// dds_edge::DdsError when DDS entities cannot be made.
   /// `pace`: the vehicle's shared pace, offered every delivered neighbour's request (it must
   /// outlive the link, as must `vehicle_participant`).
-  CoordinationLink(int domain_id, dds_edge::Participant& vehicle_participant, const mission::Mission& mission,
-                   std::uint16_t id, RadioKind kind, SharedPace& pace, EventSink publish_event);
+  CoordinationLink(int domain_id, dds_edge::Participant& vehicle_participant, bool own_radio_participant,
+                   const mission::Mission& mission, std::uint16_t id, RadioKind kind, SharedPace& pace,
+                   EventSink publish_event);
 
   /// Before the law runs at simulation tick k (mission tick m = k − k_start ≥ 0): applies the
   /// fault commands due, takes the neighbours' messages of earlier ticks from the radio (the

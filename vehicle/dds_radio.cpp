@@ -38,19 +38,16 @@ eprosima::fastdds::dds::ContentFilteredTopic* MakeFilter(dds_edge::Participant& 
 
 }  // namespace
 
-bool DdsRadioHasOwnParticipant(const mission::Mission& mission) {
-  return mission.simulation.mode == mission::ClockMode::kLockstep ||
-         dds_edge::Profiles::Process().RadioNeedsOwnParticipant();
+bool DdsRadioHasOwnParticipant(bool lockstep) {
+  return lockstep || dds_edge::Profiles::Process().RadioNeedsOwnParticipant();
 }
 
-std::string DdsRadioParticipantName(const mission::Mission& mission, std::uint16_t id) {
-  return DdsRadioHasOwnParticipant(mission) ? dds_edge::RadioParticipantName(id) : dds_edge::VehicleParticipantName(id);
-}
-
-DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id)
+DdsRadio::DdsRadio(dds_edge::Participant& participant, bool own_participant, const mission::Mission& mission,
+                   std::uint16_t own_id)
     : mission_(mission),
       id_(own_id),
       start_tick_(std::llround(mission.simulation.start_time / mission.simulation.dt_ctrl)),
+      own_participant_(own_participant),
       // Every other vehicle until the first Listen narrows it.
       filter_(MakeFilter(participant, own_id)),
       senders_([&mission] {
@@ -69,7 +66,9 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
               dds_edge::ValidateSample<fleet::CoordinationState>,
               [this](const fleet::CoordinationState& m) { OnCoordination(m); }) {
   for (const mission::VehicleSpec& v : mission.vehicles) {
-    if (v.id != own_id) peer_names_.push_back(DdsRadioParticipantName(mission, v.id));
+    if (v.id == own_id) continue;
+    peer_names_.push_back(dds_edge::VehicleParticipantName(v.id));
+    peer_radio_names_.push_back(dds_edge::RadioParticipantName(v.id));
   }
   inbox_.reserve(4 * mission.vehicles.size());
   max_inbox_ = kInboxPerVehicle * mission.vehicles.size();
@@ -78,7 +77,8 @@ DdsRadio::DdsRadio(dds_edge::Participant& participant, const mission::Mission& m
 }
 
 bool DdsRadio::Connected() const {
-  return writer_.unmatched(peer_names_).empty() && reader_.unmatched(peer_names_).empty();
+  return dds_edge::UnmatchedUnderEither(writer_, peer_names_, peer_radio_names_).empty() &&
+         dds_edge::UnmatchedUnderEither(reader_, peer_names_, peer_radio_names_).empty();
 }
 
 void DdsRadio::Listen(const std::vector<std::uint16_t>& senders, bool all) {

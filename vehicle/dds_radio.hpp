@@ -28,30 +28,31 @@
 
 namespace fleet::vehicle {
 
-/// Whether the DDS radios of `mission` get participants of their own (every vehicle decides
-/// alike, from the mission and the profiles): in lockstep, where a radio waits for the neighbours'
+/// Whether a DDS radio gets a participant of its own (decided once per vehicle, from its clock
+/// mode and the process's profiles): in lockstep, where the radio waits for the neighbours'
 /// messages inside the tick handler, so they must come on receive threads other than the tick's;
 /// and where the radio's participant profile differs from the vehicle's
 /// (dds_edge::Profiles::RadioNeedsOwnParticipant: the shm set). Otherwise the radio shares the
 /// vehicle's participant: one participant per vehicle, half the discovery traffic of two.
-bool DdsRadioHasOwnParticipant(const mission::Mission& mission);
-/// The name of the participant vehicle `id`'s DDS radio is on (dds_edge::RadioParticipantName or
-/// VehicleParticipantName).
-std::string DdsRadioParticipantName(const mission::Mission& mission, std::uint16_t id);
+bool DdsRadioHasOwnParticipant(bool lockstep);
 
 class DdsRadio final : public Radio {
  public:
-  /// Writer and reader on `participant` (DdsRadioHasOwnParticipant says which). Throws
-  /// dds_edge::DdsError when they cannot be made.
-  DdsRadio(dds_edge::Participant& participant, const mission::Mission& mission, std::uint16_t own_id);
+  /// Writer and reader on `participant`: the radio's own (`own_participant`), or the vehicle's
+  /// (DdsRadioHasOwnParticipant). Throws dds_edge::DdsError when they cannot be made.
+  DdsRadio(dds_edge::Participant& participant, bool own_participant, const mission::Mission& mission,
+           std::uint16_t own_id);
 
   void Send(std::uint64_t k, const OutgoingState& state, fleet::VehicleCommand& command) override;
   /// In lockstep waits up to kNeighbourWait for the awaited tick k − 1 messages (BEST_EFFORT:
-  /// one may be lost, it then counts as dropped); in realtime takes what has arrived.
+  /// one may be lost, it then counts as dropped); in realtime takes what has arrived, as it does
+  /// on lockstep ticks when it shares the vehicle's participant (a vehicle launched as realtime
+  /// into a lockstep run: waiting could hold the very thread its messages come on).
   void Receive(std::uint64_t k, double t, const fleet::SimTick& tick, const std::vector<std::uint16_t>& awaited,
                std::vector<RadioMessage>& out) override;
-  bool Waits(bool lockstep) const override { return lockstep; }
-  /// Matched to every other vehicle's radio, both ways, by participant name: a count of matches
+  bool Waits(bool lockstep) const override { return lockstep && own_participant_; }
+  /// Matched to every other vehicle's radio, both ways, by participant name (a peer's radio may
+  /// be on its own participant or on its vehicle's: either counts): a count of matches
   /// would also count a stranger with the rights of a vehicle (a compromised one) in place of a
   /// radio that never matched. With DDS-Security a handshake can hang: the vehicle then stays
   /// not ready and joins the domain again (StuckHandshakes).
@@ -68,6 +69,7 @@ class DdsRadio final : public Radio {
   const mission::Mission& mission_;
   const std::uint16_t id_;
   const std::int64_t start_tick_;
+  const bool own_participant_;
 
   std::mutex mutex_;  // guards what the listener fills
   std::condition_variable arrived_;
@@ -92,7 +94,9 @@ class DdsRadio final : public Radio {
 
   fleet::CoordinationState outgoing_;  // the tick's own state, reused
   VehicleIndex senders_;               // the mission's vehicles, O(1) membership
-  std::vector<std::string> peer_names_;  // the participants of the other vehicles' radios
+  // The other vehicles' participants, and their radios' own, by index alike.
+  std::vector<std::string> peer_names_;
+  std::vector<std::string> peer_radio_names_;
   dds_edge::Writer<fleet::CoordinationState, fleet::CoordinationStatePubSubType> writer_;
   dds_edge::Reader<fleet::CoordinationState, fleet::CoordinationStatePubSubType> reader_;
 };

@@ -18,8 +18,12 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   bool realtime = false;
+  bool lockstep_flag = false;
   std::string radio_name;
-  app.add_flag("--realtime", realtime, "the simulator runs the realtime clock (overrides simulation.mode)");
+  auto* realtime_option =
+      app.add_flag("--realtime", realtime, "the simulator runs the realtime clock (overrides simulation.mode)");
+  app.add_flag("--lockstep", lockstep_flag, "the simulator runs the lockstep clock (overrides simulation.mode)")
+      ->excludes(realtime_option);
   app.add_option("--radio", radio_name,
                  "how coordination messages travel: world (with the simulator's ticks; default in lockstep) "
                  "or dds (peer to peer; default in realtime)")
@@ -33,7 +37,9 @@ int main(int argc, char** argv) {
     fleet::dds_edge::InitLogging("vehicle" + std::to_string(id), log_level);
     fleet::dds_edge::InstallStopHandlers();
     fleet::mission::Mission mission = fleet::mission::LoadMission(mission_file);
-    if (realtime) mission.simulation.mode = fleet::mission::ClockMode::kRealtime;  // as the simulator's --mode
+    // As the simulator's --mode: the clock decides the default radio and where a DDS radio lives.
+    if (realtime) mission.simulation.mode = fleet::mission::ClockMode::kRealtime;
+    if (lockstep_flag) mission.simulation.mode = fleet::mission::ClockMode::kLockstep;
     const bool lockstep = mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
     const std::string radio = radio_name.empty() ? (lockstep ? "world" : "dds") : radio_name;
     spdlog::info("coordination radio: {}", radio);

@@ -1,6 +1,6 @@
 #pragma once
 /// A content filter on a coordination state's sender, for DdsRadio (a custom filter class of
-/// Fast DDS, registered on the radio participants).
+/// Fast DDS, registered on the participants the DDS radios are on).
 ///
 /// Why not DDS-SQL: Fast DDS 2.9.1's SQL filter clears a DynamicData on every evaluation, and that
 /// throws and catches a std::invalid_argument inside (DynamicData::set_default_value). An exception

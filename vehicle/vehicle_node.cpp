@@ -23,11 +23,13 @@ namespace {
 // the other vehicles' radios are on. A hung DDS-Security handshake with any other (another
 // vehicle's participant under the world radio) costs nothing, and rejoining for it would only race
 // with the run's start (StuckHandshakes).
-std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t id, RadioKind radio) {
+std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t id, RadioKind radio,
+                                  bool own_radio_participant) {
   std::set<std::string> names{"planner", "sim", "recorder"};
   if (radio != RadioKind::kDds || !mission.coordination.enabled) return names;
   for (const mission::VehicleSpec& v : mission.vehicles) {
-    if (v.id != id) names.insert(DdsRadioParticipantName(mission, v.id));
+    if (v.id == id) continue;
+    names.insert(own_radio_participant ? dds_edge::RadioParticipantName(v.id) : dds_edge::VehicleParticipantName(v.id));
   }
   return names;
 }
@@ -70,7 +72,9 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       spec_(FindSpec(mission, id)),
       id_(id),
       name_(dds_edge::VehicleParticipantName(id)),
-      fleet_names_(PeersNeeded(mission, id, radio)),
+      own_radio_participant_(radio == RadioKind::kDds &&
+                             DdsRadioHasOwnParticipant(mission.simulation.mode == mission::ClockMode::kLockstep)),
+      fleet_names_(PeersNeeded(mission, id, radio, own_radio_participant_)),
       core_(GuidanceParamsFor(mission, id)),
       avoidance_(id, AvoidanceParamsFor(mission, id)),
       stall_at_(stall_at),
@@ -88,7 +92,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
-                        ? std::make_unique<CoordinationLink>(domain_id, participant_, mission, id, radio, pace_,
+                        ? std::make_unique<CoordinationLink>(domain_id, participant_, own_radio_participant_, mission, id, radio, pace_,
                                                              [this](double t, const std::string& e,
                                                                     const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),

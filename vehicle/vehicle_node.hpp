@@ -96,6 +96,8 @@ class VehicleNode {
   const mission::VehicleSpec& spec_;
   const std::uint16_t id_;
   const std::string name_;
+  // The DDS radio on a participant of its own (DdsRadioHasOwnParticipant), decided once.
+  const bool own_radio_participant_;
   const std::set<std::string> fleet_names_;  // the fleet's participants (StuckHandshakes)
 
   // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).

@@ -5,6 +5,7 @@
 /// whatever is left and then itself, also after a partial initialisation failure. Declare the
 /// Participant before the Writers and Readers that use it so it is destroyed last.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -140,8 +141,9 @@ std::string RadioParticipantName(std::uint16_t id);
 inline constexpr const char* kSimParticipantName = "sim";
 
 /// The participant names of a fleet: planner, sim, recorder, vehicle<id>, and vehicle<id>_radio
-/// with `radios` (only the vehicles' radios and the fault tool talk to those: the planner, the
-/// simulator and the recorder need not wait for a handshake with them).
+/// with `radios` (a DDS radio's own participant, where it has one: only the vehicles' radios and
+/// the fault tool talk to those, so the planner, the simulator and the recorder need not wait for
+/// a handshake with them).
 std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& vehicle_ids, bool radios = true);
 
 /// Transports and QoS come from the process's XML profiles (profiles.hpp, config/dds/fleet.xml).
@@ -150,7 +152,8 @@ std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& ve
 /// such a section stalled the simulator ("Interprocess mutex timeout ... owner died without
 /// unlocking?") and its peers for seconds; a dead process must never take others down. The set
 /// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for
-/// runs where no process is killed; the radio participant stays on UDP even then.
+/// runs where no process is killed; a DDS radio gets a participant of its own on UDP even then
+/// (vehicle/dds_radio.hpp).
 ///
 /// Writers publish in the partition of the participant's identity; each reader subscribes to
 /// the partitions it names (origin.hpp). With DDS-Security on (security.hpp) the participant
@@ -544,5 +547,23 @@ class Reader {
   Listener listener_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
+
+/// Of peers known by two participant names each (`first[i]` or `second[i]`: a vehicle's
+/// participant, or its DDS radio's own), the indices of those `endpoint` (a Writer or a Reader)
+/// is matched with under neither name.
+template <class Endpoint>
+std::vector<std::size_t> UnmatchedUnderEither(const Endpoint& endpoint, const std::vector<std::string>& first,
+                                              const std::vector<std::string>& second) {
+  const std::vector<std::string> no_first = endpoint.unmatched(first);
+  const std::vector<std::string> no_second = endpoint.unmatched(second);
+  const auto in = [](const std::vector<std::string>& names, const std::string& name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < first.size() && i < second.size(); ++i) {
+    if (in(no_first, first[i]) && in(no_second, second[i])) out.push_back(i);
+  }
+  return out;
+}
 
 }  // namespace fleet::dds_edge

@@ -1,4 +1,4 @@
-// libFuzzer target: what a vehicle receives on its radio participant — a neighbour's
+// libFuzzer target: what a vehicle's radio receives — a neighbour's
 // coordination state (fleet::CoordinationState, the DDS radio) and a fault command
 // (fleet::FaultCommand, fleet_fault) — through the sample validator (dds_edge::Validate), the
 // radio's arrival window (CheckArrivalTick) and the CoordinationGuard, or ApplyFaultChange.

@@ -82,18 +82,17 @@ Listeners NameListeners(const FaultWriter& faults, const EventReader& acks, cons
     vehicles.push_back(fleet::dds_edge::VehicleParticipantName(id));
     radios.push_back(fleet::dds_edge::RadioParticipantName(id));
   }
-  const std::vector<std::string> no_fault_reader = faults.unmatched(vehicles);
-  const std::vector<std::string> no_radio_fault_reader = faults.unmatched(radios);
+  const std::vector<std::size_t> deaf = fleet::dds_edge::UnmatchedUnderEither(faults, vehicles, radios);
   const std::vector<std::string> no_event_writer = acks.unmatched(vehicles);
-  const auto in = [](const std::vector<std::string>& names, const std::string& name) {
-    return std::find(names.begin(), names.end(), name) != names.end();
-  };
   Listeners out{0, true};
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (in(no_fault_reader, vehicles[i]) && in(no_radio_fault_reader, radios[i])) continue;
+    if (std::find(deaf.begin(), deaf.end(), i) != deaf.end()) continue;
     ++out.listening;
-    if (in(no_event_writer, vehicles[i])) out.acknowledging = false;
+    if (std::find(no_event_writer.begin(), no_event_writer.end(), vehicles[i]) != no_event_writer.end()) {
+      out.acknowledging = false;
+    }
   }
+  out.acknowledging = out.acknowledging && out.listening > 0;  // nobody of the fleet yet
   return out;
 }
 

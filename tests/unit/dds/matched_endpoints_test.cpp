@@ -77,4 +77,28 @@ TEST(MatchedEndpointsTest, AStrangerWithTheSameRightsDoesNotStandInForAPeer) {
   EXPECT_EQ(discovery.Unmatched(matched.Participants(), peers), std::vector<std::string>{"vehicle2_radio"});
 }
 
+// A peer known by two names (its vehicle's participant, or its DDS radio's own) is matched under
+// either; the intruder's match stands in for neither.
+TEST(MatchedEndpointsTest, APeerMatchedUnderEitherOfItsNamesCounts) {
+  struct FakeEndpoint {
+    DiscoveryListener discovery;
+    MatchedEndpoints matched;
+    std::vector<std::string> unmatched(const std::vector<std::string>& names) const {
+      return discovery.Unmatched(matched.Participants(), names);
+    }
+  } endpoint;
+  Discover(endpoint.discovery, 1, "vehicle1");        // vehicle 1's radio shares its participant
+  Discover(endpoint.discovery, 2, "vehicle2_radio");  // vehicle 2's has one of its own
+  Discover(endpoint.discovery, 3, "vehicle3");
+  Discover(endpoint.discovery, 4, "intruder");
+  endpoint.matched.Change(Endpoint(1, 1), +1);
+  endpoint.matched.Change(Endpoint(2, 1), +1);
+  endpoint.matched.Change(Endpoint(4, 1), +1);
+  const std::vector<std::string> vehicles{"vehicle1", "vehicle2", "vehicle3"};
+  const std::vector<std::string> radios{"vehicle1_radio", "vehicle2_radio", "vehicle3_radio"};
+  EXPECT_EQ(fleet::dds_edge::UnmatchedUnderEither(endpoint, vehicles, radios), std::vector<std::size_t>{2});
+  endpoint.matched.Change(Endpoint(3, 1), +1);
+  EXPECT_TRUE(fleet::dds_edge::UnmatchedUnderEither(endpoint, vehicles, radios).empty());
+}
+
 }  // namespace

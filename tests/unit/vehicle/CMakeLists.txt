@@ -28,6 +28,8 @@ if(FLEET_BUILD_DDS)
   target_compile_definitions(vehicle_tick_test PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The coordination radio's content filter on the sender (no participant).
   fleet_unit_test(sender_filter_test SOURCES sender_filter_test.cpp LIBS fleet_vehicle_edge)
+  # Where the DDS radio lives (the profiles decide; no participant).
+  fleet_unit_test(dds_radio_test SOURCES dds_radio_test.cpp LIBS fleet_vehicle_edge)
 endif()
 # collision avoidance (issue 9)
 fleet_unit_test(obstacle_tracker_test
