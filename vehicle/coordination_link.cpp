@@ -48,8 +48,8 @@ CoordinationLink::CoordinationLink(int domain_id, dds_edge::Participant& vehicle
                              : nullptr),
       participant_(radio_participant_ ? *radio_participant_ : vehicle_participant),
       radio_(kind == RadioKind::kWorld ? std::unique_ptr<Radio>(std::make_unique<WorldRadio>(id))
-                                       : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(participant_, radio_participant_ != nullptr,
-                                                                                      mission, id))),
+                                       : std::unique_ptr<Radio>(std::make_unique<DdsRadio>(
+                                             participant_, radio_participant_ != nullptr, mission, id))),
       fault_reader_(participant_, dds_edge::kFaultTopic,
                     dds_edge::FromRole<fleet::FaultCommand>(dds_edge::kFaultToolIdentity),
                     dds_edge::ValidateSample<fleet::FaultCommand>,

@@ -92,9 +92,9 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
-                        ? std::make_unique<CoordinationLink>(domain_id, participant_, own_radio_participant_, mission, id, radio, pace_,
-                                                             [this](double t, const std::string& e,
-                                                                    const std::string& d) { PublishEvent(t, e, d); })
+                        ? std::make_unique<CoordinationLink>(
+                              domain_id, participant_, own_radio_participant_, mission, id, radio, pace_,
+                              [this](double t, const std::string& e, const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::FromRole<fleet::SimTick>(dds_edge::kSimIdentity),
                    dds_edge::ValidateSample<fleet::SimTick>,

@@ -158,7 +158,8 @@ bool Profiles::RadioNeedsOwnParticipant() const {
   auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
   eprosima::fastdds::dds::DomainParticipantQos main;
   eprosima::fastdds::dds::DomainParticipantQos radio;
-  for (const auto& [role, qos] : {std::pair{ParticipantRole::kMain, &main}, std::pair{ParticipantRole::kRadio, &radio}}) {
+  for (const auto& [role, qos] :
+       {std::pair{ParticipantRole::kMain, &main}, std::pair{ParticipantRole::kRadio, &radio}}) {
     if (factory->get_participant_qos_from_profile(Participant(role), *qos) != ReturnCode_t::RETCODE_OK) {
       throw DdsError(source_.file + ": cannot use participant profile " + Participant(role));
     }
