@@ -1,7 +1,7 @@
 // Cooperative trajectory generation (Eq. 6): solve times and success rates, printed as tables.
 // Figures, not assertions: the machine may be shared, so CPU time is printed beside wall time.
 //
-//   build/bench/planner_bench [--seeds S] [--sizes 2,3,5,8,12,16] [--costs length,time]
+//   build/bench/planner_bench [--seeds S] [--first-seed F] [--sizes 2,3,5,8,12,16] [--costs length,time]
 //                             [--deconfliction temporal|spatial] [--table1-runs R] [--pieces K]
 //                             [--separation-pieces K] [--ipopt name=value ...] [--limited-memory]
 //                             [--stall ITERATIONS] [--verbose]
@@ -199,6 +199,7 @@ std::vector<int> ParseList(const std::string& text) {
 
 int main(int argc, char** argv) {
   int seeds = 10;
+  int first_seed = 0;  // seeds F … F + S − 1: one case again (with --verbose, --ipopt print_level=5)
   int table1_runs = 11;
   std::vector<int> sizes = {2, 3, 5, 8, 12, 16};
   std::vector<Cost> costs = {Cost::kLength, Cost::kTime};
@@ -208,6 +209,7 @@ int main(int argc, char** argv) {
     const std::string arg = argv[a];
     const auto next = [&]() { return a + 1 < argc ? std::string(argv[++a]) : std::string(); };
     if (arg == "--seeds") seeds = std::atoi(next().c_str());
+    else if (arg == "--first-seed") first_seed = std::atoi(next().c_str());
     else if (arg == "--sizes") sizes = ParseList(next());
     else if (arg == "--table1-runs") table1_runs = std::atoi(next().c_str());
     else if (arg == "--verbose") verbose = true;
@@ -259,7 +261,7 @@ int main(int argc, char** argv) {
       std::vector<double> cpu;
       int ok = 0;
       std::string failures;
-      for (int s = 0; s < seeds; ++s) {
+      for (int s = first_seed; s < first_seed + seeds; ++s) {
         const Outcome o = Run(RandomRow(n, 1000u * static_cast<unsigned>(n) + static_cast<unsigned>(s), cost, deconfliction), verbose);
         wall.push_back(1e3 * o.wall_s);
         cpu.push_back(1e3 * o.cpu_s);
