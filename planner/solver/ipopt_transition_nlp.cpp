@@ -1,7 +1,9 @@
 #include "planner/solver/ipopt_transition_nlp.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -30,6 +32,27 @@ Number CpuTime() {
 }
 Number SysTime() { return 0.0; }
 }  // namespace Ipopt
+
+// MUMPS 5.5 ends every call (each factorisation and each solve, several per Ipopt iteration)
+// with DMUMPS_COMPUTE_MEMORY_SAVE, which sizes the file a save (JOB = 7) would write by walking
+// the 186 fields of its structure through string comparisons: 18 % of a Table I solve (perf),
+// for RINFO(7–8) / RINFOG(17–18) and KEEP8(55–58), which only a save reads. Ipopt never saves.
+// The library's own calls go through the PLT, so this definition takes their place, as the
+// clock above does: it reports an empty save file. ipopt_clock_test.cpp checks it is called.
+namespace {
+std::atomic<long> mumps_save_sizings{0};
+}  // namespace
+extern "C" void SkipMumpsSaveSizing(void* /*id*/, std::int64_t* file_size, std::int64_t* structure_size) __asm__(
+    "__dmumps_save_restore_MOD_dmumps_compute_memory_save");
+extern "C" void SkipMumpsSaveSizing(void* /*id*/, std::int64_t* file_size, std::int64_t* structure_size) {
+  *file_size = 0;
+  *structure_size = 0;
+  mumps_save_sizings.fetch_add(1, std::memory_order_relaxed);
+}
+
+namespace fleet::planner {
+long MumpsSaveSizingsSkipped() { return mumps_save_sizings.load(std::memory_order_relaxed); }
+}  // namespace fleet::planner
 
 namespace fleet::planner {
 

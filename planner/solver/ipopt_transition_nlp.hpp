@@ -77,4 +77,8 @@ struct IpoptWarmStart {
 IpoptRun RunIpopt(const TransitionProblem& problem, const std::vector<double>& x0,
                   const IpoptSettings& settings = {}, const IpoptWarmStart* warm = nullptr);
 
+/// How many times MUMPS asked to size a save file and was told "empty" (see the .cpp): grows
+/// with every factorisation and solve when the replacement is in place, stays 0 otherwise.
+long MumpsSaveSizingsSkipped();
+
 }  // namespace fleet::planner

@@ -1,6 +1,7 @@
 // Ipopt's task clock (ipopt_transition_nlp.cpp): the library's own calls reach the replacement,
 // which reads the monotonic clock. Checked through max_cpu_time: a solve whose evaluations sleep
-// uses almost no CPU, so only a wall clock makes it run out of "CPU" time.
+// uses almost no CPU, so only a wall clock makes it run out of "CPU" time. Likewise MUMPS' own
+// calls reach the replacement of its save-file sizing (counted).
 
 #include <chrono>
 #include <thread>
@@ -9,6 +10,8 @@
 #include <IpTNLP.hpp>
 #include <IpUtils.hpp>
 #include <gtest/gtest.h>
+
+#include "planner/solver/ipopt_transition_nlp.hpp"
 
 namespace {
 
@@ -97,6 +100,13 @@ TEST(IpoptClock, BoundsTheSolveOfTheLibraryByWallTime) {
   // Asleep 10 ms per evaluation over some 20 iterations: ≥ 0.2 s of wall time, a few ms of CPU.
   // Ipopt's own clock (getrusage) would let it converge; the replacement stops it at 0.05 s.
   EXPECT_EQ(Solve(std::chrono::milliseconds(10), 0.05), Ipopt::Maximum_CpuTime_Exceeded);
+}
+
+TEST(MumpsSaveSizing, TheLibrarysCallsReachTheReplacement) {
+  const long before = fleet::planner::MumpsSaveSizingsSkipped();
+  ASSERT_EQ(Solve(std::chrono::milliseconds(0), 10.0), Ipopt::Solve_Succeeded);
+  // Some 20 iterations, each a factorisation and solves: every MUMPS call ends with a sizing.
+  EXPECT_GE(fleet::planner::MumpsSaveSizingsSkipped() - before, 20);
 }
 
 }  // namespace
