@@ -1,6 +1,7 @@
 #include "planner/solver/transition_problem.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -486,13 +487,14 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
   return points;
 }
 
-// A vehicle's flights at x and at x perturbed in one or two of its local coordinates (its
-// variables, then the duration as local index d − 1), by ±step · max(1, |x_k|).
+// A vehicle's flights at x, at x perturbed in one of its local coordinates (its variables, then
+// the duration as local index d − 1) by ±step · max(1, |x_k|), and in two of them by the same
+// sign (++ and −−: all SecondDifferences asks for).
 struct TransitionProblem::FlightSet {
   int d = 0;          // local coordinates: the vehicle's variables and T_d
   bool pairs = false;
   std::vector<double> steps;
-  std::vector<TransitionFlight> flights;  // base, singles (2d), pairs (4 per a < b)
+  std::vector<TransitionFlight> flights;  // base, singles (2d), pairs (++ and −− per a < b)
 
   static int PairIndex(int a, int b, int d) { return a * (2 * d - a - 1) / 2 + (b - a - 1); }  // a < b
   const TransitionFlight& Get(int a, int sa, int b, int sb) const {
@@ -506,7 +508,8 @@ struct TransitionProblem::FlightSet {
       std::swap(a, b);
       std::swap(sa, sb);
     }
-    return flights[static_cast<std::size_t>(1 + 2 * d + 4 * PairIndex(a, b, d) + 2 * (sa > 0 ? 0 : 1) + (sb > 0 ? 0 : 1))];
+    assert(sa == sb);  // SecondDifferences' stencil
+    return flights[static_cast<std::size_t>(1 + 2 * d + 2 * PairIndex(a, b, d) + (sa > 0 ? 0 : 1))];
   }
 };
 
@@ -520,7 +523,7 @@ TransitionProblem::FlightSet TransitionProblem::BuildFlightSet(int i, const doub
   index.push_back(duration_index());
   for (int k : index) set.steps.push_back(step * std::max(1.0, std::abs(x[k])));
   std::vector<double> probe(x, x + num_variables_);
-  set.flights.reserve(static_cast<std::size_t>(1 + 2 * set.d + (pairs ? 2 * set.d * (set.d - 1) : 0)));
+  set.flights.reserve(static_cast<std::size_t>(1 + 2 * set.d + (pairs ? set.d * (set.d - 1) : 0)));
   set.flights.push_back(Flight(i, x));
   for (int a = 0; a < set.d; ++a) {
     const auto ka = static_cast<std::size_t>(index[static_cast<std::size_t>(a)]);
@@ -535,12 +538,10 @@ TransitionProblem::FlightSet TransitionProblem::BuildFlightSet(int i, const doub
     for (int b = a + 1; b < set.d; ++b) {
       const auto ka = static_cast<std::size_t>(index[static_cast<std::size_t>(a)]);
       const auto kb = static_cast<std::size_t>(index[static_cast<std::size_t>(b)]);
-      for (int sa : {1, -1}) {
-        for (int sb : {1, -1}) {
-          probe[ka] = x[ka] + sa * set.steps[static_cast<std::size_t>(a)];
-          probe[kb] = x[kb] + sb * set.steps[static_cast<std::size_t>(b)];
-          set.flights.push_back(Flight(i, probe.data()));
-        }
+      for (int sign : {1, -1}) {
+        probe[ka] = x[ka] + sign * set.steps[static_cast<std::size_t>(a)];
+        probe[kb] = x[kb] + sign * set.steps[static_cast<std::size_t>(b)];
+        set.flights.push_back(Flight(i, probe.data()));
       }
       probe[ka] = x[ka];
       probe[kb] = x[kb];
@@ -564,18 +565,22 @@ Eigen::Vector3d PositionAtTime(const TransitionFlight& f, double tau) {
   return Casteljau(f.path.control_points, EvaluateTiming(f.theta, f.duration, tau).zeta);
 }
 
-// Second differences of f over m coordinates (f(p, q): perturb coordinates p and q, −1 none;
-// signs in sp, sq) with steps h: the m × m Hessian.
+// Second differences of f over m coordinates (f(p, sp, q, sq): perturb coordinate p by sign sp
+// and q by sq, −1 none) with steps h: the m × m Hessian. Mixed entries from the ++ and −−
+// corners and the singles, (f₊₊ + f₋₋ − f₊₀ − f₋₀ − f₀₊ − f₀₋ + 2 f₀₀) / (2 h_a h_b): O(h²)
+// like the four-corner stencil (the odd terms cancel), with half its evaluations.
 template <typename F>
 Eigen::MatrixXd SecondDifferences(int m, const std::vector<double>& h, const F& f) {
   Eigen::MatrixXd H(m, m);
   const double f0 = f(-1, 0, -1, 0);
+  Eigen::VectorXd singles(m);  // f₊ + f₋ of each coordinate
   for (int a = 0; a < m; ++a) {
     const double ha = h[static_cast<std::size_t>(a)];
-    H(a, a) = (f(a, 1, -1, 0) - 2.0 * f0 + f(a, -1, -1, 0)) / (ha * ha);
+    singles(a) = f(a, 1, -1, 0) + f(a, -1, -1, 0);
+    H(a, a) = (singles(a) - 2.0 * f0) / (ha * ha);
     for (int b = 0; b < a; ++b) {
       const double hb = h[static_cast<std::size_t>(b)];
-      H(a, b) = (f(a, 1, b, 1) - f(a, 1, b, -1) - f(a, -1, b, 1) + f(a, -1, b, -1)) / (4.0 * ha * hb);
+      H(a, b) = (f(a, 1, b, 1) + f(a, -1, b, -1) - singles(a) - singles(b) + 2.0 * f0) / (2.0 * ha * hb);
       H(b, a) = H(a, b);
     }
   }
