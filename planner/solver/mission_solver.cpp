@@ -769,6 +769,10 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
         per_round += (rounds > 0 ? "+" : "") + std::to_string(attempt.run.iterations);
         x = attempt.run.x;
         solved_pairs = active;
+        // A round that ran out of iterations did not converge: more pairs from its last iterate
+        // rarely rescue it (rounds of 200 + 200 + 200 were the N = 16 worst cases), the next
+        // start is the cheaper way on. The re-check below covers every pair either way.
+        if (attempt.run.status == IpoptStatus::kMaximumIterationsExceeded) break;
         if (rounds >= kMaxPairRounds || activate(x) == 0) break;
       }
       attempt.run.iterations = iterations;

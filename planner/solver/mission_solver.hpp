@@ -25,7 +25,8 @@
 ///   * Pairs: only pairs closer than 3 E_d at the start get separation rows (the rest cannot
 ///     conflict without first coming that near); a pair that comes that near in the solution
 ///     joins and the solve continues from there (up to 4 rounds), warm-started from the previous
-///     round's multipliers (the new pair's rows from 0). The re-check covers all pairs.
+///     round's multipliers (the new pair's rows from 0); a round that runs out of iterations
+///     ends the start's rounds (the next start is cheaper). The re-check covers all pairs.
 ///   * Constraints are solved tightened by `margin`, so a converged plan passes the exact
 ///     re-check (CheckPlanConstraints) against the true limits; no plan is called feasible
 ///     without it.
