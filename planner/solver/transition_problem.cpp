@@ -492,7 +492,6 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
 // sign (++ and −−: all SecondDifferences asks for).
 struct TransitionProblem::FlightSet {
   int d = 0;          // local coordinates: the vehicle's variables and T_d
-  bool pairs = false;
   std::vector<double> steps;
   std::vector<TransitionFlight> flights;  // base, singles (2d), pairs (++ and −− per a < b)
 
@@ -518,7 +517,6 @@ TransitionProblem::FlightSet TransitionProblem::BuildFlightSet(int i, const doub
   const auto& all = vehicles_[static_cast<std::size_t>(i)].index.all;
   FlightSet set;
   set.d = static_cast<int>(all.size()) + 1;
-  set.pairs = pairs;
   std::vector<int> index(all.begin(), all.end());
   index.push_back(duration_index());
   for (int k : index) set.steps.push_back(step * std::max(1.0, std::abs(x[k])));
