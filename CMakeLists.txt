@@ -17,6 +17,7 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)  # the planner evaluates its rows on the machine's cores (GCC's libgomp)
 # FLEET_BUILD_DDS=OFF builds only the DDS-free cores and their unit tests.
 option(FLEET_BUILD_DDS "Build the DDS layer, the processes and the multi-process tests" ON)
 if(FLEET_BUILD_DDS)

@@ -34,7 +34,7 @@ add_library(fleet_planner_solver
 )
 target_include_directories(fleet_planner_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fleet_planner_solver PUBLIC fleet_planner_core fleet_mission Eigen3::Eigen
-  PRIVATE PkgConfig::IPOPT fleet_warnings)
+  PRIVATE PkgConfig::IPOPT OpenMP::OpenMP_CXX fleet_warnings)
 
 if(FLEET_BUILD_DDS)
   add_executable(fleet_planner main.cpp plan_publisher.cpp)

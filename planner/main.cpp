@@ -18,9 +18,10 @@ namespace {
 constexpr int kExitInfeasible = 2;
 
 /// The plan of the mission: mission.plan when given (checked against the mission), else solved.
-fleet::mission::FleetPlan ObtainPlan(const fleet::mission::Mission& mission) {
+fleet::mission::FleetPlan ObtainPlan(const fleet::mission::Mission& mission, int threads) {
   if (!mission.plan) {
     fleet::planner::SolverOptions options;
+    options.threads = threads;
     options.progress = [](const std::string& line) { spdlog::info("{}", line); };
     spdlog::info("solving {} ({} vehicles, {} deconfliction, cost {})", mission.file.string(), mission.vehicles.size(),
                  fleet::mission::ToString(mission.deconfliction), fleet::mission::ToString(mission.cost));
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   bool list_vehicles = false;
   bool print_pki = false;
   std::string log_level = "info";
+  int threads = fleet::planner::SolverOptions{}.threads;
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--export", export_file, "write the plan (fleet-plan/1 JSON) to this file");
   app.add_flag("--no-publish", no_publish, "do not publish over DDS; exit after the plan is made");
@@ -66,6 +68,9 @@ int main(int argc, char** argv) {
                "validate the mission, print its security.pki directory (nothing without one) and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
+  app.add_option("--threads", threads, "threads that evaluate the solver's rows (the plan is the same for any count)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -80,7 +85,7 @@ int main(int argc, char** argv) {
       if (mission.security_pki) std::cout << mission.security_pki->string() << "\n";
       return 0;
     }
-    const fleet::mission::FleetPlan plan = ObtainPlan(mission);
+    const fleet::mission::FleetPlan plan = ObtainPlan(mission, threads);
     if (export_file) {
       fleet::mission::WritePlan(plan, *export_file);
       spdlog::info("plan written to {}", *export_file);

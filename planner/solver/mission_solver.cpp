@@ -497,6 +497,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     problem_options.margin = options.margin;
     problem_options.pieces = options.pieces;
     problem_options.separation_pieces = options.separation_pieces;
+    problem_options.threads = options.threads;
     const TransitionProblem problem(mission, problem_options);  // all pairs: seeds and progress
     const int n = problem.num_vehicles();
     bool free_goal_course = false;

@@ -63,6 +63,9 @@ struct SolverOptions {
   double margin = 1e-3;           ///< relative tightening of v_d_max, a_d_max, E_d while solving
   int pieces = 4;                 ///< sub-intervals of τ of the speed/acceleration rows (TransitionProblem)
   int separation_pieces = 2;      ///< sub-intervals of τ of the temporal separation rows
+  /// Threads that evaluate the rows (TransitionProblemOptions::threads): the plan is the same for
+  /// any count, only the wall time differs.
+  int threads = 2;
   std::uint64_t seed = 1;         ///< seed of the start perturbations
   /// true: Newton steps with the finite-difference envelope Hessian of the Lagrangian
   /// (TransitionProblem::LagrangianHessian); false: Ipopt's limited-memory quasi-Newton Hessian,

@@ -265,6 +265,17 @@ TransitionProblem::TransitionProblem(const mission::Mission& mission, const Tran
 
 TransitionProblem::~TransitionProblem() = default;
 
+template <typename F>
+void TransitionProblem::ForEachIndex(int count, const F& body) const {
+  const int threads = std::min(std::max(1, options_.threads), count);
+  if (threads <= 1) {
+    for (int k = 0; k < count; ++k) body(k);
+    return;
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int k = 0; k < count; ++k) body(k);
+}
+
 double TransitionProblem::ChordCourse(int i) const {
   const Vehicle& v = vehicles_[static_cast<std::size_t>(i)];
   const Eigen::Vector3d chord = v.p_goal - v.p_start;
@@ -385,16 +396,16 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
   const int pieces = std::max(1, options_.pieces);
   const int separation_pieces = std::max(1, options_.separation_pieces);
   std::vector<ConstraintPoint> points(rows_.size());
-  std::vector<TransitionFlight> flights;
-  flights.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) flights.push_back(Flight(i, x));
-
-  std::vector<std::vector<Eigen::Matrix3Xd>> trajectories;  // pieces of p_i(ζ_i(τ)), degree 15 (Eq. 12)
-  std::vector<std::vector<Eigen::Matrix3Xd>> paths;         // halves of p_i(s) (spatial)
-  std::size_t r = 0;
-  for (int i = 0; i < n; ++i) {
-    const TransitionFlight& f = flights[static_cast<std::size_t>(i)];
+  std::vector<TransitionFlight> flights(static_cast<std::size_t>(n));
+  // Per vehicle, the pieces its pair rows compare: p_i(ζ_i(τ)) of degree 15 (Eq. 12, temporal)
+  // or halves of p_i(s) (spatial).
+  std::vector<std::vector<Eigen::Matrix3Xd>> curves(static_cast<std::size_t>(n));
+  // Each vehicle, then each pair row, writes only its own rows: the same values in any order.
+  ForEachIndex(n, [&](int i) {
+    TransitionFlight& f = flights[static_cast<std::size_t>(i)];
+    f = Flight(i, x);
     const mission::Limits& limits = vehicles_[static_cast<std::size_t>(i)].limits;
+    std::size_t r = static_cast<std::size_t>(vehicle_row(i));
     points[r++].value = f.duration * (f.theta[0] + f.theta[2]) / 3.0;
 
     const BernsteinPolynomial speed = SpeedPolynomial(f.path, f.theta, f.duration);  // Eq. (9)
@@ -420,23 +431,23 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
         points[r++].s1 = 1.0;
       }
     }
+    std::vector<Eigen::Matrix3Xd>& split = curves[static_cast<std::size_t>(i)];
     if (temporal()) {
-      std::vector<Eigen::Matrix3Xd> split;
       for (auto& piece : SplitEvenly(TrajectoryCurve(f.path.control_points, f.theta, f.duration), separation_pieces)) {
         split.push_back(std::move(piece.second));
       }
-      trajectories.push_back(std::move(split));
     } else {
-      std::vector<Eigen::Matrix3Xd> split;
       for (auto& piece : SplitEvenly(Eigen::Matrix3Xd(f.path.control_points), kSpatialPieces)) {
         split.push_back(std::move(piece.second));
       }
-      paths.push_back(std::move(split));
     }
-  }
+  });
+  const auto& trajectories = curves;
+  const auto& paths = curves;
 
   const double tolerance = options_.relative_tolerance * E_d_;
-  for (; r < rows_.size(); ++r) {
+  ForEachIndex(num_constraints() - vehicle_rows_, [&](int pair_index) {
+    const auto r = static_cast<std::size_t>(vehicle_rows_ + pair_index);
     const Row& row = rows_[r];
     const auto [i, j] = pairs_[static_cast<std::size_t>(row.pair)];
     ConstraintPoint& point = points[r];
@@ -483,7 +494,7 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
                               : Perpendicular(ti);
       }
     }
-  }
+  });
   return points;
 }
 
@@ -835,9 +846,8 @@ Eigen::MatrixXd TransitionProblem::PairRowHessian(const Row& row, const Constrai
 void TransitionProblem::LagrangianHessian(const double* x, const std::vector<ConstraintPoint>& points,
                                           double obj_factor, const double* lambda, double* values) const {
   std::fill(values, values + hessian_structure_.size(), 0.0);
-  std::vector<FlightSet> sets;
-  sets.reserve(vehicles_.size());
-  for (int i = 0; i < num_vehicles(); ++i) sets.push_back(BuildFlightSet(i, x, kHessianStep, true));
+  std::vector<FlightSet> sets(vehicles_.size());
+  ForEachIndex(num_vehicles(), [&](int i) { sets[static_cast<std::size_t>(i)] = BuildFlightSet(i, x, kHessianStep, true); });
   const auto add = [&](int r, int c, double value) {
     if (r < c) std::swap(r, c);
     values[hessian_position_[static_cast<std::size_t>(r * num_variables_ + c)]] += value;
@@ -858,8 +868,12 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
     }
   }
 
-  for (std::size_t r = 0; r < rows_.size(); ++r) {
-    if (!(std::abs(lambda[r]) > kHessianMultiplierFloor)) continue;
+  // Each row's envelope Hessian on its own (in parallel), then summed in row order: the same
+  // values for any number of threads.
+  std::vector<Eigen::MatrixXd> row_hessians(rows_.size());
+  ForEachIndex(num_constraints(), [&](int row_index) {
+    const auto r = static_cast<std::size_t>(row_index);
+    if (!(std::abs(lambda[r]) > kHessianMultiplierFloor)) return;
     const Row& row = rows_[r];
     const ConstraintPoint& point = points[r];
     const int m = static_cast<int>(row.coordinates.size());
@@ -871,7 +885,7 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
     } else if (row.kind == RowKind::kSeparation) {
       parameters = (point.interior1 ? 1 : 0) + (point.interior2 ? 1 : 0);
     }
-    if (row.kind == RowKind::kSeparation && point.value * E_d_ < 1e-6 * E_d_) continue;  // |Δ| kink at 0
+    if (row.kind == RowKind::kSeparation && point.value * E_d_ < 1e-6 * E_d_) return;  // |Δ| kink at 0
     std::vector<double> h;
     for (const Coordinate& c : row.coordinates) {
       const int vehicle = row.kind == RowKind::kSeparation
@@ -900,9 +914,14 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
         H -= Hxp * Hpp.inverse() * Hxp.transpose();
       }
     }
-    for (int a = 0; a < m; ++a) {
-      for (int b = 0; b <= a; ++b) {
-        add(row.coordinates[static_cast<std::size_t>(a)].x_index, row.coordinates[static_cast<std::size_t>(b)].x_index,
+    row_hessians[r] = std::move(H);
+  });
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    const Eigen::MatrixXd& H = row_hessians[r];
+    const auto& coordinates = rows_[r].coordinates;
+    for (Eigen::Index a = 0; a < H.rows(); ++a) {
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        add(coordinates[static_cast<std::size_t>(a)].x_index, coordinates[static_cast<std::size_t>(b)].x_index,
             lambda[r] * H(a, b));
       }
     }

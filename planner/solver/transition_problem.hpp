@@ -130,6 +130,8 @@ struct TransitionProblemOptions {
   double relative_tolerance = 1e-9;  ///< certified extrema, relative to the limit they meet
   int pieces = 4;              ///< K: sub-intervals of τ of the speed and acceleration rows
   int separation_pieces = 2;   ///< sub-intervals of τ of the temporal separation rows
+  /// Threads that evaluate rows (constraints, Hessian) at once; every count gives the same values.
+  int threads = 1;
 };
 
 /// Values and maximisers of every constraint at one x (what the derivatives need).
@@ -273,6 +275,9 @@ class TransitionProblem {
   /// VehicleVariables::all order, then T_d).
   generic::Flight<generic::Dual> DualFlight(int i, const double* x) const;
   FlightSet BuildFlightSet(int i, const double* x, double step, bool pairs) const;
+  /// body(k) for k = 0 .. count − 1 on up to options_.threads threads (OpenMP), in any order.
+  template <typename F>
+  void ForEachIndex(int count, const F& body) const;
   Eigen::MatrixXd PairRowHessian(const Row& row, const ConstraintPoint& point, const std::vector<FlightSet>& sets,
                                  int parameters, const std::vector<double>& steps) const;
   double RowValue(const Row& row, const ConstraintPoint& point, const std::vector<FlightSet>& sets,

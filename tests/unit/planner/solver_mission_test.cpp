@@ -350,6 +350,35 @@ TEST(SolverMissionTest, SingleVehicleAndDeterminism) {
   EXPECT_EQ(a.vehicles[0].segments[0].timing, b.vehicles[0].segments[0].timing);
 }
 
+// The rows are evaluated on several threads (SolverOptions::threads), each into its own slots and
+// summed in row order: the plan is the same, bit for bit, for any count.
+TEST(SolverMissionTest, TheSamePlanForAnyNumberOfThreads) {
+  for (const auto cost : {mission::Cost::kLength, mission::Cost::kTime}) {
+    Mission m = TableOneFromFile();
+    m.cost = cost;
+    SolverOptions one;
+    one.threads = 1;
+    const FleetPlan a = SolveMission(m, one);
+    ASSERT_TRUE(Planned(a)) << a.message;
+    for (const int threads : {2, 3}) {
+      SolverOptions several;
+      several.threads = threads;
+      const FleetPlan b = SolveMission(m, several);
+      ASSERT_EQ(b.vehicles.size(), a.vehicles.size());
+      for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
+        ASSERT_EQ(b.vehicles[i].segments.size(), a.vehicles[i].segments.size());
+        for (std::size_t k = 0; k < a.vehicles[i].segments.size(); ++k) {
+          const Segment& sa = a.vehicles[i].segments[k];
+          const Segment& sb = b.vehicles[i].segments[k];
+          EXPECT_EQ(sa.duration, sb.duration) << threads << " threads, vehicle " << i;
+          EXPECT_EQ(sa.timing, sb.timing) << threads << " threads, vehicle " << i;
+          for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(sa.spatial[c], sb.spatial[c]) << threads << " threads, vehicle " << i;
+        }
+      }
+    }
+  }
+}
+
 // A warm start from a converged solve and its multipliers is already at the solution: Ipopt
 // confirms it in a few iterations and ends at the same cost.
 TEST(SolverMissionTest, WarmStartFromASolutionConvergesAtOnce) {
