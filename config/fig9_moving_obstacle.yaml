@@ -1,5 +1,5 @@
 # The article's Fig. 9: a moving obstacle on a collision course with UAV 2 during the sweep. It
-# descends through UAV 2's lane about 0.8 s after UAV 2 would get there: too close (Δt_v < t_sep,
+# descends through UAV 2's lane about 1.2 s after UAV 2 would get there: too close (Δt_v < t_sep,
 # Eq. 28). Speed adjustment is feasible and preferable (Eq. 29), so UAV 2 asks the fleet to speed
 # up (Eq. 30): its request is relayed over the coordination links, every vehicle adopts the same
 # γ̇_d > 1, and the fleet passes t_sep ahead of the obstacle still coordinated and still
@@ -27,7 +27,7 @@ vehicles:
     route: [[56, 66, 10]]
 network: {topology: all_to_all, loss: 0.0, delay_ticks: 0, seed: 1}
 obstacles:
-  - {id: 1, radius: 0.5, position: [36, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 5.0}
+  - {id: 1, radius: 0.5, position: [36, 63, 17.5], velocity: [0, 0, -1.0], appear_at: 5.0}
   # Never a threat, so nothing may react to them: one crosses UAV 1's lane seconds after UAV 1
   # has passed (Δt_v ≥ t_sep), one stays far out of detection range.
   - {id: 2, radius: 0.5, position: [26, 60, 22], velocity: [0, 0, -1.0], appear_at: 5.0}

@@ -108,7 +108,7 @@ class IpoptTransitionNlp : public Ipopt::TNLP {
       return true;
     }
     Update(n, x);
-    problem_.LagrangianHessian(x, points_, obj_factor, lambda, values);
+    problem_.LagrangianHessian(x, points_, obj_factor, lambda, values, settings_.negative_curvature);
     return true;
   }
 

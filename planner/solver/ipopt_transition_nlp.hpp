@@ -39,6 +39,9 @@ struct IpoptSettings {
   /// true: the finite-difference Lagrangian Hessian of TransitionProblem::LagrangianHessian;
   /// false: Ipopt's limited-memory quasi-Newton approximation.
   bool exact_hessian = true;
+  /// TransitionProblem::LagrangianHessian's `negative_curvature`: the share of each term's negative
+  /// curvature the Newton steps see (1: the exact Hessian; SolverOptions::negative_curvature).
+  double negative_curvature = 1.0;
   /// Further Ipopt options (name, value), applied last; a value that reads as an integer or a
   /// number is set as one. An unknown name or a bad value makes the run end kInvalidOption.
   std::vector<std::pair<std::string, std::string>> extra_options;

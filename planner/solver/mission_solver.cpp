@@ -701,6 +701,7 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     settings.max_cpu_time_s = options.max_time_per_start_s;
     settings.print_level = options.ipopt_print_level;
     settings.exact_hessian = options.exact_hessian;
+    settings.negative_curvature = options.negative_curvature;
     settings.stall_iterations = options.stall_iterations;
     settings.extra_options = options.ipopt_options;
 

@@ -71,6 +71,13 @@ struct SolverOptions {
   /// (TransitionProblem::LagrangianHessian); false: Ipopt's limited-memory quasi-Newton Hessian,
   /// which on these minimax constraints often stalls far from convergence (kept for comparison).
   bool exact_hessian = true;
+  /// The share of each Hessian term's negative curvature the Newton steps keep
+  /// (TransitionProblem::LagrangianHessian): 1 is the exact Hessian. The exact Lagrangian is
+  /// indefinite on the rows' null space at most iterates, so Ipopt factorised about twice per
+  /// iteration to correct the inertia; 0 (only each term's convex part) never needs that but
+  /// loses the separation rows' curvature and converges slowly with many pairs. 0.2: measured in
+  /// README ("Planner solve times"), chosen on seeds 0–29 and checked on seeds 100–129.
+  double negative_curvature = 0.2;
   /// IpoptSettings::stall_iterations: the stall rule's window (0: off, run to `tolerance`).
   int stall_iterations = 5;
   int ipopt_print_level = 0;      ///< Ipopt `print_level` (debugging: 5 prints every iteration)

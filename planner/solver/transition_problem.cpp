@@ -561,6 +561,16 @@ TransitionProblem::FlightSet TransitionProblem::BuildFlightSet(int i, const doub
 
 namespace {
 
+// A symmetric term V Λ Vᵀ with its negative eigenvalues scaled by `weight` (1: unchanged; 0: its
+// positive semi-definite part).
+Eigen::MatrixXd WeighNegativeCurvature(const Eigen::MatrixXd& term, double weight) {
+  if (weight == 1.0 || term.size() == 0) return term;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(term);
+  const Eigen::VectorXd& values = eigen.eigenvalues();
+  const Eigen::VectorXd weighed = values.cwiseMax(0.0) + weight * values.cwiseMin(0.0);
+  return eigen.eigenvectors() * weighed.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
 double SpeedAt(const TransitionFlight& f, double tau) {
   const TimingAt t = EvaluateTiming(f.theta, f.duration, tau);
   return Casteljau(f.path.sigma, t.zeta)(0) * t.theta;  // Eq. (9)
@@ -844,7 +854,8 @@ Eigen::MatrixXd TransitionProblem::PairRowHessian(const Row& row, const Constrai
 }
 
 void TransitionProblem::LagrangianHessian(const double* x, const std::vector<ConstraintPoint>& points,
-                                          double obj_factor, const double* lambda, double* values) const {
+                                          double obj_factor, const double* lambda, double* values,
+                                          double negative_curvature) const {
   std::fill(values, values + hessian_structure_.size(), 0.0);
   std::vector<FlightSet> sets(vehicles_.size());
   ForEachIndex(num_vehicles(), [&](int i) { sets[static_cast<std::size_t>(i)] = BuildFlightSet(i, x, kHessianStep, true); });
@@ -860,11 +871,13 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
     const FlightSet& set = sets[static_cast<std::size_t>(i)];
     const auto& all = vehicles_[static_cast<std::size_t>(i)].index.all;
     const int m = static_cast<int>(all.size());  // T_d does not change the path
-    const Eigen::MatrixXd H = SecondDifferences(m, set.steps, [&](int a, int sa, int b, int sb) {
-      return set.Get(a, sa, b, sb).path.arc_length;
-    });
+    const Eigen::MatrixXd H = WeighNegativeCurvature(
+        length_weight * SecondDifferences(m, set.steps, [&](int a, int sa, int b, int sb) {
+          return set.Get(a, sa, b, sb).path.arc_length;
+        }),
+        negative_curvature);
     for (int a = 0; a < m; ++a) {
-      for (int b = 0; b <= a; ++b) add(all[static_cast<std::size_t>(a)], all[static_cast<std::size_t>(b)], length_weight * H(a, b));
+      for (int b = 0; b <= a; ++b) add(all[static_cast<std::size_t>(a)], all[static_cast<std::size_t>(b)], H(a, b));
     }
   }
 
@@ -914,15 +927,14 @@ void TransitionProblem::LagrangianHessian(const double* x, const std::vector<Con
         H -= Hxp * Hpp.inverse() * Hxp.transpose();
       }
     }
-    row_hessians[r] = std::move(H);
+    row_hessians[r] = WeighNegativeCurvature(lambda[r] * H, negative_curvature);
   });
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const Eigen::MatrixXd& H = row_hessians[r];
     const auto& coordinates = rows_[r].coordinates;
     for (Eigen::Index a = 0; a < H.rows(); ++a) {
       for (Eigen::Index b = 0; b <= a; ++b) {
-        add(coordinates[static_cast<std::size_t>(a)].x_index, coordinates[static_cast<std::size_t>(b)].x_index,
-            lambda[r] * H(a, b));
+        add(coordinates[static_cast<std::size_t>(a)].x_index, coordinates[static_cast<std::size_t>(b)].x_index, H(a, b));
       }
     }
   }

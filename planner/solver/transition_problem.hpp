@@ -47,7 +47,10 @@
 /// (variables, extremiser), reduced to the envelope's Hessian H_xx − H_xp H_pp⁻¹ H_px where the
 /// extremiser is interior. Ipopt's limited-memory quasi-Newton Hessian was tried first: on Table I
 /// it needed 200–400 iterations (the time cost never reached tol = 1e-6 in 400), against 30–80
-/// Newton iterations with this one.
+/// Newton iterations with this one. The solver damps each term's negative curvature
+/// (LagrangianHessian's `negative_curvature`): the exact Lagrangian is indefinite on the rows' null
+/// space at most iterates, which made Ipopt factorise about twice per iteration (inertia
+/// correction) and take long steps near folds of a row's extremum.
 ///
 /// Cost: length: Σ_i arc_i / Σ_i L_i (closed form) plus kLengthCostTimeWeight × T_d / T_ref;
 /// time: T_d / T_ref plus kTimeCostLengthWeight × the length term. The small second terms only
@@ -210,8 +213,12 @@ class TransitionProblem {
   /// function in (variables, extremiser); an interior extremiser p* moves with x, so the row's
   /// Hessian is the envelope's, H_xx − H_xp H_pp⁻¹ H_px. Rows with |λ_r| ≤ kHessianMultiplierFloor
   /// are skipped (their curvature is negligible in the sum).
+  /// `negative_curvature` w ∈ [0, 1] scales the negative eigenvalues of every term (each vehicle's
+  /// cost term, each λ_r ∇²g_r) before the sum: w = 1 is the exact Hessian; w = 0 the sum of the
+  /// terms' positive semi-definite parts, a convex model (see the solver's use in
+  /// IpoptSettings::negative_curvature).
   void LagrangianHessian(const double* x, const std::vector<ConstraintPoint>& points, double obj_factor,
-                         const double* lambda, double* values) const;
+                         const double* lambda, double* values, double negative_curvature = 1.0) const;
   static constexpr double kHessianMultiplierFloor = 1e-9;
 
   /// Vehicle i's acceleration at the goal over its a_d_max, a_i(1) / a_d_max (world frame; any

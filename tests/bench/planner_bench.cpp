@@ -3,6 +3,7 @@
 //
 //   build/bench/planner_bench [--seeds S] [--first-seed F] [--sizes 2,3,5,8,12,16] [--costs length,time]
 //                             [--deconfliction temporal|spatial] [--table1-runs R] [--pieces K] [--threads T]
+//                             [--negative-curvature W]
 //                             [--separation-pieces K] [--ipopt name=value ...] [--limited-memory]
 //                             [--stall ITERATIONS] [--verbose]
 //
@@ -155,6 +156,7 @@ struct Outcome {
 
 int g_pieces = 4;             // --pieces: SolverOptions::pieces
 int g_threads = fleet::planner::SolverOptions{}.threads;  // --threads
+double g_negative_curvature = fleet::planner::SolverOptions{}.negative_curvature;  // --negative-curvature
 int g_separation_pieces = 2;  // --separation-pieces
 std::vector<std::pair<std::string, std::string>> g_ipopt;  // --ipopt name=value (repeatable)
 bool g_exact_hessian = true;  // --limited-memory: Ipopt's quasi-Newton Hessian instead
@@ -164,6 +166,7 @@ Outcome Run(const Mission& m, bool verbose) {
   fleet::planner::SolverOptions options;
   options.pieces = g_pieces;
   options.threads = g_threads;
+  options.negative_curvature = g_negative_curvature;
   options.separation_pieces = g_separation_pieces;
   options.ipopt_options = g_ipopt;
   options.exact_hessian = g_exact_hessian;
@@ -219,6 +222,7 @@ int main(int argc, char** argv) {
     else if (arg == "--stall") g_stall_iterations = std::atoi(next().c_str());
     else if (arg == "--pieces") g_pieces = std::atoi(next().c_str());
     else if (arg == "--threads") g_threads = std::atoi(next().c_str());
+    else if (arg == "--negative-curvature") g_negative_curvature = std::atof(next().c_str());
     else if (arg == "--separation-pieces") g_separation_pieces = std::atoi(next().c_str());
     else if (arg == "--ipopt") {
       const std::string kv = next();

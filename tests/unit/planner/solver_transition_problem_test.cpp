@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "planner/core/bezier.hpp"
@@ -465,6 +466,42 @@ TEST(SolverTransitionProblemTest, BoundsKeepTheBoundaryConditionsAttainable) {
   const int first_pair_row = 3 * (1 + 2 * TransitionProblemOptions{}.pieces);
   EXPECT_NEAR(lower[static_cast<std::size_t>(first_pair_row)], 2.001 / 2.0, 1e-12);
   EXPECT_NEAR(lower[static_cast<std::size_t>(first_pair_row) + 2], 1.0 + TransitionProblemOptions{}.margin, 1e-12);
+}
+
+// The solver's Hessian keeps a share w of every term's negative curvature: at w = 0 it is the sum
+// of the terms' positive semi-definite parts (so itself positive semi-definite), the exact Hessian
+// minus it is negative semi-definite, and any w lies on the line between the two.
+TEST(SolverTransitionProblemTest, HessianKeepsTheChosenShareOfNegativeCurvature) {
+  for (const auto deconfliction : {mission::Deconfliction::kTemporal, mission::Deconfliction::kSpatial}) {
+    const TransitionProblem problem(TableOne(deconfliction));
+    std::mt19937 rng(21);
+    const std::vector<double> x = GenericPoint(problem, rng);
+    const auto points = problem.Constraints(x.data());
+    std::uniform_real_distribution<double> u(0.1, 1.0);
+    std::vector<double> lambda(static_cast<std::size_t>(problem.num_constraints()));
+    for (std::size_t r = 0; r < lambda.size(); ++r) lambda[r] = (r % 3 == 0 ? -1.0 : 1.0) * u(rng);  // both signs
+    const int n = problem.num_variables();
+    const auto dense = [&](double w) {
+      std::vector<double> values(problem.hessian_structure().size());
+      problem.LagrangianHessian(x.data(), points, 0.7, lambda.data(), values.data(), w);
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+      for (std::size_t e = 0; e < values.size(); ++e) {
+        const auto [r, c] = problem.hessian_structure()[e];
+        H(r, c) = values[e];
+        H(c, r) = values[e];
+      }
+      return H;
+    };
+    const Eigen::MatrixXd exact = dense(1.0);
+    const Eigen::MatrixXd convex = dense(0.0);
+    const Eigen::MatrixXd between = dense(0.2);
+    const double scale = exact.cwiseAbs().maxCoeff();
+    const auto eigenvalues = [](const Eigen::MatrixXd& M) { return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues(); };
+    ASSERT_LT(eigenvalues(exact).minCoeff(), -1e-3 * scale) << "the point must have negative curvature to remove";
+    EXPECT_GT(eigenvalues(convex).minCoeff(), -1e-12 * scale);
+    EXPECT_LT(eigenvalues(exact - convex).maxCoeff(), 1e-12 * scale);
+    EXPECT_LT((between - (convex + 0.2 * (exact - convex))).cwiseAbs().maxCoeff(), 1e-12 * scale);
+  }
 }
 
 }  // namespace
