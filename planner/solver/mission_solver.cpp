@@ -31,6 +31,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kAngleGrid = 8;         // φ_0, φ_2 ∈ {−π + kπ/4}: 64 shapes per vehicle
 constexpr int kAngleSeeds = 4;        // distinct shapes kept per vehicle, shortest first
 constexpr double kEndTurnShare = 0.8;  // a start shape's end turns (κ v²) may use this much of a_d_max
+constexpr double kTemporalNegativeCurvature = 0.2;  // SolverOptions::negative_curvature (its comment)
 constexpr int kDurationBisections = 8;  // shortest feasible T_d of a start shape, to ~0.5 %
 constexpr double kMaxDurationScale = 50.0;  // T_d / T_ref when θ_1 ≥ 0 sets no bound (both speeds 0)
 // |d| / L grids of the start shapes: the optimum often has a long start tangent (a vehicle
@@ -701,7 +702,8 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
     settings.max_cpu_time_s = options.max_time_per_start_s;
     settings.print_level = options.ipopt_print_level;
     settings.exact_hessian = options.exact_hessian;
-    settings.negative_curvature = options.negative_curvature;
+    settings.negative_curvature = options.negative_curvature.value_or(
+        mission.deconfliction == mission::Deconfliction::kTemporal ? kTemporalNegativeCurvature : 1.0);
     settings.stall_iterations = options.stall_iterations;
     settings.extra_options = options.ipopt_options;
 

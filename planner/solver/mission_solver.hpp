@@ -46,6 +46,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,9 +76,11 @@ struct SolverOptions {
   /// (TransitionProblem::LagrangianHessian): 1 is the exact Hessian. The exact Lagrangian is
   /// indefinite on the rows' null space at most iterates, so Ipopt factorised about twice per
   /// iteration to correct the inertia; 0 (only each term's convex part) never needs that but
-  /// loses the separation rows' curvature and converges slowly with many pairs. 0.2: measured in
-  /// README ("Planner solve times"), chosen on seeds 0–29 and checked on seeds 100–129.
-  double negative_curvature = 0.2;
+  /// loses the separation rows' curvature and converges slowly with many pairs. nullopt: 0.2 for
+  /// temporal deconfliction (chosen on seeds 0–29, checked on seeds 100–129), 1 for spatial (at
+  /// N = 16 0.2 solved 5 of 10 seeds per cost, against 9 and 7 of 10 exact); README, "Planner
+  /// solve times".
+  std::optional<double> negative_curvature;
   /// IpoptSettings::stall_iterations: the stall rule's window (0: off, run to `tolerance`).
   int stall_iterations = 5;
   int ipopt_print_level = 0;      ///< Ipopt `print_level` (debugging: 5 prints every iteration)

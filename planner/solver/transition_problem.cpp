@@ -442,8 +442,6 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
       }
     }
   });
-  const auto& trajectories = curves;
-  const auto& paths = curves;
 
   const double tolerance = options_.relative_tolerance * E_d_;
   ForEachIndex(num_constraints() - vehicle_rows_, [&](int pair_index) {
@@ -453,8 +451,8 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
     ConstraintPoint& point = points[r];
     if (temporal()) {
       const ControlPoints<3> relative =
-          RelativeTrajectory(trajectories[static_cast<std::size_t>(i)][static_cast<std::size_t>(row.piece)],
-                             trajectories[static_cast<std::size_t>(j)][static_cast<std::size_t>(row.piece)]);
+          RelativeTrajectory(curves[static_cast<std::size_t>(i)][static_cast<std::size_t>(row.piece)],
+                             curves[static_cast<std::size_t>(j)][static_cast<std::size_t>(row.piece)]);
       const double floor = kDistanceRoundingFloor * relative.cwiseAbs().maxCoeff();
       const PointDistance d =
           MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), std::max(tolerance, floor));  // Eq. (12)
@@ -470,8 +468,8 @@ std::vector<ConstraintPoint> TransitionProblem::Constraints(const double* x) con
     } else {
       const int piece_a = row.piece / kSpatialPieces;
       const int piece_b = row.piece % kSpatialPieces;
-      const auto& ci = paths[static_cast<std::size_t>(i)][static_cast<std::size_t>(piece_a)];
-      const auto& cj = paths[static_cast<std::size_t>(j)][static_cast<std::size_t>(piece_b)];
+      const auto& ci = curves[static_cast<std::size_t>(i)][static_cast<std::size_t>(piece_a)];
+      const auto& cj = curves[static_cast<std::size_t>(j)][static_cast<std::size_t>(piece_b)];
       const double floor = kDistanceRoundingFloor * std::max(ci.cwiseAbs().maxCoeff(), cj.cwiseAbs().maxCoeff());
       const CurveDistance d = MinDistanceBetweenCurves(ci, cj, std::max(tolerance, floor));
       point.value = d.distance_upper / E_d_;

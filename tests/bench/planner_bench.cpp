@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -156,7 +157,7 @@ struct Outcome {
 
 int g_pieces = 4;             // --pieces: SolverOptions::pieces
 int g_threads = fleet::planner::SolverOptions{}.threads;  // --threads
-double g_negative_curvature = fleet::planner::SolverOptions{}.negative_curvature;  // --negative-curvature
+std::optional<double> g_negative_curvature;  // --negative-curvature (default: the solver's per deconfliction)
 int g_separation_pieces = 2;  // --separation-pieces
 std::vector<std::pair<std::string, std::string>> g_ipopt;  // --ipopt name=value (repeatable)
 bool g_exact_hessian = true;  // --limited-memory: Ipopt's quasi-Newton Hessian instead
