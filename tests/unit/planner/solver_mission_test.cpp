@@ -44,6 +44,21 @@ bool Planned(const FleetPlan& plan) {
   return plan.status == PlanStatus::kOptimal || plan.status == PlanStatus::kFeasible;
 }
 
+// Every vehicle's segments equal, bit for bit (`what` names the comparison in a failure).
+void ExpectSameSegments(const FleetPlan& a, const FleetPlan& b, const std::string& what) {
+  ASSERT_EQ(b.vehicles.size(), a.vehicles.size()) << what;
+  for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
+    ASSERT_EQ(b.vehicles[i].segments.size(), a.vehicles[i].segments.size()) << what << ", vehicle " << i;
+    for (std::size_t k = 0; k < a.vehicles[i].segments.size(); ++k) {
+      const Segment& sa = a.vehicles[i].segments[k];
+      const Segment& sb = b.vehicles[i].segments[k];
+      EXPECT_EQ(sa.duration, sb.duration) << what << ", vehicle " << i << " segment " << k;
+      EXPECT_EQ(sa.timing, sb.timing) << what << ", vehicle " << i << " segment " << k;
+      for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(sa.spatial[c], sb.spatial[c]) << what << ", vehicle " << i << " segment " << k;
+    }
+  }
+}
+
 // The independent check: limits, separation, boundary conditions, ζ(1) = 1, C¹ joins.
 void DenseCheck(const FleetPlan& plan, const Mission& mission) {
   ASSERT_EQ(plan.vehicles.size(), mission.vehicles.size());
@@ -346,8 +361,7 @@ TEST(SolverMissionTest, SingleVehicleAndDeterminism) {
   const FleetPlan b = SolveMission(m);
   ASSERT_EQ(b.vehicles.size(), 1u);
   EXPECT_EQ(mission::PlanToJson(a).substr(0, 20), mission::PlanToJson(b).substr(0, 20));
-  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(a.vehicles[0].segments[0].spatial[k], b.vehicles[0].segments[0].spatial[k]);
-  EXPECT_EQ(a.vehicles[0].segments[0].timing, b.vehicles[0].segments[0].timing);
+  ExpectSameSegments(a, b, "second solve");
 }
 
 // The rows are evaluated on several threads (SolverOptions::threads), each into its own slots and
@@ -363,18 +377,7 @@ TEST(SolverMissionTest, TheSamePlanForAnyNumberOfThreads) {
     for (const int threads : {2, 3}) {
       SolverOptions several;
       several.threads = threads;
-      const FleetPlan b = SolveMission(m, several);
-      ASSERT_EQ(b.vehicles.size(), a.vehicles.size());
-      for (std::size_t i = 0; i < a.vehicles.size(); ++i) {
-        ASSERT_EQ(b.vehicles[i].segments.size(), a.vehicles[i].segments.size());
-        for (std::size_t k = 0; k < a.vehicles[i].segments.size(); ++k) {
-          const Segment& sa = a.vehicles[i].segments[k];
-          const Segment& sb = b.vehicles[i].segments[k];
-          EXPECT_EQ(sa.duration, sb.duration) << threads << " threads, vehicle " << i;
-          EXPECT_EQ(sa.timing, sb.timing) << threads << " threads, vehicle " << i;
-          for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(sa.spatial[c], sb.spatial[c]) << threads << " threads, vehicle " << i;
-        }
-      }
+      ExpectSameSegments(a, SolveMission(m, several), std::to_string(threads) + " threads");
     }
   }
 }
