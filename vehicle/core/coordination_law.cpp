@@ -121,8 +121,11 @@ CoordinationOutput CoordinationLaw::Step(const VirtualTime& own, const Coordinat
     gamma_ddot = 0.0;
     ignored = true;
   }
-  if (std::abs(gamma_ddot) > l.gamma_ddot_max) {
-    gamma_ddot = std::copysign(l.gamma_ddot_max, gamma_ddot);
+  const double gamma_ddot_bound = std::isfinite(input.gamma_ddot_bound)
+                                      ? std::max(l.gamma_ddot_max, input.gamma_ddot_bound)
+                                      : l.gamma_ddot_max;
+  if (std::abs(gamma_ddot) > gamma_ddot_bound) {
+    gamma_ddot = std::copysign(gamma_ddot_bound, gamma_ddot);
     out.gamma_ddot_saturated = true;
   }
 

@@ -76,6 +76,10 @@ struct CoordinationParams {
 struct CoordinationInput {
   double gamma_dot_d = 1.0;   ///< γ̇_d [-], shared desired pace; non-finite → 1
   double gamma_ddot_d = 0.0;  ///< γ̈_d [1/s], its rate; non-finite → 0
+  /// While a stop is in force (StopGuard): the stop's |γ̈| [1/s], the deceleration the vehicle
+  /// limits allow (Eq. 19 at γ̇ ≤ 1), used as the saturation bound when larger than γ̈_max;
+  /// 0 (or non-finite) otherwise.
+  double gamma_ddot_bound = 0.0;
   /// γ_j of the neighbours whose messages are usable at this tick [s] (see NeighbourTable,
   /// which also compensates their age). Non-finite values are skipped.
   GammaSpan gamma_neighbours;

@@ -92,6 +92,7 @@ GuidanceOutput GuidanceCore::Step(const GuidanceInput& input) {
   CoordinationInput law_input;
   law_input.gamma_dot_d = input.gamma_dot_d;
   law_input.gamma_ddot_d = input.gamma_ddot_d;
+  law_input.gamma_ddot_bound = input.gamma_ddot_bound;
   law_input.gamma_neighbours = input.neighbours;
 
   std::optional<VehicleState> state;

@@ -48,6 +48,7 @@ struct GuidanceInput {
   GammaSpan neighbours;
   double gamma_dot_d = 1.0;   ///< γ̇_d [-], the shared desired pace
   double gamma_ddot_d = 0.0;  ///< γ̈_d [1/s]
+  double gamma_ddot_bound = 0.0;  ///< a stop's |γ̈| while one is in force (CoordinationInput)
 };
 
 struct GuidanceOutput {

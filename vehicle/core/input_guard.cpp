@@ -164,8 +164,9 @@ std::optional<std::string> CoordinationGuard::CheckPace(const PaceRequest& pace,
     return std::string("not finite, or a negative ramp or hold");
   }
   const VirtualTimeLimits& fleet = params_.fleet_limits;
-  if (!(std::abs(p.accel) <= fleet.gamma_ddot_max * (1.0 + kGuardTolerance))) {
-    return Say("gamma_ddot_d = ", p.accel, " 1/s (the fleet's limit is ", fleet.gamma_ddot_max, " 1/s)");
+  const double accel_limit = p.IsStop() ? std::max(fleet.gamma_ddot_max, params_.stop_gamma_ddot) : fleet.gamma_ddot_max;
+  if (!(std::abs(p.accel) <= accel_limit * (1.0 + kGuardTolerance))) {
+    return Say("gamma_ddot_d = ", p.accel, " 1/s (the fleet's limit is ", accel_limit, " 1/s)");
   }
   const double peak = 1.0 + p.accel * p.ramp;
   if (!(peak >= fleet.gamma_dot_min - kGuardTolerance &&

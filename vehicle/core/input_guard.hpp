@@ -37,6 +37,8 @@ struct InputGuardParams {
   double dt_ctrl = 0.01;                           ///< [s]
   double start_time = 0.0;                         ///< simulation.start_time: γ = 0 [s]
   double max_hold = 3600.0;                        ///< the longest hold a pace request asks [s]
+  /// |γ̈_d| a stop (PaceProfile::IsStop) may ask [1/s]: the StopGuard's, above γ̈_max.
+  double stop_gamma_ddot = 0.0;
 };
 
 /// Relative tolerance of the plausibility bounds (far above rounding, far below a real excess).

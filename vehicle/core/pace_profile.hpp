@@ -17,6 +17,12 @@ struct PaceProfile {
 
   /// When γ̇_d is back at 1 [s].
   double End() const { return t0 + 2.0 * ramp + hold; }
+  /// When the ramp back starts [s].
+  double HoldEnd() const { return t0 + ramp + hold; }
+  /// A stop: γ̇_d ramps all the way down to 0 (a speed adjustment never does: its range stops
+  /// short of γ̇_min). Told from the four numbers, so it needs no field of its own on the wire.
+  bool IsStop() const { return accel < 0.0 && 1.0 + accel * ramp <= kStopRate; }
+  static constexpr double kStopRate = 1e-9;  ///< γ̇_d at or below this is stopped [-]
   bool Active(double t) const { return t >= t0 && t < End(); }
 
   /// γ̈_d(t) [1/s].

@@ -3,17 +3,27 @@
 /// adjustment (Eq. 30) is a request — who asked, an epoch, the γ̈_d profile — that every vehicle
 /// holds and relays in its coordination message, so it crosses topology-limited, lossy links.
 ///
-/// Merge rule (one total order, so every vehicle settles on the same request whatever the order
-/// messages arrive in): among the requests in force, the least by (t0, origin, −epoch) wins — the
-/// earliest to act; for one t0 and origin the newer epoch, which is how a vehicle releases the
-/// fleet from a hold it asked for (the same profile, its hold cut short). A request whose profile has ended is dropped, and a stale copy relayed after
-/// its end is ignored; so is a request that lost to the last winner while both were in force
-/// (a relayed copy of it must not come back once the winner ends). A vehicle asks only while it holds no request of its own in force, so two
-/// requests of one origin are never in force together. A vehicle whose request loses checks
-/// whether the winner also separates it from its obstacle; if not (conflicting needs), it
-/// replans instead (AvoidanceSupervisor).
+/// Merge rule (one order, so every vehicle settles on the same request whatever the order
+/// messages arrive in):
+///   - one origin's newer epoch replaces its older one (how a vehicle releases the fleet from a
+///     stop it asked for, or shortens a request), and an older epoch than one already seen from
+///     that origin is stale and ignored;
+///   - a stop (PaceProfile::IsStop: γ̇_d → 0, the last-resort layer's request, StopGuard) wins
+///     over any speed adjustment and is never refused by one;
+///   - between two stops, the one holding the fleet longer (the later HoldEnd) wins: stops start
+///     from the γ̇_d in force (StopGuard backdates their t0), so the later one is at least as
+///     conservative at every time; a released stop gives way to a stop still needed;
+///   - between two speed adjustments, the least (t0, origin) wins — the earliest to act; an
+///     adjustment that lost to the last winner while both were in force is not taken back once
+///     the winner ends (a relayed copy of it must not come back).
+/// A request whose profile has ended is dropped. A vehicle asks for a speed adjustment only
+/// while it holds no request of its own in force. A vehicle whose request loses checks whether
+/// the winner also separates it from its obstacle; if not, it replans (AvoidanceSupervisor), and
+/// its StopGuard stops the fleet if the pace in force would take it into an obstacle.
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "vehicle/core/pace_profile.hpp"
 
@@ -32,14 +42,15 @@ inline bool SameRequest(const PaceRequest& a, const PaceRequest& b) {
   return a.origin == b.origin && a.epoch == b.epoch;
 }
 
-/// Whether a wins over b (both valid): least (t0, origin, −epoch).
+/// Whether a wins over b (both valid), by the merge rule above.
 bool Precedes(const PaceRequest& a, const PaceRequest& b);
 
 class SharedPace {
  public:
   /// Offers a request (a neighbour's relayed one, or this vehicle's own) at simulation time t:
-  /// ignored if invalid, not finite, or ended by t; held if nothing is held or it precedes the
-  /// held one. Returns whether it is now the one held (and was not before).
+  /// ignored if invalid, not finite, ended by t, or older than an epoch seen from its origin;
+  /// held if nothing is held or it precedes the held one. Returns whether it is now the one held
+  /// (and was not before). Allocates only the first time an origin is seen.
   bool Offer(const PaceRequest& request, double t);
 
   /// Drops the held request once its profile has ended (its shift stays in γ_d).
@@ -58,7 +69,11 @@ class SharedPace {
   }
 
  private:
+  /// Whether an epoch newer than request's was seen from its origin (and notes this one).
+  bool Stale(const PaceRequest& request);
+
   PaceRequest held_;
+  std::vector<std::pair<std::uint16_t, std::uint32_t>> newest_epoch_;  // per origin seen
   PaceRequest last_winner_;  // the newest request held, kept after it ends
   double past_shift_ = 0.0;  // shifts of the requests that ended
 };
