@@ -1,5 +1,7 @@
 #include "vehicle/guidance_config.hpp"
 
+#include <limits>
+
 #include <algorithm>
 #include <string>
 
@@ -90,6 +92,17 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.detour.a_limit = spec->limits.a_d_max;
   params.detour.E_d = mission.E_d;
   params.detour.E = mission.E;
+  // The stop: the γ̈ Eq. (19) leaves at γ̇ ≤ 1, (a_max − a_d_max)/v_d_max, the fleet's least (every
+  // vehicle follows it), and never below the pace-shaping bound.
+  double stop_gamma_ddot = std::numeric_limits<double>::infinity();
+  for (const mission::VehicleSpec& v : mission.vehicles) {
+    stop_gamma_ddot = std::min(stop_gamma_ddot, (v.limits.a_max - v.limits.a_d_max) / v.limits.v_d_max);
+  }
+  params.stop.stop_gamma_ddot = std::max(stop_gamma_ddot, fleet.gamma_ddot_max);
+  params.stop.d_safe = a.d_safe;
+  params.stop.dt_ctrl = mission.simulation.dt_ctrl;
+  params.stop.horizon = a.horizon;
+  params.stop.tolerance = std::min(0.02, 0.5 * params.collision.tolerance + 0.015);
   return params;
 }
 
@@ -104,7 +117,8 @@ InputGuardParams InputGuardParamsFor(const mission::Mission& mission, std::uint1
   params.fleet_limits = avoidance.speed.limits;
   params.dt_ctrl = mission.simulation.dt_ctrl;
   params.start_time = mission.simulation.start_time;
-  params.max_hold = avoidance.hold_time;
+  params.max_hold = avoidance.stop.hold;
+  params.stop_gamma_ddot = avoidance.stop.stop_gamma_ddot;
   return params;
 }
 

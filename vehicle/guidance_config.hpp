@@ -31,7 +31,7 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
 
 /// What vehicle `id` checks its input samples against (input_guard.hpp): the mission's vehicles
 /// and each one's γ̇ limits, the fleet's tightest (as AvoidanceParamsFor), dt_ctrl, start_time and
-/// the longest hold a pace request may ask (the avoidance's hold_time).
+/// the longest hold a pace request may ask (the StopGuard's hold).
 InputGuardParams InputGuardParamsFor(const mission::Mission& mission, std::uint16_t id);
 
 }  // namespace fleet::vehicle

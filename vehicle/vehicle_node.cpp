@@ -107,12 +107,20 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
 
 std::optional<std::string> VehicleNode::CheckTrajectory(const fleet::Trajectory& message) const {
   if (auto why = dds_edge::Validate(message)) return why;
-  if (message.vehicle_id() != id_) return std::nullopt;  // another vehicle's: OnTrajectory ignores it
   return mission::CheckReceivedPlan(dds_edge::ToVehiclePlan(message), mission_);
 }
 
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
-  if (message.vehicle_id() != id_) return;  // another vehicle's plan
+  if (message.vehicle_id() != id_) {
+    // Another vehicle's plan: where it will be at every γ, the free space a detour may use.
+    if (mission_.obstacles.empty() || mission_.deconfliction != mission::Deconfliction::kTemporal) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    PendingTrajectory& slot = fleet_plans_[message.vehicle_id()];
+    if (slot.plan_id >= message.plan_id() && !slot.trajectory.empty()) return;
+    slot = PendingTrajectory{dds_edge::ToCore(message), message.plan_id()};
+    fleet_plans_changed_ = true;
+    return;
+  }
   PendingTrajectory pending{dds_edge::ToCore(message), message.plan_id()};
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -182,10 +190,13 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
 
 void VehicleNode::ApplyPendingTrajectory(double t) {
   std::optional<PendingTrajectory> pending;
+  bool fleet_changed = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     pending.swap(pending_trajectory_);
+    std::swap(fleet_changed, fleet_plans_changed_);
   }
+  if (fleet_changed && plan_id_ != 0) UpdateFleetPlans();
   if (!pending || pending->plan_id <= plan_id_) return;
   const double duration = pending->trajectory.duration();
   if (auto why = core_.SetTrajectory(std::move(pending->trajectory))) {
@@ -195,9 +206,24 @@ void VehicleNode::ApplyPendingTrajectory(double t) {
   }
   plan_id_ = pending->plan_id;
   ++plan_generation_;  // a detour still being computed on the old plan is dropped when due
-  if (!mission_.obstacles.empty()) avoidance_.SetTrajectory(core_.target().trajectory(), true);
+  if (!mission_.obstacles.empty()) {
+    avoidance_.SetTrajectory(core_.target().trajectory(), true);
+    UpdateFleetPlans();
+  }
   spdlog::info("trajectory {} received: {} s", plan_id_, duration);
   PublishEvent(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
+}
+
+void VehicleNode::UpdateFleetPlans() {
+  // The others' plans of the plan this vehicle flies (one plan id: the same γ for all).
+  std::vector<planner::Trajectory> others;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, plan] : fleet_plans_) {
+      if (plan.plan_id == plan_id_) others.push_back(plan.trajectory);
+    }
+  }
+  avoidance_.SetFleetPlans(std::move(others));
 }
 
 int VehicleNode::Run(const std::atomic<bool>& stop) {
@@ -307,6 +333,8 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   ReportPace(t, pace_before);
   input.gamma_dot_d = pace_.GammaDotD(t);
   input.gamma_ddot_d = pace_.GammaDDotD(t);
+  // A stop in force decelerates at its own γ̈, beyond the pace-shaping bound (StopGuard).
+  if (pace_.Holds(t) && pace_.held().profile.IsStop()) input.gamma_ddot_bound = -pace_.held().profile.accel;
 
   const GuidanceOutput out = core_.Step(input);
   ReportTransitions(t, out);

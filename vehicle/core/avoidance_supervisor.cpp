@@ -24,8 +24,9 @@ const char* ToString(AvoidanceMethod method) {
 }
 
 AvoidanceSupervisor::AvoidanceSupervisor(std::uint16_t own_id, const AvoidanceParams& params)
-    : own_id_(own_id), params_(params) {
+    : own_id_(own_id), params_(params), guard_(own_id, params.stop, epoch_) {
   episodes_.reserve(8);
+  predictions_.reserve(ObstacleTracker::kDefaultCapacity);
   notices_.reserve(8);
 }
 
@@ -83,10 +84,12 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
                                    }),
                     first_seen_.end());
   std::optional<ReplanJob> job;
+  predictions_.clear();
   for (const std::uint16_t id : tracker_.ids()) {
-    if (!Settled(id, t)) continue;
     const std::optional<ObstaclePrediction> prediction = tracker_.Predict(id, t, params_.collision.horizon);
     if (!prediction) continue;
+    predictions_.push_back(*prediction);  // the guard acts on every track, settled or not
+    if (!Settled(id, t)) continue;
     const CollisionPrediction collision =
         DetectCollision(*curves_, trajectory, gamma, t, *prediction, params_.collision);
     Episode* episode = Find(id);
@@ -99,13 +102,19 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     if (!collision.is_static && collision.t_col <= t + params_.dt_ctrl && !collision.time_aligned_conflict) {
       conflict = false;
     }
+    // Detection assumes γ̇ = 1; a pace in force (another vehicle's, or this one's for another
+    // obstacle) that would take this vehicle into it is a conflict of its own.
+    if (!conflict && collision.in_range && pace.Holds(t) && (episode == nullptr || episode->phase == Phase::kSpeedAdjusting) &&
+        !(episode != nullptr && episode->relied_on.valid() && SameRequest(pace.held(), episode->relied_on)) &&
+        !PaceClear(t, gamma, &pace.held().profile, *prediction)) {
+      conflict = true;
+    }
     if (!conflict) {
       // A speed adjustment lasts as long as its request is in force (its ramp back still adds
       // separation); then, or once a detour is flown, the episode ends.
       const bool adjusting = episode != nullptr && episode->phase == Phase::kSpeedAdjusting &&
                              episode->relied_on.valid() && pace.Holds(t) &&
                              SameRequest(pace.held(), episode->relied_on);
-      if (episode != nullptr && episode->phase == Phase::kHolding) Release(*episode, t, pace);
       if (episode != nullptr && episode->phase != Phase::kReplanPending && !adjusting) {
         Notice(t, "avoidance_ended",
                "obstacle " + std::to_string(id) + " (" + ToString(episode->method) + "): no collision course any more; " +
@@ -128,13 +137,16 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
   for (auto it = episodes_.begin(); it != episodes_.end();) {
     const auto& ids = tracker_.ids();
     if (it->phase != Phase::kReplanPending && std::find(ids.begin(), ids.end(), it->obstacle) == ids.end()) {
-      if (it->phase == Phase::kHolding) Release(*it, t, pace);
       Notice(t, "avoidance_ended", "obstacle " + std::to_string(it->obstacle) + " no longer sensed");
       it = episodes_.erase(it);
     } else {
       ++it;
     }
   }
+  // The last word: the stop, or its release.
+  guard_.Step(t, gamma, *curves_, trajectory, predictions_, pace);
+  for (GuardNotice& n : guard_.notices()) Notice(n.t, std::move(n.event), std::move(n.detail));
+  guard_.notices().clear();
   return job;
 }
 
@@ -146,21 +158,25 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   const std::string obstacle = "obstacle " + std::to_string(episode.obstacle);
   switch (episode.phase) {
     case Phase::kReplanPending:
-    case Phase::kHolding:
-      return std::nullopt;  // the job is out; or the fleet holds
-    case Phase::kGaveUp:
-      Hold(episode, t, collision, pace);
-      return std::nullopt;
+      return std::nullopt;  // the job is out
+    case Phase::kGaveUp: {
+      // No detour: the StopGuard stops the fleet before the obstacle; stopped, look for a way on.
+      const bool stopped = pace.Holds(t) && pace.held().profile.IsStop() && pace.GammaDotD(t) <= PaceProfile::kStopRate;
+      if (!stopped || t < episode.retry_at) return std::nullopt;
+      episode.retry_at = t + params_.stopped_retry_period;
+      return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
+                           "the fleet is stopped before it: looking for a way on", true);
+    }
     case Phase::kReplanned:
       // The detour flown still meets the obstacle (it moved, or its track changed): once more.
-      return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+      return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                            "the detour flown still meets it");
     case Phase::kSpeedAdjusting:
       break;
   }
 
   if (collision.is_static) {
-    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                          "static: speed adjustment cannot separate it");
   }
   // A request in force that this episode does not rely on — another vehicle's, or this vehicle's
@@ -168,18 +184,21 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   // lose to it everywhere).
   const bool other_in_force =
       pace.Holds(t) && !SameRequest(pace.held(), episode.relied_on);
-  if (!first && episode.relied_on.valid()) {
+  if (!first && episode.relied_on.valid() && !episode.relied_on.profile.IsStop()) {
     const PaceRequest& held = pace.held();
     const bool same = SameRequest(held, episode.relied_on);
     if (same && pace.Holds(t)) return std::nullopt;  // the adjustment is under way
-    if (!pace.Holds(t) && ProfileResolves(episode.relied_on.profile, collision, t, gamma, params_.speed.t_sep)) {
+    if (!pace.Holds(t) && ProfileResolves(episode.relied_on.profile, collision, t, gamma, params_.speed.t_sep) &&
+        PaceClear(t, gamma, nullptr, prediction)) {
       return std::nullopt;  // its shift is flown; Δt_v grows past t_sep as the obstacle goes by
     }
   }
   if (other_in_force) {
     // Another vehicle's request is in force: it is the fleet's pace until it ends.
     const PaceRequest& held = pace.held();
-    if (ProfileResolves(held.profile, collision, t, gamma, params_.speed.t_sep)) {
+    // A stop is not a way on (the mission cannot go on stopped): it never stands for a detour.
+    if (!held.profile.IsStop() && ProfileResolves(held.profile, collision, t, gamma, params_.speed.t_sep) &&
+        PaceClear(t, gamma, &held.profile, prediction)) {
       const bool news = !SameRequest(episode.relied_on, held);
       episode.method = AvoidanceMethod::kSpeedAdjustment;
       episode.relied_on = held;
@@ -191,11 +210,15 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
       }
       return std::nullopt;
     }
+    if (held.profile.IsStop()) {
+      return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
+                           "the fleet is stopped by vehicle " + std::to_string(held.origin) + ": a detour is the way on");
+    }
     Notice(t, "avoidance_conflict",
            obstacle + ": the request of vehicle " + std::to_string(held.origin) + " in force does not separate it (" +
                // This vehicle needs γ̈_d of sign −sign (Eq. 30): the same sign as the request's is opposite needs.
                (held.profile.accel * collision.sign > 0.0 ? "opposite needs" : "not enough") + "); replanning");
-    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                          "conflicting speed adjustment of vehicle " + std::to_string(held.origin));
   }
 
@@ -203,17 +226,24 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
   if (plan.feasible && plan.preferable && plan.profile.ramp <= 0.0 && plan.profile.hold <= 0.0) {
     // Already t_sep apart at the crossing, yet on course (e.g. beside the path at the same time):
     // a change of pace cannot help.
-    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                          "on course although the crossing is t_sep apart: speed adjustment cannot separate it");
   }
   if (!plan.feasible || !plan.preferable) {
-    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                          "speed adjustment " + std::string(plan.feasible ? "not preferable" : "infeasible") + ": " +
                              plan.why);
   }
+  if (!PaceClear(t, gamma, &plan.profile, prediction)) {
+    // The crossing is t_sep apart under it, yet the obstacle still comes within d_safe (it moves
+    // along or beside the path): not a separation.
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
+                         "the speed adjustment would still pass within d_safe + margin (the obstacle moves along "
+                         "or beside the path)");
+  }
   PaceRequest request{own_id_, ++epoch_, plan.profile};
   if (!pace.Offer(request, t)) {
-    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision,
+    return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                          "the speed adjustment was not taken up by the shared pace");
   }
   episode.method = AvoidanceMethod::kSpeedAdjustment;
@@ -231,9 +261,13 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
 std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
                                              const planner::Trajectory& trajectory,
                                              const ObstaclePrediction& prediction,
-                                             const CollisionPrediction& collision, const std::string& reason) {
-  if (Replans(episode.obstacle) >= params_.max_replans_per_obstacle) {
-    if (episode.phase != Phase::kGaveUp) {
+                                             const CollisionPrediction& collision, const SharedPace& pace,
+                                             const std::string& reason, bool stopped_retry) {
+  if (!stopped_retry && Replans(episode.obstacle) >= params_.max_replans_per_obstacle) {
+    // Said once per obstacle, however often its episode ends and starts again.
+    const bool told = std::find(gave_up_told_.begin(), gave_up_told_.end(), episode.obstacle) != gave_up_told_.end();
+    if (!told) {
+      gave_up_told_.push_back(episode.obstacle);
       Notice(t, "replan_failed", "obstacle " + std::to_string(episode.obstacle) + ": " +
                                      std::to_string(Replans(episode.obstacle)) + " detours asked already (" + reason +
                                      "); " + Describe(collision));
@@ -263,6 +297,16 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
   job.prediction = prediction;
   job.collision = collision;
   job.params = params_.detour;
+  job.others = fleet_plans_;
+  if (guard_.Stopping(pace)) {
+    // Its own stop is released at the apply tick once the detour clears the way (StopGuard).
+    PaceProfile release = pace.held().profile;
+    const double t_apply = t + static_cast<double>(lead_ticks) * params_.dt_ctrl;
+    release.hold = std::max(0.0, t_apply - (release.t0 + release.ramp));
+    job.pace = release;
+  } else if (pace.Holds(t)) {
+    job.pace = pace.held().profile;
+  }
   const bool first = episode.replans == 0 && episode.phase == Phase::kSpeedAdjusting;
   episode.method = AvoidanceMethod::kReplanning;
   episode.phase = Phase::kReplanPending;
@@ -272,38 +316,6 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
          "obstacle " + std::to_string(episode.obstacle) + ": replanning asked by vehicle " + std::to_string(own_id_) +
              " (" + reason + "), detour applied at tick " + std::to_string(job.apply_tick) + "; " + Describe(collision));
   return job;
-}
-
-void AvoidanceSupervisor::Hold(Episode& episode, double t, const CollisionPrediction& collision, SharedPace& pace) {
-  episode.phase = Phase::kHolding;  // asked once; released (or refused) below
-  const double g = params_.speed.accel_fraction * params_.speed.limits.gamma_ddot_max;
-  PaceRequest hold{own_id_, ++epoch_, PaceProfile{t, -g, 1.0 / g, params_.hold_time}};
-  if (pace.Offer(hold, t)) {
-    episode.relied_on = hold;
-    Notice(t, "avoidance_hold",
-           "obstacle " + std::to_string(episode.obstacle) + ": no detour; vehicle " + std::to_string(own_id_) +
-               " asks the fleet to stop on its paths (gamma_dot_d to 0 in " + std::to_string(hold.profile.ramp) +
-               " s) and hold until the obstacle is no threat; " + Describe(collision));
-  } else {
-    episode.relied_on = PaceRequest{};
-    Notice(t, "avoidance_hold_refused",
-           "obstacle " + std::to_string(episode.obstacle) + ": no detour, and the request of vehicle " +
-               std::to_string(pace.held().origin) + " in force keeps the fleet's pace; " + Describe(collision));
-  }
-}
-
-void AvoidanceSupervisor::Release(Episode& episode, double t, SharedPace& pace) {
-  const PaceRequest& held = pace.held();
-  if (!episode.relied_on.valid() || !SameRequest(held, episode.relied_on)) return;  // relied_on: this vehicle's hold
-  // The same request, its hold cut to now: the fleet ramps back to γ̇_d = 1 from here.
-  PaceRequest release = held;
-  release.epoch = ++epoch_;
-  release.profile.hold = std::max(0.0, t - (held.profile.t0 + held.profile.ramp));
-  if (pace.Offer(release, t)) {
-    Notice(t, "avoidance_hold_released",
-           "obstacle " + std::to_string(episode.obstacle) + ": no threat any more; the fleet resumes its pace");
-  }
-  episode.relied_on = PaceRequest{};
 }
 
 void AvoidanceSupervisor::ReplanDone(std::uint16_t obstacle, double t, bool applied, const std::string& detail,

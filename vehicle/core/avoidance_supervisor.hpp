@@ -8,8 +8,13 @@
 ///     force, by that one if it also separates this vehicle (otherwise the needs conflict);
 ///   by replanning: a detour job (DetourPlanner), computed off the control path by the edge and
 ///     applied at a stated tick, k + replan_lead / dt_ctrl, the same in every lockstep run.
-/// Static obstacles are always avoided by replanning. Notices (events for events.csv) are
-/// collected for the edge to publish.
+/// Static obstacles are always avoided by replanning. Every pace, its own or another vehicle's,
+/// is checked against every tracked obstacle by StopGuard::PaceClear before it is relied on, and
+/// a pace in force that would take the vehicle into an obstacle starts an episode of its own.
+/// Last, every tick, its StopGuard — which nothing here overrides — stops the fleet when flying
+/// on would come within d_safe, and releases it once flying on is clear again; while stopped,
+/// detours are looked for again. Notices (events for events.csv) are collected for the edge to
+/// publish.
 
 #include <cstdint>
 #include <memory>
@@ -23,6 +28,7 @@
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/shared_pace.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
+#include "vehicle/core/stop_guard.hpp"
 
 namespace fleet::vehicle {
 
@@ -37,10 +43,13 @@ struct AvoidanceParams {
   /// This vehicle's own γ̇_max (the speed limits above are the fleet's): how far its target can
   /// run ahead before a detour is applied.
   double own_gamma_dot_max = 1.479;
-  /// When no detour exists, the safe state: the vehicle asks the fleet to stop on its paths
-  /// (γ̇_d → 0 at accel_fraction γ̈_max; the paths are deconflicted at every common γ) and to hold
-  /// this long [s], released as soon as the obstacle is no longer a threat.
-  double hold_time = 3600.0;
+  /// The last-resort layer (StopGuard): stops the fleet on its paths when flying on would come
+  /// within d_safe; the paths are deconflicted at every common γ, so a fleet stopped together
+  /// keeps its separation.
+  StopGuardParams stop;
+  /// While the fleet is stopped for an obstacle with no detour yet, a detour is looked for again
+  /// this often [s] (the way on), beyond max_replans_per_obstacle.
+  double stopped_retry_period = 1.0;
   /// An obstacle is acted on only once it has been tracked this long [s]: the first tracks give
   /// a noisy velocity, and a static obstacle would be predicted to drift.
   double settle_time = 0.25;
@@ -60,9 +69,14 @@ struct ReplanJob {
   ObstaclePrediction prediction;
   CollisionPrediction collision;
   DetourParams params;
+  std::vector<planner::Trajectory> others;  ///< the other vehicles' plans (empty: unknown)
+  /// The pace flown from t_now: the release of this vehicle's stop at the apply tick, or the
+  /// request in force (none: γ̇ = 1).
+  std::optional<PaceProfile> pace;
 
   DetourPlan Run() const {
-    return PlanDetour(trajectory, gamma_start_min, gamma_now, t_now, prediction, collision, params);
+    return PlanDetour(trajectory, gamma_start_min, gamma_now, t_now, prediction, collision, params, others,
+                      pace ? &*pace : nullptr);
   }
 };
 
@@ -85,6 +99,10 @@ class AvoidanceSupervisor {
   /// detour of its own. Allocates; not every tick.
   void SetTrajectory(const planner::Trajectory& trajectory, bool new_plan = true);
 
+  /// The other vehicles' planned trajectories at common γ (temporal deconfliction), for sizing
+  /// detours by the free space (PlanDetour); empty when unknown. Allocates; not every tick.
+  void SetFleetPlans(std::vector<planner::Trajectory> others) { fleet_plans_ = std::move(others); }
+
   /// Files one sensed track of this tick (non-finite ones are ignored by the tracker).
   void Track(const ObstacleTrack& track) { tracker_.Update(track); }
 
@@ -106,13 +124,14 @@ class AvoidanceSupervisor {
   const AvoidanceParams& params() const { return params_; }
 
  private:
-  enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp, kHolding };
+  enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp };
   struct Episode {
     std::uint16_t obstacle = 0;
     AvoidanceMethod method = AvoidanceMethod::kSpeedAdjustment;
     Phase phase = Phase::kSpeedAdjusting;
     PaceRequest relied_on;  ///< speed adjustment: the request (own or another's) that separates it
     int replans = 0;
+    double retry_at = 0.0;  ///< gave up: when a stopped fleet looks for a detour again [s]
   };
 
   Episode* Find(std::uint16_t obstacle);
@@ -126,12 +145,13 @@ class AvoidanceSupervisor {
   /// with a replan_failed notice).
   std::optional<ReplanJob> MakeReplanJob(Episode& episode, std::uint64_t k, double t, double gamma,
                           const planner::Trajectory& trajectory, const ObstaclePrediction& prediction,
-                          const CollisionPrediction& collision, const std::string& reason);
+                          const CollisionPrediction& collision, const SharedPace& pace,
+                          const std::string& reason, bool stopped_retry = false);
   void Notice(double t, std::string event, std::string detail);
-  /// No detour: the fleet-wide hold (the safe state), or why it cannot be had.
-  void Hold(Episode& episode, double t, const CollisionPrediction& collision, SharedPace& pace);
-  /// The obstacle is no threat any more: the hold this vehicle asked for is released.
-  void Release(Episode& episode, double t, SharedPace& pace);
+  /// Whether `profile` (nullptr: none) flown from (t, γ) keeps d_safe from the obstacle.
+  bool PaceClear(double t, double gamma, const PaceProfile* profile, const ObstaclePrediction& prediction) const {
+    return guard_.PaceClear(t, gamma, profile, *curves_, trajectory_, prediction);
+  }
 
   std::uint16_t own_id_;
   AvoidanceParams params_;
@@ -139,10 +159,14 @@ class AvoidanceSupervisor {
   std::unique_ptr<TrajectoryCurves> curves_;       // its pieces, composed once (refers to trajectory_)
   ObstacleTracker tracker_;
   std::uint32_t epoch_ = 0;
+  StopGuard guard_;  // after epoch_: it shares the counter
+  std::vector<ObstaclePrediction> predictions_;  // this tick's, for the guard
+  std::vector<planner::Trajectory> fleet_plans_;  // the others' plans (SetFleetPlans)
   std::vector<Episode> episodes_;
   std::vector<std::pair<std::uint16_t, double>> first_seen_;  // obstacle id, time of its first track
   std::vector<std::pair<double, std::uint16_t>> detour_owners_;  // detour start → the obstacle it avoids
   std::vector<std::pair<std::uint16_t, int>> replans_;           // detours asked per obstacle (kept)
+  std::vector<std::uint16_t> gave_up_told_;                      // obstacles whose detours ran out (said once)
   int& Replans(std::uint16_t obstacle);
   std::vector<AvoidanceNotice> notices_;
 };

@@ -46,3 +46,5 @@ fleet_unit_test(avoidance_supervisor_test
 fleet_unit_test(input_guard_test
   SOURCES input_guard_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(fault_change_test SOURCES fault_change_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(stop_guard_test
+  SOURCES stop_guard_test.cpp LIBS fleet_vehicle_core)

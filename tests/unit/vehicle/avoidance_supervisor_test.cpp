@@ -130,42 +130,50 @@ TEST(AvoidanceSupervisorTest, StaticObstacleGetsADetourJobAtItsStatedTick) {
   EXPECT_TRUE(f.Noticed("avoidance_ended"));
 }
 
-TEST(AvoidanceSupervisorTest, NoDetourMakesTheFleetHoldUntilTheObstacleIsGone) {
+TEST(AvoidanceSupervisorTest, NoDetourMakesTheFleetStopBeforeTheObstacleUntilItIsGone) {
   AvoidanceParams params = Params();
   params.detour.max_position = 0.3;  // no detour can clear d_safe + r = 1.5 m
   params.detour.E_d = 1.3;
   AvoidanceSupervisor supervisor(kOwnId, params);
-  supervisor.SetTrajectory(test::StraightTrajectory());
+  const planner::Trajectory trajectory = test::StraightTrajectory();
+  supervisor.SetTrajectory(trajectory);
   SharedPace pace;
   const Eigen::Vector3d obstacle(50, 0.2, 2);
   std::vector<AvoidanceNotice> notices;
+  double gamma = 4.0;
+  double closest = 1e9;
   const auto tick = [&](std::uint64_t k, bool sensed) {
     const double t = static_cast<double>(k) * kDt;
     if (sensed) supervisor.Track(ObstacleTrack{1, t, obstacle, Eigen::Vector3d::Zero(), 0.5});
-    std::optional<ReplanJob> job = supervisor.Step(k, t, t, pace);
+    std::optional<ReplanJob> job = supervisor.Step(k, t, gamma, pace);
     if (job) {
       const DetourPlan plan = job->Run();
       EXPECT_FALSE(plan.trajectory) << "the case needs a refused detour";
       supervisor.ReplanDone(job->obstacle, t, false, plan.why);
     }
     for (auto& n : supervisor.TakeNotices()) notices.push_back(std::move(n));
+    pace.Expire(t);
+    // The target flies the pace held (the coordination law's job), exactly.
+    gamma = PaceMotion(t, gamma, pace.Holds(t) ? &pace.held().profile : nullptr).GammaAt(t + kDt);
+    closest = std::min(closest, (trajectory.Evaluate(gamma).p_W - obstacle).norm() - 0.5);
   };
-  for (std::uint64_t k = 400; k < 600; ++k) tick(k, true);
+  for (std::uint64_t k = 400; k < 1400; ++k) tick(k, true);
   const auto noticed = [&](const char* event) {
     return std::any_of(notices.begin(), notices.end(), [&](const AvoidanceNotice& n) { return n.event == event; });
   };
   ASSERT_TRUE(noticed("replan_failed"));
-  ASSERT_TRUE(noticed("avoidance_hold"));
+  ASSERT_TRUE(noticed("avoidance_stop"));
   ASSERT_TRUE(pace.held().valid());
   EXPECT_EQ(pace.held().origin, kOwnId);
-  const PaceProfile hold = pace.held().profile;
-  EXPECT_NEAR(hold.GammaDotD(hold.t0 + hold.ramp + 1.0), 0.0, 1e-12) << "the fleet stops on its paths";
-  EXPECT_GT(hold.End(), 1000.0) << "and holds while the obstacle is there";
-  // The obstacle goes (no more tracks): once forgotten, the hold is released.
-  for (std::uint64_t k = 600; k < 800; ++k) tick(k, false);
-  ASSERT_TRUE(noticed("avoidance_hold_released"));
-  ASSERT_TRUE(pace.held().valid());
-  EXPECT_LT(pace.held().profile.End(), 8.0 + hold.ramp + 1.0) << "back to gamma_dot_d = 1 one ramp after the release";
+  EXPECT_TRUE(pace.held().profile.IsStop()) << "the fleet stops on its paths";
+  EXPECT_NEAR(pace.GammaDotD(14.0), 0.0, 1e-12);
+  EXPECT_GE(closest, params.collision.d_safe) << "stopped outside d_safe";
+  EXPECT_LT(gamma, 10.0) << "before the obstacle (x = 50 at gamma 10)";
+  // The obstacle goes (no more tracks): once forgotten, the stop is released and the fleet flies on.
+  for (std::uint64_t k = 1400; k < 1800; ++k) tick(k, false);
+  ASSERT_TRUE(noticed("avoidance_stop_released"));
+  EXPECT_NEAR(pace.GammaDotD(18.0), 1.0, 1e-12);
+  EXPECT_GT(gamma, 10.0) << "flew on past where the obstacle was";
 }
 
 TEST(AvoidanceSupervisorTest, ConflictingRequestInForceMakesItReplan) {
