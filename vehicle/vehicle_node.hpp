@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <future>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -67,6 +68,8 @@ class VehicleNode {
   };
 
   void ApplyPendingTrajectory(double t);
+  /// Hands the others' plans of the plan flown to the avoidance (guidance_mutex_ held).
+  void UpdateFleetPlans();
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
   /// This vehicle's position in the tick's live list (and states), or nullopt when it is not live.
@@ -141,6 +144,9 @@ class VehicleNode {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::optional<PendingTrajectory> pending_trajectory_;
+  // The other vehicles' plans (newest each), for sizing detours by the free space.
+  std::map<std::uint16_t, PendingTrajectory> fleet_plans_;
+  bool fleet_plans_changed_ = false;
   std::atomic<bool> ticking_{false};   // the first tick has arrived
   // Steady-clock time of the newest tick [ns]: the simulator owns the clock, so a silence longer
   // than simulation.clock_timeout means it is gone (killed, crashed, cut off).

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -13,6 +15,8 @@
 #include "planner/core/bezier.hpp"
 #include "planner/core/min_distance.hpp"
 #include "planner/core/trajectory_curves.hpp"
+#include "vehicle/core/motion_clearance.hpp"
+#include "vehicle/core/speed_adjustment.hpp"
 
 namespace fleet::vehicle {
 
@@ -61,10 +65,18 @@ struct Context {
   double gamma_now;
   double t_now;
   double tolerance;
+  const PaceProfile* pace = nullptr;  // the pace flown from t_now; nullptr: γ̇ = 1
 
-  Eigen::Vector3d ObstacleAtGamma(double gamma) const {  // γ̇ = 1: t = t_now + (γ − γ_now)
+  // When the vehicle is at γ: t_now + (γ − γ_now) at γ̇ = 1, else the pace's arrival time.
+  double TimeAt(double gamma) const {
+    if (pace == nullptr) return t_now + (gamma - gamma_now);
+    const double t = ArrivalTime(*pace, t_now, gamma_now, gamma);
+    return std::isfinite(t) ? t : t_now + 1e6;
+  }
+
+  Eigen::Vector3d ObstacleAtGamma(double gamma) const {
     if (obstacle.is_static) return obstacle.curve.col(0);
-    return LinearAt(obstacle.curve, obstacle.t0, obstacle.t1, t_now + (gamma - gamma_now));
+    return LinearAt(obstacle.curve, obstacle.t0, obstacle.t1, TimeAt(gamma));
   }
 
   // Certified lower bound of min |p(γ) − p_o(t(γ))| over [a, b] (centre to centre), and where
@@ -107,6 +119,51 @@ struct Context {
   }
 };
 
+// The other vehicles' plans: a detour over [a, b] takes at most half the free space towards each.
+class FleetCheck {
+ public:
+  FleetCheck(const TrajectoryCurves& own, const std::vector<planner::Trajectory>& others, const DetourParams& params)
+      : own_(own), params_(params) {
+    others_.reserve(others.size());
+    for (const planner::Trajectory& other : others) {
+      if (!other.empty()) others_.push_back(std::make_unique<TrajectoryCurves>(other));
+    }
+  }
+
+  bool Clear(double a, double b, const planner::Detour& detour) const {
+    std::vector<double> own_cuts, other_cuts, cuts;
+    own_.Breakpoints(a, b, &detour, own_cuts);
+    for (const auto& other : others_) {
+      other->Breakpoints(a, b, nullptr, other_cuts);
+      cuts.clear();
+      std::merge(own_cuts.begin(), own_cuts.end(), other_cuts.begin(), other_cuts.end(), std::back_inserter(cuts));
+      cuts.erase(std::unique(cuts.begin(), cuts.end(), [](double x, double y) { return y - x < 1e-12; }), cuts.end());
+      // d_j: the largest plan distance on the window, from the difference curves' control points.
+      double widest = 0.0;
+      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        const Eigen::Matrix3Xd difference =
+            planner::SubtractBezier(own_.Curve(0, cuts[i], cuts[i + 1]), other->Curve(0, cuts[i], cuts[i + 1]));
+        widest = std::max(widest, difference.colwise().norm().maxCoeff());
+      }
+      const double required = 0.5 * (params_.E + params_.fleet_margin + widest);
+      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+        const Eigen::Matrix3Xd difference = planner::SubtractBezier(own_.Curve(0, cuts[i], cuts[i + 1], &detour),
+                                                                    other->Curve(0, cuts[i], cuts[i + 1]));
+        if (planner::MinDistanceToPoint(difference, Eigen::Vector3d::Zero(), params_.tolerance).distance_lower <
+            required) {
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  const TrajectoryCurves& own_;
+  const DetourParams& params_;
+  std::vector<std::unique_ptr<TrajectoryCurves>> others_;
+};
+
 // Unit directions ⟂ the tangent to try, best first: away from the obstacle, the horizontal
 // perpendicular (signed away), the perpendicular to tangent and relative velocity, then the
 // opposite senses.
@@ -141,7 +198,8 @@ std::vector<Eigen::Vector3d> Directions(const Eigen::Vector3d& tangent, const Ei
 
 DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min, double gamma_now,
                       double t_now, const ObstaclePrediction& obstacle, const CollisionPrediction& collision,
-                      const DetourParams& params) {
+                      const DetourParams& params, const std::vector<planner::Trajectory>& others,
+                      const PaceProfile* pace) {
   DetourPlan plan;
   std::ostringstream why;
   if (original.empty()) {
@@ -159,7 +217,10 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     plan.why = "non-finite input";
     return plan;
   }
-  if (params.E_d < params.E + params.max_position) {
+  const bool with_plans = !others.empty();
+  const double max_position = with_plans ? std::max(params.max_position, params.max_position_with_plans)
+                                         : params.max_position;
+  if (!with_plans && params.E_d < params.E + params.max_position) {
     why << "E_d = " << params.E_d << " m < E + dp = " << params.E << " + " << params.max_position
         << " m: a detour could bring another vehicle closer than E";
     plan.why = why.str();
@@ -176,7 +237,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   const double required = params.d_safe + obstacle.radius + params.margin;  // centre distance
 
   TrajectoryCurves curves(original);
-  const Context context{curves, obstacle, gamma_0, t_now, params.tolerance};
+  const Context context{curves, obstacle, gamma_0, t_now, params.tolerance, pace};
 
   // Nothing can be changed before gamma_low: it must already be clear there.
   if (gamma_low > gamma_0) {
@@ -209,10 +270,10 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   // Searched by the bump's peak deviation D = h max b (≤ Δp), from the lateral distance
   // missing at γ* up to Δp.
   const double deviation_estimate = std::clamp(kEstimateFactor * (required - perp.norm()) + params.tolerance,
-                                               0.1 * params.max_position, params.max_position);
+                                               0.1 * max_position, max_position);
   std::vector<double> deviations;
   for (int j = 0; j < kHeightSteps; ++j) {
-    const double D = deviation_estimate + (params.max_position - deviation_estimate) * j / (kHeightSteps - 1);
+    const double D = deviation_estimate + (max_position - deviation_estimate) * j / (kHeightSteps - 1);
     if (deviations.empty() || D > deviations.back() + 1e-9) deviations.push_back(D);
   }
   std::vector<BumpShape> shapes;
@@ -220,6 +281,8 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   const bool original_c2 = !original.Check(planner::Trajectory::Continuity::kC2).has_value();
 
   int fail_deviation = 0, fail_overlap = 0, fail_clearance = 0, fail_speed = 0, fail_accel = 0, fail_check = 0;
+  int fail_fleet = 0;
+  const FleetCheck fleet(curves, others, params);
   double best_clearance = -kInfinity;
   for (const double peak : deviations) {
     for (const Eigen::Vector3d& n : directions) {
@@ -227,7 +290,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
         for (const BumpShape& shape : shapes) {
           ++plan.candidates_tried;
           // The peak within Δp up to the Bernstein bound's tolerance.
-          const double h = std::min(peak, params.max_position) / shape.max_abs[0] * (1.0 - kBoundTolerance);
+          const double h = std::min(peak, max_position) / shape.max_abs[0] * (1.0 - kBoundTolerance);
           // Widest window the deviation bounds need: h B1/T ≤ Δv, h B2/T² ≤ Δa.
           const double t_dynamic = std::max(h * shape.max_abs[1] / params.max_velocity,
                                             std::sqrt(h * shape.max_abs[2] / params.max_acceleration));
@@ -246,7 +309,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
           const double deviation = h * shape.max_abs[0];
           const double velocity_deviation = h * shape.max_abs[1] / T;
           const double acceleration_deviation = h * shape.max_abs[2] / (T * T);
-          if (deviation > params.max_position || velocity_deviation > params.max_velocity ||
+          if (deviation > max_position || velocity_deviation > params.max_velocity ||
               acceleration_deviation > params.max_acceleration) {
             ++fail_deviation;
             continue;
@@ -280,7 +343,24 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
             ++fail_accel;
             continue;
           }
+          if (with_plans && !fleet.Clear(gamma_a, gamma_b, detour)) {
+            ++fail_fleet;
+            continue;
+          }
           planner::Trajectory replanned = original.WithDetour(detour);
+          if (pace != nullptr) {
+            // The line pieces above follow t(γ) only at a constant pace: certified once more
+            // against the motion the pace makes (subdivision in time).
+            const TrajectoryCurves replanned_curves(replanned);
+            const PaceMotion motion(t_now, gamma_0, pace);
+            const double t_end = std::max(t_now + params.horizon, context.TimeAt(gamma_b) + 1.0);
+            const double threshold = params.d_safe + obstacle.radius + params.margin;
+            if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, threshold,
+                                params.tolerance) < threshold) {
+              ++fail_clearance;
+              continue;
+            }
+          }
           if (replanned.Check(original_c2 ? planner::Trajectory::Continuity::kC2
                                           : planner::Trajectory::Continuity::kC0)) {
             ++fail_check;
@@ -299,14 +379,14 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
       }
     }
   }
-  why << "no detour found in " << plan.candidates_tried << " candidates (dp " << params.max_position << " m, dv "
+  why << "no detour found in " << plan.candidates_tried << " candidates (dp " << max_position << " m, dv "
       << params.max_velocity << " m/s, da " << params.max_acceleration << " m/s^2): ";
   if (best_clearance > -kInfinity) {
     why << "best certified clearance " << best_clearance << " m (needs " << params.d_safe + params.margin << " m); ";
   }
   why << "rejected for deviation bounds " << fail_deviation << ", overlap with a detour " << fail_overlap
       << ", clearance " << fail_clearance << ", speed " << fail_speed << ", acceleration " << fail_accel
-      << ", trajectory check " << fail_check;
+      << ", separation from the others' plans " << fail_fleet << ", trajectory check " << fail_check;
   plan.why = why.str();
   return plan;
 }

@@ -18,15 +18,23 @@
 ///     of (segment velocity/acceleration curve + Δ's derivative), per piece;
 ///   clearance ≥ d_safe + margin to the surface on [γ_now, max(γ_b, γ_now + horizon)] —
 ///     MinDistanceSolver::ToPoint of the relative curve to the origin, per piece;
-///   E_d ≥ E + Δp (so the other vehicles stay ≥ E away: their trajectories are untouched);
+///   the other vehicles: with their planned trajectories known (temporal deconfliction: they
+///     are where their plans put them at the same γ), every other vehicle j is certified on the
+///     window, |p_new(γ) − p_j(γ)| ≥ (E + fleet_margin + d_j)/2 with d_j the certified largest
+///     plan distance |p_i − p_j| there (the convex hull of the difference curve) — this vehicle
+///     takes at most half the free space towards j, so two detours planned at once, each against
+///     the other's plan, keep E + fleet_margin between them; the deviation may then reach
+///     max_position_with_plans. Without the plans, the fallback: |Δ| ≤ Δp with E_d ≥ E + Δp;
 ///   the new trajectory passes Trajectory::Check (at kC2 if the original does).
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "planner/core/trajectory.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
+#include "vehicle/core/pace_profile.hpp"
 
 namespace fleet::vehicle {
 
@@ -42,6 +50,11 @@ struct DetourParams {
   double E = 1.0;                 ///< inter-vehicle distance to keep [m]: E_d ≥ E + Δp
   double margin = 0.1;            ///< clearance aimed for beyond d_safe [m], ≥ 0
   double horizon = 20.0;          ///< clearance certified at least this far past γ_now [s]
+  /// With the others' plans: kept beyond E [m], ≥ 0 — both vehicles' path-following errors and
+  /// the coordination error (|γ_i − γ_j| at the speed flown).
+  double fleet_margin = 0.6;
+  /// With the others' plans: the largest deviation searched [m], ≥ Δp.
+  double max_position_with_plans = 3.5;
 };
 
 struct DetourPlan {
@@ -66,8 +79,13 @@ struct DetourPlan {
 /// at γ̇ = 1 (it then only widens the margin); the clearance assumes γ̇ = 1 from (t_now, γ_now).
 /// Refuses when the original trajectory already carries a detour overlapping the window.
 /// Allocates; meant for the replanning step (tens of µs to ~1 ms), not every tick.
+/// `others`: the other vehicles' planned trajectories at common γ (empty: unknown, the fallback Δp).
+/// `pace`: the pace the vehicle will fly from t_now (a stop's release, another vehicle's speed
+/// adjustment; nullptr: γ̇ = 1). With one, the obstacle is met at t(γ) = ArrivalTime of the pace,
+/// and the detour's clearance is certified once more against that motion (MotionClearance).
 DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min,
                       double gamma_now, double t_now, const ObstaclePrediction& obstacle,
-                      const CollisionPrediction& collision, const DetourParams& params);
+                      const CollisionPrediction& collision, const DetourParams& params,
+                      const std::vector<planner::Trajectory>& others = {}, const PaceProfile* pace = nullptr);
 
 }  // namespace fleet::vehicle
