@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|security|starts|latency|realtime|discovery|planner|min_distance|avoidance|road|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|security|starts|latency|realtime|discovery|planner|min_distance|avoidance|road|campaign|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"
@@ -66,4 +66,8 @@ if [[ "$what" == all || "$what" == road ]]; then
         $((wall_ms / 1000)) $((wall_ms % 1000)) "$rc"
     done
   done
+fi
+if [[ "$what" == all || "$what" == campaign ]]; then
+  echo "== avoidance campaign: 204 seeded encounters (34 per family, seeds 10001-10034, never used by the tests), on vs off (scripts/campaign.py)"
+  /usr/bin/python3 scripts/campaign.py --seeds 34 --first-seed 10001 --jobs 2 --domain-base 206 --out runs/campaign_bench || true
 fi

@@ -18,9 +18,11 @@ d_safe 1 m, the limits of the article's Figs. 9/10, and obstacles of one family:
   overtaken        a slow or oblique obstacle a vehicle catches up with
 
 A draw is kept only if it is physically avoidable, and no obstacle comes near the points the
-vehicles hover at (their starts before the sweep, their lanes' ends after it): for every vehicle and obstacle, braking at
-a_d_max along the lane from the moment of detection, or a sidestep at a_d_max within the room to
-the neighbouring lanes, keeps d_safe (a kinematic check of the generator, point masses).
+vehicles hover at (their starts before the sweep, their lanes' ends after it). Avoidable: for
+every vehicle and obstacle, braking at a_d_max along the lane from the moment of detection, or a
+sidestep from that moment within the mission's detour bounds (|dv| <= 2 m/s, |da| <= 2 m/s^2)
+to half the gap to a neighbouring lane less E and the fleet margin (3.5 m outwards), keeps
+d_safe (a kinematic check of the generator, point masses).
 
 Each encounter flies twice through scripts/run_mission.sh in lockstep (avoidance on, and the same
 file with avoidance off as its control), J runs at a time, each on a DDS domain of its own. The
@@ -32,8 +34,9 @@ figures come from the true states (states.csv) and the obstacles' own motion (th
   all arrived / mission_ok from the run's summary.json.
 Writes DIR/campaign.csv (one row per encounter), DIR/campaign.md (the table, with Wilson 95 %
 intervals) and DIR/clearance_histogram.png. Exit 0 when the safety targets hold (no collision,
-nothing inside d_safe, no separation < E, never closer with avoidance on, all arrived in >= 95 %),
-1 otherwise, 2 on bad usage.
+nothing inside d_safe, no separation < E, never closer with avoidance on, all arrived in >= 95 %)
+and the encounters are real (at least 75 % of the control runs come within d_safe), 1 otherwise,
+2 on bad usage.
 """
 import argparse
 import concurrent.futures
@@ -58,12 +61,16 @@ LIMITS = {"v_d_max": 6.76, "a_d_max": 4.28, "v_max": 10, "a_max": 12}
 A_BRAKE = LIMITS["a_d_max"]      # the avoidability check's deceleration [m/s^2]
 E_REQUIRED = 1.0                  # E [m]
 E_PLANNING = 2.8                  # E_d = E + dp
+DETOUR_DV, DETOUR_DA = 2.0, 2.0   # max_deviation.velocity, .acceleration [m/s, m/s^2]
+DP_WITH_PLANS = 3.5               # max_deviation.position_with_plans [m]
+FLEET_MARGIN = 0.6                # the detours' margin beyond E between vehicles [m]
 D_SAFE = 1.0
 ROAD_X0, ROAD_Y, ALTITUDE = 45.0, 63.0, 10.0
 START_TIME = 1.0                  # simulation.start_time (gamma = 0)
 AVOIDABLE_MARGIN = 0.1            # [m] beyond d_safe, for the generator's check
 CLOSER_TOLERANCE = 0.01           # [m]
 ARRIVED_TARGET = 0.95
+CONTROL_CONFLICT_FRACTION = 0.75  # of the encounters whose control run comes within d_safe
 WALL_TIMEOUT_S = 300
 END_MARGIN_S = 12.0               # simulated past the plan's end
 LANE_AFTER_M = 50.0               # lane flown past the encounter [m]
@@ -115,7 +122,8 @@ def base_mission(name, lanes, detection_range, seed):
                  "footprint_width": round(lanes.spacing + 4.0, 3)},
         "network": {"topology": "all_to_all", "loss": 0.0, "delay_ticks": 0, "seed": seed},
         "avoidance": {"detection_range": detection_range, "d_safe": D_SAFE, "t_sep": 2.0,
-                      "max_deviation": {"position": E_PLANNING - E_REQUIRED, "velocity": 2.0, "acceleration": 2.0}},
+                      "max_deviation": {"position": E_PLANNING - E_REQUIRED, "position_with_plans": DP_WITH_PLANS,
+                                        "velocity": DETOUR_DV, "acceleration": DETOUR_DA}},
         # A fleet stopped for an obstacle arrives late: it is given END_MARGIN_S past the plan.
         "simulation": {"mode": "lockstep", "seed": seed, "start_time": START_TIME, "end_margin": END_MARGIN_S,
                        "noise": {"position": 0.02, "velocity": 0.05, "attitude_deg": 0.5, "rate": 0.01},
@@ -200,6 +208,20 @@ def generate(family, rng, sweep_start):
     return lanes, detection, obstacles
 
 
+def sidestep(tau, room, accel, speed):
+    """Lateral offset at times tau of a rest-to-rest move to `room` at |a| <= accel, |v| <= speed."""
+    t_ramp = min(speed / accel, math.sqrt(room / accel))
+    v_top = accel * t_ramp
+    d_ramp = 0.5 * accel * t_ramp * t_ramp
+    t_cruise = max(0.0, (room - 2.0 * d_ramp) / v_top)
+    t_total = 2.0 * t_ramp + t_cruise
+    tau = np.asarray(tau, float)
+    out = np.where(tau < t_ramp, 0.5 * accel * tau * tau,
+                   np.where(tau < t_ramp + t_cruise, d_ramp + v_top * (tau - t_ramp),
+                            room - 0.5 * accel * np.clip(t_total - tau, 0.0, None) ** 2))
+    return np.where(tau >= t_total, room, out)
+
+
 def obstacle_at(o, t):
     """True centre of obstacle o at times t (array), NaN before it appears."""
     p = np.asarray(o["position"], float)
@@ -253,16 +275,17 @@ def avoidable(lanes, detection, obstacles, sweep_start_time, dt=0.01):
             braked[:, 0] = nominal[i0, 0] + np.where(t >= t[i0], s, lanes.speed * (t - t[i0]))
             if np.nanmin(np.linalg.norm(braked - po, axis=1)) >= need:
                 continue
-            # Sidestep: bang-bang at a_d_max to a lateral offset within the room.
+            # Sidestep within the mission's detour bounds (dv, da: max_deviation) to a lateral
+            # offset within the room: half the gap to a neighbour's lane less E and the fleet
+            # margin, or DP_WITH_PLANS outwards.
             ok = False
             for sign in (-1.0, 1.0):
                 neighbour = k + int(sign)
-                room = 4.0 if neighbour < 0 or neighbour > 2 else lanes.spacing - E_PLANNING
+                room = DP_WITH_PLANS if neighbour < 0 or neighbour > 2 else \
+                    0.5 * (lanes.spacing - E_REQUIRED - FLEET_MARGIN)
                 if room <= 0.0:
                     continue
-                t_half = math.sqrt(room / A_BRAKE)
-                lateral = np.where(tau < t_half, 0.5 * A_BRAKE * tau * tau,
-                                   np.where(tau < 2 * t_half, room - 0.5 * A_BRAKE * (2 * t_half - tau) ** 2, room))
+                lateral = sidestep(tau, room, DETOUR_DA, DETOUR_DV)
                 stepped = nominal.copy()
                 stepped[:, 1] += sign * lateral
                 if np.nanmin(np.linalg.norm(stepped - po, axis=1)) >= need:
@@ -504,7 +527,9 @@ def report(rows, out_dir):
         for r in rows:
             writer.writerow(r)
     histogram(flown, out_dir)
-    targets_met = n > 0 and not failed_runs and all(
+    # The encounters must be real: most control runs (avoidance off) come within d_safe.
+    control_conflicts = sum(1 for _, v in flown if v["inside_off"])
+    targets_met = n > 0 and control_conflicts >= CONTROL_CONFLICT_FRACTION * n and not failed_runs and all(
         not v["collision_on"] and not v["inside_on"] and not v["sep_on"] and not v["closer_on"] for _, v in flown) and \
         sum(1 for _, v in flown if v["arrived_on"]) >= ARRIVED_TARGET * n
     return text, targets_met, n

@@ -82,6 +82,7 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   // a second, seconds ahead (tracks σ 0.05 m/s), and γ̇ follows γ̇_d only approximately.
   params.speed.margin = 0.5;
   params.detour.max_position = a.max_deviation.position;
+  params.detour.max_position_with_plans = a.max_deviation.position_with_plans;
   params.detour.max_velocity = a.max_deviation.velocity;
   params.detour.max_acceleration = a.max_deviation.acceleration;
   params.detour.d_safe = a.d_safe;
@@ -103,6 +104,8 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.stop.dt_ctrl = mission.simulation.dt_ctrl;
   params.stop.horizon = a.horizon;
   params.stop.tolerance = std::min(0.02, 0.5 * params.collision.tolerance + 0.015);
+  params.detour.floor_margin = std::min(params.detour.margin, params.stop.margin + params.stop.release_margin +
+                                                                  params.stop.tolerance);
   return params;
 }
 

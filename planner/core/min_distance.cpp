@@ -193,6 +193,16 @@ double ScaleOf(const Eigen::Ref<const Eigen::Matrix3Xd>& m) {
 
 MinDistanceSolver::MinDistanceSolver(int max_expansions) : max_expansions_(max_expansions) {}
 
+void MinDistanceSolver::Reserve(std::size_t nodes, std::size_t columns) {
+  nodes_.reserve(nodes);
+  free_slots_.reserve(nodes);
+  heap_.reserve(nodes);
+  pool_.reserve(nodes * 3 * columns);
+  curve1_.reserve(3 * columns);
+  curve2_.reserve(3 * columns);
+  scratch_.reserve(3 * columns);
+}
+
 void MinDistanceSolver::Reset(std::size_t stride) {
   stride_ = stride;
   pool_.clear();
@@ -579,17 +589,34 @@ CurveDistance MinDistanceSolver::BetweenCurves(const Eigen::Ref<const Eigen::Mat
   return result;
 }
 
+namespace {
+
+// The per-thread solvers of the control tick: room reserved up front for the searches the
+// detection and the StopGuard make (pieces of up to kMaxPieceColumns against a line), so that
+// their first deep search does not allocate mid-flight.
+constexpr std::size_t kReservedNodes = 512;
+constexpr std::size_t kReservedColumns = 40;
+
+MinDistanceSolver& ThreadSolver() {
+  thread_local MinDistanceSolver solver = [] {
+    MinDistanceSolver s;
+    s.Reserve(kReservedNodes, kReservedColumns);
+    return s;
+  }();
+  return solver;
+}
+
+}  // namespace
+
 PointDistance MinDistanceToPoint(const Eigen::Ref<const Eigen::Matrix3Xd>& curve,
                                  const Eigen::Vector3d& point, double tolerance) {
-  thread_local MinDistanceSolver solver;
-  return solver.ToPoint(curve, point, tolerance);
+  return ThreadSolver().ToPoint(curve, point, tolerance);
 }
 
 CurveDistance MinDistanceBetweenCurves(const Eigen::Ref<const Eigen::Matrix3Xd>& curve_1,
                                        const Eigen::Ref<const Eigen::Matrix3Xd>& curve_2,
                                        double tolerance) {
-  thread_local MinDistanceSolver solver;
-  return solver.BetweenCurves(curve_1, curve_2, tolerance);
+  return ThreadSolver().BetweenCurves(curve_1, curve_2, tolerance);
 }
 
 }  // namespace fleet::planner

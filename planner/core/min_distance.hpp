@@ -64,6 +64,10 @@ class MinDistanceSolver {
 
   explicit MinDistanceSolver(int max_expansions = kDefaultMaxExpansions);
 
+  /// Room for `nodes` open nodes of curves of up to `columns` control points in all (both
+  /// curves' together), so that searches that stay within it do not allocate.
+  void Reserve(std::size_t nodes, std::size_t columns);
+
   /// Minimum over s ∈ [0, 1] of |c(s) − point| to the absolute `tolerance` [m] (> 0).
   /// `curve`: 3 × (n+1) control points, n ≥ 0, world frame [m].
   PointDistance ToPoint(const Eigen::Ref<const Eigen::Matrix3Xd>& curve,

@@ -394,8 +394,10 @@ AvoidanceSpec ParseAvoidance(const Reader& r, const YAML::Node& node) {
   m.Number("d_safe", a.d_safe, kPositive);
   m.Number("t_sep", a.t_sep, kPositiveTime);
   m.Number("horizon", a.horizon, kPositiveTime);
-  const MapView deviation(r, m.Get("max_deviation"), m.Path("max_deviation"), {"position", "velocity", "acceleration"});
+  const MapView deviation(r, m.Get("max_deviation"), m.Path("max_deviation"),
+                          {"position", "position_with_plans", "velocity", "acceleration"});
   deviation.Number("position", a.max_deviation.position, kPositive);
+  deviation.Number("position_with_plans", a.max_deviation.position_with_plans, kPositive);
   deviation.Number("velocity", a.max_deviation.velocity, kPositive);
   deviation.Number("acceleration", a.max_deviation.acceleration, kPositive);
   m.Number("pace_accel_fraction", a.pace_accel_fraction, Bound{0.0, true, 1.0, false});

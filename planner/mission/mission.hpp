@@ -83,7 +83,10 @@ struct ObstacleSpec {
 /// |p_new − p_d| < Δp, |v_new − v_d| < Δv, |a_new − a_d| < Δa. Planning with E_d ≥ E + Δp keeps
 /// the other vehicles safe without telling them.
 struct DeviationSpec {
-  double position = 1.0;      ///< Δp [m], > 0
+  double position = 1.0;      ///< Δp [m], > 0: the bound when the other vehicles' plans are unknown
+  /// The bound with the others' plans known (temporal deconfliction) [m], > 0: a detour then
+  /// takes at most half the free space towards each other vehicle (vehicle/core/detour_planner.hpp).
+  double position_with_plans = 3.5;
   double velocity = 2.0;      ///< Δv [m/s], > 0
   double acceleration = 2.0;  ///< Δa [m/s²], > 0
 };

@@ -17,6 +17,7 @@
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
+#include "vehicle/core/stop_guard.hpp"
 #include "planner/core/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
@@ -104,6 +105,7 @@ BENCHMARK(BM_PlanDetourStatic)->Unit(benchmark::kMicrosecond);
 // obstacle as its tracker predicts it. FLEET_FIG10_MISSION, FLEET_FIG10_PLAN name the files.
 struct Fig10Case {
   planner::Trajectory trajectory;
+  std::vector<planner::Trajectory> others;  // UAV 1's and UAV 2's plans
   AvoidanceParams params;
   ObstaclePrediction obstacle;
 };
@@ -119,6 +121,9 @@ const Fig10Case* LoadFig10() {
     if (uav3 == nullptr || m.obstacles.empty()) return std::nullopt;
     Fig10Case c;
     c.trajectory = uav3->trajectory();
+    for (const std::uint16_t id : {1, 2}) {
+      if (const mission::VehiclePlan* other = plan.Find(id)) c.others.push_back(other->trajectory());
+    }
     c.params = AvoidanceParamsFor(m, 3);
     c.obstacle = Moving(m.obstacles.front().position, Eigen::Vector3d::Zero(), 0.0);
     c.obstacle.id = m.obstacles.front().id;
@@ -171,6 +176,42 @@ void BM_Fig10PlanDetour(benchmark::State& state) {
   state.counters["found"] = found ? 1.0 : 0.0;
 }
 BENCHMARK(BM_Fig10PlanDetour)->DenseRange(60, 90, 5)->Unit(benchmark::kMicrosecond);
+
+// The same detour sized by the free space: certified against UAV 1's and UAV 2's plans.
+void BM_Fig10PlanDetourWithPlans(benchmark::State& state) {
+  const Fig10Case* c = LoadFig10();
+  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
+  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  const CollisionPrediction collision = DetectCollision(c->trajectory, gamma, gamma, c->obstacle, c->params.collision);
+  const double start_min = gamma + c->params.replan_lead * c->params.speed.limits.gamma_dot_max + 0.05;
+  bool found = true;
+  for (auto _ : state) {
+    const DetourPlan plan =
+        PlanDetour(c->trajectory, start_min, gamma, gamma, c->obstacle, collision, c->params.detour, c->others);
+    found = plan.trajectory.has_value();
+    benchmark::DoNotOptimize(plan);
+  }
+  state.counters["found"] = found ? 1.0 : 0.0;
+}
+BENCHMARK(BM_Fig10PlanDetourWithPlans)->DenseRange(60, 90, 5)->Unit(benchmark::kMicrosecond);
+
+// The last-resort layer's tick over the Fig. 10 approach without a detour (γ = 2 … 12 s: far off,
+// then flying on comes within d_safe and the stop checks run too): one obstacle, no pace held.
+void BM_Fig10StopGuardTick(benchmark::State& state) {
+  const Fig10Case* c = LoadFig10();
+  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
+  const TrajectoryCurves curves(c->trajectory);
+  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  const std::vector<ObstaclePrediction> obstacles = {c->obstacle};
+  for (auto _ : state) {
+    std::uint32_t epoch = 0;
+    StopGuard guard(3, c->params.stop, epoch);
+    SharedPace pace;
+    guard.Step(gamma, gamma, curves, c->trajectory, obstacles, pace);
+    benchmark::DoNotOptimize(pace);
+  }
+}
+BENCHMARK(BM_Fig10StopGuardTick)->DenseRange(20, 120, 20)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace fleet::vehicle

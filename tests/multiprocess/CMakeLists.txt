@@ -30,3 +30,13 @@ add_test(NAME mp_netns_coordination
           ${CMAKE_BINARY_DIR}/mp_runs 140)
 set_tests_properties(mp_netns_coordination PROPERTIES TIMEOUT 400 LABELS multiprocess SKIP_RETURN_CODE 77
   ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
+# The avoidance campaign (label `campaign`): 12 seeded encounters, two of each family, each flown
+# with avoidance on and off, two at a time on domains 150-151. Fails unless nothing comes within
+# d_safe or E with avoidance on, never closer than the control, all arrived in >= 95 %, and the
+# controls show the encounters are real. scripts/bench.sh campaign flies 204 on other seeds.
+add_test(NAME campaign_small
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/campaign.py --seeds 2 --first-seed 1 --jobs 2
+          --domain-base 150 --out ${CMAKE_BINARY_DIR}/campaign_small)
+set_tests_properties(campaign_small PROPERTIES TIMEOUT 1200 LABELS "multiprocess;campaign"
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -625,17 +625,18 @@ def case_fig9_loss(args):
 
 
 def case_fig10_hold(args):
-    """Fig. 10 with a detour bound too small to clear the obstacle (Δp = 0.5 m): no detour exists,
-    so UAV 3 asks the fleet to stop on its paths and hold — the safe state. Nobody reaches the
+    """Fig. 10 with a detour bound too small to clear the obstacle (0.5 m, with or without the
+    others' plans): no detour exists, so UAV 3's last-resort layer stops the fleet on its paths
+    before the obstacle — the safe state — and keeps looking for a way on. Nobody reaches the
     obstacle, the fleet stays separated, and the run reports that it did not arrive (exit 1)."""
     mission = variant(args, os.path.join(args.root, "config", "fig10_static_obstacle.yaml"), "fig10_hold",
-                      replace=(("max_deviation: {position: 1.8,", "max_deviation: {position: 0.5,"),))
+                      replace=(("max_deviation: {position: 1.8,", "max_deviation: {position: 0.5, position_with_plans: 0.5,"),))
     out, summary = fly(args, mission, "fig10_hold", expect_rc=(1,))
     check(events(out, "replan_failed"), "the detour was expected to be refused")
-    held = [e for e in events(out, "avoidance_hold") if e["source"] == "vehicle3"]
-    check(held, "vehicle 3 did not ask the fleet to hold")
+    held = [e for e in events(out, "avoidance_stop") if e["source"] == "vehicle3"]
+    check(held, "vehicle 3 did not stop the fleet")
     adopted = {e["source"] for e in events(out, "pace_adopted")}
-    check({"vehicle1", "vehicle2"} <= adopted, f"the hold did not reach every vehicle: {adopted}")
+    check({"vehicle1", "vehicle2"} <= adopted, f"the stop did not reach every vehicle: {adopted}")
     clear = obstacle_clearances(out)
     print("obstacle clearance:", {k: round(v, 3) for k, v in sorted(clear.items())})
     for vid, c in clear.items():

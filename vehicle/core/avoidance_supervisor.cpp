@@ -89,7 +89,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     const std::optional<ObstaclePrediction> prediction = tracker_.Predict(id, t, params_.collision.horizon);
     if (!prediction) continue;
     predictions_.push_back(*prediction);  // the guard acts on every track, settled or not
-    if (!Settled(id, t)) continue;
+    if (!Settled(id, t) && !guard_.Threatened(id)) continue;
     const CollisionPrediction collision =
         DetectCollision(*curves_, trajectory, gamma, t, *prediction, params_.collision);
     Episode* episode = Find(id);
@@ -275,13 +275,19 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
     episode.phase = Phase::kGaveUp;
     return std::nullopt;
   }
-  const auto lead_ticks = static_cast<std::uint64_t>(std::max(1.0, std::ceil(params_.replan_lead / params_.dt_ctrl - 1e-9)));
+  const double lead = guard_.Threatened(episode.obstacle) ? params_.urgent_replan_lead : params_.replan_lead;
+  const auto lead_ticks = static_cast<std::uint64_t>(std::max(1.0, std::ceil(lead / params_.dt_ctrl - 1e-9)));
   ReplanJob job;
   job.apply_tick = k + lead_ticks;
   job.obstacle = episode.obstacle;
-  // By the apply tick the target can have advanced at most γ̇_max per second; a small margin on top.
-  job.gamma_start_min = gamma + (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl *
-                                    std::max(params_.own_gamma_dot_max, params_.speed.limits.gamma_dot_max);
+  // By the apply tick the target can have advanced at most γ̇_max per second (a stopped one, as
+  // far as the stop lets it); a small margin on top.
+  const double gamma_dot_bound = std::max(params_.own_gamma_dot_max, params_.speed.limits.gamma_dot_max);
+  const double lead_time = (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl;
+  job.gamma_start_min = gamma + lead_time * gamma_dot_bound;
+  if (pace.Holds(t) && pace.held().profile.IsStop() && pace.GammaDotD(t) <= PaceProfile::kStopRate) {
+    job.gamma_start_min = gamma + 2.0 * params_.dt_ctrl * gamma_dot_bound;  // held: it does not advance
+  }
   // A detour for this same obstacle that the target has not entered yet is replaced, not
   // stacked; detours around other obstacles stay.
   std::vector<planner::Detour> kept;

@@ -38,6 +38,9 @@ struct AvoidanceParams {
   SpeedAdjustmentParams speed;
   DetourParams detour;
   double replan_lead = 0.5;  ///< detection → the tick a detour is applied at [s], > 0
+  /// The same for an obstacle the StopGuard finds threatening now (flying on comes within
+  /// d_safe + margin in its look-ahead) [s], > 0: that one is also acted on before it settles.
+  double urgent_replan_lead = 0.05;
   double dt_ctrl = 0.01;     ///< [s]
   int max_replans_per_obstacle = 3;
   /// This vehicle's own γ̇_max (the speed limits above are the fleet's): how far its target can

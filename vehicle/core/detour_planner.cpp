@@ -218,8 +218,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     return plan;
   }
   const bool with_plans = !others.empty();
-  const double max_position = with_plans ? std::max(params.max_position, params.max_position_with_plans)
-                                         : params.max_position;
+  const double max_position = with_plans ? params.max_position_with_plans : params.max_position;
   if (!with_plans && params.E_d < params.E + params.max_position) {
     why << "E_d = " << params.E_d << " m < E + dp = " << params.E << " + " << params.max_position
         << " m: a detour could bring another vehicle closer than E";
@@ -234,17 +233,24 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     plan.why = "no trajectory left to detour on";
     return plan;
   }
-  const double required = params.d_safe + obstacle.radius + params.margin;  // centre distance
-
   TrajectoryCurves curves(original);
   const Context context{curves, obstacle, gamma_0, t_now, params.tolerance, pace};
+  // The clearance aimed for: `margin` beyond d_safe; a vehicle already closer than that (stopped
+  // by its StopGuard just outside d_safe + its margin) aims for what it has, down to floor_margin.
+  double margin = params.margin;
+  {
+    const double here = context.ClearanceLower(gamma_0, std::max(gamma_low, std::min(duration, gamma_0 + 1e-3)), nullptr) -
+                        obstacle.radius - params.d_safe - 2.0 * params.tolerance;
+    if (here < margin) margin = std::max(params.floor_margin, here);
+  }
+  const double required = params.d_safe + obstacle.radius + margin;  // centre distance
 
   // Nothing can be changed before gamma_low: it must already be clear there.
   if (gamma_low > gamma_0) {
     const double before = context.ClearanceLower(gamma_0, gamma_low, nullptr);
     if (before < required) {
       why << "conflict before the detour can begin (gamma " << gamma_low << " s): clearance " << before - obstacle.radius
-          << " m < " << params.d_safe + params.margin << " m";
+          << " m < " << params.d_safe + margin << " m";
       plan.why = why.str();
       return plan;
     }
@@ -329,7 +335,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
           const double clearance =
               context.ClearanceLower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
           best_clearance = std::max(best_clearance, clearance);
-          if (clearance < params.d_safe + params.margin) {
+          if (clearance < params.d_safe + margin) {
             ++fail_clearance;
             continue;
           }
@@ -354,7 +360,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
             const TrajectoryCurves replanned_curves(replanned);
             const PaceMotion motion(t_now, gamma_0, pace);
             const double t_end = std::max(t_now + params.horizon, context.TimeAt(gamma_b) + 1.0);
-            const double threshold = params.d_safe + obstacle.radius + params.margin;
+            const double threshold = required;
             if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, threshold,
                                 params.tolerance) < threshold) {
               ++fail_clearance;
@@ -382,7 +388,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   why << "no detour found in " << plan.candidates_tried << " candidates (dp " << max_position << " m, dv "
       << params.max_velocity << " m/s, da " << params.max_acceleration << " m/s^2): ";
   if (best_clearance > -kInfinity) {
-    why << "best certified clearance " << best_clearance << " m (needs " << params.d_safe + params.margin << " m); ";
+    why << "best certified clearance " << best_clearance << " m (needs " << params.d_safe + margin << " m); ";
   }
   why << "rejected for deviation bounds " << fail_deviation << ", overlap with a detour " << fail_overlap
       << ", clearance " << fail_clearance << ", speed " << fail_speed << ", acceleration " << fail_accel

@@ -49,11 +49,16 @@ struct DetourParams {
   double E_d = 2.0;               ///< inter-vehicle distance the plan was made with [m]
   double E = 1.0;                 ///< inter-vehicle distance to keep [m]: E_d ≥ E + Δp
   double margin = 0.1;            ///< clearance aimed for beyond d_safe [m], ≥ 0
+  /// A vehicle already closer than d_safe + margin (stopped before the obstacle) aims for what it
+  /// has, but never below d_safe + floor_margin [m], ≤ margin: the StopGuard's margin plus its
+  /// release margin, so that a detour accepted here also releases the stop.
+  double floor_margin = 0.0;
   double horizon = 20.0;          ///< clearance certified at least this far past γ_now [s]
   /// With the others' plans: kept beyond E [m], ≥ 0 — both vehicles' path-following errors and
   /// the coordination error (|γ_i − γ_j| at the speed flown).
   double fleet_margin = 0.6;
-  /// With the others' plans: the largest deviation searched [m], ≥ Δp.
+  /// With the others' plans: the largest deviation searched [m] (the mission's
+  /// max_deviation.position_with_plans).
   double max_position_with_plans = 3.5;
 };
 

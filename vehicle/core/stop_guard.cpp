@@ -62,6 +62,7 @@ void StopGuard::Step(double t, double gamma, const planner::TrajectoryCurves& cu
   }
 
   const double end_on = std::min(end, t + params_.reaction + params_.dt_ctrl + 1.0 / g + params_.lookahead);
+  threatened_.clear();
   const PaceMotion flying_on(t, gamma, held);
   const PaceMotion stop_later(t, gamma, held, t + params_.reaction + params_.dt_ctrl, g);
   const PaceMotion stop_now(t, gamma, held, t + params_.reaction, g);
@@ -71,6 +72,7 @@ void StopGuard::Step(double t, double gamma, const planner::TrajectoryCurves& cu
     const double required = Required(o);
     const double on = MotionClearance(curves, trajectory, flying_on, o, t, end_on, required, params_.tolerance);
     if (on >= required) continue;
+    threatened_.push_back(o.id);
     if (MotionClearance(curves, trajectory, stop_later, o, t, end, required, params_.tolerance) >= required) {
       continue;  // a stop can still wait a tick (for a detour, or the obstacle to move on)
     }

@@ -18,6 +18,7 @@
 ///
 /// Plain C++, no DDS; does not allocate on the tick path once its notices have room.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -81,6 +82,12 @@ class StopGuard {
   bool PaceClear(double t, double gamma, const PaceProfile* profile, const planner::TrajectoryCurves& curves,
                  const planner::Trajectory& trajectory, const ObstaclePrediction& obstacle) const;
 
+  /// Whether flying on came within d_safe + margin of this obstacle within the look-ahead at the
+  /// last Step: a threat too close for the usual settling and replan lead.
+  bool Threatened(std::uint16_t obstacle) const {
+    return std::find(threatened_.begin(), threatened_.end(), obstacle) != threatened_.end();
+  }
+
   std::vector<GuardNotice>& notices() { return notices_; }
   const StopGuardParams& params() const { return params_; }
 
@@ -92,6 +99,7 @@ class StopGuard {
   std::uint32_t& epoch_;
   std::uint32_t stop_epoch_ = 0;  // the epoch of this vehicle's stop not released yet; 0: none
   std::vector<std::uint16_t> not_safer_noticed_;  // obstacles told about (once each)
+  std::vector<std::uint16_t> threatened_;         // Threatened, at the last Step
   std::vector<GuardNotice> notices_;
 };
 

@@ -464,7 +464,7 @@ std::vector<BadCase> BadCases() {
       {"AvoidanceRangeZero", kBase + "avoidance: {detection_range: 0}\n",
        "avoidance.detection_range = 0 (must be in (0, 1e+05])"},
       {"AvoidanceDeviationUnknownKey", kBase + "avoidance: {max_deviation: {speed: 1}}\n",
-       "avoidance.max_deviation.speed: unknown key (expected one of: position, velocity, acceleration)"},
+       "avoidance.max_deviation.speed: unknown key (expected one of: position, position_with_plans, velocity, acceleration)"},
       {"AvoidancePaceFractionZero", kBase + "avoidance: {pace_accel_fraction: 0}\n",
        "avoidance.pace_accel_fraction = 0 (must be in (0, 1])"},
       {"AvoidanceTrackNoiseNegative", kBase + "avoidance: {track_noise: {velocity: -1}}\n",

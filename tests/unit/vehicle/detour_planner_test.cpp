@@ -8,6 +8,7 @@
 
 #include "avoidance_scenes.hpp"
 #include "curved_trajectory.hpp"
+#include "vehicle/core/motion_clearance.hpp"
 
 namespace fleet::vehicle {
 namespace {
@@ -231,6 +232,76 @@ TEST(DetourPlannerTest, OriginalTrajectoryIsUntouched) {
   const double before = plan.detour.start - 0.5, after = plan.detour.start + plan.detour.duration + 0.5;
   EXPECT_EQ(plan.trajectory->Evaluate(before).p_W, original.Evaluate(before).p_W);
   EXPECT_EQ(plan.trajectory->Evaluate(after).p_W, original.Evaluate(after).p_W);
+}
+
+// A lane beside the straight trajectory (y = offset), the same γ: another vehicle's plan.
+planner::Trajectory Lane(double offset) {
+  return planner::Trajectory(std::vector<planner::Segment>{
+      test::StraightSegment(Eigen::Vector3d(0, offset, 2), Eigen::Vector3d(50, offset, 2), 10.0),
+      test::StraightSegment(Eigen::Vector3d(50, offset, 2), Eigen::Vector3d(100, offset, 2), 10.0)});
+}
+
+TEST(DetourPlannerTest, TheOthersPlansSizeTheDetourByTheFreeSpace) {
+  // 1 m obstacle dead on the lane: d_safe + r + margin = 2.3 m sideways; the blanket dp = 1.8 m
+  // (E_d = E + dp) cannot, the free space beside the lane can.
+  const planner::Trajectory original = StraightTrajectory();
+  const double t_now = 6.0, gamma_now = 6.0, start_min = 6.5;
+  const ObstaclePrediction o = StaticObstacle({60, 0.0, 2}, t_now, 20.0, 1.0);
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+  DetourParams p = Params();
+  p.max_position = 1.8;
+  p.E_d = 2.8;
+  p.margin = 0.3;
+  const DetourPlan blanket = PlanDetour(original, start_min, gamma_now, t_now, o, c, p);
+  EXPECT_FALSE(blanket.trajectory) << "the control: dp alone is too small";
+  // Neighbours 5 m to the left and 4 m to the right: half the gap either way keeps E + margin.
+  const std::vector<planner::Trajectory> others = {Lane(5.0), Lane(-4.0)};
+  const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, others);
+  ASSERT_TRUE(plan.trajectory) << plan.why;
+  EXPECT_GT(plan.deviation_bound, p.max_position);
+  // Independently: at every γ the detour keeps (E + fleet_margin + gap)/2 from each plan.
+  double least_left = 1e9, least_right = 1e9, clearance = 1e9;
+  for (double g = gamma_now; g <= 20.0; g += kStep) {
+    const Eigen::Vector3d q = plan.trajectory->Evaluate(g).p_W;
+    least_left = std::min(least_left, (q - others[0].Evaluate(g).p_W).norm());
+    least_right = std::min(least_right, (q - others[1].Evaluate(g).p_W).norm());
+    clearance = std::min(clearance, (q - o.curve.col(0)).norm() - o.radius);
+  }
+  EXPECT_GE(least_left, 0.5 * (p.E + p.fleet_margin + 5.0) - kRounding);
+  EXPECT_GE(least_right, 0.5 * (p.E + p.fleet_margin + 4.0) - kRounding);
+  EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance);
+  // Neighbours 3 m either side: half of each gap is too little room for 2.3 m sideways; what is
+  // found goes over (or under) the obstacle and keeps half of each gap.
+  const std::vector<planner::Trajectory> close = {Lane(3.0), Lane(-3.0)};
+  const DetourPlan narrow = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, close);
+  if (narrow.trajectory) {
+    for (double g = gamma_now; g <= 20.0; g += kStep) {
+      const Eigen::Vector3d q = narrow.trajectory->Evaluate(g).p_W;
+      for (const planner::Trajectory& lane : close) {
+        ASSERT_GE((q - lane.Evaluate(g).p_W).norm(), 0.5 * (p.E + p.fleet_margin + 3.0) - kRounding) << g;
+      }
+    }
+  }
+}
+
+TEST(DetourPlannerTest, AtAPaceOtherThanOneTheDetourIsCertifiedAgainstThatMotion) {
+  // The fleet is stopped and resumes at a ramp: an obstacle crossing the path meets the vehicle
+  // later than at gamma_dot = 1; the detour must clear it on the motion flown.
+  const planner::Trajectory original = StraightTrajectory();
+  const double t_now = 6.0, gamma_now = 6.0, start_min = 6.5;
+  const PaceProfile release{5.0, -1.0, 1.0, 1.5};  // gamma_dot_d 0 until 7.5 s, then back to 1 by 8.5 s
+  const ObstaclePrediction o = MovingObstacle({45, 0, 2}, 9.5, {0, -0.6, 0}, t_now, 20.0, 0.5);
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+  DetourParams p = Params();
+  const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, {}, &release);
+  ASSERT_TRUE(plan.trajectory) << plan.why;
+  const PaceMotion motion(t_now, gamma_now, &release);
+  double clearance = 1e9;
+  for (double t = t_now; t <= t_now + 20.0; t += kStep) {
+    const Eigen::Vector3d q = plan.trajectory->Evaluate(std::min(motion.GammaAt(t), 20.0)).p_W;
+    clearance = std::min(clearance, (q - planner::LinearAt(o.curve, o.t0, o.t1, t)).norm() - o.radius);
+  }
+  EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance) << "sampled on the motion flown";
 }
 
 }  // namespace
