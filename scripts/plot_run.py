@@ -32,6 +32,7 @@ The road, the points of interest and the vehicles' file order come from RUNDIR/m
 scripts/run_mission.sh leaves there; needs python3-yaml); the limits from summary.json and plan.json.
 """
 import argparse
+import csv
 import json
 import os
 import sys
@@ -254,8 +255,28 @@ def draw_obstacles(ax3, ax2, obstacles, closest=None, start=0.0, view=None):
     return outside, drew_closest
 
 
-def plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control=None):
-    """Clearance to each obstacle's surface per vehicle (one panel per obstacle), d_safe as a line."""
+def fleet_stops(run_dir):
+    """(t_from, t_to, vehicle) of each fleet stop the last-resort layer asked (events.csv):
+    from `avoidance_stop` to that vehicle's `avoidance_stop_released` (or the run's end)."""
+    path = os.path.join(run_dir, "events.csv")
+    if not os.path.exists(path):
+        return []
+    stops, open_at = [], {}
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for e in rows:
+        source = e.get("source", "")
+        if e.get("event") == "avoidance_stop" and source not in open_at:
+            open_at[source] = float(e["t"])
+        elif e.get("event") == "avoidance_stop_released" and source in open_at:
+            stops.append((open_at.pop(source), float(e["t"]), source))
+    stops += [(t, None, source) for source, t in open_at.items()]
+    return stops
+
+
+def plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control=None, stops=()):
+    """Clearance to each obstacle's surface per vehicle (one panel per obstacle), d_safe as a line,
+    the fleet stops of the last-resort layer shaded."""
     pairs = clearances(states, obstacles)
     if not pairs:
         return
@@ -286,6 +307,11 @@ def plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, c
         if lowest:
             low = min(lowest)
             ax.set_ylim(min(-0.5, low - 0.5), max(low, d_safe or 0.0) + 20.0)
+        end = max((t.max() for (t, _) in pairs.values()), default=start)
+        for k, (t_from, t_to, source) in enumerate(stops):
+            ax.axvspan(t_from - start, (t_to if t_to is not None else end) - start, color="0.85", zorder=0,
+                       label="fleet stopped (last-resort layer)" if k == 0 else None)
+            ax.text(t_from - start, ax.get_ylim()[1], f" stop: {source}", fontsize=7, va="top")
         ax.set_ylabel("clearance [m]")
         ax.set_title(f"obstacle {oid}: each UAV's clearance to its surface |p - p_o| - r"
                      + (" (solid: this run, dashed: the control run)" if control_pairs else ""), fontsize=10)
@@ -855,7 +881,7 @@ def main(run_dir, control=None):
         save(fig, out_dir, "separation.png")
 
     if obstacles:
-        plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control)
+        plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control, fleet_stops(run_dir))
     plot_replans(run_dir, out_dir, obstacles, colors)
 
 

@@ -160,40 +160,29 @@ BENCHMARK(BM_Fig10DetectOnTheTick)->DenseRange(20, 120, 20);
 
 // One detour, built and certified, asked at the detection moments of the flights (γ ≈ 6 … 9 s:
 // where the obstacle comes into range, settles, and later); the worst of them must stay under
-// one control period.
+// one control period. Second argument 1: sized by the free space, certified against UAV 1's and
+// UAV 2's plans; 0: the blanket Δp.
 void BM_Fig10PlanDetour(benchmark::State& state) {
   const Fig10Case* c = LoadFig10();
   if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
   const double gamma = 0.1 * static_cast<double>(state.range(0));
-  const CollisionPrediction collision = DetectCollision(c->trajectory, gamma, gamma, c->obstacle, c->params.collision);
-  const double start_min = gamma + c->params.replan_lead * c->params.speed.limits.gamma_dot_max + 0.05;
-  bool found = true;
-  for (auto _ : state) {
-    const DetourPlan plan = PlanDetour(c->trajectory, start_min, gamma, gamma, c->obstacle, collision, c->params.detour);
-    found = plan.trajectory.has_value();
-    benchmark::DoNotOptimize(plan);
-  }
-  state.counters["found"] = found ? 1.0 : 0.0;
-}
-BENCHMARK(BM_Fig10PlanDetour)->DenseRange(60, 90, 5)->Unit(benchmark::kMicrosecond);
-
-// The same detour sized by the free space: certified against UAV 1's and UAV 2's plans.
-void BM_Fig10PlanDetourWithPlans(benchmark::State& state) {
-  const Fig10Case* c = LoadFig10();
-  if (c == nullptr) return state.SkipWithError("set FLEET_FIG10_MISSION and FLEET_FIG10_PLAN (scripts/bench.sh avoidance)");
-  const double gamma = 0.1 * static_cast<double>(state.range(0));
+  const std::vector<planner::Trajectory> none;
+  const std::vector<planner::Trajectory>& others = state.range(1) != 0 ? c->others : none;
   const CollisionPrediction collision = DetectCollision(c->trajectory, gamma, gamma, c->obstacle, c->params.collision);
   const double start_min = gamma + c->params.replan_lead * c->params.speed.limits.gamma_dot_max + 0.05;
   bool found = true;
   for (auto _ : state) {
     const DetourPlan plan =
-        PlanDetour(c->trajectory, start_min, gamma, gamma, c->obstacle, collision, c->params.detour, c->others);
+        PlanDetour(c->trajectory, start_min, gamma, gamma, c->obstacle, collision, c->params.detour, others);
     found = plan.trajectory.has_value();
     benchmark::DoNotOptimize(plan);
   }
   state.counters["found"] = found ? 1.0 : 0.0;
 }
-BENCHMARK(BM_Fig10PlanDetourWithPlans)->DenseRange(60, 90, 5)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Fig10PlanDetour)
+    ->ArgsProduct({{60, 65, 70, 75, 80, 85, 90}, {0, 1}})
+    ->ArgNames({"gamma_ds", "plans"})
+    ->Unit(benchmark::kMicrosecond);
 
 // The last-resort layer's tick over the Fig. 10 approach without a detour (γ = 2 … 12 s: far off,
 // then flying on comes within d_safe and the stop checks run too): one obstacle, no pace held.

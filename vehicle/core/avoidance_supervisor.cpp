@@ -161,8 +161,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Avoid(Episode& episode, std::uint6
       return std::nullopt;  // the job is out
     case Phase::kGaveUp: {
       // No detour: the StopGuard stops the fleet before the obstacle; stopped, look for a way on.
-      const bool stopped = pace.Holds(t) && pace.held().profile.IsStop() && pace.GammaDotD(t) <= PaceProfile::kStopRate;
-      if (!stopped || t < episode.retry_at) return std::nullopt;
+      if (!pace.Stopped(t) || t < episode.retry_at) return std::nullopt;
       episode.retry_at = t + params_.stopped_retry_period;
       return MakeReplanJob(episode, k, t, gamma, trajectory, prediction, collision, pace,
                            "the fleet is stopped before it: looking for a way on", true);
@@ -285,7 +284,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
   const double gamma_dot_bound = std::max(params_.own_gamma_dot_max, params_.speed.limits.gamma_dot_max);
   const double lead_time = (static_cast<double>(lead_ticks) + 2.0) * params_.dt_ctrl;
   job.gamma_start_min = gamma + lead_time * gamma_dot_bound;
-  if (pace.Holds(t) && pace.held().profile.IsStop() && pace.GammaDotD(t) <= PaceProfile::kStopRate) {
+  if (pace.Stopped(t)) {
     job.gamma_start_min = gamma + 2.0 * params_.dt_ctrl * gamma_dot_bound;  // held: it does not advance
   }
   // A detour for this same obstacle that the target has not entered yet is replaced, not

@@ -360,9 +360,8 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
             const TrajectoryCurves replanned_curves(replanned);
             const PaceMotion motion(t_now, gamma_0, pace);
             const double t_end = std::max(t_now + params.horizon, context.TimeAt(gamma_b) + 1.0);
-            const double threshold = required;
-            if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, threshold,
-                                params.tolerance) < threshold) {
+            if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, required,
+                                params.tolerance) < required) {
               ++fail_clearance;
               continue;
             }

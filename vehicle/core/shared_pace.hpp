@@ -59,6 +59,10 @@ class SharedPace {
   /// The request held (invalid when none).
   const PaceRequest& held() const { return held_; }
   bool Holds(double t) const { return held_.valid() && t < held_.profile.End(); }
+  /// Whether a stop in force holds the fleet at γ̇_d = 0 at t (ramped down, not yet released).
+  bool Stopped(double t) const {
+    return Holds(t) && held_.profile.IsStop() && GammaDotD(t) <= PaceProfile::kStopRate;
+  }
 
   /// γ̇_d(t) and γ̈_d(t) of the held request (1 and 0 without one).
   double GammaDotD(double t) const { return held_.valid() ? held_.profile.GammaDotD(t) : 1.0; }
