@@ -29,6 +29,8 @@ constexpr std::array<int, 3> kDegrees = {10, 16, 22};
 // required distance, or the least the Δv, Δa bounds allow), tried in turn.
 constexpr std::array<double, 4> kWindowFactors = {1.5, 2.5, 4.0, 6.0};
 constexpr int kHeightSteps = 6;  // peak deviations from the estimate up to Δp
+constexpr int kPatternEvaluations = 64;     // the continuous search's candidates, at most
+constexpr double kPatternResolution = 0.01;  // [m]: its offset steps stop below this
 constexpr double kEstimateFactor = 1.1;  // the bump is not flat at its peak: aim a little wider
 constexpr double kSlowestRelativeSpeed = 0.1;  // [m/s], floors the conflict-duration estimate
 constexpr double kBoundTolerance = 1e-4;       // relative, of the Bernstein maxima
@@ -290,97 +292,167 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   int fail_fleet = 0;
   const FleetCheck fleet(curves, others, params);
   double best_clearance = -kInfinity;
+  // The best candidate by clearance so far (where the continuous search starts).
+  struct Candidate {
+    Eigen::Vector3d peak = Eigen::Vector3d::Zero();  // D n̂: the plateau's offset [m]
+    double centre = 0.0;                             // γ the window is centred on [s]
+    double width = 0.0;                              // T [s]
+    std::size_t shape = 0;
+    double clearance = -kInfinity;                   // certified, to the surface [m]; -∞: not evaluated
+  };
+  Candidate best;
+
+  // One candidate, certified in full; true (and `plan` filled) when it passes everything.
+  const auto attempt = [&](Candidate& c) {
+    ++plan.candidates_tried;
+    const BumpShape& shape = shapes[c.shape];
+    const double peak_norm = c.peak.norm();
+    if (!(peak_norm > 0.0)) return false;
+    // The peak within its bound up to the Bernstein bound's tolerance.
+    const double h = std::min(peak_norm, max_position) / shape.max_abs[0] * (1.0 - kBoundTolerance);
+    const Eigen::Vector3d n = c.peak / peak_norm;
+    double gamma_a = std::max(gamma_low, c.centre - 0.5 * c.width);
+    double gamma_b = gamma_a + c.width;
+    if (gamma_b > duration) {
+      gamma_b = duration;
+      gamma_a = std::max(gamma_low, duration - c.width);
+    }
+    const double T = gamma_b - gamma_a;
+    if (!(T > 0.0)) return false;
+    const double deviation = h * shape.max_abs[0];
+    const double velocity_deviation = h * shape.max_abs[1] / T;
+    const double acceleration_deviation = h * shape.max_abs[2] / (T * T);
+    if (deviation > max_position || velocity_deviation > params.max_velocity ||
+        acceleration_deviation > params.max_acceleration) {
+      ++fail_deviation;
+      return false;
+    }
+    for (const planner::Detour& d : original.detours()) {
+      if (d.start < gamma_b && d.start + d.duration > gamma_a) {
+        ++fail_overlap;
+        return false;
+      }
+    }
+    planner::Detour detour;
+    detour.start = gamma_a;
+    detour.duration = T;
+    detour.offset = (h * n) * shape.b;  // 3 × (n+1): zero first/last three columns
+    const double clearance = context.ClearanceLower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
+    c.clearance = clearance;
+    best_clearance = std::max(best_clearance, clearance);
+    if (clearance > best.clearance) best = c;
+    if (clearance < params.d_safe + margin) {
+      ++fail_clearance;
+      return false;
+    }
+    const double speed = context.MaxNorm(1, gamma_a, gamma_b, &detour, params.v_limit);
+    if (speed > params.v_limit) {
+      ++fail_speed;
+      return false;
+    }
+    const double acceleration = context.MaxNorm(2, gamma_a, gamma_b, &detour, params.a_limit);
+    if (acceleration > params.a_limit) {
+      ++fail_accel;
+      return false;
+    }
+    if (with_plans && !fleet.Clear(gamma_a, gamma_b, detour)) {
+      ++fail_fleet;
+      return false;
+    }
+    planner::Trajectory replanned = original.WithDetour(detour);
+    if (pace != nullptr) {
+      // The line pieces above follow t(γ) only at a constant pace: certified once more
+      // against the motion the pace makes (subdivision in time).
+      const TrajectoryCurves replanned_curves(replanned);
+      const PaceMotion motion(t_now, gamma_0, pace);
+      const double t_end = std::max(t_now + params.horizon, context.TimeAt(gamma_b) + 1.0);
+      if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, required, params.tolerance) <
+          required) {
+        ++fail_clearance;
+        return false;
+      }
+    }
+    if (replanned.Check(original_c2 ? planner::Trajectory::Continuity::kC2 : planner::Trajectory::Continuity::kC0)) {
+      ++fail_check;
+      return false;
+    }
+    plan.trajectory = std::move(replanned);
+    plan.detour = std::move(detour);
+    plan.clearance_lower = clearance;
+    plan.deviation_bound = deviation;
+    plan.velocity_deviation_bound = velocity_deviation;
+    plan.acceleration_deviation_bound = acceleration_deviation;
+    plan.speed_bound = speed;
+    plan.acceleration_bound = acceleration;
+    return true;
+  };
+  // The narrowest window the deviation bounds allow for a peak D with `shape`: D B1/(B0 T) ≤ Δv,
+  // D B2/(B0 T²) ≤ Δa.
+  const auto dynamic_width = [&](double peak, const BumpShape& shape) {
+    const double h = peak / shape.max_abs[0];
+    return 1.001 * std::max(h * shape.max_abs[1] / params.max_velocity,
+                            std::sqrt(h * shape.max_abs[2] / params.max_acceleration));
+  };
+
+  // 1. A coarse grid: peak deviation, direction, window width, bump degree.
   for (const double peak : deviations) {
     for (const Eigen::Vector3d& n : directions) {
       for (const double factor : kWindowFactors) {
-        for (const BumpShape& shape : shapes) {
-          ++plan.candidates_tried;
-          // The peak within Δp up to the Bernstein bound's tolerance.
-          const double h = std::min(peak, max_position) / shape.max_abs[0] * (1.0 - kBoundTolerance);
-          // Widest window the deviation bounds need: h B1/T ≤ Δv, h B2/T² ≤ Δa.
-          const double t_dynamic = std::max(h * shape.max_abs[1] / params.max_velocity,
-                                            std::sqrt(h * shape.max_abs[2] / params.max_acceleration));
+        for (std::size_t k = 0; k < shapes.size(); ++k) {
           // Wider windows trade a wider plateau and gentler ramps for a longer detour; they
           // also make room below v_d,max and a_d,max.
-          const double width =
-              factor / kWindowFactors[0] * std::max(kWindowFactors[0] * 2.0 * conflict_half, 1.001 * t_dynamic);
-          double gamma_a = std::max(gamma_low, gamma_star - 0.5 * width);
-          double gamma_b = gamma_a + width;
-          if (gamma_b > duration) {
-            gamma_b = duration;
-            gamma_a = std::max(gamma_low, duration - width);
-          }
-          const double T = gamma_b - gamma_a;
-          if (!(T > 0.0)) continue;
-          const double deviation = h * shape.max_abs[0];
-          const double velocity_deviation = h * shape.max_abs[1] / T;
-          const double acceleration_deviation = h * shape.max_abs[2] / (T * T);
-          if (deviation > max_position || velocity_deviation > params.max_velocity ||
-              acceleration_deviation > params.max_acceleration) {
-            ++fail_deviation;
-            continue;
-          }
-          bool overlaps = false;
-          for (const planner::Detour& d : original.detours()) {
-            overlaps = overlaps || (d.start < gamma_b && d.start + d.duration > gamma_a);
-          }
-          if (overlaps) {
-            ++fail_overlap;
-            continue;
-          }
-          planner::Detour detour;
-          detour.start = gamma_a;
-          detour.duration = T;
-          detour.offset = (h * n) * shape.b;  // 3 × (n+1): zero first/last three columns
-          const double clearance =
-              context.ClearanceLower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
-          best_clearance = std::max(best_clearance, clearance);
-          if (clearance < params.d_safe + margin) {
-            ++fail_clearance;
-            continue;
-          }
-          const double speed = context.MaxNorm(1, gamma_a, gamma_b, &detour, params.v_limit);
-          if (speed > params.v_limit) {
-            ++fail_speed;
-            continue;
-          }
-          const double acceleration = context.MaxNorm(2, gamma_a, gamma_b, &detour, params.a_limit);
-          if (acceleration > params.a_limit) {
-            ++fail_accel;
-            continue;
-          }
-          if (with_plans && !fleet.Clear(gamma_a, gamma_b, detour)) {
-            ++fail_fleet;
-            continue;
-          }
-          planner::Trajectory replanned = original.WithDetour(detour);
-          if (pace != nullptr) {
-            // The line pieces above follow t(γ) only at a constant pace: certified once more
-            // against the motion the pace makes (subdivision in time).
-            const TrajectoryCurves replanned_curves(replanned);
-            const PaceMotion motion(t_now, gamma_0, pace);
-            const double t_end = std::max(t_now + params.horizon, context.TimeAt(gamma_b) + 1.0);
-            if (MotionClearance(replanned_curves, replanned, motion, obstacle, t_now, t_end, required,
-                                params.tolerance) < required) {
-              ++fail_clearance;
-              continue;
-            }
-          }
-          if (replanned.Check(original_c2 ? planner::Trajectory::Continuity::kC2
-                                          : planner::Trajectory::Continuity::kC0)) {
-            ++fail_check;
-            continue;
-          }
-          plan.trajectory = std::move(replanned);
-          plan.detour = std::move(detour);
-          plan.clearance_lower = clearance;
-          plan.deviation_bound = deviation;
-          plan.velocity_deviation_bound = velocity_deviation;
-          plan.acceleration_deviation_bound = acceleration_deviation;
-          plan.speed_bound = speed;
-          plan.acceleration_bound = acceleration;
-          return plan;
+          Candidate c;
+          c.peak = std::min(peak, max_position) * n;
+          c.centre = gamma_star;
+          c.shape = k;
+          c.width = factor / kWindowFactors[0] *
+                    std::max(kWindowFactors[0] * 2.0 * conflict_half, dynamic_width(peak, shapes[k]));
+          if (attempt(c)) return plan;
         }
+      }
+    }
+  }
+  // 2. What the grid cannot reach: a continuous pattern search (Hooke–Jeeves) from its best
+  // candidate over the plateau's offset in the plane across the path (two coordinates, |D| ≤ the
+  // bound), the window's centre and its width (never below what Δv, Δa allow), maximising the
+  // certified clearance; every point is certified in full, the first that passes is the detour.
+  if (params.continuous_search && best.clearance > -kInfinity) {
+    Eigen::Vector3d across_1 = Eigen::Vector3d::UnitZ().cross(tangent);
+    if (across_1.norm() < 1e-6) across_1 = Eigen::Vector3d::UnitX();
+    across_1.normalize();
+    const Eigen::Vector3d across_2 = tangent.cross(across_1).normalized();
+    std::array<double, 4> x = {best.peak.dot(across_1), best.peak.dot(across_2), best.centre, std::log(best.width)};
+    std::array<double, 4> step = {0.25 * max_position, 0.25 * max_position, 0.25 * best.width, 0.3};
+    const auto candidate_at = [&](const std::array<double, 4>& y) {
+      Candidate c;
+      c.peak = y[0] * across_1 + y[1] * across_2;
+      if (c.peak.norm() > max_position) c.peak *= max_position / c.peak.norm();
+      c.centre = std::clamp(y[2], gamma_low, check_end);
+      c.shape = best.shape;
+      c.width = std::max(std::exp(y[3]), dynamic_width(c.peak.norm(), shapes[c.shape]));
+      return c;
+    };
+    double value = best.clearance;
+    int evaluations = 0;
+    while (evaluations < kPatternEvaluations && step[0] > kPatternResolution) {
+      bool improved = false;
+      for (std::size_t i = 0; i < x.size() && evaluations < kPatternEvaluations; ++i) {
+        for (const double sign : {1.0, -1.0}) {
+          std::array<double, 4> y = x;
+          y[i] += sign * step[i];
+          Candidate c = candidate_at(y);
+          ++evaluations;
+          if (attempt(c)) return plan;
+          if (c.clearance > value) {
+            value = c.clearance;
+            x = y;
+            improved = true;
+            break;
+          }
+        }
+      }
+      if (!improved) {
+        for (double& s : step) s *= 0.5;
       }
     }
   }

@@ -11,8 +11,12 @@
 /// separation curve d(t_d) = p_new(t_d) − p_o(t_d) (Eq. 31) must leave the disc of radius
 /// d_safe + radius + margin.
 ///
-/// A bounded search over h ≤ Δp, n̂, the window width and the bump degree; each candidate is
-/// certified before it is returned, nothing sampled:
+/// The search: first a coarse grid over h ≤ Δp, n̂, the window width and the bump degree; when
+/// none of it passes, a continuous pattern search (Hooke–Jeeves, at most 64 candidates) from the
+/// grid's best-cleared candidate over the plateau's offset in the plane across the path (any
+/// direction, any size within the bound), the window's centre and width (never narrower than
+/// Δv, Δa allow), maximising the certified clearance. Each candidate is certified before it is
+/// returned, nothing sampled:
 ///   |Δ| ≤ Δp, |Δ'| ≤ Δv, |Δ''| ≤ Δa — h/Tⁱ × the certified max of |b⁽ⁱ⁾| (Bernstein bounds);
 ///   |p_new'| ≤ v_d_max, |p_new''| ≤ a_d_max on the window — MaxBernstein of the squared norm
 ///     of (segment velocity/acceleration curve + Δ's derivative), per piece;
@@ -57,6 +61,9 @@ struct DetourParams {
   /// With the others' plans: kept beyond E [m], ≥ 0 — both vehicles' path-following errors and
   /// the coordination error (|γ_i − γ_j| at the speed flown).
   double fleet_margin = 0.6;
+  /// After the grid, the continuous search (false: the grid alone — the baseline it is measured
+  /// against in tests/bench/collision_avoidance_bench.cpp).
+  bool continuous_search = true;
   /// With the others' plans: the largest deviation searched [m] (the mission's
   /// max_deviation.position_with_plans).
   double max_position_with_plans = 3.5;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -302,6 +303,56 @@ TEST(DetourPlannerTest, AtAPaceOtherThanOneTheDetourIsCertifiedAgainstThatMotion
     clearance = std::min(clearance, (q - planner::LinearAt(o.curve, o.t0, o.t1, t)).norm() - o.radius);
   }
   EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance) << "sampled on the motion flown";
+}
+
+TEST(DetourPlannerTest, TheContinuousSearchFindsDetoursTheGridMisses) {
+  // Static obstacles of 0.4-1.6 m on and beside the straight path, neighbours' lanes 3.2 m either
+  // side (half the gap each way), deviations within 2.2 m, 1 m/s, 1 m/s^2: the grid alone against
+  // the grid and the continuous search (measured: 76 and 80 of 105).
+  const planner::Trajectory original = StraightTrajectory();
+  const double lane_gap = 3.2, dp = 2.2, dv = 1.0;
+  const std::vector<planner::Trajectory> others = {Lane(lane_gap), Lane(-lane_gap)};
+  int grid_found = 0, found = 0, scenes = 0;
+  for (double radius = 0.4; radius <= 1.61; radius += 0.3) {
+    for (double lateral = -0.9; lateral <= 0.91; lateral += 0.3) {
+      for (double height = -0.6; height <= 0.61; height += 0.6) {
+        ++scenes;
+        const double t_now = 6.0, gamma_now = 6.0, start_min = 6.5;
+        const ObstaclePrediction o = StaticObstacle({60, lateral, 2 + height}, t_now, 20.0, radius);
+        const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, o, Detection());
+        DetourParams p = Params();
+        p.max_position_with_plans = dp;
+        p.max_velocity = dv;
+        p.max_acceleration = dv;
+        p.margin = 0.3;
+        p.continuous_search = false;
+        const DetourPlan grid = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, others);
+        p.continuous_search = true;
+        const DetourPlan both = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, others);
+        grid_found += grid.trajectory.has_value();
+        found += both.trajectory.has_value();
+        if (grid.trajectory) {
+          EXPECT_TRUE(both.trajectory) << "the grid comes first: what it finds is found";
+        }
+        if (!both.trajectory) continue;
+        // Independently, by dense sampling: clearance, deviation, the half-gap to each lane.
+        double clearance = 1e9, deviation = 0.0, gap = 1e9;
+        for (double g = gamma_now; g <= 20.0; g += kStep) {
+          const Eigen::Vector3d q = both.trajectory->Evaluate(g).p_W;
+          clearance = std::min(clearance, (q - o.curve.col(0)).norm() - radius);
+          deviation = std::max(deviation, (q - original.Evaluate(g).p_W).norm());
+          for (const planner::Trajectory& lane : others) gap = std::min(gap, (q - lane.Evaluate(g).p_W).norm());
+        }
+        EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance) << radius << " " << lateral << " " << height;
+        EXPECT_LE(deviation, both.deviation_bound + kRounding);
+        EXPECT_LE(both.deviation_bound, p.max_position_with_plans);
+        EXPECT_GE(gap, 0.5 * (p.E + p.fleet_margin + lane_gap) - kRounding);
+      }
+    }
+  }
+  std::printf("detours found: grid alone %d, with the continuous search %d, of %d scenes\n", grid_found, found,
+              scenes);
+  EXPECT_GT(found, grid_found) << "the continuous search reaches what the grid does not";
 }
 
 }  // namespace
