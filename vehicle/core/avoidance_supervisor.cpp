@@ -104,7 +104,8 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
     }
     // Detection assumes γ̇ = 1; a pace in force (another vehicle's, or this one's for another
     // obstacle) that would take this vehicle into it is a conflict of its own.
-    if (!conflict && collision.in_range && pace.Holds(t) && (episode == nullptr || episode->phase == Phase::kSpeedAdjusting) &&
+    if (!conflict && collision.in_range && pace.Holds(t) &&
+        (episode == nullptr || episode->phase == Phase::kSpeedAdjusting || episode->phase == Phase::kGaveUp) &&
         !(episode != nullptr && episode->relied_on.valid() && SameRequest(pace.held(), episode->relied_on)) &&
         !PaceClear(t, gamma, &pace.held().profile, *prediction)) {
       conflict = true;
@@ -302,6 +303,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
   job.prediction = prediction;
   job.collision = collision;
   job.params = params_.detour;
+  if (!Settled(episode.obstacle, t)) job.params.margin += params_.unsettled_margin;
   job.others = fleet_plans_;
   if (guard_.Stopping(pace)) {
     // Its own stop is released at the apply tick once the detour clears the way (StopGuard).

@@ -41,6 +41,10 @@ struct AvoidanceParams {
   /// The same for an obstacle the StopGuard finds threatening now (flying on comes within
   /// d_safe + margin in its look-ahead) [s], > 0: that one is also acted on before it settles.
   double urgent_replan_lead = 0.05;
+  /// A detour planned before the obstacle's track has settled aims for this much more clearance
+  /// [m], ≥ 0: its first velocity estimates err by a few cm/s, tenths of a metre seconds ahead,
+  /// and a detour once entered cannot be replaced.
+  double unsettled_margin = 0.3;
   double dt_ctrl = 0.01;     ///< [s]
   int max_replans_per_obstacle = 3;
   /// This vehicle's own γ̇_max (the speed limits above are the fleet's): how far its target can

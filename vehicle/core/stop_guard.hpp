@@ -52,8 +52,10 @@ struct StopGuardParams {
   double lookahead = 2.0;
   double tolerance = 0.02;  ///< of the certified clearances [m], > 0
   double hold = 3600.0;     ///< a stop holds this long unless released [s]
-  /// A stop is released when the release motion clears d_safe + margin by this much more [m].
-  double release_margin = 0.05;
+  /// A stop is released when the release motion clears d_safe + margin by this much more [m],
+  /// ≥ 0. No more is needed against chatter: once released, a stop comes back only at the last
+  /// tick it is needed.
+  double release_margin = 0.0;
 };
 
 /// Something the guard did, for events.csv.
