@@ -21,6 +21,7 @@
 /// the winner also separates it from its obstacle; if not, it replans (AvoidanceSupervisor), and
 /// its StopGuard stops the fleet if the pace in force would take it into an obstacle.
 
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -47,6 +48,10 @@ bool Precedes(const PaceRequest& a, const PaceRequest& b);
 
 class SharedPace {
  public:
+  /// Room for the epochs of this many origins without allocating on the tick.
+  static constexpr std::size_t kReservedOrigins = 128;
+  SharedPace() { newest_epoch_.reserve(kReservedOrigins); }
+
   /// Offers a request (a neighbour's relayed one, or this vehicle's own) at simulation time t:
   /// ignored if invalid, not finite, ended by t, or older than an epoch seen from its origin;
   /// held if nothing is held or it precedes the held one. Returns whether it is now the one held
