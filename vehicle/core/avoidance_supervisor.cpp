@@ -305,6 +305,12 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
   job.params = params_.detour;
   if (!Settled(episode.obstacle, t)) job.params.margin += params_.unsettled_margin;
   job.others = fleet_plans_;
+  for (const std::uint16_t id : tracker_.ids()) {
+    if (id == episode.obstacle) continue;
+    if (std::optional<ObstaclePrediction> other = tracker_.Predict(id, t, params_.collision.horizon)) {
+      job.also_clear.push_back(*other);
+    }
+  }
   if (guard_.Stopping(pace)) {
     // Its own stop is released at the apply tick once the detour clears the way (StopGuard).
     PaceProfile release = pace.held().profile;

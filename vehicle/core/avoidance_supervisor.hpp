@@ -80,10 +80,11 @@ struct ReplanJob {
   /// The pace flown from t_now: the release of this vehicle's stop at the apply tick, or the
   /// request in force (none: γ̇ = 1).
   std::optional<PaceProfile> pace;
+  std::vector<ObstaclePrediction> also_clear;  ///< the other obstacles tracked
 
   DetourPlan Run() const {
     return PlanDetour(trajectory, gamma_start_min, gamma_now, t_now, prediction, collision, params, others,
-                      pace ? &*pace : nullptr);
+                      pace ? &*pace : nullptr, also_clear);
   }
 };
 

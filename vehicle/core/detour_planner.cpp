@@ -201,7 +201,7 @@ std::vector<Eigen::Vector3d> Directions(const Eigen::Vector3d& tangent, const Ei
 DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min, double gamma_now,
                       double t_now, const ObstaclePrediction& obstacle, const CollisionPrediction& collision,
                       const DetourParams& params, const std::vector<planner::Trajectory>& others,
-                      const PaceProfile* pace) {
+                      const PaceProfile* pace, const std::vector<ObstaclePrediction>& also_clear) {
   DetourPlan plan;
   std::ostringstream why;
   if (original.empty()) {
@@ -289,7 +289,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   const bool original_c2 = !original.Check(planner::Trajectory::Continuity::kC2).has_value();
 
   int fail_deviation = 0, fail_overlap = 0, fail_clearance = 0, fail_speed = 0, fail_accel = 0, fail_check = 0;
-  int fail_fleet = 0;
+  int fail_fleet = 0, fail_other_obstacles = 0;
   const FleetCheck fleet(curves, others, params);
   double best_clearance = -kInfinity;
   // The best candidate by clearance so far (where the continuous search starts).
@@ -344,6 +344,16 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     if (clearance < params.d_safe + margin) {
       ++fail_clearance;
       return false;
+    }
+    for (const ObstaclePrediction& other : also_clear) {
+      // On the window (the trajectory is unchanged outside it): clear of it, or no closer than before.
+      const Context beside{curves, other, gamma_0, t_now, params.tolerance, pace};
+      const double before = beside.ClearanceLower(gamma_a, gamma_b, nullptr) - other.radius;
+      const double after = beside.ClearanceLower(gamma_a, gamma_b, &detour) - other.radius;
+      if (after < std::min(params.d_safe + params.margin, before - params.tolerance)) {
+        ++fail_other_obstacles;
+        return false;
+      }
     }
     const double speed = context.MaxNorm(1, gamma_a, gamma_b, &detour, params.v_limit);
     if (speed > params.v_limit) {
@@ -463,7 +473,8 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   }
   why << "rejected for deviation bounds " << fail_deviation << ", overlap with a detour " << fail_overlap
       << ", clearance " << fail_clearance << ", speed " << fail_speed << ", acceleration " << fail_accel
-      << ", separation from the others' plans " << fail_fleet << ", trajectory check " << fail_check;
+      << ", separation from the others' plans " << fail_fleet << ", the other obstacles " << fail_other_obstacles
+      << ", trajectory check " << fail_check;
   plan.why = why.str();
   return plan;
 }

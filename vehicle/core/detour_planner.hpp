@@ -29,6 +29,8 @@
 ///     takes at most half the free space towards j, so two detours planned at once, each against
 ///     the other's plan, keep E + fleet_margin between them; the deviation may then reach
 ///     max_position_with_plans. Without the plans, the fallback: |Δ| ≤ Δp with E_d ≥ E + Δp;
+///   the other obstacles tracked: on the window, clear of each by d_safe + margin, or no closer
+///     than the original was;
 ///   the new trajectory passes Trajectory::Check (at kC2 if the original does).
 
 #include <optional>
@@ -95,9 +97,12 @@ struct DetourPlan {
 /// `pace`: the pace the vehicle will fly from t_now (a stop's release, another vehicle's speed
 /// adjustment; nullptr: γ̇ = 1). With one, the obstacle is met at t(γ) = ArrivalTime of the pace,
 /// and the detour's clearance is certified once more against that motion (MotionClearance).
+/// `also_clear`: the other obstacles tracked — on its window the detour keeps d_safe + margin
+/// from each of them, or at least the clearance the original had there (one detour for all).
 DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_min,
                       double gamma_now, double t_now, const ObstaclePrediction& obstacle,
                       const CollisionPrediction& collision, const DetourParams& params,
-                      const std::vector<planner::Trajectory>& others = {}, const PaceProfile* pace = nullptr);
+                      const std::vector<planner::Trajectory>& others = {}, const PaceProfile* pace = nullptr,
+                      const std::vector<ObstaclePrediction>& also_clear = {});
 
 }  // namespace fleet::vehicle

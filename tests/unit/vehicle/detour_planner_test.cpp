@@ -355,5 +355,29 @@ TEST(DetourPlannerTest, TheContinuousSearchFindsDetoursTheGridMisses) {
   EXPECT_GT(found, grid_found) << "the continuous search reaches what the grid does not";
 }
 
+TEST(DetourPlannerTest, OneDetourClearsEveryTrackedObstacle) {
+  // Obstacle A just left of the path pushes the detour right, where obstacle B stands: certified
+  // against A alone the detour runs into B (the control); against both it goes round both.
+  const planner::Trajectory original = StraightTrajectory();
+  const double t_now = 6.0, gamma_now = 6.0, start_min = 6.5;
+  const ObstaclePrediction a = StaticObstacle({60, 0.3, 2}, t_now, 20.0, 0.5);
+  ObstaclePrediction b = StaticObstacle({60, -2.3, 2}, t_now, 20.0, 0.5);
+  b.id = 2;
+  const CollisionPrediction c = DetectCollision(original, gamma_now, t_now, a, Detection());
+  const DetourParams p = Params();
+  const auto least = [&](const planner::Trajectory& flown, const ObstaclePrediction& o) {
+    double d = 1e9;
+    for (double g = gamma_now; g <= 20.0; g += kStep) d = std::min(d, (flown.Evaluate(g).p_W - o.curve.col(0)).norm() - o.radius);
+    return d;
+  };
+  const DetourPlan alone = PlanDetour(original, start_min, gamma_now, t_now, a, c, p);
+  ASSERT_TRUE(alone.trajectory) << alone.why;
+  EXPECT_LT(least(*alone.trajectory, b), p.d_safe) << "the control: certified against A alone, it meets B";
+  const DetourPlan both = PlanDetour(original, start_min, gamma_now, t_now, a, c, p, {}, nullptr, {b});
+  ASSERT_TRUE(both.trajectory) << both.why;
+  EXPECT_GE(least(*both.trajectory, a), p.d_safe + p.margin - p.tolerance);
+  EXPECT_GE(least(*both.trajectory, b), p.d_safe + p.margin - p.tolerance);
+}
+
 }  // namespace
 }  // namespace fleet::vehicle
