@@ -67,11 +67,15 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.collision.t_sep = a.t_sep;
   params.collision.horizon = a.horizon;
   VirtualTimeLimits fleet = VirtualTimeLimits::FromLimits(spec->limits);
+  // The stop: the γ̈ Eq. (19) leaves at γ̇ ≤ 1, (a_max − a_d_max)/v_d_max, the fleet's least (every
+  // vehicle follows it), and never below the pace-shaping bound.
+  double stop_gamma_ddot = std::numeric_limits<double>::infinity();
   for (const mission::VehicleSpec& v : mission.vehicles) {
     const VirtualTimeLimits own = VirtualTimeLimits::FromLimits(v.limits);
     fleet.gamma_dot_min = std::max(fleet.gamma_dot_min, own.gamma_dot_min);
     fleet.gamma_dot_max = std::min(fleet.gamma_dot_max, own.gamma_dot_max);
     fleet.gamma_ddot_max = std::min(fleet.gamma_ddot_max, own.gamma_ddot_max);
+    stop_gamma_ddot = std::min(stop_gamma_ddot, (v.limits.a_max - v.limits.a_d_max) / v.limits.v_d_max);
   }
   params.speed.limits = fleet;
   params.own_gamma_dot_max = VirtualTimeLimits::FromLimits(spec->limits).gamma_dot_max;
@@ -93,12 +97,6 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.detour.a_limit = spec->limits.a_d_max;
   params.detour.E_d = mission.E_d;
   params.detour.E = mission.E;
-  // The stop: the γ̈ Eq. (19) leaves at γ̇ ≤ 1, (a_max − a_d_max)/v_d_max, the fleet's least (every
-  // vehicle follows it), and never below the pace-shaping bound.
-  double stop_gamma_ddot = std::numeric_limits<double>::infinity();
-  for (const mission::VehicleSpec& v : mission.vehicles) {
-    stop_gamma_ddot = std::min(stop_gamma_ddot, (v.limits.a_max - v.limits.a_d_max) / v.limits.v_d_max);
-  }
   params.stop.stop_gamma_ddot = std::max(stop_gamma_ddot, fleet.gamma_ddot_max);
   params.stop.d_safe = a.d_safe;
   params.stop.dt_ctrl = mission.simulation.dt_ctrl;

@@ -26,14 +26,10 @@ CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planne
       !obstacle.curve.allFinite() || !(params.horizon > 0.0) || !(params.tolerance > 0.0)) {
     return out;
   }
-  const auto obstacle_at = [&](double t) {
-    return obstacle.is_static ? Eigen::Vector3d(obstacle.curve.col(0))
-                              : LinearAt(obstacle.curve, obstacle.t0, obstacle.t1, t);
-  };
   const double duration = desired.duration();
   const double gamma_0 = std::clamp(gamma_now, 0.0, duration);
   const double gamma_1 = std::min(gamma_0 + params.horizon, duration);
-  const Eigen::Vector3d p_o_now = obstacle_at(t_now);
+  const Eigen::Vector3d p_o_now = obstacle.At(t_now);
   out.in_range = (desired.Evaluate(gamma_0).p_W - p_o_now).norm() <= params.detection_range;  // Eq. (27)
 
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -44,7 +40,7 @@ CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planne
   // The obstacle over t ∈ [t_now, t_now + horizon], a degree-1 Bézier.
   Eigen::Matrix<double, 3, 2> obstacle_line;
   obstacle_line.col(0) = p_o_now;
-  obstacle_line.col(1) = obstacle_at(t_now + params.horizon);
+  obstacle_line.col(1) = obstacle.At(t_now + params.horizon);
   const double collision_distance = params.d_safe + obstacle.radius;
 
   thread_local std::vector<double> cuts;  // reused: no allocation once grown
@@ -79,8 +75,8 @@ CollisionPrediction DetectCollision(const TrajectoryCurves& curves, const planne
     }
     // Time-aligned: at γ̇ = 1 the vehicle is at γ when the clock reads t_now + (γ − γ_now).
     Eigen::Matrix<double, 3, 2> aligned;
-    aligned.col(0) = obstacle_at(t_now + (a - gamma_0));
-    aligned.col(1) = obstacle_at(t_now + (b - gamma_0));
+    aligned.col(0) = obstacle.At(t_now + (a - gamma_0));
+    aligned.col(1) = obstacle.At(t_now + (b - gamma_0));
     // p_d − p_o on the piece: the obstacle's line elevated to the path's degree, Q_k = P_0 + (k/n)(P_1 − P_0).
     // (In the fixed buffer when the piece fits it; the rare larger piece takes a dynamic one.)
     thread_local Eigen::Matrix3Xd relative_fallback;

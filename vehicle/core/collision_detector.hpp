@@ -29,7 +29,6 @@ namespace fleet::vehicle {
 // detection, analysis and replanning all work on them.
 using planner::DetourCurve;
 using planner::ElevateInPlace;
-using planner::LinearAt;
 using planner::PieceCurve;
 using planner::RestrictBezier;
 using planner::RestrictInto;

@@ -76,10 +76,7 @@ struct Context {
     return std::isfinite(t) ? t : t_now + 1e6;
   }
 
-  Eigen::Vector3d ObstacleAtGamma(double gamma) const {
-    if (obstacle.is_static) return obstacle.curve.col(0);
-    return LinearAt(obstacle.curve, obstacle.t0, obstacle.t1, TimeAt(gamma));
-  }
+  Eigen::Vector3d ObstacleAtGamma(double gamma) const { return obstacle.At(TimeAt(gamma)); }
 
   // Certified lower bound of min |p(γ) − p_o(t(γ))| over [a, b] (centre to centre), and where
   // the best attained value lies.

@@ -16,10 +16,6 @@ constexpr int kMaxIntervals = 48;     // open intervals of the halving at once
 constexpr int kMaxEvaluations = 240;  // interval bounds per call; past it the bound stands as is
 constexpr double kShortestInterval = 1e-3;  // [s]
 
-Eigen::Vector3d ObstacleAt(const ObstaclePrediction& o, double t) {
-  return o.is_static ? Eigen::Vector3d(o.curve.col(0)) : planner::LinearAt(o.curve, o.t0, o.t1, t);
-}
-
 // Lower bound of the distance between the path piece p_d([g_a, g_b]) and the segment `line`.
 double PieceToSegment(const planner::TrajectoryCurves& curves, const planner::Trajectory& trajectory, double g_a,
                       double g_b, const Eigen::Matrix<double, 3, 2>& line, double tolerance) {
@@ -42,7 +38,6 @@ double PieceToSegment(const planner::TrajectoryCurves& curves, const planner::Tr
   return lower;
 }
 
-
 }  // namespace
 
 PaceMotion::PaceMotion(double t, double gamma, const PaceProfile* profile, double t_brake, double g) {
@@ -59,10 +54,9 @@ PaceMotion::PaceMotion(double t, double gamma, const PaceProfile* profile, doubl
   for (int i = 1; i < n; ++i) {  // at most four: an insertion sort
     for (int j = i; j > 0 && breaks[j] < breaks[j - 1]; --j) std::swap(breaks[j], breaks[j - 1]);
   }
+  // γ̈_d on a piece between two breaks (or a break and far beyond: 0 past the profile's end).
   const auto accel_after = [&](double from, double to) {
-    return profile != nullptr && std::isfinite(to) ? profile->GammaDDotD(0.5 * (from + to))
-           : profile != nullptr                    ? profile->GammaDDotD(from + 1e-9)
-                                                   : 0.0;
+    return profile != nullptr ? profile->GammaDDotD(0.5 * (from + to)) : 0.0;
   };
   pieces_[0].accel = accel_after(t, n > 0 ? breaks[0] : std::min(t_brake, t + 1e9));
   for (int i = 0; i < n; ++i) {
@@ -102,12 +96,12 @@ double MotionClearance(const planner::TrajectoryCurves& curves, const planner::T
   const auto gamma_at = [&](double tau) { return std::clamp(motion.GammaAt(tau), 0.0, duration); };
   const auto bound = [&](double a, double b) {
     Eigen::Matrix<double, 3, 2> line;
-    line.col(0) = ObstacleAt(obstacle, a);
-    line.col(1) = ObstacleAt(obstacle, b);
+    line.col(0) = obstacle.At(a);
+    line.col(1) = obstacle.At(b);
     return PieceToSegment(curves, trajectory, gamma_at(a), gamma_at(b), line, tolerance);
   };
   const auto attained = [&](double tau) {
-    return (trajectory.Evaluate(gamma_at(tau)).p_W - ObstacleAt(obstacle, tau)).norm();
+    return (trajectory.Evaluate(gamma_at(tau)).p_W - obstacle.At(tau)).norm();
   };
   struct Interval {
     double a, b, lower;

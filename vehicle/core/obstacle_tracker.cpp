@@ -3,7 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "planner/core/trajectory_curves.hpp"
+
 namespace fleet::vehicle {
+
+Eigen::Vector3d ObstaclePrediction::At(double t) const {
+  return is_static ? Eigen::Vector3d(curve.col(0)) : planner::LinearAt(curve, t0, t1, t);
+}
 
 ObstacleTracker::ObstacleTracker(double static_speed, double forget_after, double window,
                                  double velocity_weight, std::size_t capacity)

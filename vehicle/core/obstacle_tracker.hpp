@@ -42,6 +42,9 @@ struct ObstaclePrediction {
   bool is_static = false;  ///< filtered speed below the static threshold: curve is one point
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< filtered position at t0 [m]
   Eigen::Vector3d v_W = Eigen::Vector3d::Zero();  ///< filtered velocity [m/s] (zero if static)
+
+  /// The predicted centre at time t [m]: the point when static, else the line (extrapolated).
+  Eigen::Vector3d At(double t) const;
 };
 
 class ObstacleTracker {
