@@ -34,8 +34,26 @@ find_package(benchmark REQUIRED)
 add_library(fleet_warnings INTERFACE)
 target_compile_options(fleet_warnings INTERFACE ${FLEET_WARNINGS})
 
+# fleet_include_root(TARGET SCOPE FOLDER...): TARGET's own include root, a directory of the build
+# (include_roots/TARGET/) that holds only links to its FOLDERs (repository-relative, and spelt so
+# in every #include). A file therefore reaches the headers of the libraries its target links and
+# nothing else: an include against the dependency graph does not compile.
+function(fleet_include_root target scope)
+  set(root ${CMAKE_BINARY_DIR}/include_roots/${target})
+  foreach(folder ${ARGN})
+    get_filename_component(parent ${root}/${folder} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  endforeach()
+  target_include_directories(${target} ${scope} ${root})
+endfunction()
+
 enable_testing()
 
+# The dependency graph, bottom up (docs/architecture.md): planner/trajectory; simulator/core and
+# vehicle/core; config/loader; planner/solver and simulator/analysis; idl (DDS types and
+# transport); the processes' DDS adapters and executables.
+add_subdirectory(config)
 if(FLEET_BUILD_DDS)
   add_subdirectory(idl)
 endif()

@@ -4,12 +4,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "idl/dds/domain.hpp"
-#include "idl/dds/participant.hpp"
-#include "idl/dds/process.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
-#include "planner/plan_publisher.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/process.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
+#include "planner/dds/plan_publisher.hpp"
 #include "planner/solver/mission_solver.hpp"
 
 namespace {

@@ -343,7 +343,7 @@ def read_mission(run_dir):
 
 
 class Road:
-    """The mission's road: section (planner/mission/mission.hpp RoadSpec; the same defaults)."""
+    """The mission's road: section (config/loader/mission.hpp RoadSpec; the same defaults)."""
 
     def __init__(self, spec, count):
         self.centreline = np.array(spec["centreline"], dtype=float)

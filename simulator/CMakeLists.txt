@@ -8,21 +8,24 @@ add_library(fleet_sim_core
   core/obstacle_field.cpp
   core/command_check.cpp
 )
-target_include_directories(fleet_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
+fleet_include_root(fleet_sim_core PUBLIC simulator/core)
 target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
 
-# fleet_recorder_core: the mission's figures (summary.json). No DDS.
-add_library(fleet_recorder_core recorder/run_summary.cpp recorder/record_filter.cpp)
-target_include_directories(fleet_recorder_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fleet_recorder_core PUBLIC Eigen3::Eigen fleet_planner_core fleet_mission
-  nlohmann_json::nlohmann_json PRIVATE fleet_vehicle_core fleet_warnings)
+# fleet_analysis: the mission's figures (summary.json) from what the recorder saw. No DDS.
+add_library(fleet_analysis analysis/run_summary.cpp analysis/record_filter.cpp)
+fleet_include_root(fleet_analysis PUBLIC simulator/analysis)
+target_link_libraries(fleet_analysis PUBLIC Eigen3::Eigen fleet_trajectory fleet_mission fleet_vehicle_core
+  nlohmann_json::nlohmann_json PRIVATE fleet_warnings)
 
 if(FLEET_BUILD_DDS)
-  add_executable(fleet_sim main.cpp sim_node.cpp)
-  # fleet_vehicle_core: the autopilot's failsafe position hold reuses the path follower.
-  target_link_libraries(fleet_sim PRIVATE fleet_sim_core fleet_vehicle_core fleet_dds fleet_mission CLI11::CLI11
+  # The simulator process (simulator/dds: its DDS adapter). fleet_vehicle_core: the autopilot's
+  # failsafe position hold reuses the path follower.
+  add_executable(fleet_sim main.cpp dds/sim_node.cpp)
+  fleet_include_root(fleet_sim PRIVATE simulator/dds)
+  target_link_libraries(fleet_sim PRIVATE fleet_sim_core fleet_vehicle_core fleet_transport fleet_mission CLI11::CLI11
     nlohmann_json::nlohmann_json fleet_warnings)
 
   add_executable(fleet_recorder recorder/main.cpp recorder/recorder_node.cpp)
-  target_link_libraries(fleet_recorder PRIVATE fleet_recorder_core fleet_dds fleet_mission CLI11::CLI11 fleet_warnings)
+  fleet_include_root(fleet_recorder PRIVATE simulator/recorder)
+  target_link_libraries(fleet_recorder PRIVATE fleet_analysis fleet_transport fleet_mission CLI11::CLI11 fleet_warnings)
 endif()

@@ -2,11 +2,11 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "idl/dds/domain.hpp"
-#include "idl/dds/participant.hpp"
-#include "idl/dds/process.hpp"
-#include "planner/mission/mission.hpp"
-#include "simulator/sim_node.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/process.hpp"
+#include "config/loader/mission.hpp"
+#include "simulator/dds/sim_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"fleet_sim: simulates the vehicles of a mission and owns its clock"};

@@ -2,10 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "idl/dds/domain.hpp"
-#include "idl/dds/process.hpp"
-#include "planner/mission/mission.hpp"
-#include "vehicle/vehicle_node.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/process.hpp"
+#include "config/loader/mission.hpp"
+#include "vehicle/dds/vehicle_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"fleet_vehicle: path following of a virtual target for one vehicle"};

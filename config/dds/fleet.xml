@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   Fast DDS 2.9 profiles of the fleet stack: transports, discovery and QoS. Every process loads
-  this file when it makes its participant (idl/dds/profiles.hpp says where it looks:
+  this file when it makes its participant (idl/transport/profiles.hpp says where it looks:
   $FLEET_DDS_PROFILES_FILE, else build/config/dds/fleet.xml, which CMake links to this folder).
   Edit it, or point FLEET_DDS_PROFILES_FILE at a copy, to change transports and QoS without
   recompiling.
@@ -12,10 +12,10 @@
                         always UDP: a neighbour killed mid-send must not stall it. Made only
                         in lockstep, or where a set gives it a profile other than participant
                         (shm); else the radio, like the world radio, is on the vehicle's
-                        participant (vehicle/dds_radio.hpp)
+                        participant (vehicle/dds/dds_radio.hpp)
     plan lockstep coordination record command
                         one data_writer and one data_reader profile per topic kind
-                        (idl/dds/topics.hpp says which topic is which kind)
+                        (idl/transport/topics.hpp says which topic is which kind)
   A profile set NAME (FLEET_DDS_PROFILE=NAME, the dds-profile option of run_mission.sh) overrides any of
   these with a profile named NAME.<role>; what it does not override is the default below.
   The default set is UDPv4 only with data-sharing off everywhere: lockstep runs are

@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <limits>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/bezier.hpp"
-#include "planner/core/min_distance.hpp"
-#include "planner/core/timing_law.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/min_distance.hpp"
+#include "planner/trajectory/timing_law.hpp"
 #include "planner/solver/plan_check.hpp"
 
 namespace fleet::planner {

@@ -13,7 +13,7 @@
 
 #include <Eigen/QR>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"
 #include "planner/solver/inspection_planner.hpp"

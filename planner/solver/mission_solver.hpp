@@ -51,8 +51,8 @@
 #include <utility>
 #include <vector>
 
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
 
 namespace fleet::planner {
 

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/bezier.hpp"
-#include "planner/core/min_distance.hpp"
-#include "planner/core/timing_law.hpp"
-#include "planner/core/trajectory.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/min_distance.hpp"
+#include "planner/trajectory/timing_law.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 #include "planner/solver/transition_problem.hpp"
 
 namespace fleet::planner {

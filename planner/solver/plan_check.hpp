@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "planner/mission/mission.hpp"
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "config/loader/mission.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/plan_file.hpp"
 
 namespace fleet::planner {
 

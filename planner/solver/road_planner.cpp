@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <limits>
 
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/timing_law.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/timing_law.hpp"
 #include "planner/solver/plan_check.hpp"
 #include "planner/solver/transition_problem.hpp"
 

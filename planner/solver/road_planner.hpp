@@ -32,8 +32,8 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
 
 namespace fleet::planner {
 

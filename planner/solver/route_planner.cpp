@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <limits>
 
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/timing_law.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/timing_law.hpp"
 #include "planner/solver/transition_problem.hpp"
 
 namespace fleet::planner {

@@ -6,9 +6,9 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/bezier.hpp"
-#include "planner/core/min_distance.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/min_distance.hpp"
 
 namespace fleet::planner {
 

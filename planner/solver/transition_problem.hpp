@@ -65,11 +65,11 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/timing_law.hpp"
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/timing_law.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
 #include "planner/solver/generic_flight.hpp"
 
 namespace fleet::planner {

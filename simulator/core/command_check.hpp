@@ -1,6 +1,6 @@
 #pragma once
 /// What the simulator checks of a vehicle's command, beyond the sample validator (finite, thrust
-/// ≥ 0: idl/dds/validate.hpp), before it reaches the autopilot: not for a tick the clock has not
+/// ≥ 0: idl/transport/validate.hpp), before it reaches the autopilot: not for a tick the clock has not
 /// published yet (a command "from the future" would make the true answer to that tick look
 /// stale, and the vehicle be declared lost), and within what any of its commands can be — thrust
 /// at most kCommandMargin × the larger of the airframe's maximum 4 k_f ω_max² and the vehicle's

@@ -2,10 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "idl/dds/domain.hpp"
-#include "idl/dds/participant.hpp"
-#include "idl/dds/process.hpp"
-#include "planner/mission/mission.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/process.hpp"
+#include "config/loader/mission.hpp"
 #include "simulator/recorder/recorder_node.hpp"
 
 int main(int argc, char** argv) {

@@ -9,8 +9,8 @@
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
 
 namespace fleet::sim {
 

@@ -22,12 +22,12 @@
 #include "fleet/statusPubSubTypes.h"
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
-#include "idl/dds/participant.hpp"
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
-#include "simulator/recorder/record_filter.hpp"
-#include "simulator/recorder/run_summary.hpp"
+#include "idl/transport/participant.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
+#include "simulator/analysis/record_filter.hpp"
+#include "simulator/analysis/run_summary.hpp"
 
 namespace fleet::sim {
 

@@ -10,15 +10,15 @@
 
 #include <benchmark/benchmark.h>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
-#include "vehicle/guidance_config.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
+#include "config/loader/vehicle_params.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
 #include "vehicle/core/stop_guard.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 namespace {

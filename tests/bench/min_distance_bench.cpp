@@ -13,11 +13,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/bezier.hpp"
-#include "planner/core/min_distance.hpp"
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/timing_law.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/min_distance.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/timing_law.hpp"
 
 namespace fleet::planner {
 namespace {

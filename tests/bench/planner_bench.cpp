@@ -28,9 +28,9 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
 #include "planner/solver/mission_solver.hpp"
 #include "planner/solver/plan_check.hpp"
 

@@ -38,9 +38,8 @@ target_include_directories(fleet_fuzz_flags INTERFACE ${FLEET_SOURCE_DIR})
 
 # The DDS-free code under test.
 set(CORE_SOURCES)
-foreach(pattern planner/core/*.cpp planner/mission/*.cpp vehicle/core/*.cpp simulator/core/*.cpp
-                simulator/recorder/run_summary.cpp simulator/recorder/record_filter.cpp
-                vehicle/guidance_config.cpp)
+foreach(pattern planner/trajectory/*.cpp config/loader/*.cpp vehicle/core/*.cpp simulator/core/*.cpp
+                simulator/analysis/*.cpp)
   file(GLOB found CONFIGURE_DEPENDS ${FLEET_SOURCE_DIR}/${pattern})
   list(APPEND CORE_SOURCES ${found})
 endforeach()
@@ -66,8 +65,8 @@ if(FLEET_FUZZ_DDS)
   find_package(fastrtps REQUIRED)  # coordination.idl's TypeObjects
   file(GLOB IDL_SOURCES CONFIGURE_DEPENDS ${FLEET_IDL_DIR}/fleet/*.cxx)
   # The generated code as the main build compiles it (its own flags, no project warnings).
-  add_library(fleet_fuzz_dds STATIC ${IDL_SOURCES} ${FLEET_SOURCE_DIR}/idl/dds/validate.cpp
-                                    ${FLEET_SOURCE_DIR}/idl/dds/conversions.cpp)
+  add_library(fleet_fuzz_dds STATIC ${IDL_SOURCES} ${FLEET_SOURCE_DIR}/idl/transport/validate.cpp
+                                    ${FLEET_SOURCE_DIR}/idl/transport/conversions.cpp)
   target_include_directories(fleet_fuzz_dds PUBLIC ${FLEET_IDL_DIR})
   target_link_libraries(fleet_fuzz_dds PUBLIC fleet_fuzz_core fastrtps fastcdr)
 

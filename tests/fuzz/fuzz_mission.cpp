@@ -16,16 +16,16 @@
 #include <string>
 #include <vector>
 
-#include "planner/mission/mission.hpp"
+#include "config/loader/mission.hpp"
 #include "simulator/core/obstacle_field.hpp"
 #include "simulator/core/quadrotor.hpp"
 #include "simulator/core/sensor_model.hpp"
-#include "simulator/recorder/run_summary.hpp"
+#include "simulator/analysis/run_summary.hpp"
 #include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/coordination_receiver.hpp"
 #include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/input_guard.hpp"
-#include "vehicle/guidance_config.hpp"
+#include "config/loader/vehicle_params.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // libFuzzer target: the fleet-plan/1 reader, fleet::mission::ParsePlan(text, origin)
-// (planner/mission/plan_file.hpp).
+// (config/loader/plan_file.hpp).
 //
 // Any text either reads or is refused with a PlanError; nothing else may escape or crash.
 // Oracles on an accepted plan: every vehicle's trajectory passes Trajectory::Check (the reader
@@ -16,10 +16,10 @@
 #include <cstdlib>
 #include <string>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/core/trajectory_limits.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_limits.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
 
 namespace {
 

@@ -14,8 +14,8 @@
 #include "fleet/lockstep.h"
 #include "fleet/status.h"
 #include "fuzz_support.hpp"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
 #include "simulator/core/command_check.hpp"
 #include "simulator/core/quadrotor.hpp"
 

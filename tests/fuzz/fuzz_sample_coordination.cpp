@@ -16,13 +16,13 @@
 
 #include "fleet/coordination.h"
 #include "fuzz_support.hpp"
-#include "idl/dds/validate.hpp"
+#include "idl/transport/validate.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/fault_change.hpp"
 #include "vehicle/core/input_guard.hpp"
 #include "vehicle/core/network_fault_model.hpp"
 #include "vehicle/core/shared_pace.hpp"
-#include "vehicle/guidance_config.hpp"
+#include "config/loader/vehicle_params.hpp"
 
 namespace {
 

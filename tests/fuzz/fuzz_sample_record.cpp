@@ -14,10 +14,10 @@
 #include "fleet/lockstep.h"
 #include "fleet/status.h"
 #include "fuzz_support.hpp"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
-#include "simulator/recorder/record_filter.hpp"
-#include "simulator/recorder/run_summary.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
+#include "simulator/analysis/record_filter.hpp"
+#include "simulator/analysis/run_summary.hpp"
 
 namespace {
 

@@ -15,13 +15,13 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
 #include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/input_guard.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/shared_pace.hpp"
-#include "vehicle/guidance_config.hpp"
+#include "config/loader/vehicle_params.hpp"
 
 namespace {
 

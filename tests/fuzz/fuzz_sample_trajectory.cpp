@@ -15,12 +15,12 @@
 
 #include "fleet/trajectory.h"
 #include "fuzz_support.hpp"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
-#include "planner/core/trajectory_limits.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
+#include "planner/trajectory/trajectory_limits.hpp"
+#include "config/loader/plan_file.hpp"
 #include "vehicle/core/virtual_target.hpp"
-#include "vehicle/guidance_config.hpp"
+#include "config/loader/vehicle_params.hpp"
 
 namespace {
 

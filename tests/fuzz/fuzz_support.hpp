@@ -19,8 +19,8 @@
 
 #include <fuzzer/FuzzedDataProvider.h>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
 
 namespace fleet::fuzz {
 

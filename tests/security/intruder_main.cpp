@@ -38,13 +38,13 @@
 #include "fleet/statusPubSubTypes.h"
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/domain.hpp"
-#include "idl/dds/participant.hpp"
-#include "idl/dds/process.hpp"
-#include "idl/dds/validate.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/process.hpp"
+#include "idl/transport/validate.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
 
 namespace {
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"

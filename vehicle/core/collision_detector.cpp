@@ -5,8 +5,8 @@
 #include <limits>
 #include <vector>
 
-#include "planner/core/min_distance.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/min_distance.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 

@@ -19,13 +19,13 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 
 namespace fleet::vehicle {
 
-// The exact Bézier pieces of a trajectory (planner/core/trajectory_curves.hpp): the vehicle's
+// The exact Bézier pieces of a trajectory (planner/trajectory/trajectory_curves.hpp): the vehicle's
 // detection, analysis and replanning all work on them.
 using planner::DetourCurve;
 using planner::ElevateInPlace;

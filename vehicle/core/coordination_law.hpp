@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/limits.hpp"
+#include "planner/trajectory/limits.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {

@@ -11,10 +11,10 @@
 
 #include <Eigen/Geometry>
 
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/bezier.hpp"
-#include "planner/core/min_distance.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/min_distance.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/motion_clearance.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
 

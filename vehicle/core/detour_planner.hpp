@@ -37,7 +37,7 @@
 #include <string>
 #include <vector>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/pace_profile.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 /// A fault command (fleet/fault, scripts/inject_fault.sh) applied to a vehicle's receiver-side
 /// fault model, without DDS: the edge converts the sample (coordination_link.cpp) after the sample
-/// validator (idl/dds/validate.hpp) has passed it; this applies it and says what it did.
+/// validator (idl/transport/validate.hpp) has passed it; this applies it and says what it did.
 
 #include <cstdint>
 #include <string>

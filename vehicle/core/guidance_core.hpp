@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/path_following_controller.hpp"
 #include "vehicle/core/virtual_target.hpp"

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "planner/core/min_distance.hpp"
+#include "planner/trajectory/min_distance.hpp"
 
 namespace fleet::vehicle {
 

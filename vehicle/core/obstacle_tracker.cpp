@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 

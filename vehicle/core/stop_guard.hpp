@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/motion_clearance.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/pace_profile.hpp"

@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/limits.hpp"
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/limits.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 namespace fleet::vehicle {
 

@@ -22,11 +22,11 @@
 #include "fleet/coordinationPubSubTypes.h"
 #include "fleet/status.h"
 #include "fleet/statusPubSubTypes.h"
-#include "idl/dds/domain.hpp"
-#include "idl/dds/participant.hpp"
-#include "idl/dds/process.hpp"
-#include "idl/dds/validate.hpp"
-#include "planner/mission/mission.hpp"
+#include "idl/transport/domain.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/process.hpp"
+#include "idl/transport/validate.hpp"
+#include "config/loader/mission.hpp"
 
 namespace {
 
@@ -73,7 +73,7 @@ Listeners CountListeners(const FaultWriter& faults, const EventReader& acks) {
 }
 
 // With it, by participant name (a count would also count a stranger with a vehicle's rights). A
-// vehicle's fault reader is on its participant, or on its DDS radio's own (vehicle/dds_radio.hpp).
+// vehicle's fault reader is on its participant, or on its DDS radio's own (vehicle/dds/dds_radio.hpp).
 template <class FaultWriter, class EventReader>
 Listeners NameListeners(const FaultWriter& faults, const EventReader& acks, const std::vector<std::uint16_t>& ids) {
   std::vector<std::string> vehicles;

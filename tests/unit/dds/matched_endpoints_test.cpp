@@ -11,7 +11,7 @@
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <gtest/gtest.h>
 
-#include "idl/dds/participant.hpp"
+#include "idl/transport/participant.hpp"
 
 namespace {
 

@@ -11,8 +11,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
-#include "idl/dds/participant.hpp"
-#include "idl/dds/profiles.hpp"
+#include "idl/transport/participant.hpp"
+#include "idl/transport/profiles.hpp"
 
 namespace fleet::dds_edge {
 namespace {

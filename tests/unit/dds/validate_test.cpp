@@ -1,4 +1,4 @@
-// The sample validators of the DDS edge (idl/dds/validate.hpp), on the checks the hostile-input
+// The sample validators of the DDS edge (idl/transport/validate.hpp), on the checks the hostile-input
 // audit added: a trajectory beyond the limits it states, ticks with repeated or absurd entries,
 // fault commands the vehicles could not apply as meant.
 
@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
+#include "config/loader/plan_file.hpp"
 
 namespace fleet::dds_edge {
 namespace {

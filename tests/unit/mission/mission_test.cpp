@@ -1,4 +1,4 @@
-#include "planner/mission/mission.hpp"
+#include "config/loader/mission.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "planner/mission/plan_file.hpp"
+#include "config/loader/plan_file.hpp"
 
 #include <unistd.h>
 

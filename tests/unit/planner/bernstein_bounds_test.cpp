@@ -1,6 +1,6 @@
 // Certified Bernstein extrema against dense sampling with local refinement.
 
-#include "planner/core/bernstein_bounds.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
 
 #include <cmath>
 #include <random>

@@ -1,6 +1,6 @@
 // Bernstein / Bézier algebra against the explicit Bernstein sum and pointwise arithmetic.
 
-#include "planner/core/bezier.hpp"
+#include "planner/trajectory/bezier.hpp"
 
 #include <cmath>
 #include <random>

@@ -1,7 +1,7 @@
 // Certified minimum distances against dense sampling with local refinement, and degenerate
 // geometry with known answers.
 
-#include "planner/core/min_distance.hpp"
+#include "planner/trajectory/min_distance.hpp"
 
 #include <cmath>
 #include <random>
@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "bernstein_reference.hpp"
-#include "planner/core/bezier.hpp"
+#include "planner/trajectory/bezier.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -1,7 +1,7 @@
 // Spatial PH quintic Hermite interpolation: the PH identity, the Hermite data, the arc length
 // and degenerate data, each against an independent evaluation of the control points.
 
-#include "planner/core/ph_quintic.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
 
 #include <cmath>
 #include <random>

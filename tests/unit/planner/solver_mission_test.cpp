@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
 #include "planner/solver/ipopt_status.hpp"
 #include "planner/solver/ipopt_transition_nlp.hpp"
 #include "planner/solver/plan_check.hpp"

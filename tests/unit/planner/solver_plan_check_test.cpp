@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/timing_law.hpp"
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/timing_law.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "planner/core/ph_quintic.hpp"
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/ph_quintic.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -11,8 +11,8 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
-#include "planner/core/bezier.hpp"
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -1,6 +1,6 @@
 // Timing-law polynomials against Trajectory::Evaluate and finite differences of p(ζ(t)).
 
-#include "planner/core/timing_law.hpp"
+#include "planner/trajectory/timing_law.hpp"
 
 #include <cmath>
 #include <random>
@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "bernstein_reference.hpp"
-#include "planner/core/bernstein_bounds.hpp"
-#include "planner/core/min_distance.hpp"
+#include "planner/trajectory/bernstein_bounds.hpp"
+#include "planner/trajectory/min_distance.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -1,4 +1,4 @@
-// CheckReceivedTrajectory (planner/core/trajectory_limits.hpp): a received trajectory is refused
+// CheckReceivedTrajectory (planner/trajectory/trajectory_limits.hpp): a received trajectory is refused
 // when it is malformed, of absurd size, or certainly faster or harder than its stated limits —
 // checked here against dense sampling of Trajectory::Evaluate, the independent evaluation.
 
@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "planner/core/trajectory.hpp"
-#include "planner/core/trajectory_limits.hpp"
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_limits.hpp"
 
 namespace fleet::planner {
 namespace {

@@ -1,5 +1,5 @@
 // Trajectory evaluation (Eqs. 2–5, 9–10) against a hand-computed curve and finite differences.
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 #include <cmath>
 #include <string>

@@ -1,10 +1,10 @@
-// The recorder's filter (simulator/recorder/record_filter.hpp): rows of vehicles or obstacles the
+// The recorder's filter (simulator/analysis/record_filter.hpp): rows of vehicles or obstacles the
 // mission does not have never reach the files or the figures.
 
 #include <gtest/gtest.h>
 
-#include "planner/mission/mission.hpp"
-#include "simulator/recorder/record_filter.hpp"
+#include "config/loader/mission.hpp"
+#include "simulator/analysis/record_filter.hpp"
 
 namespace fleet::sim {
 namespace {

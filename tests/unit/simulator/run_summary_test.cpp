@@ -2,7 +2,7 @@
 // arrival against γ arrival, separation with a lost vehicle, the coordination (Eq. 26) and
 // progress errors, the figures' window, the measured PE-like connectivity (Eq. 23), the
 // clearance to the obstacles and the road search's footprint overlap.
-#include "simulator/recorder/run_summary.hpp"
+#include "simulator/analysis/run_summary.hpp"
 
 #include <algorithm>
 #include <cmath>

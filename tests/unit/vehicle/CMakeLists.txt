@@ -15,8 +15,6 @@ fleet_unit_test(time_coordination_test
   SOURCES time_coordination_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(guidance_core_test
   SOURCES guidance_core_test.cpp allocation_counter.cpp LIBS fleet_vehicle_core)
-fleet_unit_test(guidance_config_test
-  SOURCES guidance_config_test.cpp LIBS fleet_vehicle_config)
 fleet_unit_test(shared_pace_test
   SOURCES shared_pace_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(coordination_receiver_test
@@ -24,12 +22,12 @@ fleet_unit_test(coordination_receiver_test
 if(FLEET_BUILD_DDS)
   # The vehicle's real tick path, DDS edge included (it creates a participant: domain 137).
   fleet_unit_test(vehicle_tick_test
-    SOURCES vehicle_tick_test.cpp allocation_counter.cpp LIBS fleet_vehicle_edge)
+    SOURCES vehicle_tick_test.cpp allocation_counter.cpp LIBS fleet_vehicle_dds)
   target_compile_definitions(vehicle_tick_test PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The coordination radio's content filter on the sender (no participant).
-  fleet_unit_test(sender_filter_test SOURCES sender_filter_test.cpp LIBS fleet_vehicle_edge)
+  fleet_unit_test(sender_filter_test SOURCES sender_filter_test.cpp LIBS fleet_vehicle_dds)
   # Where the DDS radio lives (the profiles decide; no participant).
-  fleet_unit_test(dds_radio_test SOURCES dds_radio_test.cpp LIBS fleet_vehicle_edge)
+  fleet_unit_test(dds_radio_test SOURCES dds_radio_test.cpp LIBS fleet_vehicle_dds)
 endif()
 # collision avoidance (issue 9)
 fleet_unit_test(obstacle_tracker_test

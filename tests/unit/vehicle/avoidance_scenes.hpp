@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 
 namespace fleet::vehicle::test {

@@ -15,7 +15,7 @@
 #include "allocation_counter.hpp"
 #include "avoidance_scenes.hpp"
 #include "vehicle/core/avoidance_supervisor.hpp"
-#include "planner/core/trajectory_curves.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
 
 namespace fleet::vehicle {
 namespace {

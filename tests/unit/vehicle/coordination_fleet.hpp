@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/coordination_receiver.hpp"
 #include "vehicle/core/guidance_core.hpp"
 

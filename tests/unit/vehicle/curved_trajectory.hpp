@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "planner/core/trajectory.hpp"
+#include "planner/trajectory/trajectory.hpp"
 
 namespace fleet::vehicle::test {
 

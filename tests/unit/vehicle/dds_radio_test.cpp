@@ -1,7 +1,7 @@
-// Where a DDS radio lives (vehicle/dds_radio.hpp): on the vehicle's participant in realtime with
+// Where a DDS radio lives (vehicle/dds/dds_radio.hpp): on the vehicle's participant in realtime with
 // the shipped profiles, on one of its own in lockstep (it waits inside the tick handler). The shm
 // set's own participant: profiles_test (Profiles::RadioNeedsOwnParticipant).
-#include "vehicle/dds_radio.hpp"
+#include "vehicle/dds/dds_radio.hpp"
 
 #include <cstdlib>
 

@@ -1,6 +1,6 @@
-// The coordination radio's content filter on the sender (vehicle/sender_filter.hpp): what passes,
+// The coordination radio's content filter on the sender (vehicle/dds/sender_filter.hpp): what passes,
 // the sender read from real serialized states (either byte order), and the factory's refusals.
-#include "vehicle/sender_filter.hpp"
+#include "vehicle/dds/sender_filter.hpp"
 
 #include <gtest/gtest.h>
 

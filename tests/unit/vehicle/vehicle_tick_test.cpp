@@ -10,11 +10,11 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
-#include "idl/dds/conversions.hpp"
-#include "idl/dds/validate.hpp"
-#include "planner/mission/mission.hpp"
-#include "planner/mission/plan_file.hpp"
-#include "vehicle/vehicle_node.hpp"
+#include "idl/transport/conversions.hpp"
+#include "idl/transport/validate.hpp"
+#include "config/loader/mission.hpp"
+#include "config/loader/plan_file.hpp"
+#include "vehicle/dds/vehicle_node.hpp"
 
 namespace fleet::vehicle {
 namespace {
