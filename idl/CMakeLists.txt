@@ -65,8 +65,11 @@ add_library(fleet_transport
   transport/security.cpp
 )
 fleet_include_root(fleet_transport PUBLIC idl/transport)
-target_link_libraries(fleet_transport PUBLIC fleet_idl fleet_mission fleet_trajectory spdlog::spdlog
+# CLI11: the processes' command line (process.hpp, ParseCommandLine) takes a CLI::App.
+target_link_libraries(fleet_transport PUBLIC fleet_idl fleet_mission fleet_trajectory spdlog::spdlog CLI11::CLI11
   PRIVATE OpenSSL::Crypto fleet_warnings)
+# The one definition of the version every process's --version prints: project(fleet VERSION ...).
+target_compile_definitions(fleet_transport PRIVATE FLEET_VERSION="${PROJECT_VERSION}")
 # The profile file is found beside the build's bin/ (build/config/dds, a link to the source tree's
 # config/dds, so an edit takes effect without a build), else in the source tree.
 target_compile_definitions(fleet_transport PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,7 +14,9 @@
 
 namespace {
 
-/// Exit status of a mission that has no feasible plan (a malformed file or a crash is 1).
+/// Exit status of bad input (a command-line error; a malformed file, and any other error, is 1 too)
+/// and of a mission that has no feasible plan.
+constexpr int kExitBadInput = 1;
 constexpr int kExitInfeasible = 2;
 
 /// The plan of the mission: mission.plan when given (checked against the mission), else solved.
@@ -62,7 +64,8 @@ int main(int argc, char** argv) {
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
   app.add_option("--export", export_file, "write the plan (fleet-plan/1 JSON) to this file");
   app.add_flag("--no-publish", no_publish, "do not publish over DDS; exit after the plan is made");
-  app.footer("Exit status: 0 plan made (and served until SIGINT/SIGTERM), 1 bad input or error, 2 infeasible.");
+  app.footer("Exit status: 0 plan made (and served until SIGINT/SIGTERM), or --help/--version; 1 bad input "
+             "(a command-line error, a missing or malformed file) or error; 2 infeasible.");
   app.add_flag("--list-vehicles", list_vehicles, "validate the mission, print its vehicle ids and exit");
   app.add_flag("--print-security-pki", print_pki,
                "validate the mission, print its security.pki directory (nothing without one) and exit");
@@ -71,7 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads that evaluate the solver's rows (the plan is the same for any count)")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadInput); rc >= 0) return rc;
 
   try {
     fleet::dds_edge::InitLogging("planner", log_level);

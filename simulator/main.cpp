@@ -1,4 +1,6 @@
 // fleet_sim: the world and its clock — 6DOF multirotors, autopilots, sensors — over DDS.
+// Exit status: 0 the simulation ran to its end, 1 bad input or error (it could not start), 130
+// stopped by SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -7,6 +9,11 @@
 #include "idl/transport/process.hpp"
 #include "config/loader/mission.hpp"
 #include "simulator/dds/sim_node.hpp"
+
+namespace {
+/// Exit status of bad input (a command-line error; a malformed file, and any other error, is 1 too).
+constexpr int kExitBadInput = 1;
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fleet_sim: simulates the vehicles of a mission and owns its clock"};
@@ -25,7 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--drop-command", options.drop_commands,
                  "test fault (repeatable): the first copy of every vehicle's answer to tick K is lost");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit status: 0 the simulation ran to its end, or --help/--version; 1 bad input (a command-line "
+             "error, a missing or malformed file) or error (it could not start); 130 stopped by SIGINT/SIGTERM.");
+  if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadInput); rc >= 0) return rc;
 
   try {
     fleet::dds_edge::InitLogging("sim", log_level);

@@ -1,4 +1,6 @@
 // fleet_vehicle: one vehicle's onboard guidance process.
+// Exit status: 0 the simulator's final tick or SIGINT/SIGTERM, 1 bad input or error, 2 the
+// simulator declared this vehicle lost.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -6,6 +8,11 @@
 #include "idl/transport/process.hpp"
 #include "config/loader/mission.hpp"
 #include "vehicle/dds/vehicle_node.hpp"
+
+namespace {
+/// Exit status of bad input (a command-line error; a malformed file, and any other error, is 1 too).
+constexpr int kExitBadInput = 1;
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fleet_vehicle: path following of a virtual target for one vehicle"};
@@ -31,7 +38,9 @@ int main(int argc, char** argv) {
   std::vector<double> stall;
   app.add_option("--stall", stall, "test fault: AT SECONDS — at simulation time AT the tick handler sleeps SECONDS")
       ->expected(2);
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit status: 0 the simulator's final tick or SIGINT/SIGTERM, or --help/--version; 1 bad input (a "
+             "command-line error, a missing or malformed file) or error; 2 the simulator declared this vehicle lost.");
+  if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadInput); rc >= 0) return rc;
 
   try {
     fleet::dds_edge::InitLogging("vehicle" + std::to_string(id), log_level);

@@ -8,9 +8,12 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <iostream>
 #include <string>
 #include <stdexcept>
 
+#include <CLI/CLI.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -23,6 +26,25 @@ extern "C" void OnStopSignal(int) { g_stop.store(true); }
 }  // namespace
 
 std::atomic<bool>& StopRequested() { return g_stop; }
+
+const char* Version() { return FLEET_VERSION; }
+
+int ParseCommandLine(CLI::App& app, int argc, char** argv, int bad_input_exit) {
+  // The usage line and --version say "fleet_planner", not the path it was started by.
+  if (app.get_name().empty() && argc > 0 && argv[0] != nullptr) {
+    app.name(std::filesystem::path(argv[0]).filename().string());
+  }
+  app.set_version_flag("--version", app.get_name() + " " + Version(), "print the name and version and exit");
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::ParseError& e) {
+    // --help and --version: their text on stdout, exit 0; an error: CLI11's message, which names
+    // the option, value or file, and the hint to run with --help, on stderr.
+    const int cli_exit = app.exit(e, std::cout, std::cerr);
+    return cli_exit == 0 ? 0 : bad_input_exit;
+  }
+}
 
 void InstallStopHandlers() {
   struct sigaction action {};

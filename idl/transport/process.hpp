@@ -1,12 +1,30 @@
 #pragma once
-/// What every process does the same way: logging set-up, a clean stop on SIGINT/SIGTERM, and
-/// the clock that stamps samples whose age a receiver measures.
+/// What every process does the same way: its command line (exit codes, --version), logging
+/// set-up, a clean stop on SIGINT/SIGTERM, and the clock that stamps samples whose age a
+/// receiver measures.
 
 #include <atomic>
 #include <cstdint>
 #include <string>
 
+namespace CLI {
+class App;  // CLI11 (<CLI/CLI.hpp>): the caller builds the App it passes to ParseCommandLine
+}  // namespace CLI
+
 namespace fleet::dds_edge {
+
+/// The project's version, `project(fleet VERSION ...)` in the top-level CMakeLists.txt.
+const char* Version();
+
+/// Parses a process's command line with `app` (its options declared), before anything else
+/// runs: no logging, no DDS. Adds `--version`, which prints "<name> <Version()>" on stdout; the
+/// name is the app's, else (and then the app's too) the file name of argv[0]. Returns -1 when
+/// main() goes on, else the exit status main() returns at once:
+/// - 0 after --help (the help on stdout) or --version;
+/// - `bad_input_exit` after any command-line error (an unknown option, a missing required one,
+///   a value that does not convert or fails its check, such as a file that does not exist):
+///   CLI11's message naming the problem, and "Run with --help for more information.", on stderr.
+int ParseCommandLine(CLI::App& app, int argc, char** argv, int bad_input_exit);
 
 /// Set by SIGINT/SIGTERM (the handler only stores to this atomic).
 std::atomic<bool>& StopRequested();

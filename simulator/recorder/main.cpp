@@ -1,4 +1,5 @@
 // fleet_recorder: writes a mission's run directory from the DDS traffic.
+// Exit status: 0 recorded (summary.json written), 1 bad input or error.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -7,6 +8,11 @@
 #include "idl/transport/process.hpp"
 #include "config/loader/mission.hpp"
 #include "simulator/recorder/recorder_node.hpp"
+
+namespace {
+/// Exit status of bad input (a command-line error; a malformed file, and any other error, is 1 too).
+constexpr int kExitBadInput = 1;
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fleet_recorder: records a run into a run directory"};
@@ -18,7 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "run directory")->required();
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit status: 0 recorded (summary.json written), or --help/--version; 1 bad input (a command-line "
+             "error, a missing or malformed file) or error (e.g. a file of the run directory cannot be written).");
+  if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadInput); rc >= 0) return rc;
 
   try {
     fleet::dds_edge::InitLogging("recorder", log_level);

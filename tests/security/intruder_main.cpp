@@ -13,7 +13,8 @@
 //
 // --report FILE: what it could do, as JSON: {"participant": "created" | "refused: ...",
 // "secure": bool, "ticks_seen": n, "attacks": {"trajectory": {"partition": P | null,
-// "refused": [...], "written": n, "max_matched": m}, ...}}. Exit 0 whatever the fleet did.
+// "refused": [...], "written": n, "max_matched": m}, ...}}. Exit status: 0 whatever the fleet
+// did (the report written), 1 bad input (a command-line error, a missing or malformed file) or error.
 #include <atomic>
 #include <chrono>
 #include <fstream>
@@ -49,6 +50,9 @@
 namespace {
 
 namespace edge = fleet::dds_edge;
+
+/// Exit status of bad input (a command-line error; a malformed file, and any other error, is 1 too).
+constexpr int kExitBadInput = 1;
 
 struct Attack {
   std::string partition;               // where its writer writes; empty: no writer
@@ -123,7 +127,9 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_file, "write what it could do here (JSON)");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit status: 0 whatever the fleet did (the report written), or --help/--version; 1 bad input (a "
+             "command-line error, a missing or malformed file) or error.");
+  if (const int rc = edge::ParseCommandLine(app, argc, argv, kExitBadInput); rc >= 0) return rc;
 
   nlohmann::json report;
   std::map<std::string, Attack> attacks;

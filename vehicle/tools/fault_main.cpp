@@ -1,6 +1,8 @@
 // fleet_fault: publishes one communication-fault command to the vehicles of a running mission.
 // scripts/inject_fault.sh is the friendly front end. Exit status: 0 every vehicle acknowledged
-// it (applied), 1 error, 2 bad arguments, 3 some vehicle did not acknowledge it in time (named).
+// it (applied), 1 error (e.g. a malformed mission file, no vehicle listening), 2 bad arguments
+// (any command-line error, e.g. an unknown option or a --mission file that does not exist, or
+// arguments that do not make a command), 3 some vehicle did not acknowledge it in time (named).
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -29,6 +31,9 @@
 #include "config/loader/mission.hpp"
 
 namespace {
+
+/// Exit status of bad arguments: a command-line error, or arguments that do not make a command.
+constexpr int kExitBadArguments = 2;
 
 /// "1-2,2-3" → links (both directions when `both`, since the fault model's links are per direction).
 std::vector<fleet::Link> ParseLinks(const std::string& text, bool both) {
@@ -130,7 +135,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit status: 0 every vehicle acknowledged the command, or --help/--version; 1 error (e.g. a "
+             "malformed mission file, no vehicle listening); 2 bad arguments (a command-line error, e.g. a "
+             "--mission file that does not exist, or arguments that do not make a command); 3 some vehicle did "
+             "not acknowledge it in time (named).");
+  if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadArguments); rc >= 0) return rc;
 
   try {
     fleet::dds_edge::InitLogging("fault", log_level);
@@ -292,7 +301,7 @@ int main(int argc, char** argv) {
     return 0;
   } catch (const CLI::Error& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return kExitBadArguments;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

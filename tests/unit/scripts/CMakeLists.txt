@@ -11,3 +11,12 @@ foreach(part PrintSummaryTest PlotRunTest)
             --work ${CMAKE_BINARY_DIR}/scripts_test/${name} ${part})
   set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS unit)
 endforeach()
+
+# Every executable's command line (idl/transport/process.hpp, ParseCommandLine): --version, --help
+# and the documented exit status of a command-line error. Fast: none of them gets as far as DDS.
+if(FLEET_BUILD_DDS)
+  add_test(NAME cli_exit_codes
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py --bin ${CMAKE_BINARY_DIR}/bin
+            --expect-version ${PROJECT_VERSION})
+  set_tests_properties(cli_exit_codes PROPERTIES TIMEOUT 120 LABELS unit)
+endif()
