@@ -9,7 +9,7 @@ add_library(fleet_sim_core
   core/command_check.cpp
 )
 fleet_include_root(fleet_sim_core PUBLIC simulator/core)
-target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)
+target_link_libraries(fleet_sim_core PUBLIC Eigen3::Eigen fleet_parameters PRIVATE fleet_warnings)
 
 # fleet_analysis: the mission's figures (summary.json) from what the recorder saw. No DDS.
 add_library(fleet_analysis analysis/run_summary.cpp analysis/record_filter.cpp)

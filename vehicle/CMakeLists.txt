@@ -22,7 +22,7 @@ add_library(fleet_vehicle_core
   core/fault_change.cpp
 )
 fleet_include_root(fleet_vehicle_core PUBLIC vehicle/core)
-target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_trajectory PRIVATE fleet_warnings)
+target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_parameters fleet_trajectory PRIVATE fleet_warnings)
 
 if(FLEET_BUILD_DDS)
   # fleet_vehicle_dds: the vehicle's DDS adapter (a library so unit tests drive its tick path).

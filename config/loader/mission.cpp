@@ -22,12 +22,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // 0.01 / 0.001 are not exact in binary.
 constexpr double kMultipleRelativeTolerance = 1e-9;
 
-// The shortest decimal that reads back as the same double, for messages.
-std::string FormatNumber(double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+using params::FormatNumber;
 
 std::string Join(const std::vector<std::string>& words) {
   std::string out;
@@ -54,36 +49,14 @@ std::string Describe(const YAML::Node& node) {
   return "nothing";
 }
 
-/// An allowed interval for a number; open or closed at each end.
-struct Bound {
-  double lo = -kInf;
-  bool lo_open = false;
-  double hi = kInf;
-  bool hi_open = false;
-
-  bool Contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
-  std::string Text() const {
-    if (std::isinf(lo) && std::isinf(hi)) return "must be finite";
-    if (std::isinf(hi)) return std::string("must be ") + (lo_open ? "> " : ">= ") + FormatNumber(lo);
-    if (std::isinf(lo)) return std::string("must be ") + (hi_open ? "< " : "<= ") + FormatNumber(hi);
-    return std::string("must be in ") + (lo_open ? "(" : "[") + FormatNumber(lo) + ", " +
-           FormatNumber(hi) + (hi_open ? ")" : "]");
-  }
-};
-
-constexpr Bound kAnyFinite{};
-constexpr Bound kPositive{0.0, true, kInf, false};
-constexpr Bound kNonNegative{0.0, false, kInf, false};
-constexpr Bound kUnitInterval{0.0, false, 1.0, false};
+using params::Bound;
+using params::kAnyFinite;
+using params::kNonNegative;
+using params::kPositive;
+using params::kPositiveTime;
+using params::kTime;
+using params::kUnitInterval;
 constexpr Bound kFlightPath{-90.0, true, 90.0, true};
-constexpr Bound kTilt{0.0, true, 90.0, true};
-// Every time in a mission is at most kMaxMissionSeconds (11.6 days): a longer one is a typo, and
-// the processes count time in control ticks and in nanoseconds of the wall clock (a vehicle_timeout
-// of 1e300 s overflowed the simulator's deadline, a neighbor_timeout the neighbour table's ticks).
-constexpr Bound kTime{0.0, false, kMaxMissionSeconds, false};
-constexpr Bound kPositiveTime{0.0, true, kMaxMissionSeconds, false};
 // Positions (and the road's points, its altitude) within kMaxMissionCoordinate of the origin, per
 // coordinate: what a trajectory's receivers accept (planner/trajectory/trajectory_limits.hpp).
 constexpr Bound kCoordinate{-kMaxMissionCoordinate, false, kMaxMissionCoordinate, false};
@@ -384,29 +357,66 @@ NetworkSpec ParseNetwork(const Reader& r, const YAML::Node& node, const std::set
   return n;
 }
 
-AvoidanceSpec ParseAvoidance(const Reader& r, const YAML::Node& node) {
-  AvoidanceSpec a;
-  const MapView m(r, node, "avoidance",
-                  {"enabled", "detection_range", "d_safe", "t_sep", "horizon", "max_deviation", "pace_accel_fraction",
-                   "pace_range_fraction", "replan_lead", "track_noise"});
-  m.Bool("enabled", a.enabled);
-  m.Number("detection_range", a.detection_range, Bound{0.0, true, kMaxDetectionRange, false});
-  m.Number("d_safe", a.d_safe, kPositive);
-  m.Number("t_sep", a.t_sep, kPositiveTime);
-  m.Number("horizon", a.horizon, kPositiveTime);
-  const MapView deviation(r, m.Get("max_deviation"), m.Path("max_deviation"),
-                          {"position", "position_with_plans", "velocity", "acceleration"});
-  deviation.Number("position", a.max_deviation.position, kPositive);
-  deviation.Number("position_with_plans", a.max_deviation.position_with_plans, kPositive);
-  deviation.Number("velocity", a.max_deviation.velocity, kPositive);
-  deviation.Number("acceleration", a.max_deviation.acceleration, kPositive);
-  m.Number("pace_accel_fraction", a.pace_accel_fraction, Bound{0.0, true, 1.0, false});
-  m.Number("pace_range_fraction", a.pace_range_fraction, Bound{0.0, true, 1.0, true});
-  m.Number("replan_lead", a.replan_lead, kPositiveTime);
-  const MapView noise(r, m.Get("track_noise"), m.Path("track_noise"), {"position", "velocity"});
-  noise.Number("position", a.track_noise_position, kNonNegative);
-  noise.Number("velocity", a.track_noise_velocity, kNonNegative);
-  return a;
+/// The file keys of settings structs (config/parameters/parameter.hpp): their map's allowed set.
+class KeyCollector {
+ public:
+  void Number(const char* key, double&, const Bound&) { keys.emplace_back(key); }
+  void Bool(const char* key, bool&) { keys.emplace_back(key); }
+  template <class Settings>
+  void Section(const char* key, Settings&) { keys.emplace_back(key); }
+  std::vector<std::string> keys;
+};
+
+template <class... Settings>
+std::vector<std::string> KeysOf(Settings&... settings) {
+  KeyCollector collector;
+  (Settings::Parameters(settings, collector), ...);
+  return collector.keys;
+}
+
+template <class Settings>
+void ReadSettings(const Reader& r, const MapView& m, Settings& settings);
+
+/// Reads a core's settings out of their map: each key with the range its struct declares.
+class SettingsReader {
+ public:
+  SettingsReader(const Reader& r, const MapView& m) : r_(r), m_(m) {}
+  void Number(const char* key, double& out, const Bound& bound) { m_.Number(key, out, bound); }
+  void Bool(const char* key, bool& out) { m_.Bool(key, out); }
+  template <class Settings>
+  void Section(const char* key, Settings& section) {
+    const MapView inner(r_, m_.Get(key), m_.Path(key), KeysOf(section));
+    ReadSettings(r_, inner, section);
+  }
+
+ private:
+  const Reader& r_;
+  const MapView& m_;
+};
+
+/// The keys of `settings` present in `m`, then the rules between them the struct states.
+template <class Settings>
+void ReadSettings(const Reader& r, const MapView& m, Settings& settings) {
+  SettingsReader reader(r, m);
+  Settings::Parameters(settings, reader);
+  if (const std::optional<params::Violation> bad = settings.Relations()) r.Fail(m.Path(bad->key), bad->what);
+}
+
+/// A section that is one core's settings.
+template <class Settings>
+Settings ParseSettings(const Reader& r, const YAML::Node& node, const std::string& path) {
+  Settings settings;
+  const MapView m(r, node, path, KeysOf(settings));
+  ReadSettings(r, m, settings);
+  return settings;
+}
+
+/// `avoidance:` holds the vehicle's settings and the simulated sensor's keys.
+void ParseAvoidance(const Reader& r, const YAML::Node& node, AvoidanceSpec* avoidance,
+                    ObstacleSensingSpec* sensing) {
+  const MapView m(r, node, "avoidance", KeysOf(*avoidance, *sensing));
+  ReadSettings(r, m, *avoidance);
+  ReadSettings(r, m, *sensing);
 }
 
 std::vector<ObstacleSpec> ParseObstacles(const Reader& r, const YAML::Node& node) {
@@ -554,44 +564,12 @@ VehicleModelSpec ParseVehicleModel(const Reader& r, const YAML::Node& node, cons
   m.Number("rotor_speed_max", v.rotor_speed_max, kPositive);
   m.Vector3("linear_drag", v.linear_drag, kNonNegative);
   // The believed thrust limit must lift the believed mass, else the controller has no margin.
-  const double thrust_max = 4.0 * v.thrust_coefficient * v.rotor_speed_max * v.rotor_speed_max;
+  const double thrust_max = v.MaxThrust();
   if (!(thrust_max > v.mass * 9.81)) {
     r.Fail("vehicle_model", ": 4 thrust_coefficient rotor_speed_max^2 = " + FormatNumber(thrust_max) +
                                 " N (must exceed mass g = " + FormatNumber(v.mass * 9.81) + " N)");
   }
   return v;
-}
-
-PathFollowingSpec ParsePathFollowing(const Reader& r, const YAML::Node& node) {
-  const MapView m(r, node, "path_following",
-                  {"kp", "kv", "k_R", "yaw_deg", "max_tilt_deg", "max_rate", "ki", "integral_limit", "integral_zone"});
-  PathFollowingSpec p;
-  m.Number("kp", p.kp, kPositive);
-  m.Number("kv", p.kv, kPositive);
-  m.Number("k_R", p.k_R, kPositive);
-  m.Number("yaw_deg", p.yaw_deg);
-  m.Number("max_tilt_deg", p.max_tilt_deg, kTilt);
-  m.Number("max_rate", p.max_rate, kPositive);
-  m.Number("ki", p.ki, kNonNegative);
-  m.Number("integral_limit", p.integral_limit, kNonNegative);
-  m.Number("integral_zone", p.integral_zone, kNonNegative);
-  // Routh–Hurwitz of s³ + kv s² + kp s + ki: the loop with integral action is stable iff ki < kp kv.
-  if (!(p.ki < p.kp * p.kv)) {
-    r.Fail(m.Path("ki"), " = " + FormatNumber(p.ki) + " (must be < kp kv = " + FormatNumber(p.kp * p.kv) + ")");
-  }
-  return p;
-}
-
-CoordinationSpec ParseCoordination(const Reader& r, const YAML::Node& node) {
-  const MapView m(r, node, "coordination", {"a", "b", "epsilon", "alpha_gain", "enabled"});
-  CoordinationSpec c;
-  // Eq. (24): a, b and ε are positive; the along-track correction may be switched off.
-  m.Number("a", c.a, kPositive);
-  m.Number("b", c.b, kPositive);
-  m.Number("epsilon", c.epsilon, kPositive);
-  m.Number("alpha_gain", c.alpha_gain, kNonNegative);
-  m.Bool("enabled", c.enabled);
-  return c;
 }
 
 RoadSpec ParseRoad(const Reader& r, const YAML::Node& node) {
@@ -768,7 +746,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   mission.obstacles = ParseObstacles(r, top.Get("obstacles"));
   mission.disturbances = ParseDisturbances(r, top.Get("disturbances"), ids);
 
-  mission.avoidance = ParseAvoidance(r, top.Get("avoidance"));
+  ParseAvoidance(r, top.Get("avoidance"), &mission.avoidance, &mission.obstacle_sensing);
   // A detour may move a vehicle Δp off its plan without telling the others: the plan's margin
   // must cover it (the article's E_d ≥ E + Δp).
   if (!mission.obstacles.empty() && mission.avoidance.enabled &&
@@ -805,8 +783,8 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
     mission.vehicles[i].airframe = ParseAirframe(r, own, Index("vehicles", i) + ".airframe", mission.airframe);
   }
   mission.autopilot = ParseAutopilot(r, top.Get("autopilot"));
-  mission.path_following = ParsePathFollowing(r, top.Get("path_following"));
-  mission.coordination = ParseCoordination(r, top.Get("coordination"));
+  mission.path_following = ParseSettings<PathFollowingSpec>(r, top.Get("path_following"), "path_following");
+  mission.coordination = ParseSettings<CoordinationSpec>(r, top.Get("coordination"), "coordination");
   if (top.Has("security")) {
     const MapView security(r, top.Get("security"), "security", {"pki"});
     const std::string pki = r.String(security.Require("pki"), security.Path("pki"));

@@ -17,7 +17,11 @@
 
 #include "planner/trajectory/limits.hpp"
 #include "simulator/core/sim_specs.hpp"
+#include "simulator/core/obstacle_field.hpp"
+#include "vehicle/core/avoidance_settings.hpp"
+#include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/network_spec.hpp"
+#include "vehicle/core/path_following_controller.hpp"
 
 namespace fleet::mission {
 
@@ -79,35 +83,12 @@ struct ObstacleSpec {
 };
 
 
-/// Bounds on how far a replanned detour may deviate from the original trajectory (Eq. 31):
-/// |p_new − p_d| < Δp, |v_new − v_d| < Δv, |a_new − a_d| < Δa. Planning with E_d ≥ E + Δp keeps
-/// the other vehicles safe without telling them.
-struct DeviationSpec {
-  double position = 1.0;      ///< Δp [m], > 0: the bound when the other vehicles' plans are unknown
-  /// The bound with the others' plans known (temporal deconfliction) [m], > 0: a detour then
-  /// takes at most half the free space towards each other vehicle (vehicle/core/detour_planner.hpp).
-  double position_with_plans = 3.5;
-  double velocity = 2.0;      ///< Δv [m/s], > 0
-  double acceleration = 2.0;  ///< Δa [m/s²], > 0
-};
-
-/// Collision avoidance ("Collision Avoidance Strategies", Eqs. 27–31).
-struct AvoidanceSpec {
-  bool enabled = true;            ///< false: no detection (a control run flies into the obstacles)
-  double detection_range = 15.0;  ///< d_s [m] (Eq. 27): obstacles sensed within it
-  double d_safe = 1.0;            ///< clearance required between a vehicle and an obstacle's surface [m]
-  double t_sep = 2.0;             ///< desired minimum virtual-time separation at the collision point [s] (Eq. 28)
-  double horizon = 20.0;          ///< obstacle prediction horizon [s]
-  DeviationSpec max_deviation;    ///< Δp, Δv, Δa of a detour
-  /// Speed adjustment flies γ̈_d = ± this fraction of γ̈_max (Eq. 30), so that the consensus
-  /// term keeps the rest of the saturation band; in (0, 1].
-  double pace_accel_fraction = 0.7;
-  /// γ̇_d moves at most this fraction of the way from 1 to γ̇_min or γ̇_max; in (0, 1).
-  double pace_range_fraction = 0.8;
-  double replan_lead = 0.5;       ///< a detour is applied this long after its detection [s], > 0
-  double track_noise_position = 0.05;  ///< σ of a sensed obstacle position [m], ≥ 0
-  double track_noise_velocity = 0.05;  ///< σ of a sensed obstacle velocity [m/s], ≥ 0
-};
+/// Collision avoidance ("Collision Avoidance Strategies", Eqs. 27–31): the vehicle's settings
+/// (`avoidance:` but the sensor's keys) and the simulated sensor (`avoidance.detection_range`,
+/// `avoidance.track_noise`), each its core's own type.
+using DeviationSpec = vehicle::DeviationLimits;
+using AvoidanceSpec = vehicle::AvoidanceSettings;
+using ObstacleSensingSpec = sim::ObstacleSensingSpec;
 
 
 /// The road the fleet sweeps side by side (the article's road search). Vehicle k of the file
@@ -179,33 +160,15 @@ struct VehicleModelSpec {
   double thrust_coefficient = AirframeSpec{}.thrust_coefficient;    ///< k_f [N/(rad/s)²]
   double rotor_speed_max = AirframeSpec{}.rotor_speed_max;          ///< [rad/s]
   Eigen::Vector3d linear_drag = AirframeSpec{}.linear_drag;         ///< body frame [N s/m]
+
+  double MaxThrust() const { return sim::QuadrotorMaxThrust(thrust_coefficient, rotor_speed_max); }
 };
 
 
-/// Outer-loop path-following controller gains (geometric controller on SO(3)).
-struct PathFollowingSpec {
-  double kp = 4.0;        ///< position gain [1/s²]
-  double kv = 3.5;        ///< velocity gain [1/s]
-  double k_R = 8.0;       ///< attitude gain → body-rate command [1/s]
-  double yaw_deg = 0.0;   ///< constant heading held by the vehicle
-  double max_tilt_deg = 45.0;   ///< thrust-vector tilt limit
-  double max_rate = 6.0;        ///< body-rate command limit, on the vector's magnitude [rad/s]
-  double ki = 2.0;              ///< integral gain on e_p [1/s³]; < kp kv for stability
-  double integral_limit = 5.0;  ///< |ki ∫e_p| at most this [m/s²] (anti-windup)
-  double integral_zone = 1.0;   ///< integrate only while |e_p| is below this [m] (anti-windup)
-};
-
-/// Time-coordination gains of Eq. (24).
-struct CoordinationSpec {
-  /// Consensus gain [1/s²]. A mode of Laplacian eigenvalue λ decays like the roots of
-  /// s² + b s + a λ: with a = 2, b = 3 the line of 3 (λ = 1, 3) has its slowest mode at −1/s
-  /// (roots −1, −2), all-to-all (λ = 3) decays at b/2 = 1.5/s.
-  double a = 2.0;
-  double b = 3.0;        ///< speed-tracking gain [1/s]
-  double epsilon = 0.5;  ///< ε in ᾱ(e_p) [m/s]
-  double alpha_gain = 1.0;  ///< scale of the along-track correction ᾱ
-  bool enabled = true;
-};
+/// The path follower's gains (`path_following:`) and the coordination law's (`coordination:`),
+/// the vehicle core's own types.
+using PathFollowingSpec = vehicle::PathFollowingGains;
+using CoordinationSpec = vehicle::CoordinationGains;
 
 struct Mission {
   std::filesystem::path file;  ///< the file loaded (absolute)
@@ -223,6 +186,7 @@ struct Mission {
   std::vector<ObstacleSpec> obstacles;
   std::vector<DisturbanceSpec> disturbances;
   AvoidanceSpec avoidance;
+  ObstacleSensingSpec obstacle_sensing;  ///< the vehicles' obstacle sensor (`avoidance.detection_range`, `.track_noise`)
   SimulationSpec simulation;
   AirframeSpec airframe;
   VehicleModelSpec vehicle_model;  ///< defaults to the airframe's values
@@ -258,7 +222,7 @@ std::string ToString(ClockMode mode);
 /// The loader's bounds on sizes a process must hold in memory or count in: every time [s]; every
 /// position coordinate (and obstacle radius) [m]; network.delay_ticks, and simulation.delay in
 /// control periods; the control period dt_ctrl [s], and dt_ctrl / dt_phys physics steps per period.
-inline constexpr double kMaxMissionSeconds = 1e6;
+inline constexpr double kMaxMissionSeconds = params::kMaxMissionSeconds;
 inline constexpr double kMaxMissionCoordinate = 1e7;
 inline constexpr std::uint64_t kMaxDelayTicks = 10000;
 inline constexpr double kMinControlPeriod = 1e-4;
@@ -266,7 +230,7 @@ inline constexpr double kMaxControlPeriod = 1.0;
 inline constexpr double kMaxPhysicsSteps = 1e4;
 /// Obstacle velocity components [m/s], avoidance.detection_range [m], disturbance force components [N].
 inline constexpr double kMaxObstacleSpeed = 1e3;
-inline constexpr double kMaxDetectionRange = 1e5;
+inline constexpr double kMaxDetectionRange = sim::kMaxDetectionRange;
 inline constexpr double kMaxDisturbanceForce = 1e6;
 
 /// Loads and validates a mission file. Throws MissionError naming file, key, value and range.

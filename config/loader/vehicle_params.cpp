@@ -11,29 +11,17 @@ PathFollowingParams PathFollowingParamsFrom(const mission::PathFollowingSpec& sp
                                             const mission::VehicleModelSpec& model,
                                             const mission::Limits& limits) {
   PathFollowingParams params;
+  static_cast<PathFollowingGains&>(params) = spec;
   params.mass = model.mass;
-  params.kp = spec.kp;
-  params.kv = spec.kv;
-  params.ki = spec.ki;
-  params.k_R = spec.k_R;
-  params.yaw_deg = spec.yaw_deg;
-  params.max_tilt_deg = spec.max_tilt_deg;
-  params.max_rate = spec.max_rate;
   params.v_max = limits.v_max;
-  params.integral_limit = spec.integral_limit;
-  params.integral_zone = spec.integral_zone;
   params.linear_drag = model.linear_drag;
-  params.thrust_max = 4.0 * model.thrust_coefficient * model.rotor_speed_max * model.rotor_speed_max;
+  params.thrust_max = model.MaxThrust();
   return params;
 }
 
 CoordinationParams CoordinationParamsFrom(const mission::CoordinationSpec& spec, const mission::Limits& limits) {
   CoordinationParams params;
-  params.a = spec.a;
-  params.b = spec.b;
-  params.epsilon = spec.epsilon;
-  params.alpha_gain = spec.alpha_gain;
-  params.enabled = spec.enabled;
+  static_cast<CoordinationGains&>(params) = spec;
   params.limits = VirtualTimeLimits::FromLimits(limits);
   return params;
 }
@@ -62,7 +50,7 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.enabled = a.enabled;
   params.dt_ctrl = mission.simulation.dt_ctrl;
   params.replan_lead = a.replan_lead;
-  params.collision.detection_range = a.detection_range;
+  params.collision.detection_range = mission.obstacle_sensing.detection_range;  // the sensor's
   params.collision.d_safe = a.d_safe;
   params.collision.t_sep = a.t_sep;
   params.collision.horizon = a.horizon;
@@ -82,17 +70,13 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   params.speed.accel_fraction = a.pace_accel_fraction;
   params.speed.range_fraction = a.pace_range_fraction;
   params.speed.t_sep = a.t_sep;
-  // Aimed for beyond t_sep: the predicted t_col of an obstacle moving at 1 m/s errs by tenths of
-  // a second, seconds ahead (tracks σ 0.05 m/s), and γ̇ follows γ̇_d only approximately.
-  params.speed.margin = 0.5;
+  params.speed.margin = a.speed_margin;
   params.detour.max_position = a.max_deviation.position;
   params.detour.max_position_with_plans = a.max_deviation.position_with_plans;
   params.detour.max_velocity = a.max_deviation.velocity;
   params.detour.max_acceleration = a.max_deviation.acceleration;
   params.detour.d_safe = a.d_safe;
-  // Beyond d_safe: the prediction of a tracked obstacle and the path following both err by
-  // decimetres (tracks σ 0.05 m, |e_p| < 0.1 m here).
-  params.detour.margin = 0.3;
+  params.detour.margin = a.detour_margin;
   params.detour.v_limit = spec->limits.v_d_max;
   params.detour.a_limit = spec->limits.a_d_max;
   params.detour.E_d = mission.E_d;

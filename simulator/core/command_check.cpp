@@ -8,7 +8,7 @@ namespace fleet::sim {
 
 CommandBounds CommandBoundsFor(const AirframeSpec& airframe, double believed_thrust_max, double max_rate) {
   CommandBounds bounds;
-  const double thrust_max = 4.0 * airframe.thrust_coefficient * airframe.rotor_speed_max * airframe.rotor_speed_max;
+  const double thrust_max = airframe.MaxThrust();
   bounds.thrust_max = kCommandMargin * std::max(thrust_max, believed_thrust_max);
   bounds.rate_max = kCommandMargin * max_rate;
   return bounds;

@@ -20,12 +20,6 @@ std::string Key(std::size_t index, const char* key) {
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-void RequireNonNegative(double value, const char* name) {
-  if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) + " (must be >= 0)");
-  }
-}
-
 }  // namespace
 
 std::uint64_t ObstacleStreamSeed(std::uint64_t seed, std::uint16_t vehicle_id) {
@@ -79,12 +73,9 @@ void ObstacleField::PresentAt(double t, std::vector<ObstacleState>* out) const {
 ObstacleSensor::ObstacleSensor(const ObstacleSensingSpec& spec, std::uint64_t seed, std::uint16_t vehicle_id,
                                std::size_t field_size)
     : spec_(spec), stream_seed_(ObstacleStreamSeed(seed, vehicle_id)), generator_(stream_seed_) {
-  if (!(spec.detection_range > 0.0) || !std::isfinite(spec.detection_range)) {
-    throw std::invalid_argument("avoidance.detection_range = " + std::to_string(spec.detection_range) +
-                                " (must be > 0)");
+  if (const std::optional<params::Violation> bad = params::Check(spec)) {
+    throw std::invalid_argument("obstacle sensor: " + bad->key + bad->what);
   }
-  RequireNonNegative(spec.noise_position, "avoidance.track_noise.position");
-  RequireNonNegative(spec.noise_velocity, "avoidance.track_noise.velocity");
   if (spec.max_tracks == 0) throw std::invalid_argument("obstacle sensor: max_tracks = 0 (must be >= 1)");
   in_range_.reserve(field_size);
   tracks_.reserve(field_size);
@@ -97,8 +88,8 @@ const std::vector<ObstacleTrack>& ObstacleSensor::Sense(const ObstacleField& fie
   for (std::size_t i = 0; i < field.size(); ++i) {
     // Drawn first and one by one, for every obstacle: the stream never depends on the geometry.
     Eigen::Vector3d n_p, n_v;
-    for (int k = 0; k < 3; ++k) n_p[k] = spec_.noise_position * normal_(generator_);
-    for (int k = 0; k < 3; ++k) n_v[k] = spec_.noise_velocity * normal_(generator_);
+    for (int k = 0; k < 3; ++k) n_p[k] = spec_.track_noise.position * normal_(generator_);
+    for (int k = 0; k < 3; ++k) n_v[k] = spec_.track_noise.velocity * normal_(generator_);
     const ObstacleState s = field.StateAt(i, t);
     if (!s.present) continue;
     const double d = (p_WB - s.p_W).norm();

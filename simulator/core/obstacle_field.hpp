@@ -5,11 +5,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "config/parameters/parameter.hpp"
 
 namespace fleet::sim {
 
@@ -66,11 +69,36 @@ class ObstacleField {
 };
 
 /// Parameters of a vehicle's obstacle sensor.
+/// The largest sensor range a mission may give [m] (what the vehicles' validators accept of a
+/// track's distance, idl/transport/validate.cpp).
+inline constexpr double kMaxDetectionRange = 1e5;
+
+/// The noise of a sensed obstacle (mission `avoidance.track_noise`).
+struct TrackNoise {
+  double position = 0.05;  ///< σ of each position component [m]
+  double velocity = 0.05;  ///< σ of each velocity component [m/s]
+
+  template <class Self, class Visitor>
+  static void Parameters(Self& self, Visitor& visit) {
+    visit.Number("position", self.position, params::kNonNegative);
+    visit.Number("velocity", self.velocity, params::kNonNegative);
+  }
+  std::optional<params::Violation> Relations() const { return std::nullopt; }
+};
+
+/// A vehicle's obstacle sensor: the mission's `avoidance.detection_range` and
+/// `avoidance.track_noise` (the vehicle is told the range, config/loader/vehicle_params.cpp).
 struct ObstacleSensingSpec {
-  double detection_range = 15.0;  ///< d_s [m], > 0 (Eq. 27)
-  double noise_position = 0.0;    ///< σ of each position component [m], ≥ 0
-  double noise_velocity = 0.0;    ///< σ of each velocity component [m/s], ≥ 0
+  double detection_range = 15.0;  ///< d_s [m] (Eq. 27)
+  TrackNoise track_noise;
   std::size_t max_tracks = 16;    ///< at most this many tracks per tick (the IDL bound), ≥ 1
+
+  template <class Self, class Visitor>
+  static void Parameters(Self& self, Visitor& visit) {
+    visit.Number("detection_range", self.detection_range, params::Bound{0.0, true, kMaxDetectionRange, false});
+    visit.Section("track_noise", self.track_noise);
+  }
+  std::optional<params::Violation> Relations() const { return std::nullopt; }
 };
 
 /// One vehicle's obstacle sensor. At a tick at time t with the vehicle's TRUE position p_WB it

@@ -9,6 +9,11 @@
 
 namespace fleet::sim {
 
+/// The largest total thrust of four rotors of thrust coefficient k_f at ω_max [N]: 4 k_f ω_max².
+inline double QuadrotorMaxThrust(double thrust_coefficient, double rotor_speed_max) {
+  return 4.0 * thrust_coefficient * rotor_speed_max * rotor_speed_max;
+}
+
 /// Rigid-body quadrotor ("+"/"x" layout: x), defaults for a ~1.5 kg airframe.
 struct AirframeSpec {
   double mass = 1.5;                                    ///< [kg]
@@ -20,6 +25,8 @@ struct AirframeSpec {
   double rotor_speed_min = 100.0;                       ///< [rad/s]
   double rotor_speed_max = 1100.0;                      ///< [rad/s]
   Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};        ///< body-frame drag, F = −c ⊙ v_B [N s/m]
+
+  double MaxThrust() const { return QuadrotorMaxThrust(thrust_coefficient, rotor_speed_max); }
 };
 
 /// Inner-loop angular-rate PID (per body axis), running at physics rate.

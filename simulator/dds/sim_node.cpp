@@ -23,7 +23,7 @@ vehicle::PathFollowingParams FailsafeParams(const mission::AirframeSpec& airfram
   vehicle::PathFollowingParams p;
   p.mass = airframe.mass;
   p.linear_drag = airframe.linear_drag;
-  p.thrust_max = 4.0 * airframe.thrust_coefficient * airframe.rotor_speed_max * airframe.rotor_speed_max;
+  p.thrust_max = airframe.MaxThrust();
   return p;
 }
 
@@ -65,11 +65,8 @@ ObstacleField MakeObstacleField(const mission::Mission& mission) {
   return ObstacleField(std::move(obstacles));
 }
 
-ObstacleSensingSpec ObstacleSensing(const mission::AvoidanceSpec& avoidance) {
-  ObstacleSensingSpec spec;
-  spec.detection_range = avoidance.detection_range;
-  spec.noise_position = avoidance.track_noise_position;
-  spec.noise_velocity = avoidance.track_noise_velocity;
+ObstacleSensingSpec ObstacleSensing(const mission::ObstacleSensingSpec& sensing) {
+  ObstacleSensingSpec spec = sensing;
   spec.max_tracks = kMaxObstacleTracks;
   return spec;
 }
@@ -127,13 +124,11 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
                                 fleet::RadioState{}, vehicle::PathFollowingController(FailsafeParams(spec.airframe)),
                                 std::nullopt, 0, std::nullopt, {},
                                 CommandBoundsFor(spec.airframe,
-                                                 4.0 * mission.vehicle_model.thrust_coefficient *
-                                                     mission.vehicle_model.rotor_speed_max *
-                                                     mission.vehicle_model.rotor_speed_max,
+                                                 mission.vehicle_model.MaxThrust(),
                                                  mission.path_following.max_rate)});
     vehicles_.back().command.thrust = vehicles_.back().body.HoverThrust();
     if (!obstacle_field_.empty()) {
-      vehicles_.back().obstacle_sensor.emplace(ObstacleSensing(mission.avoidance), sim.seed, spec.id,
+      vehicles_.back().obstacle_sensor.emplace(ObstacleSensing(mission.obstacle_sensing), sim.seed, spec.id,
                                                obstacle_field_.size());
       vehicles_.back().sensed_ids.reserve(kMaxObstacleTracks);
     }
@@ -155,8 +150,8 @@ SimNode::SimNode(const mission::Mission& mission, int domain_id, SimOptions opti
     truth_message_.obstacles().reserve(kTruthObstacleCapacity);
     obstacle_states_.reserve(obstacle_field_.size());
     spdlog::info("{} obstacle(s); each vehicle senses those whose centre is within {} m of it (track noise "
-                 "sigma {} m, {} m/s)", obstacle_field_.size(), mission.avoidance.detection_range,
-                 mission.avoidance.track_noise_position, mission.avoidance.track_noise_velocity);
+                 "sigma {} m, {} m/s)", obstacle_field_.size(), mission.obstacle_sensing.detection_range,
+                 mission.obstacle_sensing.track_noise.position, mission.obstacle_sensing.track_noise.velocity);
   }
   participant_.Enable();  // joins the domain with its writers and readers, the vehicles' slots made
 }

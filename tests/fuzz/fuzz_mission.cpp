@@ -112,10 +112,7 @@ void StartEveryProcess(const fleet::mission::Mission& mission) {
     }
     sim::ObstacleField field(std::move(obstacles));
     if (!field.empty() && !mission.vehicles.empty()) {  // a vehicle's obstacle sensor, as fleet_sim makes it
-      sim::ObstacleSensingSpec sensing;
-      sensing.detection_range = mission.avoidance.detection_range;
-      sensing.noise_position = mission.avoidance.track_noise_position;
-      sensing.noise_velocity = mission.avoidance.track_noise_velocity;
+      sim::ObstacleSensingSpec sensing = mission.obstacle_sensing;
       sim::ObstacleSensor sensor(sensing, mission.simulation.seed, mission.vehicles[0].id, field.size());
       (void)sensor.Sense(field, mission.vehicles[0].initial_position, 0.0);
     }

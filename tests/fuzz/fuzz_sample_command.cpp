@@ -91,8 +91,7 @@ void FuzzCommand(fuzz::Mutator& mu) {
   }
   if (dds_edge::Validate(c)) return;
   const sim::ThrustRateCommand command{c.thrust(), dds_edge::ToEigen(c.w_B())};
-  const double believed = 4.0 * m.vehicle_model.thrust_coefficient * m.vehicle_model.rotor_speed_max *
-                          m.vehicle_model.rotor_speed_max;
+  const double believed = m.vehicle_model.MaxThrust();
   const sim::CommandBounds bounds = sim::CommandBoundsFor(spec.airframe, believed, m.path_following.max_rate);
   if (sim::CheckCommand(c.tick(), clock, command, bounds)) return;
   // Accepted: flown for 0.25 s (each period is dt_ctrl / dt_phys RK4 steps).

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicle/core/avoidance_settings.hpp"
 #include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/detour_planner.hpp"
@@ -33,11 +34,11 @@
 namespace fleet::vehicle {
 
 struct AvoidanceParams {
-  bool enabled = true;
+  bool enabled = AvoidanceSettings{}.enabled;
   CollisionParams collision;
   SpeedAdjustmentParams speed;
   DetourParams detour;
-  double replan_lead = 0.5;  ///< detection → the tick a detour is applied at [s], > 0
+  double replan_lead = AvoidanceSettings{}.replan_lead;  ///< detection → the tick a detour is applied at [s], > 0
   /// The same for an obstacle the StopGuard finds threatening now (flying on comes within
   /// d_safe + margin in its look-ahead) [s], > 0: that one is also acted on before it settles.
   double urgent_replan_lead = 0.05;

@@ -17,8 +17,11 @@
 /// moving along the path meets the vehicle although the crossing point the minimum happens to
 /// pick may be far apart in time; then `time_aligned_conflict` makes it must_avoid as well.
 
+#include <limits>
+
 #include <Eigen/Core>
 
+#include "vehicle/core/avoidance_settings.hpp"
 #include "planner/trajectory/trajectory.hpp"
 #include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
@@ -37,10 +40,12 @@ using planner::kMaxPieceColumns;
 
 
 struct CollisionParams {
-  double detection_range = 15.0;  ///< d_s [m] (Eq. 27), > 0
-  double d_safe = 1.0;            ///< d_safe [m]: clearance required to the obstacle's surface
-  double t_sep = 2.0;             ///< t_sep [s] (Eq. 28), > 0
-  double horizon = 20.0;          ///< look-ahead in γ and in t [s], > 0
+  /// d_s [m] (Eq. 27), > 0: the range of the vehicle's sensor (a parameter of the simulated
+  /// sensor, told by the loader); ∞, the default: every sensed obstacle is in range.
+  double detection_range = std::numeric_limits<double>::infinity();
+  double d_safe = AvoidanceSettings{}.d_safe;    ///< d_safe [m]: clearance required to the obstacle's surface
+  double t_sep = AvoidanceSettings{}.t_sep;      ///< t_sep [s] (Eq. 28), > 0
+  double horizon = AvoidanceSettings{}.horizon;  ///< look-ahead in γ and in t [s], > 0
   double tolerance = 0.01;        ///< of the certified minimum distances [m], > 0
 };
 

@@ -6,10 +6,12 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "config/parameters/parameter.hpp"
 #include "planner/trajectory/limits.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
@@ -59,9 +61,10 @@ struct VirtualTimeLimits {
   static VirtualTimeLimits FromLimits(const planner::Limits& limits);
 };
 
-/// The defaults are the mission file's (`coordination:`); with a = 2, b = 3 a mode of Laplacian
-/// eigenvalue λ decays like the roots of s² + b s + a λ (the line of 3: slowest −1/s).
-struct CoordinationParams {
+/// The gains of Eq. (24): the mission file's `coordination:` section (keys, defaults and ranges
+/// defined here only). With a = 2, b = 3 a mode of Laplacian eigenvalue λ decays like the roots of
+/// s² + b s + a λ (the line of 3: slowest −1/s; all-to-all, λ = 3: b/2 = 1.5/s).
+struct CoordinationGains {
   double a = 2.0;           ///< consensus gain [1/s²], > 0
   double b = 3.0;           ///< speed-tracking gain [1/s], > 0
   double epsilon = 0.5;     ///< ε of ᾱ [m/s], > 0
@@ -69,6 +72,20 @@ struct CoordinationParams {
   /// false: no consensus and no ᾱ term — each target tracks γ̇_d alone (an uncoordinated
   /// baseline); the saturation still applies.
   bool enabled = true;
+
+  template <class Self, class Visitor>
+  static void Parameters(Self& self, Visitor& visit) {
+    visit.Number("a", self.a, params::kPositive);
+    visit.Number("b", self.b, params::kPositive);
+    visit.Number("epsilon", self.epsilon, params::kPositive);
+    visit.Number("alpha_gain", self.alpha_gain, params::kNonNegative);
+    visit.Bool("enabled", self.enabled);
+  }
+  std::optional<params::Violation> Relations() const { return std::nullopt; }
+};
+
+/// The gains, and the saturation of Eqs. (17), (19) from the vehicle's limits.
+struct CoordinationParams : CoordinationGains {
   VirtualTimeLimits limits = VirtualTimeLimits::FromLimits(planner::Limits{});
 };
 

@@ -37,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicle/core/avoidance_settings.hpp"
 #include "planner/trajectory/trajectory.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
@@ -45,16 +46,16 @@
 namespace fleet::vehicle {
 
 struct DetourParams {
-  double max_position = 1.0;      ///< Δp [m], > 0
-  double max_velocity = 2.0;      ///< Δv [m/s], > 0
-  double max_acceleration = 2.0;  ///< Δa [m/s²], > 0
-  double d_safe = 1.0;            ///< clearance required to the obstacle's surface [m]
+  double max_position = AvoidanceSettings{}.max_deviation.position;  ///< Δp [m], > 0
+  double max_velocity = AvoidanceSettings{}.max_deviation.velocity;  ///< Δv [m/s], > 0
+  double max_acceleration = AvoidanceSettings{}.max_deviation.acceleration;  ///< Δa [m/s²], > 0
+  double d_safe = AvoidanceSettings{}.d_safe;  ///< clearance required to the obstacle's surface [m]
   double v_limit = 6.76;          ///< v_d,max [m/s] the new trajectory must respect
   double a_limit = 4.28;          ///< a_d,max [m/s²]
   double tolerance = 0.01;        ///< of the certified distances [m]
   double E_d = 2.0;               ///< inter-vehicle distance the plan was made with [m]
   double E = 1.0;                 ///< inter-vehicle distance to keep [m]: E_d ≥ E + Δp
-  double margin = 0.1;            ///< clearance aimed for beyond d_safe [m], ≥ 0
+  double margin = AvoidanceSettings{}.detour_margin;  ///< clearance aimed for beyond d_safe [m], ≥ 0
   /// A vehicle already closer than d_safe + margin (stopped before the obstacle) aims for what it
   /// has, but never below d_safe + floor_margin [m], ≤ margin: the StopGuard's margin plus its
   /// release margin, so that a detour accepted here also releases the stop.
@@ -68,7 +69,7 @@ struct DetourParams {
   bool continuous_search = true;
   /// With the others' plans: the largest deviation searched [m] (the mission's
   /// max_deviation.position_with_plans).
-  double max_position_with_plans = 3.5;
+  double max_position_with_plans = AvoidanceSettings{}.max_deviation.position_with_plans;
 };
 
 struct DetourPlan {

@@ -3,9 +3,12 @@
 /// rates, the inputs of an inner-loop angular-rate autopilot. A geometric controller on SO(3)
 /// (Lee, Leok, McClamroch 2010) whose attitude loop ends in a rate command.
 
+#include <optional>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "config/parameters/parameter.hpp"
 #include "vehicle/core/virtual_target.hpp"
 
 namespace fleet::vehicle {
@@ -46,10 +49,9 @@ struct PathFollowingOutput {
   bool velocity_limited = false;  ///< the velocity reference was scaled to v_max
 };
 
-/// Gains, limits and the vehicle's belief of its own airframe. The defaults are the mission
-/// file's (`path_following:`, `vehicle_model:` = the default airframe, `limits.v_max`).
-struct PathFollowingParams {
-  double mass = 1.5;          ///< believed m [kg], > 0
+/// The controller's gains and limits: the mission file's `path_following:` section (its keys,
+/// defaults and ranges are defined here only).
+struct PathFollowingGains {
   double kp = 4.0;            ///< position gain [1/s²], > 0
   double kv = 3.5;            ///< velocity gain [1/s], > 0
   double ki = 2.0;            ///< integral gain on e_p [1/s³], in [0, kp kv) (Routh–Hurwitz)
@@ -57,9 +59,35 @@ struct PathFollowingParams {
   double yaw_deg = 0.0;       ///< constant heading [deg]
   double max_tilt_deg = 45.0; ///< (0, 90) [deg]
   double max_rate = 6.0;      ///< magnitude of the body-rate command [rad/s], > 0
-  double v_max = 10.0;        ///< magnitude of the velocity reference [m/s], > 0 (limits.v_max)
   double integral_limit = 5.0;  ///< |ki ∫e_p| ≤ this [m/s²], ≥ 0 (anti-windup; a 30 % wrong mass needs ~4)
   double integral_zone = 1.0;   ///< ∫e_p runs only while |e_p| < this [m], ≥ 0 (anti-windup)
+
+  template <class Self, class Visitor>
+  static void Parameters(Self& self, Visitor& visit) {
+    visit.Number("kp", self.kp, params::kPositive);
+    visit.Number("kv", self.kv, params::kPositive);
+    visit.Number("k_R", self.k_R, params::kPositive);
+    visit.Number("yaw_deg", self.yaw_deg, params::kAnyFinite);
+    visit.Number("max_tilt_deg", self.max_tilt_deg, params::kAcuteAngleDeg);
+    visit.Number("max_rate", self.max_rate, params::kPositive);
+    visit.Number("ki", self.ki, params::kNonNegative);
+    visit.Number("integral_limit", self.integral_limit, params::kNonNegative);
+    visit.Number("integral_zone", self.integral_zone, params::kNonNegative);
+  }
+  /// Routh–Hurwitz of s³ + kv s² + kp s + ki: the loop with integral action is stable iff ki < kp kv.
+  std::optional<params::Violation> Relations() const {
+    if (ki < kp * kv) return std::nullopt;
+    return params::Violation{"ki", " = " + params::FormatNumber(ki) + " (must be < kp kv = " +
+                                       params::FormatNumber(kp * kv) + ")"};
+  }
+};
+
+/// Gains, limits and the vehicle's belief of its own airframe. The believed airframe defaults to
+/// a 1.5 kg quadrotor for the unit tests; a vehicle always flies with the mission's
+/// (`vehicle_model:`, `limits.v_max`; config/loader/vehicle_params.cpp).
+struct PathFollowingParams : PathFollowingGains {
+  double mass = 1.5;          ///< believed m [kg], > 0
+  double v_max = 10.0;        ///< magnitude of the velocity reference [m/s], > 0 (limits.v_max)
   /// Believed body-frame linear drag c, F_drag = −c ⊙ v_B [N s/m], ≥ 0: fed forward.
   Eigen::Vector3d linear_drag{0.10, 0.10, 0.15};
   /// Believed largest total thrust [N]: 4 k_f ω_max² of the default airframe.

@@ -22,6 +22,7 @@
 
 #include <string>
 
+#include "vehicle/core/avoidance_settings.hpp"
 #include "vehicle/core/collision_detector.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/pace_profile.hpp"
@@ -32,11 +33,11 @@ struct SpeedAdjustmentParams {
   VirtualTimeLimits limits;
   /// |γ̈_d| = accel_fraction × γ̈_max ∈ (0, 1]: the coordination law's saturation keeps the
   /// rest for consensus.
-  double accel_fraction = 0.7;
+  double accel_fraction = AvoidanceSettings{}.pace_accel_fraction;
   /// γ̇_d goes at most this fraction ∈ (0, 1] of the way from 1 to γ̇_min (or γ̇_max).
-  double range_fraction = 0.8;
-  double t_sep = 2.0;   ///< t_sep [s], > 0
-  double margin = 0.2;  ///< extra separation aimed for [s], ≥ 0
+  double range_fraction = AvoidanceSettings{}.pace_range_fraction;
+  double t_sep = AvoidanceSettings{}.t_sep;  ///< t_sep [s], > 0
+  double margin = AvoidanceSettings{}.speed_margin;  ///< extra separation aimed for [s], ≥ 0
 };
 
 struct SpeedAdjustmentPlan {

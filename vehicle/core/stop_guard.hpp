@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "vehicle/core/avoidance_settings.hpp"
 #include "planner/trajectory/trajectory.hpp"
 #include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/motion_clearance.hpp"
@@ -38,7 +39,7 @@ struct StopGuardParams {
   /// |γ̈| of a stop [1/s], > 0: the fleet's least (a_max − a_d_max)/v_d_max, the γ̈ Eq. (19)
   /// leaves at γ̇ ≤ 1 (AvoidanceParamsFor computes it from every vehicle's limits).
   double stop_gamma_ddot = 1.14;
-  double d_safe = 1.0;      ///< clearance required to an obstacle's surface [m]
+  double d_safe = AvoidanceSettings{}.d_safe;  ///< clearance required to an obstacle's surface [m]
   /// Kept beyond d_safe [m], ≥ 0: path-following error, the vehicle's lag behind its stopping
   /// target, the obstacle track's noise. With release_margin and the tolerance it stays below the
   /// detours' own margin (DetourParams::margin), so that a certified detour is flown, not stopped.
@@ -46,7 +47,7 @@ struct StopGuardParams {
   /// A stop decided now acts this late [s], ≥ 0 (sensor delay, the command's tick).
   double reaction = 0.1;
   double dt_ctrl = 0.01;    ///< the tick [s], > 0: a stop can be decided again one tick later
-  double horizon = 20.0;    ///< clearance of a stop, a release or a pace certified this far ahead [s], > 0
+  double horizon = AvoidanceSettings{}.horizon;  ///< clearance of a stop, a release or a pace certified this far ahead [s], > 0
   /// Flying on is certified over the reaction, a tick, the stop's own duration and this much
   /// more [s]: a threat further ahead leaves time to stop later.
   double lookahead = 2.0;

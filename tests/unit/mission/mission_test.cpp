@@ -175,7 +175,7 @@ TEST(MissionTest, FullMissionParsesEveryField) {
   EXPECT_EQ(m.obstacles[1].velocity, Eigen::Vector3d::Zero()) << "static when no velocity";
   EXPECT_EQ(m.obstacles[1].appear_at, 0.0);
 
-  EXPECT_EQ(m.avoidance.detection_range, 20.0);
+  EXPECT_EQ(m.obstacle_sensing.detection_range, 20.0);
   EXPECT_EQ(m.avoidance.d_safe, 1.5);
   EXPECT_EQ(m.avoidance.t_sep, 3.0);
 
@@ -267,7 +267,7 @@ TEST(MissionTest, DefaultsApplyToAbsentFields) {
   EXPECT_EQ(m.network.neighbor_timeout, d.network.neighbor_timeout);
   EXPECT_EQ(m.network.send_period, 0.0);  // every control tick
   EXPECT_TRUE(m.obstacles.empty());
-  EXPECT_EQ(m.avoidance.detection_range, d.avoidance.detection_range);
+  EXPECT_EQ(m.obstacle_sensing.detection_range, d.obstacle_sensing.detection_range);
   EXPECT_EQ(m.avoidance.d_safe, d.avoidance.d_safe);
   EXPECT_EQ(m.avoidance.t_sep, d.avoidance.t_sep);
 

@@ -31,8 +31,8 @@ ObstacleSpec Obstacle(std::uint16_t id, double radius, Eigen::Vector3d position,
 ObstacleSensingSpec Sensing(double range, double sigma_p = 0.0, double sigma_v = 0.0) {
   ObstacleSensingSpec s;
   s.detection_range = range;
-  s.noise_position = sigma_p;
-  s.noise_velocity = sigma_v;
+  s.track_noise.position = sigma_p;
+  s.track_noise.velocity = sigma_v;
   return s;
 }
 
@@ -185,7 +185,7 @@ TEST(ObstacleSensor, NoiseStatistics) {
   constexpr double kSigmaP = 0.05, kSigmaV = 0.2;
   const Eigen::Vector3d p0(3, -2, 1), v(1, 0, -0.5);
   const ObstacleField field({Obstacle(1, 0.5, p0, v)});
-  ObstacleSensor sensor(Sensing(1e6, kSigmaP, kSigmaV), 42, 3, field.size());
+  ObstacleSensor sensor(Sensing(1e5, kSigmaP, kSigmaV), 42, 3, field.size());
   Eigen::Matrix<double, 6, 1> sum = Eigen::Matrix<double, 6, 1>::Zero(), sum2 = sum;
   for (int n = 0; n < kSamples; ++n) {
     const double t = 0.01 * n;

@@ -176,7 +176,8 @@ TEST(CollisionDetectorTest, ObstacleBehindIsNotOnCourse) {
 
 TEST(CollisionDetectorTest, OutOfRangeIsNotAvoidedYet) {
   const planner::Trajectory trajectory = StraightTrajectory();
-  const CollisionParams params;
+  CollisionParams params;
+  params.detection_range = 15.0;  // the sensor's range (the default, ∞, gates nothing)
   const ObstaclePrediction o = MovingObstacle({50, 0, 2}, 10.0, {0, 2, 0}, 0.0, params.horizon, 0.5);
   const CollisionPrediction c = DetectCollision(trajectory, 0.0, 0.0, o, params);  // 54 m apart
   EXPECT_FALSE(c.in_range);

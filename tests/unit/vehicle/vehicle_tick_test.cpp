@@ -137,7 +137,7 @@ TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
   // Collision avoidance on the tick: the track filed, the obstacle predicted, the certified
   // detection against the remaining trajectory, every tick (beside the path: no manoeuvre).
   mission_.obstacles.push_back(mission::ObstacleSpec{1, 0.5, Eigen::Vector3d(15.0, -8.0, 4.0)});
-  mission_.avoidance.detection_range = 40.0;
+  mission_.obstacle_sensing.detection_range = 40.0;
   sense_obstacle_ = true;
   VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
   node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
@@ -149,7 +149,7 @@ TEST_F(VehicleTick, FlyingTicksWithAnObstacleInRangeAllocateNothing) {
 
 TEST_F(VehicleTick, ObstacleTracksFromTheFutureAreRefused) {
   mission_.obstacles.push_back(mission::ObstacleSpec{1, 0.5, Eigen::Vector3d(15.0, -8.0, 4.0)});
-  mission_.avoidance.detection_range = 40.0;
+  mission_.obstacle_sensing.detection_range = 40.0;
   sense_obstacle_ = true;
   VehicleNode node(mission_, mission_.vehicles[0].id, kTestDomain, RadioKind::kWorld);
   node.OnTrajectory(dds_edge::ToIdl(plan_.vehicles[0], 1));
