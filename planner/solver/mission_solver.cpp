@@ -443,371 +443,363 @@ struct Attempt {
   std::vector<std::string> violations;
   IpoptRun run;
   int start = 0;
+  std::string route_error;  // the route legs could not be planned (then the only violation)
 };
 
-}  // namespace
+// Each vehicle's route as "goal, then the points after it" (NormaliseRoutes); empty: no routes.
+using Routes = std::vector<std::vector<Eigen::Vector3d>>;
 
-mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOptions& options) {
-  const Clock::time_point begin = Clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - begin).count(); };
-  const auto progress = [&](const std::string& line) {
+// What the stages of one SolveMission call share: the mission, the options and the call's clock
+// (the progress lines' times and solve_time_s).
+struct Call {
+  const mission::Mission& mission;
+  const SolverOptions& options;
+  Clock::time_point begin;
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - begin).count(); }
+  void Progress(const std::string& line) const {
     if (options.progress) options.progress(line);
-  };
-  mission::FleetPlan result;
-  result.deconfliction = mission.deconfliction;
-  const auto finish = [&](mission::PlanStatus status, const std::string& message) {
-    result.status = status;
-    result.message = message;
-    result.solve_time_s = elapsed();
-    return result;
-  };
+  }
+};
 
-  try {
-    if (auto error = Validate(mission)) return finish(mission::PlanStatus::kError, *error);
-    std::vector<std::vector<Eigen::Vector3d>> routes;
-    if (auto error = NormaliseRoutes(mission, &routes)) return finish(mission::PlanStatus::kError, *error);
-    const std::vector<std::string> conflicts = BoundaryConflicts(mission, routes);
-    if (!conflicts.empty()) {
-      std::string message = "the boundary conditions violate the separation:";
-      for (const std::string& c : conflicts) message += " " + c + ";";
-      message.pop_back();
-      return finish(mission::PlanStatus::kInfeasible, message);
+// A status and message the call ends with before any start is solved.
+struct Refusal {
+  mission::PlanStatus status;
+  std::string message;
+};
+
+// Bad input (an error: no optimiser can fix it) and separations the boundary conditions alone
+// violate (infeasible: no trajectory can fix them) end the call before any start is built.
+// Fills `routes` on the way (the conflicts are checked at the route points too).
+std::optional<Refusal> CheckInput(const mission::Mission& mission, Routes* routes) {
+  if (auto error = Validate(mission)) return Refusal{mission::PlanStatus::kError, *error};
+  if (auto error = NormaliseRoutes(mission, routes)) return Refusal{mission::PlanStatus::kError, *error};
+  const std::vector<std::string> conflicts = BoundaryConflicts(mission, *routes);
+  if (!conflicts.empty()) {
+    std::string message = "the boundary conditions violate the separation:";
+    for (const std::string& c : conflicts) message += " " + c + ";";
+    message.pop_back();
+    return Refusal{mission::PlanStatus::kInfeasible, message};
+  }
+  return std::nullopt;
+}
+
+// A road search: the sweep does not depend on the transition (it begins at each goal, straight
+// at the sweep speed, which the transition meets with zero acceleration), so it is planned once,
+// before the starts. A sweep with an error is returned unreported (the caller ends the call).
+RoadSweep PlanSweep(const Call& call) {
+  const mission::Mission& mission = call.mission;
+  std::vector<RoadLane> lanes;
+  for (std::size_t i = 0; i < mission.vehicles.size(); ++i) {
+    lanes.push_back({mission.vehicles[i].id, mission::LaneOffset(*mission.road, i, mission.vehicles.size()),
+                     mission.vehicles[i].limits});
+  }
+  RoadSweep sweep = PlanRoadSweep(*mission.road, lanes, mission.E_d, call.options.margin);
+  if (sweep.error) return sweep;
+  std::string turns;
+  for (const RoadTurn& t : sweep.turns) {
+    turns += ", corner " + std::to_string(t.corner) + " (" + Num(t.turn_deg) + " deg) R " + Num(t.half_window) +
+             " m, peak " + Num(t.peak_speed) + " m/s " + Num(t.peak_acceleration) + " m/s²";
+  }
+  call.Progress("road sweep: " + Num(sweep.duration) + " s, lanes " + Num(sweep.min_separation) + " m apart" + turns +
+                " (" + Num(1e3 * call.Elapsed()) + " ms)");
+  return sweep;
+}
+
+TransitionProblemOptions ProblemOptions(const SolverOptions& options) {
+  TransitionProblemOptions problem_options;
+  problem_options.margin = options.margin;
+  problem_options.pieces = options.pieces;
+  problem_options.separation_pieces = options.separation_pieces;
+  problem_options.threads = options.threads;
+  return problem_options;
+}
+
+IpoptSettings MakeIpoptSettings(const Call& call) {
+  const SolverOptions& options = call.options;
+  IpoptSettings settings;
+  settings.tolerance = options.tolerance;
+  settings.max_iterations = options.max_iterations;
+  settings.max_cpu_time_s = options.max_time_per_start_s;
+  settings.print_level = options.ipopt_print_level;
+  settings.exact_hessian = options.exact_hessian;
+  settings.negative_curvature = options.negative_curvature.value_or(
+      call.mission.deconfliction == mission::Deconfliction::kTemporal ? kTemporalNegativeCurvature : 1.0);
+  settings.stall_iterations = options.stall_iterations;
+  settings.extra_options = options.ipopt_options;
+  return settings;
+}
+
+// The start shapes of every vehicle (VehicleCandidates, best first) around the base point, the
+// variable bounds every start is clamped to, and the common T_d of the first start.
+struct StartShapes {
+  std::vector<double> base;
+  std::vector<double> lower;
+  std::vector<double> upper;
+  std::vector<std::vector<Candidate>> candidates;  // per vehicle
+  double common = 0.0;                             // T_d of the first start [s]
+};
+
+bool Covers(const Candidate& c, double t) { return t >= c.low && t <= c.high; }
+
+// The base point: |d| = chord, free courses along the chord, T_d = T_ref.
+std::vector<double> BasePoint(const TransitionProblem& problem) {
+  std::vector<double> base(static_cast<std::size_t>(problem.num_variables()), 0.0);
+  for (int i = 0; i < problem.num_vehicles(); ++i) {
+    const VehicleVariables& idx = problem.variables(i);
+    base[static_cast<std::size_t>(idx.d_i)] = 1.0;
+    base[static_cast<std::size_t>(idx.d_f)] = 1.0;
+    if (idx.course_start >= 0) base[static_cast<std::size_t>(idx.course_start)] = problem.ChordCourse(i);
+    if (idx.course_goal >= 0) base[static_cast<std::size_t>(idx.course_goal)] = problem.ChordCourse(i);
+  }
+  base[static_cast<std::size_t>(problem.duration_index())] = 1.0;
+  return base;
+}
+
+// The common T_d of the first start: the shortest at which every vehicle has a start shape
+// within its limits (θ_1 ≥ 0 included), scanning the shapes' own shortest durations.
+double FirstDuration(const TransitionProblem& problem, const mission::Mission& mission,
+                     const std::vector<std::vector<Candidate>>& candidates) {
+  const int n = problem.num_vehicles();
+  double common = 0.0;
+  std::vector<double> trial;
+  for (const auto& list : candidates) {
+    for (const Candidate& c : list) {
+      if (std::isfinite(c.low)) trial.push_back(c.low);
     }
-
-    // A road search: the sweep does not depend on the transition (it begins at each goal, straight
-    // at the sweep speed, which the transition meets with zero acceleration), so it is planned once.
-    std::optional<RoadSweep> sweep;
-    if (mission.road) {
-      std::vector<RoadLane> lanes;
-      for (std::size_t i = 0; i < mission.vehicles.size(); ++i) {
-        lanes.push_back({mission.vehicles[i].id, mission::LaneOffset(*mission.road, i, mission.vehicles.size()),
-                         mission.vehicles[i].limits});
-      }
-      sweep = PlanRoadSweep(*mission.road, lanes, mission.E_d, options.margin);
-      if (sweep->error) return finish(mission::PlanStatus::kInfeasible, "road sweep: " + *sweep->error);
-      std::string turns;
-      for (const RoadTurn& t : sweep->turns) {
-        turns += ", corner " + std::to_string(t.corner) + " (" + Num(t.turn_deg) + " deg) R " + Num(t.half_window) +
-                 " m, peak " + Num(t.peak_speed) + " m/s " + Num(t.peak_acceleration) + " m/s²";
-      }
-      progress("road sweep: " + Num(sweep->duration) + " s, lanes " + Num(sweep->min_separation) + " m apart" + turns +
-               " (" + Num(1e3 * elapsed()) + " ms)");
+  }
+  std::sort(trial.begin(), trial.end());
+  int best_coverage = -1;
+  for (double t : trial) {
+    int coverage = 0;
+    for (const auto& list : candidates) {
+      coverage += std::any_of(list.begin(), list.end(), [&](const Candidate& c) { return Covers(c, t); }) ? 1 : 0;
     }
+    if (coverage > best_coverage) {
+      best_coverage = coverage;
+      common = t;
+    }
+    if (coverage == n) break;
+  }
+  if (!(common > 0.0)) {  // no shape meets the limits at any T_d: the brief's rule of thumb
+    for (int i = 0; i < n; ++i) {
+      common = std::max(common, problem.reference_length(i) /
+                                    (0.6 * mission.vehicles[static_cast<std::size_t>(i)].limits.v_d_max));
+    }
+  }
+  return common;
+}
 
-    TransitionProblemOptions problem_options;
-    problem_options.margin = options.margin;
-    problem_options.pieces = options.pieces;
-    problem_options.separation_pieces = options.separation_pieces;
-    problem_options.threads = options.threads;
-    const TransitionProblem problem(mission, problem_options);  // all pairs: seeds and progress
+// The starts are built from shapes known to meet each vehicle's limits (header comment, "Start
+// shapes"): Ipopt from an arbitrary point rarely found a feasible plan.
+StartShapes PlanStartShapes(const Call& call, const TransitionProblem& problem) {
+  const mission::Mission& mission = call.mission;
+  const int n = problem.num_vehicles();
+  StartShapes shapes;
+  shapes.base = BasePoint(problem);
+  const bool time_cost = mission.cost == mission::Cost::kTime;
+  shapes.lower.resize(shapes.base.size());
+  shapes.upper.resize(shapes.base.size());
+  problem.VariableBounds(shapes.lower.data(), shapes.upper.data());
+  for (int i = 0; i < n; ++i) {
+    shapes.candidates.push_back(VehicleCandidates(problem, mission.vehicles[static_cast<std::size_t>(i)], i,
+                                                  shapes.base, call.options.margin, time_cost, shapes.lower,
+                                                  shapes.upper));
+  }
+  shapes.common = FirstDuration(problem, mission, shapes.candidates);
+  call.Progress("start shapes for " + std::to_string(n) + " vehicle(s) in " + Num(1e3 * call.Elapsed()) +
+                " ms, first T_d " + Num(shapes.common) + " s");
+  return shapes;
+}
+
+// Start k (header comment, "Multi-start"): the T_d scale, which covering shape each vehicle takes
+// (best, second, ...), and whether to perturb it. One pseudo-random sequence over the starts of a
+// call, from the seed: the same mission gives the same starts.
+class StartMaker {
+ public:
+  StartMaker(const Call& call, const TransitionProblem& problem, const StartShapes& shapes)
+      : call_(call), problem_(problem), shapes_(shapes), rng_(call.options.seed) {}
+
+  std::vector<double> operator()(int k) {
+    const TransitionProblem& problem = problem_;
     const int n = problem.num_vehicles();
+    std::vector<double> x = shapes_.base;
+    double scale = call_.mission.cost == mission::Cost::kTime ? 1.0 : 1.05;
+    if (k == 1) scale = 1.4;
+    if (k == 3) scale = 1.2;
+    if (k >= 5) scale = duration_scale_(rng_);
+    const double duration = shapes_.common * scale;
+    for (int i = 0; i < n; ++i) {
+      const auto& list = shapes_.candidates[static_cast<std::size_t>(i)];
+      std::vector<const Candidate*> fit;
+      for (const Candidate& c : list) {
+        if (Covers(c, duration)) fit.push_back(&c);
+      }
+      int rank = 0;
+      if (k == 2) rank = 1;
+      if (k == 4) rank = 2;
+      if (k >= 5) rank = std::uniform_int_distribution<int>(0, 3)(rng_);
+      Candidate c = fit.empty() ? list.front() : *fit[static_cast<std::size_t>(std::min<int>(rank, static_cast<int>(fit.size()) - 1))];
+      if (k == 3 || k >= 5) {
+        c.phi_0 += angle_noise_(rng_);
+        c.phi_2 += angle_noise_(rng_);
+        c.d_i *= magnitude_factor_(rng_);
+        c.d_f *= magnitude_factor_(rng_);
+      }
+      Place(i, c, duration, &x);
+      if (problem.zero_goal_acceleration(i)) OntoZeroGoalAcceleration(i, duration, fit, &x);
+    }
+    x[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
+    for (std::size_t v = 0; v < x.size(); ++v) x[v] = std::clamp(x[v], shapes_.lower[v], shapes_.upper[v]);
+    return x;
+  }
+
+ private:
+  // Vehicle i's shape at T_d = duration into `at`. Never start with θ_1 < 0 (ζ would run
+  // backwards): lengthen the end tangents instead.
+  void Place(int i, Candidate shape, double duration, std::vector<double>* at) const {
+    const TransitionProblem& problem = problem_;
+    const mission::VehicleSpec& spec = call_.mission.vehicles[static_cast<std::size_t>(i)];
+    const VehicleVariables& idx = problem.variables(i);
+    const double ends = duration * (spec.start.speed / shape.d_i + spec.goal.speed / shape.d_f) /
+                        (3.0 * problem.reference_length(i));
+    constexpr double kMaxEnds = 0.999;
+    if (ends > kMaxEnds) {
+      shape.d_i *= ends / kMaxEnds;
+      shape.d_f *= ends / kMaxEnds;
+    }
+    (*at)[static_cast<std::size_t>(idx.phi_0)] = shape.phi_0;
+    (*at)[static_cast<std::size_t>(idx.phi_2)] = shape.phi_2;
+    (*at)[static_cast<std::size_t>(idx.d_i)] = shape.d_i;
+    (*at)[static_cast<std::size_t>(idx.d_f)] = shape.d_f;
+    (*at)[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
+    for (std::size_t v = 0; v < at->size(); ++v) (*at)[v] = std::clamp((*at)[v], shapes_.lower[v], shapes_.upper[v]);
+  }
+
+  // Start on a(1) = 0: the chosen shape projected there, or else the first other shape
+  // (fitting ones first) whose projection meets the limits at this T_d and keeps E_d
+  // from the vehicles placed before it. Projected shapes of neighbours need not stay
+  // as parallel as the shapes they came from, and a start through a collision is where
+  // Ipopt failed most with these rows.
+  void OntoZeroGoalAcceleration(int i, double duration, const std::vector<const Candidate*>& fit,
+                                std::vector<double>* x) const {
+    const TransitionProblem& problem = problem_;
+    const mission::Mission& mission = call_.mission;
+    const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
+    const auto& list = shapes_.candidates[static_cast<std::size_t>(i)];
+    std::vector<const Candidate*> order;
+    for (const Candidate* other : fit) order.push_back(other);
+    for (const Candidate& other : list) {
+      if (std::find(order.begin(), order.end(), &other) == order.end()) order.push_back(&other);
+    }
+    const auto separated = [&](const std::vector<double>& at) {
+      const std::vector<Segment> mine = {problem.MakeTransitionSegment(i, at.data())};
+      for (int j = 0; j < i; ++j) {
+        const std::vector<Segment> other = {problem.MakeTransitionSegment(j, at.data())};
+        if (CertifiedSeparation(mine, other, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d) return false;
+      }
+      return true;
+    };
+    std::optional<std::vector<double>> chosen;
+    int chosen_quality = -1;  // 0: on a(1) = 0, 1: and within the limits, 2: and separated
+    for (std::size_t t = 0; t <= order.size() && chosen_quality < 2; ++t) {
+      std::vector<double> trial = *x;
+      if (t > 0) Place(i, *order[t - 1], duration, &trial);
+      if (ProjectOntoZeroGoalAcceleration(problem, i, shapes_.lower, shapes_.upper, &trial) > kGoalProjectionTolerance) {
+        continue;
+      }
+      const TransitionFlight f = problem.Flight(i, trial.data());
+      int quality = FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, call_.options.margin,
+                                       std::max(spec.start.speed, spec.goal.speed))
+                        ? 1
+                        : 0;
+      if (quality == 1 && separated(trial)) quality = 2;
+      if (quality > chosen_quality) {
+        chosen = std::move(trial);
+        chosen_quality = quality;
+      }
+    }
+    if (chosen) *x = std::move(*chosen);
+  }
+
+  const Call& call_;
+  const TransitionProblem& problem_;
+  const StartShapes& shapes_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> angle_noise_{0.0, 0.3};
+  std::uniform_real_distribution<double> magnitude_factor_{0.8, 1.25};
+  std::uniform_real_distribution<double> duration_scale_{1.02, 1.8};
+};
+
+// Separation rows only for the pairs that come near each other (header comment, "Pairs"): the
+// pairs closer than `activation` at the start or at a round's solution; a pair never leaves.
+class ActivePairs {
+ public:
+  ActivePairs(int n, double activation)
+      : n_(n), activation_(activation), is_active_(static_cast<std::size_t>(n * n), 0) {}
+
+  // Adds the pairs nearer than the activation distance in `separations` (every pair, i < j
+  // order); returns how many joined.
+  int Add(const std::vector<double>& separations) {
+    int added = 0;
+    std::size_t p = 0;
+    for (int i = 0; i < n_; ++i) {
+      for (int j = i + 1; j < n_; ++j, ++p) {
+        char& flag = is_active_[static_cast<std::size_t>(i * n_ + j)];
+        if (!flag && separations[p] < activation_) {
+          flag = 1;
+          pairs_.emplace_back(i, j);
+          ++added;
+        }
+      }
+    }
+    std::sort(pairs_.begin(), pairs_.end());
+    return added;
+  }
+
+  const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
+
+ private:
+  int n_;
+  double activation_;
+  std::vector<char> is_active_;
+  std::vector<std::pair<int, int>> pairs_;
+};
+
+// What the multi-start found: the optimal plan, else the cheapest feasible one (each passed the
+// re-check); else best_failure, the attempt with the fewest violations (then the smallest), for
+// the message.
+struct StartsOutcome {
+  std::optional<Attempt> feasible;
+  std::optional<Attempt> best_failure;
+};
+
+// The transition solved from the starts until one passes the re-check (header comment,
+// "Multi-start"), each start with its rounds of pairs, its plan assembled with the road sweep
+// or route legs and re-checked exactly.
+class TransitionStarts {
+ public:
+  TransitionStarts(const Call& call, const TransitionProblemOptions& problem_options, const TransitionProblem& problem,
+                   const StartShapes& shapes, const Routes& routes, const std::optional<RoadSweep>& sweep)
+      : call_(call),
+        problem_options_(problem_options),
+        problem_(problem),
+        shapes_(shapes),
+        routes_(routes),
+        sweep_(sweep),
+        settings_(MakeIpoptSettings(call)),
+        make_start_(call, problem, shapes) {}
+
+  StartsOutcome Run() {
+    const mission::Mission& mission = call_.mission;
     bool free_goal_course = false;
     for (const mission::VehicleSpec& v : mission.vehicles) free_goal_course |= !v.goal.course_deg.has_value();
-    bool zero_goal_acceleration = false;
-    for (const mission::VehicleSpec& v : mission.vehicles) zero_goal_acceleration |= v.goal.zero_acceleration;
-
-    // The base point: |d| = chord, free courses along the chord, T_d = T_ref.
-    std::vector<double> base(static_cast<std::size_t>(problem.num_variables()), 0.0);
-    for (int i = 0; i < n; ++i) {
-      const VehicleVariables& idx = problem.variables(i);
-      base[static_cast<std::size_t>(idx.d_i)] = 1.0;
-      base[static_cast<std::size_t>(idx.d_f)] = 1.0;
-      if (idx.course_start >= 0) base[static_cast<std::size_t>(idx.course_start)] = problem.ChordCourse(i);
-      if (idx.course_goal >= 0) base[static_cast<std::size_t>(idx.course_goal)] = problem.ChordCourse(i);
-    }
-    base[static_cast<std::size_t>(problem.duration_index())] = 1.0;
-    const bool time_cost = mission.cost == mission::Cost::kTime;
-    std::vector<double> lower(base.size());
-    std::vector<double> upper(base.size());
-    problem.VariableBounds(lower.data(), upper.data());
-    std::vector<std::vector<Candidate>> candidates;
-    for (int i = 0; i < n; ++i) {
-      candidates.push_back(VehicleCandidates(problem, mission.vehicles[static_cast<std::size_t>(i)], i, base,
-                                             options.margin, time_cost, lower, upper));
-    }
-
-    std::mt19937_64 rng(options.seed);
-    std::normal_distribution<double> angle_noise(0.0, 0.3);
-    std::uniform_real_distribution<double> magnitude_factor(0.8, 1.25);
-    std::uniform_real_distribution<double> duration_scale(1.02, 1.8);
-
-    // The common T_d of the first start: the shortest at which every vehicle has a start shape
-    // within its limits (θ_1 ≥ 0 included), scanning the shapes' own shortest durations.
-    const auto covers = [](const Candidate& c, double t) { return t >= c.low && t <= c.high; };
-    double common = 0.0;
-    {
-      std::vector<double> trial;
-      for (const auto& list : candidates) {
-        for (const Candidate& c : list) {
-          if (std::isfinite(c.low)) trial.push_back(c.low);
-        }
-      }
-      std::sort(trial.begin(), trial.end());
-      int best_coverage = -1;
-      for (double t : trial) {
-        int coverage = 0;
-        for (const auto& list : candidates) {
-          coverage += std::any_of(list.begin(), list.end(), [&](const Candidate& c) { return covers(c, t); }) ? 1 : 0;
-        }
-        if (coverage > best_coverage) {
-          best_coverage = coverage;
-          common = t;
-        }
-        if (coverage == n) break;
-      }
-      if (!(common > 0.0)) {  // no shape meets the limits at any T_d: the brief's rule of thumb
-        for (int i = 0; i < n; ++i) {
-          common = std::max(common, problem.reference_length(i) /
-                                        (0.6 * mission.vehicles[static_cast<std::size_t>(i)].limits.v_d_max));
-        }
-      }
-    }
-
-    // Start k: the T_d scale, which covering shape each vehicle takes (best, second, ...), and
-    // whether to perturb it.
-    const auto make_start = [&](int k) {
-      std::vector<double> x = base;
-      double scale = time_cost ? 1.0 : 1.05;
-      if (k == 1) scale = 1.4;
-      if (k == 3) scale = 1.2;
-      if (k >= 5) scale = duration_scale(rng);
-      const double duration = common * scale;
-      for (int i = 0; i < n; ++i) {
-        const auto& list = candidates[static_cast<std::size_t>(i)];
-        std::vector<const Candidate*> fit;
-        for (const Candidate& c : list) {
-          if (covers(c, duration)) fit.push_back(&c);
-        }
-        int rank = 0;
-        if (k == 2) rank = 1;
-        if (k == 4) rank = 2;
-        if (k >= 5) rank = std::uniform_int_distribution<int>(0, 3)(rng);
-        Candidate c = fit.empty() ? list.front() : *fit[static_cast<std::size_t>(std::min<int>(rank, static_cast<int>(fit.size()) - 1))];
-        const VehicleVariables& idx = problem.variables(i);
-        if (k == 3 || k >= 5) {
-          c.phi_0 += angle_noise(rng);
-          c.phi_2 += angle_noise(rng);
-          c.d_i *= magnitude_factor(rng);
-          c.d_f *= magnitude_factor(rng);
-        }
-        // Never start with θ_1 < 0 (ζ would run backwards): lengthen the end tangents instead.
-        const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
-        const auto place = [&](Candidate shape, std::vector<double>* at) {
-          const double ends = duration * (spec.start.speed / shape.d_i + spec.goal.speed / shape.d_f) /
-                              (3.0 * problem.reference_length(i));
-          constexpr double kMaxEnds = 0.999;
-          if (ends > kMaxEnds) {
-            shape.d_i *= ends / kMaxEnds;
-            shape.d_f *= ends / kMaxEnds;
-          }
-          (*at)[static_cast<std::size_t>(idx.phi_0)] = shape.phi_0;
-          (*at)[static_cast<std::size_t>(idx.phi_2)] = shape.phi_2;
-          (*at)[static_cast<std::size_t>(idx.d_i)] = shape.d_i;
-          (*at)[static_cast<std::size_t>(idx.d_f)] = shape.d_f;
-          (*at)[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
-          for (std::size_t v = 0; v < at->size(); ++v) (*at)[v] = std::clamp((*at)[v], lower[v], upper[v]);
-        };
-        place(c, &x);
-        if (problem.zero_goal_acceleration(i)) {
-          // Start on a(1) = 0: the chosen shape projected there, or else the first other shape
-          // (fitting ones first) whose projection meets the limits at this T_d and keeps E_d
-          // from the vehicles placed before it. Projected shapes of neighbours need not stay
-          // as parallel as the shapes they came from, and a start through a collision is where
-          // Ipopt failed most with these rows.
-          std::vector<const Candidate*> order;
-          for (const Candidate* other : fit) order.push_back(other);
-          for (const Candidate& other : list) {
-            if (std::find(order.begin(), order.end(), &other) == order.end()) order.push_back(&other);
-          }
-          const auto separated = [&](const std::vector<double>& at) {
-            const std::vector<Segment> mine = {problem.MakeTransitionSegment(i, at.data())};
-            for (int j = 0; j < i; ++j) {
-              const std::vector<Segment> other = {problem.MakeTransitionSegment(j, at.data())};
-              if (CertifiedSeparation(mine, other, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d) return false;
-            }
-            return true;
-          };
-          std::optional<std::vector<double>> chosen;
-          int chosen_quality = -1;  // 0: on a(1) = 0, 1: and within the limits, 2: and separated
-          for (std::size_t t = 0; t <= order.size() && chosen_quality < 2; ++t) {
-            std::vector<double> trial = x;
-            if (t > 0) place(*order[t - 1], &trial);
-            if (ProjectOntoZeroGoalAcceleration(problem, i, lower, upper, &trial) > kGoalProjectionTolerance) continue;
-            const TransitionFlight f = problem.Flight(i, trial.data());
-            int quality = FlightWithinLimits(f.path, f.theta, f.duration, spec.limits, options.margin,
-                                             std::max(spec.start.speed, spec.goal.speed))
-                              ? 1
-                              : 0;
-            if (quality == 1 && separated(trial)) quality = 2;
-            if (quality > chosen_quality) {
-              chosen = std::move(trial);
-              chosen_quality = quality;
-            }
-          }
-          if (chosen) x = std::move(*chosen);
-        }
-      }
-      x[static_cast<std::size_t>(problem.duration_index())] = duration / problem.reference_duration();
-      for (std::size_t v = 0; v < x.size(); ++v) x[v] = std::clamp(x[v], lower[v], upper[v]);
-      return x;
-    };
-
-    // The plan a variable vector makes: transition segments, then the route legs.
-    const auto assemble = [&](const std::vector<double>& x, std::string* route_error) {
-      mission::FleetPlan plan;
-      plan.deconfliction = mission.deconfliction;
-      std::vector<RouteVehicle> route_vehicles;
-      for (int i = 0; i < n; ++i) {
-        const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
-        mission::VehiclePlan v;
-        v.id = spec.id;
-        v.limits = spec.limits;
-        v.segments.push_back(problem.MakeTransitionSegment(i, x.data()));
-        plan.vehicles.push_back(v);
-        if (!routes.empty()) {
-          RouteVehicle r;
-          r.id = spec.id;
-          r.points = routes[static_cast<std::size_t>(i)];
-          r.t_goal = problem.Flight(i, x.data()).t_goal;
-          r.speed = spec.goal.speed;
-          r.limits = spec.limits;
-          route_vehicles.push_back(r);
-        }
-      }
-      if (sweep) {
-        for (int i = 0; i < n; ++i) {
-          auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
-          const auto& more = sweep->segments[static_cast<std::size_t>(i)];
-          segments.insert(segments.end(), more.begin(), more.end());
-        }
-      }
-      if (!routes.empty()) {
-        const RoutePlan legs = PlanRoutes(route_vehicles, options.margin);
-        if (legs.error) {
-          *route_error = *legs.error;
-        } else {
-          for (int i = 0; i < n; ++i) {
-            auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
-            const auto& more = legs.segments[static_cast<std::size_t>(i)];
-            segments.insert(segments.end(), more.begin(), more.end());
-          }
-        }
-      }
-      return plan;
-    };
-
-    IpoptSettings settings;
-    settings.tolerance = options.tolerance;
-    settings.max_iterations = options.max_iterations;
-    settings.max_cpu_time_s = options.max_time_per_start_s;
-    settings.print_level = options.ipopt_print_level;
-    settings.exact_hessian = options.exact_hessian;
-    settings.negative_curvature = options.negative_curvature.value_or(
-        mission.deconfliction == mission::Deconfliction::kTemporal ? kTemporalNegativeCurvature : 1.0);
-    settings.stall_iterations = options.stall_iterations;
-    settings.extra_options = options.ipopt_options;
-
-    // Certified separations of the transition segments of x, for every pair (i < j order).
-    const auto separations = [&](const std::vector<double>& x) {
-      std::vector<std::vector<Segment>> segments;
-      for (int i = 0; i < n; ++i) segments.push_back({problem.MakeTransitionSegment(i, x.data())});
-      std::vector<double> out;
-      for (int i = 0; i < n; ++i) {
-        for (int j = i + 1; j < n; ++j) {
-          out.push_back(CertifiedSeparation(segments[static_cast<std::size_t>(i)], segments[static_cast<std::size_t>(j)],
-                                            mission.deconfliction, 1e-6 * mission.E_d));
-        }
-      }
-      return out;
-    };
-    const double activation = kPairActivation * mission.E_d;
-
-    progress("start shapes for " + std::to_string(n) + " vehicle(s) in " + Num(1e3 * elapsed()) + " ms, first T_d " +
-             Num(common) + " s");
-
-    std::optional<Attempt> feasible;  // best plan that passed the re-check, not optimal
-    std::optional<Attempt> best_failure;
+    StartsOutcome out;
+    std::optional<Attempt>& feasible = out.feasible;
+    std::optional<Attempt>& best_failure = out.best_failure;
     int since_feasible = 0;
-    const int starts = std::max(1, options.max_starts);
+    const int starts = std::max(1, call_.options.max_starts);
     for (int k = 0; k < starts; ++k) {
-      const double t_start = elapsed();
-      Attempt attempt;
-      attempt.start = k + 1;
-      const std::vector<double> x0 = make_start(k);
-      // Separation rows only for the pairs that come near each other; a pair left out that
-      // comes near in the solution joins and the solve continues from there (its re-check
-      // always covers every pair).
-      std::vector<std::pair<int, int>> active;
-      std::vector<char> is_active(static_cast<std::size_t>(n * n), 0);
-      const auto activate = [&](const std::vector<double>& x) {
-        const std::vector<double> d = separations(x);
-        int added = 0;
-        std::size_t p = 0;
-        for (int i = 0; i < n; ++i) {
-          for (int j = i + 1; j < n; ++j, ++p) {
-            char& flag = is_active[static_cast<std::size_t>(i * n + j)];
-            if (!flag && d[p] < activation) {
-              flag = 1;
-              active.emplace_back(i, j);
-              ++added;
-            }
-          }
-        }
-        std::sort(active.begin(), active.end());
-        return added;
-      };
-      activate(x0);
-      std::vector<double> x = x0;
-      int iterations = 0;
-      int rounds = 0;
-      std::vector<std::pair<int, int>> solved_pairs;  // the previous round's, for its multipliers
-      std::string per_round;  // iterations of each round, "131+12"
-      for (;; ++rounds) {
-        const TransitionProblem active_problem(mission, problem_options, active);
-        std::optional<IpoptWarmStart> warm;
-        if (rounds > 0 && !attempt.run.multipliers.lambda.empty()) {
-          warm = WarmStartFrom(attempt.run.multipliers, solved_pairs, active_problem);
-        }
-        attempt.run = RunIpopt(active_problem, x, settings, warm ? &*warm : nullptr);
-        iterations += attempt.run.iterations;
-        per_round += (rounds > 0 ? "+" : "") + std::to_string(attempt.run.iterations);
-        x = attempt.run.x;
-        solved_pairs = active;
-        // A round that ran out of iterations did not converge: more pairs from its last iterate
-        // rarely rescue it (rounds of 200 + 200 + 200 were the N = 16 worst cases), the next
-        // start is the cheaper way on. The re-check below covers every pair either way.
-        if (attempt.run.status == IpoptStatus::kMaximumIterationsExceeded) break;
-        if (rounds >= kMaxPairRounds || activate(x) == 0) break;
-      }
-      attempt.run.iterations = iterations;
-      std::string goal_polish;  // "goal |a|/a_d_max 2e-08 -> 1e-16" for the progress line
-      if (zero_goal_acceleration) {
-        const double before = problem.GoalAccelerations(attempt.run.x.data()).lpNorm<Eigen::Infinity>();
-        attempt.run.x = PolishGoalAccelerations(problem, attempt.run.x, lower, upper);
-        attempt.run.cost = problem.Cost(attempt.run.x.data());
-        goal_polish = ", goal |a|/a_d_max " + Num(before) + " -> " +
-                      Num(problem.GoalAccelerations(attempt.run.x.data()).lpNorm<Eigen::Infinity>());
-      }
-      std::string route_error;
-      attempt.plan = assemble(attempt.run.x, &route_error);
-      if (!route_error.empty()) {
-        attempt.violations.push_back(route_error);
-      } else {
-        attempt.violations = CheckPlanConstraints(attempt.plan, mission);
-      }
-      std::string line = "start " + std::to_string(k + 1) + "/" + std::to_string(starts) + " (T_d0 " +
-                         Num(x0[static_cast<std::size_t>(problem.duration_index())] * problem.reference_duration()) +
-                         " s, " + std::to_string(active.size()) + " of " + std::to_string(n * (n - 1) / 2) +
-                         " pairs, " + std::to_string(rounds + 1) + " round(s)): Ipopt " +
-                         ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
-                         (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " +
-                         Num(1e3 * (elapsed() - t_start)) + " ms, cost " +
-                         Num(attempt.run.cost) + goal_polish + ", re-check ";
-      line += attempt.violations.empty() ? std::string("ok")
-                                         : std::to_string(attempt.violations.size()) + " violation(s): " +
-                                               attempt.violations.front();
-      progress(line);
-
+      const Attempt attempt = Solve(k, starts);
       if (attempt.violations.empty()) {
         const double cost = attempt.run.cost;
         if (attempt.run.status == IpoptStatus::kSolveSucceeded || attempt.run.status == IpoptStatus::kStalledAtKink) {
@@ -830,86 +822,309 @@ mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOpt
       }
       // Route legs depend on the transition only through the goal directions: with every goal
       // course given, another start cannot change a route failure or a conflict between legs.
-      if (!routes.empty() && !free_goal_course) {
-        if (!route_error.empty()) break;
-        bool legs_conflict = false;
-        for (int i = 0; i < n && !legs_conflict; ++i) {
-          for (int j = i + 1; j < n && !legs_conflict; ++j) {
-            const auto& a = attempt.plan.vehicles[static_cast<std::size_t>(i)].segments;
-            const auto& b = attempt.plan.vehicles[static_cast<std::size_t>(j)].segments;
-            const std::vector<Segment> legs_a(a.begin() + 1, a.end());
-            const std::vector<Segment> legs_b(b.begin() + 1, b.end());
-            legs_conflict = CertifiedSeparation(legs_a, legs_b, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d;
-          }
-        }
-        if (legs_conflict) {
+      if (!routes_.empty() && !free_goal_course) {
+        if (!attempt.route_error.empty()) break;
+        if (RouteLegsConflict(attempt.plan)) {
           best_failure->violations.insert(best_failure->violations.begin(),
                                           "the route legs conflict (no start of the transition can change them)");
           break;
         }
       }
     }
+    return out;
+  }
 
-    if (feasible) {
-      result = feasible->plan;
-      // Points of interest: each inspecting vehicle leaves its lane on a certified detour and
-      // re-converges in time; the others fly on (their trajectories are the detour's constraints).
-      for (const mission::PointOfInterestSpec& poi : mission.points_of_interest) {
-        const auto inspector = std::find_if(result.vehicles.begin(), result.vehicles.end(),
-                                            [&](const mission::VehiclePlan& v) { return v.id == poi.vehicle; });
-        std::vector<Trajectory> others;
-        for (const mission::VehiclePlan& v : result.vehicles) {
-          if (v.id != poi.vehicle) others.push_back(v.trajectory());
-        }
-        const mission::VehicleSpec* spec = mission.FindVehicle(poi.vehicle);
-        const InspectionPlan inspection =
-            PlanInspection(inspector->trajectory(), inspector->segments.front().duration, others, poi.position,
-                           poi.radius, spec->limits, mission.E_d, options.margin);
-        if (!inspection.detour) {
-          result.vehicles.clear();
-          return finish(mission::PlanStatus::kInfeasible, "point of interest " + std::to_string(poi.id) + " (vehicle " +
-                                                               std::to_string(poi.vehicle) + "): " + inspection.why);
-        }
-        inspector->detours.push_back(*inspection.detour);
-        std::sort(inspector->detours.begin(), inspector->detours.end(),
-                  [](const Detour& a, const Detour& b) { return a.start < b.start; });
-        progress("point of interest " + std::to_string(poi.id) + ": vehicle " + std::to_string(poi.vehicle) +
-                 " leaves its lane at t_d = " + Num(inspection.detour->start) + " s for " +
-                 Num(inspection.detour->duration) + " s, passes " + Num(inspection.pass_distance) +
-                 " m from it at t_d = " + Num(inspection.closest_time) + " s (lane " + Num(inspection.lane_distance) +
-                 " m away); certified peak " + Num(inspection.peak_speed) + " m/s, " +
-                 Num(inspection.peak_acceleration) + " m/s², " + Num(inspection.min_separation) + " m from the others");
-      }
-      if (!mission.points_of_interest.empty()) {
-        const std::vector<std::string> violations = CheckPlanConstraints(result, mission);
-        if (!violations.empty()) {
-          result.vehicles.clear();
-          return finish(mission::PlanStatus::kInfeasible, "with the inspection detours the re-check fails: " + violations.front());
-        }
-      }
-      const PlanMeasures measures = MeasurePlan(result, mission.deconfliction);
-      result.min_separation = std::isfinite(measures.min_separation) ? measures.min_separation : 0.0;
-      const std::string cost = time_cost ? "T_d " + Num(result.vehicles.front().segments.front().duration) + " s"
-                                         : [&] {
-                                             double length = 0.0;
-                                             for (int i = 0; i < n; ++i) {
-                                               length += problem.Flight(i, feasible->run.x.data()).path.arc_length;
-                                             }
-                                             return "total length " + Num(length) + " m";
-                                           }();
-      return finish(result.status, "Ipopt " + ToString(feasible->run.status) + " at start " +
-                                       std::to_string(feasible->start) + " (" +
-                                       std::to_string(feasible->run.iterations) + " iterations); " + cost +
-                                       ", min separation " + Num(result.min_separation) + " m; re-check passed");
+ private:
+  // Start k of `starts`: Ipopt in rounds of pairs, the goal accelerations polished, the plan
+  // assembled and re-checked; one progress line.
+  Attempt Solve(int k, int starts) {
+    const TransitionProblem& problem = problem_;
+    const int n = problem.num_vehicles();
+    const double t_start = call_.Elapsed();
+    Attempt attempt;
+    attempt.start = k + 1;
+    const std::vector<double> x0 = make_start_(k);
+    ActivePairs active(n, kPairActivation * call_.mission.E_d);
+    active.Add(Separations(x0));
+    int rounds = 0;
+    std::string per_round;  // iterations of each round, "131+12"
+    SolvePairRounds(x0, &active, &attempt, &rounds, &per_round);
+    const std::string goal_polish = PolishGoal(&attempt);
+    attempt.plan = Assemble(attempt.run.x, &attempt.route_error);
+    if (!attempt.route_error.empty()) {
+      attempt.violations.push_back(attempt.route_error);
+    } else {
+      attempt.violations = CheckPlanConstraints(attempt.plan, call_.mission);
     }
-    // Never hand out a plan that violates its constraints: the attempt stays inside.
-    result.vehicles.clear();
-    result.min_separation = 0.0;
-    std::string message = "no start gave a plan passing the re-check; best attempt (start " +
-                          std::to_string(best_failure->start) + ", Ipopt " + ToString(best_failure->run.status) + "):";
-    for (const std::string& v : best_failure->violations) message += " " + v + ";";
-    message.pop_back();
-    return finish(mission::PlanStatus::kInfeasible, message);
+    std::string line = "start " + std::to_string(k + 1) + "/" + std::to_string(starts) + " (T_d0 " +
+                       Num(x0[static_cast<std::size_t>(problem.duration_index())] * problem.reference_duration()) +
+                       " s, " + std::to_string(active.pairs().size()) + " of " + std::to_string(n * (n - 1) / 2) +
+                       " pairs, " + std::to_string(rounds + 1) + " round(s)): Ipopt " +
+                       ToString(attempt.run.status) + ", " + std::to_string(attempt.run.iterations) +
+                       (rounds > 0 ? " (" + per_round + ")" : std::string()) + " iterations, " +
+                       Num(1e3 * (call_.Elapsed() - t_start)) + " ms, cost " +
+                       Num(attempt.run.cost) + goal_polish + ", re-check ";
+    line += attempt.violations.empty() ? std::string("ok")
+                                       : std::to_string(attempt.violations.size()) + " violation(s): " +
+                                             attempt.violations.front();
+    call_.Progress(line);
+    return attempt;
+  }
+
+  // Ipopt from x0 on the active pairs; a pair left out that comes near in the solution joins
+  // and the solve continues from there, warm-started (its re-check always covers every pair).
+  // attempt->run ends with the last round's result and the iterations of all rounds.
+  void SolvePairRounds(const std::vector<double>& x0, ActivePairs* active, Attempt* attempt, int* rounds,
+                       std::string* per_round) {
+    std::vector<double> x = x0;
+    int iterations = 0;
+    std::vector<std::pair<int, int>> solved_pairs;  // the previous round's, for its multipliers
+    for (;; ++*rounds) {
+      const TransitionProblem active_problem(call_.mission, problem_options_, active->pairs());
+      std::optional<IpoptWarmStart> warm;
+      if (*rounds > 0 && !attempt->run.multipliers.lambda.empty()) {
+        warm = WarmStartFrom(attempt->run.multipliers, solved_pairs, active_problem);
+      }
+      attempt->run = RunIpopt(active_problem, x, settings_, warm ? &*warm : nullptr);
+      iterations += attempt->run.iterations;
+      *per_round += (*rounds > 0 ? "+" : "") + std::to_string(attempt->run.iterations);
+      x = attempt->run.x;
+      solved_pairs = active->pairs();
+      // A round that ran out of iterations did not converge: more pairs from its last iterate
+      // rarely rescue it (rounds of 200 + 200 + 200 were the N = 16 worst cases), the next
+      // start is the cheaper way on. The re-check below covers every pair either way.
+      if (attempt->run.status == IpoptStatus::kMaximumIterationsExceeded) break;
+      if (*rounds >= kMaxPairRounds || active->Add(Separations(x)) == 0) break;
+    }
+    attempt->run.iterations = iterations;
+  }
+
+  // Goals with zero_acceleration: Ipopt's a(1) put at rounding before the re-check
+  // (PolishGoalAccelerations); returns the progress line's "goal |a|/a_d_max 2e-08 -> 1e-16".
+  std::string PolishGoal(Attempt* attempt) const {
+    const TransitionProblem& problem = problem_;
+    bool zero_goal_acceleration = false;
+    for (const mission::VehicleSpec& v : call_.mission.vehicles) zero_goal_acceleration |= v.goal.zero_acceleration;
+    if (!zero_goal_acceleration) return std::string();
+    const double before = problem.GoalAccelerations(attempt->run.x.data()).lpNorm<Eigen::Infinity>();
+    attempt->run.x = PolishGoalAccelerations(problem, attempt->run.x, shapes_.lower, shapes_.upper);
+    attempt->run.cost = problem.Cost(attempt->run.x.data());
+    return ", goal |a|/a_d_max " + Num(before) + " -> " +
+           Num(problem.GoalAccelerations(attempt->run.x.data()).lpNorm<Eigen::Infinity>());
+  }
+
+  // The plan a variable vector makes: transition segments, then the road sweep or the route legs
+  // (route legs that cannot be planned: `route_error`, the plan without them).
+  mission::FleetPlan Assemble(const std::vector<double>& x, std::string* route_error) const {
+    const TransitionProblem& problem = problem_;
+    const mission::Mission& mission = call_.mission;
+    const int n = problem.num_vehicles();
+    mission::FleetPlan plan;
+    plan.deconfliction = mission.deconfliction;
+    std::vector<RouteVehicle> route_vehicles;
+    for (int i = 0; i < n; ++i) {
+      const mission::VehicleSpec& spec = mission.vehicles[static_cast<std::size_t>(i)];
+      mission::VehiclePlan v;
+      v.id = spec.id;
+      v.limits = spec.limits;
+      v.segments.push_back(problem.MakeTransitionSegment(i, x.data()));
+      plan.vehicles.push_back(v);
+      if (!routes_.empty()) {
+        RouteVehicle r;
+        r.id = spec.id;
+        r.points = routes_[static_cast<std::size_t>(i)];
+        r.t_goal = problem.Flight(i, x.data()).t_goal;
+        r.speed = spec.goal.speed;
+        r.limits = spec.limits;
+        route_vehicles.push_back(r);
+      }
+    }
+    if (sweep_) {
+      for (int i = 0; i < n; ++i) {
+        auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
+        const auto& more = sweep_->segments[static_cast<std::size_t>(i)];
+        segments.insert(segments.end(), more.begin(), more.end());
+      }
+    }
+    if (!routes_.empty()) {
+      const RoutePlan legs = PlanRoutes(route_vehicles, call_.options.margin);
+      if (legs.error) {
+        *route_error = *legs.error;
+      } else {
+        for (int i = 0; i < n; ++i) {
+          auto& segments = plan.vehicles[static_cast<std::size_t>(i)].segments;
+          const auto& more = legs.segments[static_cast<std::size_t>(i)];
+          segments.insert(segments.end(), more.begin(), more.end());
+        }
+      }
+    }
+    return plan;
+  }
+
+  // Certified separations of the transition segments of x, for every pair (i < j order).
+  std::vector<double> Separations(const std::vector<double>& x) const {
+    const TransitionProblem& problem = problem_;
+    const mission::Mission& mission = call_.mission;
+    const int n = problem.num_vehicles();
+    std::vector<std::vector<Segment>> segments;
+    for (int i = 0; i < n; ++i) segments.push_back({problem.MakeTransitionSegment(i, x.data())});
+    std::vector<double> out;
+    for (int i = 0; i < n; ++i) {
+      for (int j = i + 1; j < n; ++j) {
+        out.push_back(CertifiedSeparation(segments[static_cast<std::size_t>(i)], segments[static_cast<std::size_t>(j)],
+                                          mission.deconfliction, 1e-6 * mission.E_d));
+      }
+    }
+    return out;
+  }
+
+  // Whether two vehicles' route legs (every segment after the transition) come nearer than E_d.
+  bool RouteLegsConflict(const mission::FleetPlan& plan) const {
+    const mission::Mission& mission = call_.mission;
+    const int n = problem_.num_vehicles();
+    bool legs_conflict = false;
+    for (int i = 0; i < n && !legs_conflict; ++i) {
+      for (int j = i + 1; j < n && !legs_conflict; ++j) {
+        const auto& a = plan.vehicles[static_cast<std::size_t>(i)].segments;
+        const auto& b = plan.vehicles[static_cast<std::size_t>(j)].segments;
+        const std::vector<Segment> legs_a(a.begin() + 1, a.end());
+        const std::vector<Segment> legs_b(b.begin() + 1, b.end());
+        legs_conflict = CertifiedSeparation(legs_a, legs_b, mission.deconfliction, 1e-6 * mission.E_d) < mission.E_d;
+      }
+    }
+    return legs_conflict;
+  }
+
+  const Call& call_;
+  const TransitionProblemOptions& problem_options_;
+  const TransitionProblem& problem_;  // all pairs: seeds, separations, polish and assembly
+  const StartShapes& shapes_;
+  const Routes& routes_;
+  const std::optional<RoadSweep>& sweep_;
+  const IpoptSettings settings_;
+  StartMaker make_start_;
+};
+
+// Points of interest: each inspecting vehicle leaves its lane on a certified detour and
+// re-converges in time; the others fly on (their trajectories are the detour's constraints).
+// Returns why one cannot be inspected (the plan is then not to be handed out).
+std::optional<std::string> AddInspectionDetours(const Call& call, mission::FleetPlan* result) {
+  const mission::Mission& mission = call.mission;
+  for (const mission::PointOfInterestSpec& poi : mission.points_of_interest) {
+    const auto inspector = std::find_if(result->vehicles.begin(), result->vehicles.end(),
+                                        [&](const mission::VehiclePlan& v) { return v.id == poi.vehicle; });
+    std::vector<Trajectory> others;
+    for (const mission::VehiclePlan& v : result->vehicles) {
+      if (v.id != poi.vehicle) others.push_back(v.trajectory());
+    }
+    const mission::VehicleSpec* spec = mission.FindVehicle(poi.vehicle);
+    const InspectionPlan inspection =
+        PlanInspection(inspector->trajectory(), inspector->segments.front().duration, others, poi.position,
+                       poi.radius, spec->limits, mission.E_d, call.options.margin);
+    if (!inspection.detour) {
+      return "point of interest " + std::to_string(poi.id) + " (vehicle " + std::to_string(poi.vehicle) +
+             "): " + inspection.why;
+    }
+    inspector->detours.push_back(*inspection.detour);
+    std::sort(inspector->detours.begin(), inspector->detours.end(),
+              [](const Detour& a, const Detour& b) { return a.start < b.start; });
+    call.Progress("point of interest " + std::to_string(poi.id) + ": vehicle " + std::to_string(poi.vehicle) +
+                  " leaves its lane at t_d = " + Num(inspection.detour->start) + " s for " +
+                  Num(inspection.detour->duration) + " s, passes " + Num(inspection.pass_distance) +
+                  " m from it at t_d = " + Num(inspection.closest_time) + " s (lane " + Num(inspection.lane_distance) +
+                  " m away); certified peak " + Num(inspection.peak_speed) + " m/s, " +
+                  Num(inspection.peak_acceleration) + " m/s², " + Num(inspection.min_separation) + " m from the others");
+  }
+  return std::nullopt;
+}
+
+// The detours change the plan the starts' re-check passed: no plan is called feasible without an
+// exact re-check of what is handed out. Returns the failure's message.
+std::optional<std::string> RecheckWithDetours(const mission::Mission& mission, const mission::FleetPlan& result) {
+  if (mission.points_of_interest.empty()) return std::nullopt;
+  const std::vector<std::string> violations = CheckPlanConstraints(result, mission);
+  if (violations.empty()) return std::nullopt;
+  return "with the inspection detours the re-check fails: " + violations.front();
+}
+
+// The feasible plan's verdict: its certified min separation (into the plan) and the message
+// with Ipopt's status, the start, the cost and that separation.
+std::string FeasibleVerdict(const Call& call, const TransitionProblem& problem, const Attempt& feasible,
+                            mission::FleetPlan* result) {
+  const int n = problem.num_vehicles();
+  const PlanMeasures measures = MeasurePlan(*result, call.mission.deconfliction);
+  result->min_separation = std::isfinite(measures.min_separation) ? measures.min_separation : 0.0;
+  const bool time_cost = call.mission.cost == mission::Cost::kTime;
+  const std::string cost = time_cost ? "T_d " + Num(result->vehicles.front().segments.front().duration) + " s"
+                                     : [&] {
+                                         double length = 0.0;
+                                         for (int i = 0; i < n; ++i) {
+                                           length += problem.Flight(i, feasible.run.x.data()).path.arc_length;
+                                         }
+                                         return "total length " + Num(length) + " m";
+                                       }();
+  return "Ipopt " + ToString(feasible.run.status) + " at start " + std::to_string(feasible.start) + " (" +
+         std::to_string(feasible.run.iterations) + " iterations); " + cost + ", min separation " +
+         Num(result->min_separation) + " m; re-check passed";
+}
+
+// No start passed the re-check: the best attempt's violations, with numbers.
+std::string InfeasibleVerdict(const Attempt& best_failure) {
+  std::string message = "no start gave a plan passing the re-check; best attempt (start " +
+                        std::to_string(best_failure.start) + ", Ipopt " + ToString(best_failure.run.status) + "):";
+  for (const std::string& v : best_failure.violations) message += " " + v + ";";
+  message.pop_back();
+  return message;
+}
+
+}  // namespace
+
+mission::FleetPlan SolveMission(const mission::Mission& mission, const SolverOptions& options) {
+  const Call call{mission, options, Clock::now()};
+  mission::FleetPlan result;
+  result.deconfliction = mission.deconfliction;
+  const auto finish = [&](mission::PlanStatus status, const std::string& message) {
+    result.status = status;
+    result.message = message;
+    result.solve_time_s = call.Elapsed();
+    return result;
+  };
+
+  try {
+    // Input no start could fix ends the call first.
+    Routes routes;
+    if (auto refusal = CheckInput(mission, &routes)) return finish(refusal->status, refusal->message);
+
+    // The road sweep, once: every start's plan ends with it.
+    std::optional<RoadSweep> sweep;
+    if (mission.road) {
+      sweep = PlanSweep(call);
+      if (sweep->error) return finish(mission::PlanStatus::kInfeasible, "road sweep: " + *sweep->error);
+    }
+
+    // The transition: start shapes that meet the limits, then Ipopt from the starts, each plan
+    // with its sweep or route legs, until one passes the exact re-check.
+    const TransitionProblemOptions problem_options = ProblemOptions(options);
+    const TransitionProblem problem(mission, problem_options);  // all pairs: seeds and progress
+    const StartShapes shapes = PlanStartShapes(call, problem);
+    const StartsOutcome outcome = TransitionStarts(call, problem_options, problem, shapes, routes, sweep).Run();
+    if (!outcome.feasible) {
+      // Never hand out a plan that violates its constraints: the attempt stays inside.
+      result.vehicles.clear();
+      result.min_separation = 0.0;
+      return finish(mission::PlanStatus::kInfeasible, InfeasibleVerdict(*outcome.best_failure));
+    }
+    result = outcome.feasible->plan;
+
+    // The inspection legs, on the transition's plan, and the re-check of the plan with them.
+    std::optional<std::string> failure = AddInspectionDetours(call, &result);
+    if (!failure) failure = RecheckWithDetours(mission, result);
+    if (failure) {
+      result.vehicles.clear();
+      return finish(mission::PlanStatus::kInfeasible, *failure);
+    }
+
+    return finish(result.status, FeasibleVerdict(call, problem, *outcome.feasible, &result));
   } catch (const std::exception& e) {
     result.vehicles.clear();
     return finish(mission::PlanStatus::kError, std::string("solver error: ") + e.what());

@@ -220,6 +220,26 @@ struct RoadFigures {
   Span spread_span;
 };
 
+/// The fleet's figures in the JSON (RunSummary::ToJson): one entry per vehicle; the spreads and
+/// maxima over the vehicles not lost (the fleet that still flies its mission); the limit verdicts
+/// over every vehicle.
+struct FleetFigures {
+  nlohmann::json vehicles = nlohmann::json::array();
+  bool all_arrived = true;
+  double max_path_error_settled = 0.0, max_speed = 0.0, max_acceleration = 0.0;
+  double first_arrival = kInfinity, last_arrival = -kInfinity;
+  double first_gamma_arrival = kInfinity, last_gamma_arrival = -kInfinity;
+  bool speed_ok = true, acceleration_ok = true;
+};
+
+/// Rows in id order, a repeated (tick, id) dropped (the first copy kept).
+template <class Row>
+void SortById(std::vector<Row>* rows) {
+  std::stable_sort(rows->begin(), rows->end(), [](const Row& a, const Row& b) { return a.id < b.id; });
+  rows->erase(std::unique(rows->begin(), rows->end(), [](const Row& a, const Row& b) { return a.id == b.id; }),
+              rows->end());
+}
+
 }  // namespace
 
 /// Per vehicle (file order), in planning time: its sweep (the end of its transition, the first
@@ -284,6 +304,25 @@ struct RunSummary::Figures {
   std::optional<std::string> pe_error;
   RoadFigures road;
   std::uint64_t late_rows = 0;
+
+  // Take's stages, one per figure group, over one tick's rows (truth and obstacles in id order).
+  // Members of a nested class: they read the summary's plans and losses through `s`.
+  void TakeSeparation(const std::vector<TruthRow>& truth);
+  void TakeSpeeds(const RunSummary& s, const std::vector<TruthRow>& truth);
+  void TakeProgress(const RunSummary& s, std::uint64_t tick, const std::vector<TruthRow>& truth);
+  void TakeArrival(const RunSummary& s, std::uint64_t tick, const std::vector<TruthRow>& truth);
+  void TakeClearance(const TickRows& rows);
+  void TakePathFollowing(const RunSummary& s, std::uint64_t tick, const TickRows& rows);
+  void TakeCoordination(const RunSummary& s, const std::vector<GuidanceRow>& guidance);
+  void TakeGraph(const RunSummary& s, const std::vector<GuidanceRow>& guidance);
+
+  // ToJson's stages, one per figure group, from the figures taken.
+  nlohmann::json ObstaclesJson(const mission::Mission& mission) const;
+  nlohmann::json NetworkJson(const RunSummary& s) const;
+  nlohmann::json VehicleJson(const RunSummary& s, std::uint16_t id, const VehicleFigures& fv) const;
+  FleetFigures Fleet(const RunSummary& s) const;
+  void AddVerdicts(const RunSummary& s, const FleetFigures& fleet, const nlohmann::json& road_verdict,
+                   nlohmann::json* summary) const;
 };
 
 double RoadStation(const mission::RoadSpec& road, const Eigen::Vector2d& p) {
@@ -427,50 +466,90 @@ double RunSummary::LostAt(std::uint16_t id) const {
 }
 
 void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
-  const double start = mission_.simulation.start_time;
   // Truth and obstacles in id order, a repeated (tick, id) dropped (the first copy kept).
-  const auto by_id = [](const auto& a, const auto& b) { return a.id < b.id; };
-  const auto same_id = [](const auto& a, const auto& b) { return a.id == b.id; };
-  std::stable_sort(rows.truth.begin(), rows.truth.end(), by_id);
-  rows.truth.erase(std::unique(rows.truth.begin(), rows.truth.end(), same_id), rows.truth.end());
-  std::stable_sort(rows.obstacles.begin(), rows.obstacles.end(), by_id);
-  rows.obstacles.erase(std::unique(rows.obstacles.begin(), rows.obstacles.end(), same_id), rows.obstacles.end());
-  const std::vector<TruthRow>& truth = rows.truth;
-  const auto truth_of = [&](std::uint16_t id) -> const TruthRow* {
-    const auto it = std::lower_bound(truth.begin(), truth.end(), id,
-                                     [](const TruthRow& r, std::uint16_t value) { return r.id < value; });
-    return it != truth.end() && it->id == id ? &*it : nullptr;
-  };
-  // A vehicle takes part in the coordination while alive, before its loss.
-  const auto flying = [&](const TruthRow& r) { return r.alive && r.t < LostAt(r.id); };
+  SortById(&rows.truth);
+  SortById(&rows.obstacles);
+  f.TakeSeparation(rows.truth);
+  f.TakeSpeeds(*this, rows.truth);
+  f.TakeProgress(*this, tick, rows.truth);
+  f.TakeArrival(*this, tick, rows.truth);
+  f.TakeClearance(rows);
+  f.TakePathFollowing(*this, tick, rows);
+  f.TakeCoordination(*this, rows.guidance);
+  f.TakeGraph(*this, rows.guidance);
+  if (mission_.road && f.index_of.size() >= 2) TakeRoad(tick, rows, f);
+}
 
-  // Speeds, accelerations, inter-vehicle distances (every row, alive or not: the simulator flies
-  // a lost vehicle on), progress, arrival.
-  std::vector<double> progress;
+// Inter-vehicle distances over every row, alive or not: the simulator flies a lost vehicle on.
+void RunSummary::Figures::TakeSeparation(const std::vector<TruthRow>& truth) {
   for (std::size_t a = 0; a < truth.size(); ++a) {
     const TruthRow& r = truth[a];
-    f.last_row_t = std::max(f.last_row_t, r.t);
     for (std::size_t b = a + 1; b < truth.size(); ++b) {
       const double d = (r.p_W - truth[b].p_W).norm();
-      if (d < f.min_distance) {
-        f.min_distance = d;
-        f.min_distance_t = r.t;
-        f.min_pair = {r.id, truth[b].id};
+      if (d < min_distance) {
+        min_distance = d;
+        min_distance_t = r.t;
+        min_pair = {r.id, truth[b].id};
       }
     }
+  }
+}
+
+// Max speed and acceleration over figures_window (mission start to run end), from the rows while
+// alive; the newest row's time ends the window of a run without run_end.
+void RunSummary::Figures::TakeSpeeds(const RunSummary& s, const std::vector<TruthRow>& truth) {
+  const double start = s.mission_.simulation.start_time;
+  for (const TruthRow& r : truth) {
+    last_row_t = std::max(last_row_t, r.t);
     if (r.t < start) continue;
-    if (r.alive && (!run_end_ || r.t <= *run_end_)) {
-      VehicleFigures& v = f.vehicles[r.id];
+    if (r.alive && (!s.run_end_ || r.t <= *s.run_end_)) {
+      VehicleFigures& v = vehicles[r.id];
       v.max_speed = std::max(v.max_speed, r.v_W.norm());
       v.max_acceleration = std::max(v.max_acceleration, r.a_W.norm());
     }
-    const Plan* plan = PlanAt(r.id, tick);
+  }
+}
+
+// Progress error: the disagreement of the flying vehicles' planning times τ_i (ProgressMap) at
+// ticks from mission start at which every plan is under way.
+void RunSummary::Figures::TakeProgress(const RunSummary& s, std::uint64_t tick, const std::vector<TruthRow>& truth) {
+  const double start = s.mission_.simulation.start_time;
+  std::vector<double> progress;
+  for (const TruthRow& r : truth) {
+    if (r.t < start) continue;
+    const Plan* plan = s.PlanAt(r.id, tick);
     if (plan == nullptr) continue;
-    if (flying(r)) progress.push_back(plan->progress(r.p_W));
-    // Arrival on the chords between the rows before the loss: a lost vehicle arrives only if it
-    // reached its final point before it was lost.
-    if (!(r.t < LostAt(r.id))) continue;
-    VehicleFigures& v = f.vehicles[r.id];
+    // A vehicle takes part in the coordination while alive, before its loss.
+    if (r.alive && r.t < s.LostAt(r.id)) progress.push_back(plan->progress(r.p_W));
+  }
+  // Position → planning time is ill-conditioned where the plan barely moves (at rest, 1 cm is
+  // 0.3 s of a start from rest): only ticks at which every plan is under way count.
+  bool under_way = !truth.empty() && truth.front().t >= start;
+  for (const auto& [id, plans] : s.plans_) {
+    if (!under_way) break;
+    const Plan* plan = s.PlanAt(id, tick);
+    if (plan == nullptr) continue;
+    const double t_d = truth.front().t - start;
+    under_way = t_d <= plan->trajectory.duration() &&
+                plan->trajectory.Evaluate(t_d).v_W.norm() >= kProgressMinPlannedSpeed;
+  }
+  if (progress.size() >= 2 && under_way) {
+    final_progress_error = DisagreementNorm(progress);
+    max_progress_error = std::max(max_progress_error, final_progress_error);
+    ++progress_ticks;
+  }
+}
+
+// Arrival on the chords between the rows from mission start, before the loss: a lost vehicle
+// arrives only if it reached its final point before it was lost.
+void RunSummary::Figures::TakeArrival(const RunSummary& s, std::uint64_t tick, const std::vector<TruthRow>& truth) {
+  const double start = s.mission_.simulation.start_time;
+  for (const TruthRow& r : truth) {
+    if (r.t < start) continue;
+    const Plan* plan = s.PlanAt(r.id, tick);
+    if (plan == nullptr) continue;
+    if (!(r.t < s.LostAt(r.id))) continue;
+    VehicleFigures& v = vehicles[r.id];
     v.closest_to_final_point = std::min(v.closest_to_final_point, (r.p_W - plan->final_point).norm());
     if (!v.arrival_time) {
       const auto [t0, p0] = v.previous_row ? *v.previous_row : std::make_pair(r.t, r.p_W);  // the first: length 0
@@ -480,41 +559,36 @@ void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
     }
     v.previous_row = std::make_pair(r.t, r.p_W);
   }
-  // Position → planning time is ill-conditioned where the plan barely moves (at rest, 1 cm is
-  // 0.3 s of a start from rest): only ticks at which every plan is under way count.
-  bool under_way = !truth.empty() && truth.front().t >= start;
-  for (const auto& [id, plans] : plans_) {
-    if (!under_way) break;
-    const Plan* plan = PlanAt(id, tick);
-    if (plan == nullptr) continue;
-    const double t_d = truth.front().t - start;
-    under_way = t_d <= plan->trajectory.duration() &&
-                plan->trajectory.Evaluate(t_d).v_W.norm() >= kProgressMinPlannedSpeed;
-  }
-  if (progress.size() >= 2 && under_way) {
-    f.final_progress_error = DisagreementNorm(progress);
-    f.max_progress_error = std::max(f.max_progress_error, f.final_progress_error);
-    ++f.progress_ticks;
-  }
+}
 
-  // Obstacle clearance: each truth row against every obstacle row of the tick, to the surface.
+// Obstacle clearance: each truth row against every obstacle row of the tick, to the surface.
+void RunSummary::Figures::TakeClearance(const TickRows& rows) {
   bool clearance_tick = false;
-  for (const TruthRow& row : truth) {
+  for (const TruthRow& row : rows.truth) {
     for (const ObstacleRow& ob : rows.obstacles) {
       const double d = (row.p_W - ob.p_W).norm();
       const double c = d - ob.radius;
-      f.min_clearance.Offer(c, d, row.t, row.id, ob.id);
-      f.clearance_of_vehicle[row.id].Offer(c, d, row.t, row.id, ob.id);
-      f.clearance_of_obstacle[ob.id][row.id].Offer(c, d, row.t, row.id, ob.id);
-      f.radius_of.emplace(ob.id, ob.radius);
+      min_clearance.Offer(c, d, row.t, row.id, ob.id);
+      clearance_of_vehicle[row.id].Offer(c, d, row.t, row.id, ob.id);
+      clearance_of_obstacle[ob.id][row.id].Offer(c, d, row.t, row.id, ob.id);
+      radius_of.emplace(ob.id, ob.radius);
       clearance_tick = true;
     }
   }
-  if (clearance_tick) ++f.clearance_ticks;
+  if (clearance_tick) ++clearance_ticks;
+}
 
-  // Guidance joined with the truth of the tick: path-following error, γ arrival.
+// Guidance joined with the truth of the tick: path-following error, γ arrival.
+void RunSummary::Figures::TakePathFollowing(const RunSummary& s, std::uint64_t tick, const TickRows& rows) {
+  const double start = s.mission_.simulation.start_time;
+  const std::vector<TruthRow>& truth = rows.truth;
+  const auto truth_of = [&](std::uint16_t id) -> const TruthRow* {
+    const auto it = std::lower_bound(truth.begin(), truth.end(), id,
+                                     [](const TruthRow& r, std::uint16_t value) { return r.id < value; });
+    return it != truth.end() && it->id == id ? &*it : nullptr;
+  };
   for (const GuidanceRow& g : rows.guidance) {
-    VehicleFigures& v = f.vehicles[g.id];
+    VehicleFigures& v = vehicles[g.id];
     if (g.following) {
       if (const TruthRow* r = truth_of(g.id); r != nullptr && r->alive) {
         const double e = (g.p_c_W - r->p_W).norm();
@@ -523,17 +597,21 @@ void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
         v.final_path_error = e;
       }
     }
-    if (const Plan* plan = PlanAt(g.id, tick); plan != nullptr && !v.gamma_arrival_time && g.following &&
-                                               g.gamma >= plan->trajectory.duration() - 1e-9) {
+    if (const Plan* plan = s.PlanAt(g.id, tick); plan != nullptr && !v.gamma_arrival_time && g.following &&
+                                                 g.gamma >= plan->trajectory.duration() - 1e-9) {
       v.gamma_arrival_time = g.t - start;
     }
   }
-  // Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), at every tick with ≥ 2 reporters, a lost
-  // vehicle's γ up to its loss.
+}
+
+// Eq. (26) for N vehicles: sqrt(Σ_{i<j} (γ_i − γ_j)²), at every tick with ≥ 2 reporters, a lost
+// vehicle's γ up to its loss; its peak and the first time after it at 1/e of it (measured rate).
+void RunSummary::Figures::TakeCoordination(const RunSummary& s, const std::vector<GuidanceRow>& guidance) {
+  const double start = s.mission_.simulation.start_time;
   std::map<std::uint16_t, double> gamma_of;
   double t_tick = 0.0;
-  for (const GuidanceRow& g : rows.guidance) {
-    if (g.t < start || !(g.t < LostAt(g.id))) continue;
+  for (const GuidanceRow& g : guidance) {
+    if (g.t < start || !(g.t < s.LostAt(g.id))) continue;
     gamma_of[g.id] = g.gamma;
     t_tick = g.t;
   }
@@ -541,82 +619,82 @@ void RunSummary::Take(std::uint64_t tick, TickRows& rows, Figures& f) const {
     std::vector<double> gammas;
     for (const auto& [id, gamma] : gamma_of) gammas.push_back(gamma);
     const double e = DisagreementNorm(gammas);
-    f.max_coordination_error = std::max(f.max_coordination_error, e);
-    f.final_coordination_error = e;
-    ++f.coordination_ticks;
+    max_coordination_error = std::max(max_coordination_error, e);
+    final_coordination_error = e;
+    ++coordination_ticks;
     const double m = t_tick - start;
-    if (!f.peak || e > f.peak->second) {
-      f.peak = std::make_pair(m, e);
-      f.below_peak.reset();
-    } else if (!f.below_peak && e <= f.peak->second / std::exp(1.0)) {
-      f.below_peak = m;
+    if (!peak || e > peak->second) {
+      peak = std::make_pair(m, e);
+      below_peak.reset();
+    } else if (!below_peak && e <= peak->second / std::exp(1.0)) {
+      below_peak = m;
     }
   }
+}
 
-  // The graph the vehicles actually used (Eq. 23 on it): A_ij = (used_ij + used_ji)/2 over the
-  // mission's vehicles (a lost or silent vehicle: no links of its own), each tick's graph
-  // holding until the next recorded tick. It starts one tick after every vehicle follows its
-  // plan (a vehicle that has not set off sends nothing yet, and what a vehicle sends at a tick is
-  // usable from the next) and ends at the first loss (a lost vehicle is a node without links
-  // from then on, which would read as a network that never connects again).
+// The graph the vehicles actually used (Eq. 23 on it): A_ij = (used_ij + used_ji)/2 over the
+// mission's vehicles (a lost or silent vehicle: no links of its own), each tick's graph
+// holding until the next recorded tick. It starts one tick after every vehicle follows its
+// plan (a vehicle that has not set off sends nothing yet, and what a vehicle sends at a tick is
+// usable from the next) and ends at the first loss (a lost vehicle is a node without links
+// from then on, which would read as a network that never connects again).
+void RunSummary::Figures::TakeGraph(const RunSummary& s, const std::vector<GuidanceRow>& guidance) {
+  const double start = s.mission_.simulation.start_time;
   std::vector<const GuidanceRow*> from_start;
-  for (const GuidanceRow& g : rows.guidance) {
+  for (const GuidanceRow& g : guidance) {
     if (g.t >= start) from_start.push_back(&g);
   }
-  if (!from_start.empty()) {
-    f.guidance_from_start = true;
-    const int n = static_cast<int>(f.index_of.size());
-    const double t = from_start.front()->t;
-    double first_loss = kInfinity;
-    for (const auto& [id, at] : lost_) first_loss = std::min(first_loss, at);
-    switch (f.graph) {
-      case Figures::Graph::kWaiting:
-        if (std::count_if(from_start.begin(), from_start.end(), [](const GuidanceRow* g) { return g->following; }) >= n) {
-          f.graph = Figures::Graph::kFirstTick;
-        }
-        break;
-      case Figures::Graph::kFirstTick:
-        f.graph_from = t;
-        f.graph = Figures::Graph::kRecording;
-        [[fallthrough]];
-      case Figures::Graph::kRecording: {
-        if (!(t < first_loss)) {
-          f.graph = Figures::Graph::kEnded;
-          break;
-        }
-        Eigen::MatrixXd used = Eigen::MatrixXd::Zero(n, n);
-        for (const GuidanceRow* g : from_start) {
-          const auto i = f.index_of.find(g->id);
-          if (i == f.index_of.end()) continue;
-          for (const std::uint16_t neighbour : g->neighbours_used) {
-            const auto j = f.index_of.find(neighbour);
-            if (j != f.index_of.end() && j->second != i->second) {
-              used(static_cast<Eigen::Index>(i->second), static_cast<Eigen::Index>(j->second)) = 1.0;
-            }
-          }
-        }
-        const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
-        f.graph_last_t = t;
-        if (f.graph_pieces == 0 || f.last_adjacency != adjacency) {
-          const double piece_start = f.graph_pieces == 0 ? 0.0 : t - f.graph_from;
-          if (f.pe && !f.pe_error) {
-            try {
-              f.pe->Add(piece_start, adjacency);
-            } catch (const std::exception& e) {
-              f.pe_error = e.what();  // the summary is written all the same
-            }
-          }
-          ++f.graph_pieces;
-          f.last_adjacency = adjacency;
-        }
+  if (from_start.empty()) return;
+  guidance_from_start = true;
+  const int n = static_cast<int>(index_of.size());
+  const double t = from_start.front()->t;
+  double first_loss = kInfinity;
+  for (const auto& [id, at] : s.lost_) first_loss = std::min(first_loss, at);
+  switch (graph) {
+    case Graph::kWaiting:
+      if (std::count_if(from_start.begin(), from_start.end(), [](const GuidanceRow* g) { return g->following; }) >= n) {
+        graph = Graph::kFirstTick;
+      }
+      break;
+    case Graph::kFirstTick:
+      graph_from = t;
+      graph = Graph::kRecording;
+      [[fallthrough]];
+    case Graph::kRecording: {
+      if (!(t < first_loss)) {
+        graph = Graph::kEnded;
         break;
       }
-      case Figures::Graph::kEnded:
-        break;
+      Eigen::MatrixXd used = Eigen::MatrixXd::Zero(n, n);
+      for (const GuidanceRow* g : from_start) {
+        const auto i = index_of.find(g->id);
+        if (i == index_of.end()) continue;
+        for (const std::uint16_t neighbour : g->neighbours_used) {
+          const auto j = index_of.find(neighbour);
+          if (j != index_of.end() && j->second != i->second) {
+            used(static_cast<Eigen::Index>(i->second), static_cast<Eigen::Index>(j->second)) = 1.0;
+          }
+        }
+      }
+      const Eigen::MatrixXd adjacency = 0.5 * (used + used.transpose());
+      graph_last_t = t;
+      if (graph_pieces == 0 || last_adjacency != adjacency) {
+        const double piece_start = graph_pieces == 0 ? 0.0 : t - graph_from;
+        if (pe && !pe_error) {
+          try {
+            pe->Add(piece_start, adjacency);
+          } catch (const std::exception& e) {
+            pe_error = e.what();  // the summary is written all the same
+          }
+        }
+        ++graph_pieces;
+        last_adjacency = adjacency;
+      }
+      break;
     }
+    case Graph::kEnded:
+      break;
   }
-
-  if (mission_.road && f.index_of.size() >= 2) TakeRoad(tick, rows, f);
 }
 
 template <class PlanOf>
@@ -800,6 +878,8 @@ nlohmann::json RunSummary::RoadJson(const Figures& f) const {
 }
 
 nlohmann::json RunSummary::ToJson() const {
+  // The ticks still buffered are taken on a copy of the figures: ToJson may be called at any
+  // time, and again.
   Figures f = *figures_;
   for (const auto& [tick, buffered] : pending_) {
     TickRows rows = buffered;
@@ -809,132 +889,9 @@ nlohmann::json RunSummary::ToJson() const {
   // The window of the speed and acceleration figures: mission start to run end (or last row).
   const double window_to = run_end_ ? *run_end_ : std::isfinite(f.last_row_t) ? f.last_row_t : kInfinity;
 
-  const double d_safe = mission_.avoidance.d_safe;
   const Clearance& min_clearance = f.min_clearance;
   const bool clearance_measured = std::isfinite(min_clearance.value);
-  const bool clearance_ok = !clearance_measured || min_clearance.value > d_safe;  // more than d_safe, strictly
-  nlohmann::json obstacles = nlohmann::json::array();
-  {
-    std::vector<std::uint16_t> obstacle_ids;
-    for (const auto& o : mission_.obstacles) obstacle_ids.push_back(o.id);
-    for (const auto& [id, by_vehicle] : f.clearance_of_obstacle) {
-      if (std::find(obstacle_ids.begin(), obstacle_ids.end(), id) == obstacle_ids.end()) obstacle_ids.push_back(id);
-    }
-    for (const std::uint16_t id : obstacle_ids) {
-      nlohmann::json entry = {{"id", id}, {"min_clearance", nullptr}, {"vehicle", nullptr}, {"t", nullptr}};
-      const auto spec = std::find_if(mission_.obstacles.begin(), mission_.obstacles.end(),
-                                     [&](const mission::ObstacleSpec& o) { return o.id == id; });
-      entry["radius"] = spec != mission_.obstacles.end() ? spec->radius : f.radius_of.at(id);
-      nlohmann::json by_vehicle = nlohmann::json::array();
-      if (const auto it = f.clearance_of_obstacle.find(id); it != f.clearance_of_obstacle.end()) {
-        Clearance least;
-        for (const auto& [vehicle, c] : it->second) {
-          by_vehicle.push_back({{"vehicle", vehicle}, {"min_clearance", c.value}, {"t", c.t}});
-          least.Offer(c.value, c.centre_distance, c.t, c.vehicle, c.obstacle);
-        }
-        entry["min_clearance"] = least.value;
-        entry["vehicle"] = least.vehicle;
-        entry["t"] = least.t;
-      }
-      entry["by_vehicle"] = by_vehicle;
-      obstacles.push_back(entry);
-    }
-  }
-
-  // Measured convergence rate: 1 / (time from the peak of the error to 1/e of it).
-  std::optional<double> measured_rate;
-  if (f.peak && f.peak->second > 1e-6 && f.below_peak && *f.below_peak > f.peak->first) {
-    measured_rate = 1.0 / (*f.below_peak - f.peak->first);
-  }
-
-  nlohmann::json network = network_report_;
-  std::optional<double> measured_mu, measured_interval;
-  if (f.guidance_from_start) {
-    const bool recorded = f.graph == Figures::Graph::kRecording || f.graph == Figures::Graph::kEnded;
-    const double from = recorded ? f.graph_from : start;
-    if (f.graph_pieces > 0) measured_interval = f.graph_last_t - from + RowPeriod(mission_.simulation);
-    network["measured_from"] = from;
-    if (f.pe_error) network["measured_mu_error"] = *f.pe_error;
-    if (measured_interval && f.pe && !f.pe_error) {
-      const double T = network["pe_window_T"].get<double>();
-      if (*measured_interval >= T - 1e-9) {
-        try {
-          measured_mu = f.pe->Finish(std::max(T, *measured_interval));
-        } catch (const std::exception& e) {
-          network["measured_mu_error"] = e.what();  // the summary is written all the same
-        }
-      }
-    }
-  }
-
-  nlohmann::json vehicles = nlohmann::json::array();
-  bool all_arrived = true;
-  double max_path_error_settled = 0.0, max_speed = 0.0, max_acceleration = 0.0;
-  double first_arrival = kInfinity, last_arrival = -kInfinity;
-  double first_gamma_arrival = kInfinity, last_gamma_arrival = -kInfinity;
-  bool speed_ok = true, acceleration_ok = true;
-  for (const auto& [id, v_figures] : f.vehicles) {
-    const VehicleFigures& fv = v_figures;
-    const bool lost = lost_.count(id) > 0;
-    const mission::VehicleSpec* spec = mission_.FindVehicle(id);
-    const Plan* plan = NewestPlan(id);
-    const double planned = plan != nullptr ? plan->trajectory.duration() : kInfinity;
-    nlohmann::json v = {
-        {"id", id},
-        {"lost", lost},
-        {"planned_duration", NumberOrNull(planned)},
-        {"arrival_time", NumberOrNull(fv.arrival_time)},
-        {"arrival_delay", fv.arrival_time ? NumberOrNull(*fv.arrival_time - planned) : nlohmann::json(nullptr)},
-        {"closest_to_final_point", NumberOrNull(fv.closest_to_final_point)},
-        {"gamma_arrival_time", NumberOrNull(fv.gamma_arrival_time)},
-        {"gamma_arrival_delay",
-         fv.gamma_arrival_time ? NumberOrNull(*fv.gamma_arrival_time - planned) : nlohmann::json(nullptr)},
-        {"max_path_error", fv.max_path_error},
-        {"max_path_error_after_settle", fv.max_path_error_settled},
-        {"final_path_error", NumberOrNull(fv.final_path_error)},
-        {"max_speed", fv.max_speed},
-        {"max_acceleration", fv.max_acceleration}};
-    if (plan != nullptr) {
-      const Eigen::Vector3d& p_f = plan->final_point;
-      v["final_point"] = {p_f.x(), p_f.y(), p_f.z()};
-    } else {
-      v["final_point"] = nullptr;
-    }
-    if (spec != nullptr) {
-      const planner::Limits& l = spec->limits;
-      v["limits"] = {{"v_d_max", l.v_d_max}, {"a_d_max", l.a_d_max}, {"v_max", l.v_max}, {"a_max", l.a_max}};
-      v["speed_within_v_max"] = fv.max_speed <= l.v_max;
-      v["acceleration_within_a_max"] = fv.max_acceleration <= l.a_max;
-      // Every vehicle, lost or not: its rows while alive are its own flight.
-      speed_ok = speed_ok && fv.max_speed <= l.v_max;
-      acceleration_ok = acceleration_ok && fv.max_acceleration <= l.a_max;
-    } else {
-      v["limits"] = nullptr;
-    }
-    if (lost) v["lost_at"] = lost_.at(id);
-    if (const auto c = f.clearance_of_vehicle.find(id); c != f.clearance_of_vehicle.end()) {
-      v["min_obstacle_distance"] = c->second.value;
-      v["min_obstacle_distance_at"] = {{"t", c->second.t}, {"obstacle", c->second.obstacle}};
-    } else {
-      v["min_obstacle_distance"] = nullptr;
-      v["min_obstacle_distance_at"] = nullptr;
-    }
-    vehicles.push_back(v);
-    if (lost) continue;  // the spreads and verdicts are the fleet's that still flies its mission
-    if (fv.arrival_time) {
-      first_arrival = std::min(first_arrival, *fv.arrival_time);
-      last_arrival = std::max(last_arrival, *fv.arrival_time);
-    }
-    if (fv.gamma_arrival_time) {
-      first_gamma_arrival = std::min(first_gamma_arrival, *fv.gamma_arrival_time);
-      last_gamma_arrival = std::max(last_gamma_arrival, *fv.gamma_arrival_time);
-    }
-    all_arrived = all_arrived && fv.arrival_time.has_value();
-    max_path_error_settled = std::max(max_path_error_settled, fv.max_path_error_settled);
-    max_speed = std::max(max_speed, fv.max_speed);
-    max_acceleration = std::max(max_acceleration, fv.max_acceleration);
-  }
-  const bool separation_ok = !(f.min_distance < mission_.E);
+  const FleetFigures fleet = f.Fleet(*this);
   const nlohmann::json road = RoadJson(f);
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [id, t] : lost_) lost.push_back({{"id", id}, {"t", t}});
@@ -959,11 +916,11 @@ nlohmann::json RunSummary::ToJson() const {
       {"final_progress_error", f.final_progress_error},
       {"progress_ticks_used", f.progress_ticks},
       {"arrival_radius", kArrivalRadius},
-      {"arrival_spread", spread(first_arrival, last_arrival)},
-      {"gamma_arrival_spread", spread(first_gamma_arrival, last_gamma_arrival)},
-      {"max_path_error_after_settle", max_path_error_settled},
-      {"max_speed", max_speed},
-      {"max_acceleration", max_acceleration},
+      {"arrival_spread", spread(fleet.first_arrival, fleet.last_arrival)},
+      {"gamma_arrival_spread", spread(fleet.first_gamma_arrival, fleet.last_gamma_arrival)},
+      {"max_path_error_after_settle", fleet.max_path_error_settled},
+      {"max_speed", fleet.max_speed},
+      {"max_acceleration", fleet.max_acceleration},
       {"min_obstacle_distance", NumberOrNull(min_clearance.value)},
       {"min_obstacle_distance_at",
        clearance_measured ? nlohmann::json{{"t", min_clearance.t},
@@ -972,49 +929,200 @@ nlohmann::json RunSummary::ToJson() const {
                                            {"centre_distance", min_clearance.centre_distance}}
                           : nlohmann::json(nullptr)},
       {"obstacle_distance_measure", "surface"},
-      {"d_safe", d_safe},
+      {"d_safe", mission_.avoidance.d_safe},
       {"avoidance_enabled", mission_.avoidance.enabled},
       {"obstacle_ticks_used", f.clearance_ticks},
-      {"obstacles", obstacles},
+      {"obstacles", f.ObstaclesJson(mission_)},
       {"footprint_overlap", road["footprint_overlap"]},
       {"sweep_station_spread", road["sweep_station_spread"]},
       {"vehicles_lost", lost},
-      {"vehicles", vehicles},
+      {"vehicles", fleet.vehicles},
       {"late_rows", f.late_rows},
   };
+  summary["network"] = f.NetworkJson(*this);
+  f.AddVerdicts(*this, fleet, road["verdict"], &summary);
+  return summary;
+}
+
+// "obstacles": per obstacle (the mission's, then any other seen) its radius, closest vehicle and
+// the minimum clearance of each vehicle.
+nlohmann::json RunSummary::Figures::ObstaclesJson(const mission::Mission& mission) const {
+  nlohmann::json obstacles = nlohmann::json::array();
+  std::vector<std::uint16_t> obstacle_ids;
+  for (const auto& o : mission.obstacles) obstacle_ids.push_back(o.id);
+  for (const auto& [id, by_vehicle] : clearance_of_obstacle) {
+    if (std::find(obstacle_ids.begin(), obstacle_ids.end(), id) == obstacle_ids.end()) obstacle_ids.push_back(id);
+  }
+  for (const std::uint16_t id : obstacle_ids) {
+    nlohmann::json entry = {{"id", id}, {"min_clearance", nullptr}, {"vehicle", nullptr}, {"t", nullptr}};
+    const auto spec = std::find_if(mission.obstacles.begin(), mission.obstacles.end(),
+                                   [&](const mission::ObstacleSpec& o) { return o.id == id; });
+    entry["radius"] = spec != mission.obstacles.end() ? spec->radius : radius_of.at(id);
+    nlohmann::json by_vehicle = nlohmann::json::array();
+    if (const auto it = clearance_of_obstacle.find(id); it != clearance_of_obstacle.end()) {
+      Clearance least;
+      for (const auto& [vehicle, c] : it->second) {
+        by_vehicle.push_back({{"vehicle", vehicle}, {"min_clearance", c.value}, {"t", c.t}});
+        least.Offer(c.value, c.centre_distance, c.t, c.vehicle, c.obstacle);
+      }
+      entry["min_clearance"] = least.value;
+      entry["vehicle"] = least.vehicle;
+      entry["t"] = least.t;
+    }
+    entry["by_vehicle"] = by_vehicle;
+    obstacles.push_back(entry);
+  }
+  return obstacles;
+}
+
+// "network": the configured connectivity (NetworkReport) beside what was measured: the
+// convergence rate from the coordination error's peak, and μ of the graph actually used.
+nlohmann::json RunSummary::Figures::NetworkJson(const RunSummary& s) const {
+  const double start = s.mission_.simulation.start_time;
+  // Measured convergence rate: 1 / (time from the peak of the error to 1/e of it).
+  std::optional<double> measured_rate;
+  if (peak && peak->second > 1e-6 && below_peak && *below_peak > peak->first) {
+    measured_rate = 1.0 / (*below_peak - peak->first);
+  }
+  nlohmann::json network = s.network_report_;
+  std::optional<double> measured_mu, measured_interval;
+  if (guidance_from_start) {
+    const bool recorded = graph == Graph::kRecording || graph == Graph::kEnded;
+    const double from = recorded ? graph_from : start;
+    if (graph_pieces > 0) measured_interval = graph_last_t - from + RowPeriod(s.mission_.simulation);
+    network["measured_from"] = from;
+    if (pe_error) network["measured_mu_error"] = *pe_error;
+    if (measured_interval && pe && !pe_error) {
+      const double T = network["pe_window_T"].get<double>();
+      if (*measured_interval >= T - 1e-9) {
+        try {
+          measured_mu = pe->Finish(std::max(T, *measured_interval));
+        } catch (const std::exception& e) {
+          network["measured_mu_error"] = e.what();  // the summary is written all the same
+        }
+      }
+    }
+  }
   network["measured_rate"] = NumberOrNull(measured_rate);
   network["measured_mu"] = NumberOrNull(measured_mu);
   network["measured_interval"] = NumberOrNull(measured_interval);
-  network["measured_graph_pieces"] = f.graph_pieces;
-  summary["network"] = network;
+  network["measured_graph_pieces"] = graph_pieces;
+  return network;
+}
+
+// One entry of "vehicles": its arrival, path error, speed and acceleration beside its plan and
+// limits, its loss and its closest obstacle.
+nlohmann::json RunSummary::Figures::VehicleJson(const RunSummary& s, std::uint16_t id, const VehicleFigures& fv) const {
+  const bool lost = s.lost_.count(id) > 0;
+  const mission::VehicleSpec* spec = s.mission_.FindVehicle(id);
+  const Plan* plan = s.NewestPlan(id);
+  const double planned = plan != nullptr ? plan->trajectory.duration() : kInfinity;
+  nlohmann::json v = {
+      {"id", id},
+      {"lost", lost},
+      {"planned_duration", NumberOrNull(planned)},
+      {"arrival_time", NumberOrNull(fv.arrival_time)},
+      {"arrival_delay", fv.arrival_time ? NumberOrNull(*fv.arrival_time - planned) : nlohmann::json(nullptr)},
+      {"closest_to_final_point", NumberOrNull(fv.closest_to_final_point)},
+      {"gamma_arrival_time", NumberOrNull(fv.gamma_arrival_time)},
+      {"gamma_arrival_delay",
+       fv.gamma_arrival_time ? NumberOrNull(*fv.gamma_arrival_time - planned) : nlohmann::json(nullptr)},
+      {"max_path_error", fv.max_path_error},
+      {"max_path_error_after_settle", fv.max_path_error_settled},
+      {"final_path_error", NumberOrNull(fv.final_path_error)},
+      {"max_speed", fv.max_speed},
+      {"max_acceleration", fv.max_acceleration}};
+  if (plan != nullptr) {
+    const Eigen::Vector3d& p_f = plan->final_point;
+    v["final_point"] = {p_f.x(), p_f.y(), p_f.z()};
+  } else {
+    v["final_point"] = nullptr;
+  }
+  if (spec != nullptr) {
+    const planner::Limits& l = spec->limits;
+    v["limits"] = {{"v_d_max", l.v_d_max}, {"a_d_max", l.a_d_max}, {"v_max", l.v_max}, {"a_max", l.a_max}};
+    v["speed_within_v_max"] = fv.max_speed <= l.v_max;
+    v["acceleration_within_a_max"] = fv.max_acceleration <= l.a_max;
+  } else {
+    v["limits"] = nullptr;
+  }
+  if (lost) v["lost_at"] = s.lost_.at(id);
+  if (const auto c = clearance_of_vehicle.find(id); c != clearance_of_vehicle.end()) {
+    v["min_obstacle_distance"] = c->second.value;
+    v["min_obstacle_distance_at"] = {{"t", c->second.t}, {"obstacle", c->second.obstacle}};
+  } else {
+    v["min_obstacle_distance"] = nullptr;
+    v["min_obstacle_distance_at"] = nullptr;
+  }
+  return v;
+}
+
+// The fleet's figures (FleetFigures): every vehicle's entry, and the spreads, maxima and limit
+// verdicts over the fleet.
+FleetFigures RunSummary::Figures::Fleet(const RunSummary& s) const {
+  FleetFigures fleet;
+  for (const auto& [id, fv] : vehicles) {
+    fleet.vehicles.push_back(VehicleJson(s, id, fv));
+    if (const mission::VehicleSpec* spec = s.mission_.FindVehicle(id); spec != nullptr) {
+      // Every vehicle, lost or not: its rows while alive are its own flight.
+      const planner::Limits& l = spec->limits;
+      fleet.speed_ok = fleet.speed_ok && fv.max_speed <= l.v_max;
+      fleet.acceleration_ok = fleet.acceleration_ok && fv.max_acceleration <= l.a_max;
+    }
+    if (s.lost_.count(id) > 0) continue;  // the spreads and verdicts are the fleet's that still flies its mission
+    if (fv.arrival_time) {
+      fleet.first_arrival = std::min(fleet.first_arrival, *fv.arrival_time);
+      fleet.last_arrival = std::max(fleet.last_arrival, *fv.arrival_time);
+    }
+    if (fv.gamma_arrival_time) {
+      fleet.first_gamma_arrival = std::min(fleet.first_gamma_arrival, *fv.gamma_arrival_time);
+      fleet.last_gamma_arrival = std::max(fleet.last_gamma_arrival, *fv.gamma_arrival_time);
+    }
+    fleet.all_arrived = fleet.all_arrived && fv.arrival_time.has_value();
+    fleet.max_path_error_settled = std::max(fleet.max_path_error_settled, fv.max_path_error_settled);
+    fleet.max_speed = std::max(fleet.max_speed, fv.max_speed);
+    fleet.max_acceleration = std::max(fleet.max_acceleration, fv.max_acceleration);
+  }
+  return fleet;
+}
+
+// "bounds", "verdicts" and "mission_ok_counts": mission_ok is the separation, every arrival, no
+// loss, the run's completion, the obstacle clearance (with avoidance on) and the footprint
+// overlap (a road); the others are informative, against the bounds shown beside them.
+void RunSummary::Figures::AddVerdicts(const RunSummary& s, const FleetFigures& fleet, const nlohmann::json& road_verdict,
+                                      nlohmann::json* summary) const {
+  const mission::Mission& mission = s.mission_;
+  const bool clearance_measured = std::isfinite(min_clearance.value);
+  // More than d_safe, strictly.
+  const bool clearance_ok = !clearance_measured || min_clearance.value > mission.avoidance.d_safe;
+  const bool separation_ok = !(min_distance < mission.E);
   // A control run (avoidance off) reports its clearance without failing on it. The footprint
   // overlap counts for a road mission (null without a road).
-  const bool clearance_counts = !mission_.avoidance.enabled || clearance_ok;
-  summary["bounds"] = {{"path_error_after_settle", kPathErrorBound},
-                       {"final_coordination_error", kFinalCoordinationErrorBound},
-                       {"arrival_spread", kArrivalSpreadBound}};
-  const nlohmann::json& road_verdict = road["verdict"];
+  const bool clearance_counts = !mission.avoidance.enabled || clearance_ok;
+  (*summary)["bounds"] = {{"path_error_after_settle", kPathErrorBound},
+                          {"final_coordination_error", kFinalCoordinationErrorBound},
+                          {"arrival_spread", kArrivalSpreadBound}};
   nlohmann::json counts = {"separation_ok", "all_arrived", "no_vehicle_lost", "completed"};
-  if (mission_.avoidance.enabled && clearance_measured) counts.push_back("obstacle_clearance_ok");
+  if (mission.avoidance.enabled && clearance_measured) counts.push_back("obstacle_clearance_ok");
   if (!road_verdict.is_null()) counts.push_back("footprint_overlap_ok");
-  summary["mission_ok_counts"] = counts;
-  const bool arrived_somebody = std::isfinite(first_arrival);
-  summary["verdicts"] = {{"separation_ok", separation_ok},
-                         {"all_arrived", all_arrived},
-                         {"no_vehicle_lost", lost_.empty()},
-                         {"completed", completed_},
-                         {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok)
-                                                                      : nlohmann::json(nullptr)},
-                         {"footprint_overlap_ok", road_verdict},
-                         {"speed_within_v_max", speed_ok},
-                         {"acceleration_within_a_max", acceleration_ok},
-                         {"path_following_ok", max_path_error_settled <= kPathErrorBound},
-                         {"coordination_ok", f.final_coordination_error <= kFinalCoordinationErrorBound},
-                         {"arrival_spread_ok", arrived_somebody ? nlohmann::json(last_arrival - first_arrival <= kArrivalSpreadBound)
-                                                                : nlohmann::json(nullptr)},
-                         {"mission_ok", separation_ok && all_arrived && lost_.empty() && completed_ &&
-                                            clearance_counts && (road_verdict.is_null() || road_verdict.get<bool>())}};
-  return summary;
+  (*summary)["mission_ok_counts"] = counts;
+  const bool arrived_somebody = std::isfinite(fleet.first_arrival);
+  (*summary)["verdicts"] = {
+      {"separation_ok", separation_ok},
+      {"all_arrived", fleet.all_arrived},
+      {"no_vehicle_lost", s.lost_.empty()},
+      {"completed", s.completed_},
+      {"obstacle_clearance_ok", clearance_measured ? nlohmann::json(clearance_ok) : nlohmann::json(nullptr)},
+      {"footprint_overlap_ok", road_verdict},
+      {"speed_within_v_max", fleet.speed_ok},
+      {"acceleration_within_a_max", fleet.acceleration_ok},
+      {"path_following_ok", fleet.max_path_error_settled <= kPathErrorBound},
+      {"coordination_ok", final_coordination_error <= kFinalCoordinationErrorBound},
+      {"arrival_spread_ok", arrived_somebody
+                                ? nlohmann::json(fleet.last_arrival - fleet.first_arrival <= kArrivalSpreadBound)
+                                : nlohmann::json(nullptr)},
+      {"mission_ok", separation_ok && fleet.all_arrived && s.lost_.empty() && s.completed_ && clearance_counts &&
+                         (road_verdict.is_null() || road_verdict.get<bool>())}};
 }
 
 }  // namespace fleet::sim
