@@ -4,6 +4,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+# The cores once more with FLEET_BUILD_DDS=OFF (no Fast DDS, no processes): "the cores are
+# DDS-free" is checked by a build, not only claimed.
+cmake -S . -B build/nodds -DCMAKE_BUILD_TYPE=Release -DFLEET_BUILD_DDS=OFF -DFLEET_BUILD_TESTS=OFF \
+  >build/nodds-configure.log 2>&1 || { cat build/nodds-configure.log >&2; exit 1; }
+cmake --build build/nodds -j "${FLEET_JOBS:-2}" >build/nodds-build.log 2>&1 ||
+  { tail -50 build/nodds-build.log >&2; echo "test: the cores do not build without DDS" >&2; exit 1; }
 # Leftover shared-memory segments of killed Fast DDS processes only cause warnings; clear them.
 fastdds shm clean >/dev/null 2>&1 || true
 ctest --test-dir build --output-on-failure -j "${FLEET_JOBS:-2}" "$@"

@@ -20,3 +20,10 @@ if(FLEET_BUILD_DDS)
             --expect-version ${PROJECT_VERSION})
   set_tests_properties(cli_exit_codes PROPERTIES TIMEOUT 120 LABELS unit)
 endif()
+
+# The dependency rules (docs/architecture.md) on the graph the configure step wrote: no cycle,
+# the cores DDS-free, every include within the targets linked; each rule also broken on purpose.
+add_test(NAME architecture_dependencies
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.py
+          --graph ${CMAKE_BINARY_DIR}/architecture/graph.json --root ${PROJECT_SOURCE_DIR} --print)
+set_tests_properties(architecture_dependencies PROPERTIES TIMEOUT 60 LABELS unit)
