@@ -17,7 +17,7 @@
 #   NAME/key.pem NAME/cert.pem   for NAME in planner sim recorder fault_tool vehicle_<id>...
 #   NAME/permissions.xml NAME/permissions.p7s
 # A vehicle process's participants (main, and the DDS radio's) share its identity vehicle_<id>.
-# Fly with it: scripts/run_mission.sh M.yaml --out RUN --secure DIR (README, "Security").
+# Fly with it: scripts/run_mission.sh M.yaml --out RUN --secure DIR (docs/security.md).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"

@@ -20,7 +20,7 @@
   these with a profile named NAME.<role>; what it does not override is the default below.
   The default set is UDPv4 only with data-sharing off everywhere: lockstep runs are
   byte-for-byte reproducible, and a process killed inside a shared-memory critical section
-  cannot stall the others (README, "Flying a mission").
+  cannot stall the others (docs/running.md, "Flying a mission").
 
   Resource limits: KEEP_LAST topics keep `depth` samples for up to 300 keys (vehicles,
   obstacles); the recorded topics keep everything a slow recorder falls behind by.

@@ -1,5 +1,5 @@
 #pragma once
-/// The mission file (YAML): one loader shared by every process. See DESIGN.md, "Mission file".
+/// The mission file (YAML): one loader shared by every process. See docs/mission_file.md.
 ///
 /// LoadMission validates the whole file and throws MissionError whose message names the file,
 /// the key, the value and the allowed range, e.g.

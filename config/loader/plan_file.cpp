@@ -22,7 +22,7 @@ namespace {
 using Json = nlohmann::json;
 
 constexpr const char* kFormat = "fleet-plan/1";
-// Every vehicle's plan must end at the same planning time (DESIGN.md, "Files a run leaves").
+// Every vehicle's plan must end at the same planning time (docs/file_formats.md).
 constexpr double kDurationTolerance = 1e-6;  // [s]
 
 std::string Index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }

@@ -1,5 +1,5 @@
 #pragma once
-/// The fleet-plan/1 file (DESIGN.md, "Files a run leaves"): read, write, check against a mission.
+/// The fleet-plan/1 file (docs/file_formats.md): read, write, check against a mission.
 
 #include <cstdint>
 #include <filesystem>

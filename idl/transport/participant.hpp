@@ -151,7 +151,7 @@ std::set<std::string> FleetParticipantNames(const std::vector<std::uint16_t>& ve
 /// data-sharing lock interprocess mutexes in shared memory, and a vehicle killed (SIGKILL) inside
 /// such a section stalled the simulator ("Interprocess mutex timeout ... owner died without
 /// unlocking?") and its peers for seconds; a dead process must never take others down. The set
-/// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, see README) for
+/// "shm" opts into shared memory and data-sharing (about 20 % faster lockstep, docs/results.md) for
 /// runs where no process is killed; a DDS radio gets a participant of its own on UDP even then
 /// (vehicle/dds/dds_radio.hpp).
 ///

@@ -43,7 +43,7 @@ std::uint64_t MonotonicNs();
 
 /// Realtime thread priorities (SCHED_FIFO, 1 = lowest … 99): on a loaded 2-core host a woken
 /// thread under the default policy waited milliseconds for a core behind compilers and the
-/// other vehicles (coordination latency p99 1–4.6 ms; README, "Tests and benchmarks").
+/// other vehicles (coordination latency p99 1–4.6 ms; docs/results.md).
 /// kTickPriority: a vehicle's tick handler in realtime; kRadioPriority: its radio's listener,
 /// above the tick handler so that a neighbour's message is filed while the vehicle computes.
 inline constexpr int kTickPriority = 10;

@@ -78,7 +78,7 @@ struct SolverOptions {
   /// iteration to correct the inertia; 0 (only each term's convex part) never needs that but
   /// loses the separation rows' curvature and converges slowly with many pairs. nullopt: 0.2 for
   /// temporal deconfliction (chosen on seeds 0–29, checked on seeds 100–129), 1 for spatial (at
-  /// N = 16 0.2 solved 5 of 10 seeds per cost, against 9 and 7 of 10 exact); README, "Planner
+  /// N = 16 0.2 solved 5 of 10 seeds per cost, against 9 and 7 of 10 exact); docs/results.md, "Planner
   /// solve times".
   std::optional<double> negative_curvature;
   /// IpoptSettings::stall_iterations: the stall rule's window (0: off, run to `tolerance`).

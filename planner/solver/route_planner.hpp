@@ -1,5 +1,5 @@
 #pragma once
-/// The follow-on segments of a multi-segment mission (DESIGN.md, `route`): after its transition
+/// The follow-on segments of a multi-segment mission (docs/mission_file.md, `route`): after its transition
 /// each vehicle flies PH quintic segments through its route points.
 ///
 /// Per vehicle and join: the tangent at the goal is the transition's end direction, at an

@@ -205,7 +205,7 @@ TransitionProblem::TransitionProblem(const mission::Mission& mission, const Tran
       v.index.all.push_back(v.index.course_goal);
     }
     total_length_ += v.length;
-    // DESIGN/brief: T_d of the order of the chord at 60 % of the planning speed limit.
+    // T_d of the order of the chord at 60 % of the planning speed limit.
     reference_duration_ = std::max(reference_duration_, v.length / (0.6 * v.limits.v_d_max));
     vehicles_.push_back(v);
   }

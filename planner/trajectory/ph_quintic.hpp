@@ -4,7 +4,7 @@
 ///
 /// The hodograph is p'(ζ) = A(ζ) i A*(ζ) with the quadratic quaternion polynomial
 /// A(ζ) = A_0 b²_0(ζ) + A_1 b²_1(ζ) + A_2 b²_2(ζ); hence |p'(ζ)| = σ(ζ) = |A(ζ)|², a quartic
-/// polynomial, and the arc length has a closed form (Eq. 2 and DESIGN.md).
+/// polynomial, and the arc length has a closed form (Eq. 2; docs/equations.md).
 ///
 /// Hermite data: p(0) = p_i, p(1) = p_f, p'(0) = d_i, p'(1) = d_f (d in metres per unit ζ).
 ///   A_0 = Q(d_i, φ_0),  A_2 = Q(d_f, φ_2),  A_1 = −¾ (A_0 + A_2) + ¼ Q(c, 0),

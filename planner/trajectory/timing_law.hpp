@@ -1,6 +1,6 @@
 #pragma once
 /// The timing law of a segment and the kinematic polynomials it induces, all in Bernstein
-/// form in normalised time τ = t_d / T ∈ [0, 1] (DESIGN.md "Mathematics and conventions").
+/// form in normalised time τ = t_d / T ∈ [0, 1] (docs/equations.md, "Mathematics and conventions").
 ///
 /// θ(τ) = dζ/dt_d = Σ_{k=0..2} θ_k b²_k(τ) [1/s]                                   (Eq. 4)
 /// ζ(τ) = T ∫₀^τ θ(s) ds, a cubic; ζ(1) = T (θ_0 + θ_1 + θ_2)/3                     (Eq. 5)

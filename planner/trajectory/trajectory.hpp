@@ -1,7 +1,7 @@
 #pragma once
 /// A planned trajectory: PH quintic spatial paths with quadratic Bézier timing laws.
 ///
-/// Segment (DESIGN.md, Eqs. 2–5): p(ζ) = Σ_k P_k b⁵_k(ζ), ζ ∈ [0, 1];
+/// Segment (Eqs. 2–5; docs/equations.md): p(ζ) = Σ_k P_k b⁵_k(ζ), ζ ∈ [0, 1];
 /// timing law θ(τ) = dζ/dt_d = Σ_k θ_k b²_k(τ) [1/s] with τ = t_d / T (T the segment duration),
 /// so ζ(τ) = T ∫₀^τ θ(s) ds and ζ(1) = T (θ₀ + θ₁ + θ₂) / 3 must equal 1.
 

@@ -1,5 +1,5 @@
 #pragma once
-/// The mission's figures, computed from what the recorder saw (DESIGN.md, summary.json).
+/// The mission's figures, computed from what the recorder saw (docs/file_formats.md, summary.json).
 /// Plain C++: fed rows, asked for the JSON at the end.
 ///
 /// Times in the JSON are mission time (t − mission start) unless a field says otherwise
@@ -90,7 +90,7 @@ class RunSummary {
   /// at least this [m/s] (and the plan has not ended): near rest a position says little about time.
   static constexpr double kProgressMinPlannedSpeed = 1.0;
   /// Bounds of the informative verdicts (reported, not counted in mission_ok): the acceptance
-  /// bounds of this stack's own multi-process tests (README, "Tests"); the article gives none.
+  /// bounds of this stack's own multi-process tests (docs/testing.md); the article gives none.
   static constexpr double kPathErrorBound = 0.3;                ///< max |e_p| after kSettleTime [m] (mp_fly_*)
   static constexpr double kFinalCoordinationErrorBound = 0.05;  ///< final Eq. 26 error [s] (mp_fig9, mp_fig10)
   static constexpr double kArrivalSpreadBound = 0.2;            ///< last − first vehicle arrival [s] (mp_fig10)

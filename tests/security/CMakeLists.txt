@@ -1,4 +1,4 @@
-# DDS-Security (README, "Security"): the intruder tool and the tests of label `security`, each on
+# DDS-Security (docs/security.md): the intruder tool and the tests of label `security`, each on
 # its own DDS domain id (170-180), lockstep, fixed seeds; the timeouts only catch hangs.
 add_executable(fleet_intruder intruder_main.cpp)
 target_link_libraries(fleet_intruder PRIVATE fleet_transport fleet_mission CLI11::CLI11 nlohmann_json::nlohmann_json

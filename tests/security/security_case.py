@@ -51,7 +51,7 @@ VICTIM = 2
 INSIDER = 3  # intruder_vehicle: the compromised vehicle
 
 
-# Exit codes of a failed check, and what main() does with them (README, "Security"):
+# Exit codes of a failed check, and what main() does with them (docs/security.md):
 # - EXIT_NOT_HEARD: something was not heard at all (a reader that should have matched the intruder
 #   rejected nothing, the recorder missed a writer of events, a plan arrived short). A DDS-Security
 #   handshake of Fast DDS 2.9.1 that hangs leaves a pair of endpoints unmatched: retried once.
@@ -630,7 +630,7 @@ def main():
             shutil.rmtree(kept, ignore_errors=True)
             os.rename(args.work, kept)
             os.makedirs(args.work, exist_ok=True)
-            print(f"RETRY {args.case}: {why} (Fast DDS 2.9.1, README \"Security\"); the case once more "
+            print(f"RETRY {args.case}: {why} (Fast DDS 2.9.1, docs/security.md); the case once more "
                   f"(the first try is in {kept})", flush=True)
     print("PASS", args.case, "(after RETRY)" if attempt == 2 else "")
 

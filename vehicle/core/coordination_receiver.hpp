@@ -2,7 +2,7 @@
 /// One vehicle's receiving side of the coordination network: every neighbour message goes
 /// through the receiver-side fault model (delivered or dropped, delayed) into the neighbour
 /// table, and the law gets the γ_j of the live neighbours that are fresh at its tick
-/// (DESIGN.md, "Communication faults"). The one wiring of NetworkFaultModel and NeighbourTable:
+/// (docs/faults.md). The one wiring of NetworkFaultModel and NeighbourTable:
 /// the DDS link and the test fleets both use it.
 
 #include <cstdint>

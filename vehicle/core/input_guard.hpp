@@ -1,6 +1,6 @@
 #pragma once
 /// What a vehicle checks, against its mission, of every sample before it may reach a control law
-/// (README, "Validation and fuzzing"). The DDS edge first validates each sample on its own
+/// (docs/architecture.md, "Validation of received samples"). The DDS edge first validates each sample on its own
 /// (idl/transport/validate.hpp: finite numbers, sizes, ids ≠ 0, quaternion norms); these guards add what
 /// needs the mission and the vehicle's history, in plain C++ (the edge converts):
 ///   TickGuard — the simulator's clock: the tick's time is its number × dt_ctrl, the mission start

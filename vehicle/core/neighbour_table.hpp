@@ -1,6 +1,6 @@
 #pragma once
 /// The receiver's table of neighbour virtual times: what each sender last delivered, when it
-/// becomes usable (delay), and whether it is still fresh ("Communication faults", DESIGN.md;
+/// becomes usable (delay), and whether it is still fresh (docs/faults.md;
 /// network.neighbor_timeout of the mission file).
 
 #include <cstddef>

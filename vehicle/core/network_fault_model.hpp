@@ -1,6 +1,6 @@
 #pragma once
-/// Receiver-side communication fault model of the coordination links ("Communication faults",
-/// DESIGN.md; the `network:` section of the mission file): which message i → j of which tick
+/// Receiver-side communication fault model of the coordination links (docs/faults.md; the
+/// `network:` section of the mission file): which message i → j of which tick
 /// is delivered, and from which tick the receiver may use it. Seeded and deterministic.
 
 #include <cstdint>
@@ -29,7 +29,7 @@ namespace fleet::vehicle {
 /// Delay: a message sent at tick k is usable by the receiver from tick
 ///   UsableTick(k) = k + DelayTicks(k) + 1,
 /// the + 1 being the lockstep exchange: a vehicle computing tick k waits for the messages of
-/// tick k − 1 (DESIGN.md, "Time"). With delay 0 the message of tick k is used at k + 1.
+/// tick k − 1 (docs/architecture.md, "Time"). With delay 0 the message of tick k is used at k + 1.
 ///
 /// Runtime changes (fault commands) are kept as a list keyed by the tick they take effect
 /// from; the state at tick k applies, in order of tick (then of the calls), every change with

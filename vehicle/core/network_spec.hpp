@@ -1,6 +1,5 @@
 #pragma once
-/// The coordination network the receiver-side fault model applies (DESIGN.md, "Communication
-/// faults"): topology, switching schedule, loss, delay. Plain data; the mission loader fills it
+/// The coordination network the receiver-side fault model applies (docs/faults.md): topology, switching schedule, loss, delay. Plain data; the mission loader fills it
 /// from the file's `network:` section.
 
 #include <cstdint>

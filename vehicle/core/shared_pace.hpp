@@ -1,5 +1,5 @@
 #pragma once
-/// The fleet's desired pace γ̇_d as shared state (DESIGN.md, "Communication faults"): a speed
+/// The fleet's desired pace γ̇_d as shared state (docs/faults.md): a speed
 /// adjustment (Eq. 30) is a request — who asked, an epoch, the γ̈_d profile — that every vehicle
 /// holds and relays in its coordination message, so it crosses topology-limited, lossy links.
 ///

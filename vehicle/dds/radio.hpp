@@ -1,5 +1,5 @@
 #pragma once
-/// How coordination messages travel between vehicles (DESIGN.md, "How coordination messages
+/// How coordination messages travel between vehicles (docs/faults.md, "How the messages
 /// travel"): one interface, two transports, the same receiver-side fault model behind both
 /// (CoordinationReceiver, in CoordinationLink).
 ///   WorldRadio (lockstep): the state of tick k goes to the simulator with the command of tick k

@@ -270,7 +270,7 @@ TEST(SolverMissionTest, UnreachableLimitsEndInfeasibleWithTheNumbers) {
 Mission RouteMission() {
   Mission m = TableOneFromFile();
   for (auto& v : m.vehicles) {
-    // The goal first (as in DESIGN.md), then a road: 35 m east, a 45° turn north-east for 35 m,
+    // The goal first (as the mission file reference shows it), then a road: 35 m east, a 45° turn north-east for 35 m,
     // then 30 m north (translated copies for the three vehicles, 3 m apart).
     v.route = {v.goal.position, v.goal.position + Eigen::Vector3d(35, 0, 0), v.goal.position + Eigen::Vector3d(60, 25, 0),
                v.goal.position + Eigen::Vector3d(60, 55, 0)};
