@@ -20,6 +20,7 @@ add_library(fleet_vehicle_core
   core/avoidance_supervisor.cpp
   core/input_guard.cpp
   core/fault_change.cpp
+  core/onboard_stack.cpp
 )
 fleet_include_root(fleet_vehicle_core PUBLIC vehicle/core)
 target_link_libraries(fleet_vehicle_core PUBLIC Eigen3::Eigen fleet_parameters fleet_trajectory PRIVATE fleet_warnings)

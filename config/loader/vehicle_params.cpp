@@ -91,6 +91,17 @@ AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_
   return params;
 }
 
+OnboardParams OnboardParamsFor(const mission::Mission& mission, std::uint16_t id) {
+  OnboardParams params;
+  params.guidance = GuidanceParamsFor(mission, id);  // throws for an unknown id
+  params.avoidance = AvoidanceParamsFor(mission, id);
+  params.id = id;
+  params.hold_point = mission.FindVehicle(id)->initial_position;
+  params.avoid_obstacles = !mission.obstacles.empty();
+  params.keep_fleet_plans = !mission.obstacles.empty() && mission.deconfliction == mission::Deconfliction::kTemporal;
+  return params;
+}
+
 InputGuardParams InputGuardParamsFor(const mission::Mission& mission, std::uint16_t id) {
   const AvoidanceParams avoidance = AvoidanceParamsFor(mission, id);  // throws for an unknown id
   InputGuardParams params;

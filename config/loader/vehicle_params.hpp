@@ -8,6 +8,7 @@
 #include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/input_guard.hpp"
+#include "vehicle/core/onboard_stack.hpp"
 
 namespace fleet::vehicle {
 
@@ -28,6 +29,11 @@ GuidanceParams GuidanceParamsFor(const mission::Mission& mission, std::uint16_t 
 /// changes every vehicle's pace, so its γ̇ and γ̈ limits are the fleet's tightest (Eqs. 17, 19
 /// for each vehicle); a detour keeps to this vehicle's planning limits v_d_max, a_d_max.
 AvoidanceParams AvoidanceParamsFor(const mission::Mission& mission, std::uint16_t id);
+
+/// The onboard stack of vehicle `id` (onboard_stack.hpp): its guidance and avoidance, the spawn
+/// point it hovers at until the start, whether it avoids obstacles and keeps the others' plans
+/// (temporal deconfliction). Throws mission::MissionError for an unknown id.
+OnboardParams OnboardParamsFor(const mission::Mission& mission, std::uint16_t id);
 
 /// What vehicle `id` checks its input samples against (input_guard.hpp): the mission's vehicles
 /// and each one's γ̇ limits, the fleet's tightest (as AvoidanceParamsFor), dt_ctrl, start_time and

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,13 +22,20 @@
 #include "simulator/core/quadrotor.hpp"
 #include "simulator/core/sensor_model.hpp"
 #include "simulator/analysis/run_summary.hpp"
-#include "vehicle/core/avoidance_supervisor.hpp"
 #include "vehicle/core/coordination_receiver.hpp"
-#include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/input_guard.hpp"
+#include "vehicle/core/onboard_stack.hpp"
 #include "config/loader/vehicle_params.hpp"
 
 namespace {
+
+// The onboard stack's events and logs go nowhere here: only its construction is under test.
+struct NullSink final : fleet::vehicle::OnboardSink {
+  void Event(double, const std::string&, const std::string&) override {}
+  void Log(fleet::vehicle::LogLevel, const std::string&) override {}
+  void TrackRejected(const std::string&) override {}
+  void Replanned(std::uint64_t, const fleet::planner::Trajectory&) override {}
+};
 
 [[noreturn]] void Fail(const char* what, const std::string& detail) {
   std::fprintf(stderr, "fuzz_mission: an accepted mission breaks %s: %s\n", what, detail.c_str());
@@ -80,10 +88,10 @@ void StartEveryProcess(const fleet::mission::Mission& mission) {
   for (const mission::VehicleSpec& v : mission.vehicles) {
     if (++started > 4) break;
     try {
-      // What fleet_vehicle constructs (VehicleNode, CoordinationLink).
-      vehicle::GuidanceCore core(vehicle::GuidanceParamsFor(mission, v.id));
-      if (!core.SetHoldPoint(v.initial_position)) Fail("the vehicle", "its spawn point");
-      vehicle::AvoidanceSupervisor avoidance(v.id, vehicle::AvoidanceParamsFor(mission, v.id));
+      // What fleet_vehicle constructs (VehicleNode: the onboard stack, CoordinationLink).
+      NullSink sink;
+      vehicle::OnboardStack stack(vehicle::OnboardParamsFor(mission, v.id),
+                                  std::make_unique<vehicle::InlineDetourExecutor>(), sink);
       const vehicle::InputGuardParams guard = vehicle::InputGuardParamsFor(mission, v.id);
       vehicle::TickGuard ticks(guard);
       vehicle::CoordinationGuard messages(guard);

@@ -11,13 +11,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "fuzz_support.hpp"
 #include "idl/transport/conversions.hpp"
 #include "idl/transport/validate.hpp"
-#include "vehicle/core/guidance_core.hpp"
+#include "vehicle/core/onboard_stack.hpp"
 #include "vehicle/core/input_guard.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/shared_pace.hpp"
@@ -220,6 +221,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   vehicle::SharedPace pace;
   const vehicle::CoordinationGuard messages(params);
   std::vector<double> gammas;
+  std::vector<vehicle::PaceRequest> offers;
   for (const fleet::MeasuredState& s : tick.states()) {
     const fleet::RadioState& r = s.radio();
     if (s.vehicle_id() == kOwn || !r.valid() || r.tick() >= tick.tick()) continue;  // as the world radio
@@ -228,7 +230,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         s.vehicle_id(), r.tick(), r.gamma(), r.gamma_dot(),
         vehicle::PaceRequest{p.origin(), p.epoch(), vehicle::PaceProfile{p.t0(), p.accel(), p.ramp(), p.hold()}}};
     if (messages.Check(message, tick.tick())) continue;
-    if (message.pace.valid()) pace.Offer(message.pace, t);
+    if (message.pace.valid()) {
+      pace.Offer(message.pace, t);
+      offers.push_back(message.pace);
+    }
     gammas.push_back(message.gamma);
   }
   const vehicle::VirtualTimeLimits& fleet = params.fleet_limits;
@@ -259,27 +264,49 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
 
-  vehicle::GuidanceCore core(vehicle::GuidanceParamsFor(m, kOwn));
-  core.SetHoldPoint(m.vehicles[0].initial_position);
-  if (auto why = core.SetTrajectory(planner::Trajectory({fuzz::PlanSegment(kOwn)}))) fuzz::Fail(kTarget, *why);
+  // The onboard stack fleet_vehicle runs, on this tick: the pace offers the link would file, the
+  // tracks sensed (avoidance on, whatever the mission says), the neighbours' γ_j.
+  struct NullSink final : vehicle::OnboardSink {
+    void Event(double, const std::string&, const std::string&) override {}
+    void Log(vehicle::LogLevel, const std::string&) override {}
+    void TrackRejected(const std::string&) override {}
+    void Replanned(std::uint64_t, const planner::Trajectory&) override {}
+  } sink;
+  vehicle::OnboardParams onboard = vehicle::OnboardParamsFor(m, kOwn);
+  onboard.avoid_obstacles = true;
+  vehicle::OnboardStack stack(onboard, std::make_unique<vehicle::InlineDetourExecutor>(), sink);
+  stack.ReceivePlan(planner::Trajectory({fuzz::PlanSegment(kOwn)}), 1);
+  if (!stack.PrepareBeforeStart()) fuzz::Fail(kTarget, "the stack refused the fuzz plan");
   vehicle::VehicleState state;
   state.p_W = dds_edge::ToEigen(own->p_W());
   state.v_W = dds_edge::ToEigen(own->v_W());
   state.q_WB = dds_edge::ToEigen(own->q_WB());
   state.w_B = dds_edge::ToEigen(own->w_B());
-  vehicle::GuidanceInput input;
+  std::vector<vehicle::ObstacleTrack> tracks;
+  for (const fleet::ObstacleTrack& o : own->obstacles()) {
+    if (!o.present()) continue;
+    tracks.push_back(vehicle::ObstacleTrack{o.obstacle_id(), o.t(), dds_edge::ToEigen(o.p_W()),
+                                            dds_edge::ToEigen(o.v_W()), o.radius()});
+  }
+  vehicle::OnboardInput input;
+  input.tick = tick.tick();
   input.t = t;
   input.mission_start = tick.mission_start();
+  input.lockstep = true;
   input.state = &state;
   input.state_age = std::max(0.0, t - own->t_measured());
+  input.tracks = &tracks;
   input.neighbours = vehicle::GammaSpan(gammas.data(), gammas.size());
-  input.gamma_dot_d = pace.GammaDotD(t);
-  input.gamma_ddot_d = pace.GammaDDotD(t);
   for (int step = 0; step < 3; ++step) {  // a few ticks on the same input: the integrators too
-    const vehicle::GuidanceOutput out = core.Step(input);
+    stack.BeginTick(input.t, input.mission_start);
+    if (step == 0) {
+      for (const vehicle::PaceRequest& request : offers) stack.pace().Offer(request, t);
+    }
+    const vehicle::GuidanceOutput out = stack.Step(input);
     CheckFinite(std::isfinite(out.command.thrust) && out.command.w_B.allFinite(),
                 "makes the control law command thrust " + std::to_string(out.command.thrust));
     CheckFinite(std::isfinite(out.time.gamma) && std::isfinite(out.time.gamma_dot), "makes gamma not finite");
+    ++input.tick;
     input.t += m.simulation.dt_ctrl;
   }
   return 0;

@@ -34,6 +34,10 @@ std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t
   return names;
 }
 
+// The tracks a measured state carries at most (the IDL bound of MeasuredState.obstacles): the
+// tick path converts them into a vector reserved once.
+constexpr std::size_t kObstacleTrackBound = 16;
+
 constexpr auto kHandshakePeriod = std::chrono::milliseconds(100);  // status while waiting for ticks
 
 const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint16_t id) {
@@ -53,6 +57,13 @@ fleet::VehicleMode ToIdl(GuidanceMode mode) {
     case GuidanceMode::kFailsafe: break;
   }
   return fleet::MODE_FAILSAFE;
+}
+
+// Lockstep computes a detour on the tick thread (the same tick in every run); realtime on a
+// thread of its own, off the control path.
+std::unique_ptr<DetourExecutor> DetourExecutorFor(const mission::Mission& mission) {
+  if (mission.simulation.mode == mission::ClockMode::kLockstep) return std::make_unique<InlineDetourExecutor>();
+  return std::make_unique<AsyncDetourExecutor>();
 }
 
 VehicleState ToCore(const fleet::MeasuredState& s) {
@@ -75,8 +86,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       own_radio_participant_(radio == RadioKind::kDds &&
                              DdsRadioHasOwnParticipant(mission.simulation.mode == mission::ClockMode::kLockstep)),
       fleet_names_(PeersNeeded(mission, id, radio, own_radio_participant_)),
-      core_(GuidanceParamsFor(mission, id)),
-      avoidance_(id, AvoidanceParamsFor(mission, id)),
+      stack_(OnboardParamsFor(mission, id), DetourExecutorFor(mission), *this),
       stall_at_(stall_at),
       stall_for_(stall_for),
       tick_guard_(InputGuardParamsFor(mission, id)),
@@ -93,15 +103,14 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
                         ? std::make_unique<CoordinationLink>(
-                              domain_id, participant_, own_radio_participant_, mission, id, radio, pace_,
+                              domain_id, participant_, own_radio_participant_, mission, id, radio, stack_.pace(),
                               [this](double t, const std::string& e, const std::string& d) { PublishEvent(t, e, d); })
                         : nullptr),
       tick_reader_(participant_, dds_edge::kSimTickTopic, dds_edge::FromRole<fleet::SimTick>(dds_edge::kSimIdentity),
                    dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
-  // Hover where the vehicle was spawned until the mission starts (exact, unlike a noisy measurement).
-  core_.SetHoldPoint(spec_.initial_position);
   state_ids_.reserve(mission.vehicles.size());
+  tracks_.reserve(kObstacleTrackBound);
   participant_.Enable();  // joins the domain with its writers and readers
 }
 
@@ -113,20 +122,10 @@ std::optional<std::string> VehicleNode::CheckTrajectory(const fleet::Trajectory&
 void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
   if (message.vehicle_id() != id_) {
     // Another vehicle's plan: where it will be at every γ, the free space a detour may use.
-    if (mission_.obstacles.empty() || mission_.deconfliction != mission::Deconfliction::kTemporal) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    PendingTrajectory& slot = fleet_plans_[message.vehicle_id()];
-    if (slot.plan_id >= message.plan_id() && !slot.trajectory.empty()) return;
-    slot = PendingTrajectory{dds_edge::ToCore(message), message.plan_id()};
-    fleet_plans_changed_ = true;
+    stack_.ReceiveFleetPlan(message.vehicle_id(), dds_edge::ToCore(message), message.plan_id());
     return;
   }
-  PendingTrajectory pending{dds_edge::ToCore(message), message.plan_id()};
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (pending_trajectory_ && pending_trajectory_->plan_id >= pending.plan_id) return;
-    pending_trajectory_ = std::move(pending);
-  }
+  stack_.ReceivePlan(dds_edge::ToCore(message), message.plan_id());
   wake_.notify_one();
 }
 
@@ -188,44 +187,6 @@ void VehicleNode::OnTick(const fleet::SimTick& tick) {
   }
 }
 
-void VehicleNode::ApplyPendingTrajectory(double t) {
-  std::optional<PendingTrajectory> pending;
-  bool fleet_changed = false;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pending.swap(pending_trajectory_);
-    std::swap(fleet_changed, fleet_plans_changed_);
-  }
-  if (fleet_changed && plan_id_ != 0) UpdateFleetPlans();
-  if (!pending || pending->plan_id <= plan_id_) return;
-  const double duration = pending->trajectory.duration();
-  if (auto why = core_.SetTrajectory(std::move(pending->trajectory))) {
-    spdlog::error("trajectory {} rejected, keeping the previous one: {}", pending->plan_id, *why);
-    PublishEvent(t, "trajectory_rejected", *why);
-    return;
-  }
-  plan_id_ = pending->plan_id;
-  ++plan_generation_;  // a detour still being computed on the old plan is dropped when due
-  if (!mission_.obstacles.empty()) {
-    avoidance_.SetTrajectory(core_.target().trajectory(), true);
-    UpdateFleetPlans();
-  }
-  spdlog::info("trajectory {} received: {} s", plan_id_, duration);
-  PublishEvent(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
-}
-
-void VehicleNode::UpdateFleetPlans() {
-  // The others' plans of the plan this vehicle flies (one plan id: the same γ for all).
-  std::vector<planner::Trajectory> others;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& [id, plan] : fleet_plans_) {
-      if (plan.plan_id == plan_id_) others.push_back(plan.trajectory);
-    }
-  }
-  avoidance_.SetFleetPlans(std::move(others));
-}
-
 int VehicleNode::Run(const std::atomic<bool>& stop) {
   spdlog::info("vehicle {} up on domain {}, waiting for its trajectory and the simulator",
                id_, participant_.domain_id());
@@ -234,7 +195,6 @@ int VehicleNode::Run(const std::atomic<bool>& stop) {
       // Before the clock runs: tell the simulator whether this vehicle is ready.
       std::lock_guard<std::mutex> lock(guidance_mutex_);
       if (!ticking_.load()) {
-        ApplyPendingTrajectory(-1.0);
         PublishReadiness();
         std::vector<std::string> stuck = participant_.StuckHandshakes(fleet_names_);
         if (stuck.empty() && coordination_) stuck = coordination_->StuckHandshakes(fleet_names_);
@@ -299,7 +259,6 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
     exit_code = 2;
     return false;
   }
-  ApplyPendingTrajectory(t);
   if (stall_at_ && t >= *stall_at_) {
     spdlog::warn("t = {:.2f} s: stalling the tick handler {:.2f} s (test fault --stall)", t, stall_for_);
     std::this_thread::sleep_for(std::chrono::duration<double>(stall_for_));
@@ -307,37 +266,34 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   }
   if (!tick.lockstep()) CheckTickAge(tick);
 
-  GuidanceInput input;
+  OnboardInput input;
+  input.tick = tick.tick();
   input.t = t;
   input.mission_start = tick.mission_start();
+  input.lockstep = tick.lockstep();
   mission_start_ = tick.mission_start();
   const auto& states = tick.states();
   VehicleState state;
-  const fleet::MeasuredState* own_measurement = nullptr;
+  tracks_.clear();
   if (*slot < states.size() && states[*slot].vehicle_id() == id_) {  // live and states: one entry per live vehicle
     const fleet::MeasuredState& own = states[*slot];
-    own_measurement = &own;
     state = ToCore(own);
     input.state = &state;
     input.state_age = std::max(0.0, t - own.t_measured());
+    for (const fleet::ObstacleTrack& o : own.obstacles()) {
+      if (!o.present()) continue;
+      tracks_.push_back(ObstacleTrack{o.obstacle_id(), o.t(), dds_edge::ToEigen(o.p_W()), dds_edge::ToEigen(o.v_W()),
+                                      o.radius()});
+    }
+    input.tracks = &tracks_;
   }
-  const bool started = core_.Started(t, tick.mission_start());
+  const bool started = stack_.BeginTick(t, tick.mission_start());
   live_.assign(live.begin(), live.end());
-  const PaceRequest pace_before = pace_.held();
   if (coordination_) {
     if (started) input.neighbours = coordination_->Gather(tick.tick(), t, tick, live_);
     else coordination_->Idle(tick.tick(), t, tick);
   }
-  if (!mission_.obstacles.empty()) StepAvoidance(tick, own_measurement, started);
-  pace_.Expire(t);
-  ReportPace(t, pace_before);
-  input.gamma_dot_d = pace_.GammaDotD(t);
-  input.gamma_ddot_d = pace_.GammaDDotD(t);
-  // A stop in force decelerates at its own γ̈, beyond the pace-shaping bound (StopGuard).
-  if (pace_.Holds(t) && pace_.held().profile.IsStop()) input.gamma_ddot_bound = -pace_.held().profile.accel;
-
-  const GuidanceOutput out = core_.Step(input);
-  ReportTransitions(t, out);
+  const GuidanceOutput out = stack_.Step(input);
 
   command_.vehicle_id(id_);
   command_.tick(tick.tick());
@@ -347,11 +303,12 @@ bool VehicleNode::Step(const fleet::SimTick& tick, int& exit_code) {
   // it in this command.
   command_.radio(fleet::RadioState{});
   if (started && coordination_) {
+    const SharedPace& pace = stack_.pace();
     OutgoingState own;
     own.time = out.time;
-    own.gamma_d = pace_.GammaD(t, tick.mission_start());
-    own.gamma_dot_d = input.gamma_dot_d;
-    own.pace = pace_.held();
+    own.gamma_d = pace.GammaD(t, tick.mission_start());
+    own.gamma_dot_d = pace.GammaDotD(t);
+    own.pace = pace.held();
     coordination_->Send(tick.tick(), own, command_);
   }
   FillGuidance(command_.guidance(), tick.tick(), t, &out);
@@ -394,32 +351,15 @@ void VehicleNode::CheckTickAge(const fleet::SimTick& tick) {
   overrun_ = late;
 }
 
-void VehicleNode::ReportTransitions(double t, const GuidanceOutput& out) {
-  if (out.missing_trajectory && !warned_no_trajectory_) {
-    spdlog::error("t = {:.2f} s: mission started but no valid trajectory: holding position", t);
-    PublishEvent(t, "no_trajectory", "mission started without a valid trajectory; hovering");
-    warned_no_trajectory_ = true;
-  }
-  if (out.missing_state != warned_no_state_) {
-    if (out.missing_state) spdlog::warn("t = {:.2f} s: no measured state for vehicle {}, hovering", t, id_);
-    else spdlog::info("t = {:.2f} s: measured state back", t);
-    warned_no_state_ = out.missing_state;
-  }
-  if (out.arrived_now) PublishEvent(t, "arrived", "target at the plan's end, gamma = " + std::to_string(out.time.gamma));
-  if (out.mode == GuidanceMode::kFailsafe && last_mode_ != GuidanceMode::kFailsafe && !out.missing_state) {
-    spdlog::warn("t = {:.2f} s: invalid guidance input, failsafe hover", t);
-  }
-  last_mode_ = out.mode;
-}
-
 void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, double t, const GuidanceOutput* out) const {
   g.tick(tick);
   g.t(t);
-  g.plan_id(plan_id_);
-  g.gamma_dot_d(pace_.GammaDotD(t));
-  g.gamma_ddot_d(pace_.GammaDDotD(t));
-  g.gamma_d(t >= 0.0 ? pace_.GammaD(t, mission_start_) : 0.0);
-  g.avoiding(avoidance_.avoiding());
+  const SharedPace& pace = stack_.pace();
+  g.plan_id(stack_.plan_id());
+  g.gamma_dot_d(pace.GammaDotD(t));
+  g.gamma_ddot_d(pace.GammaDDotD(t));
+  g.gamma_d(t >= 0.0 ? pace.GammaD(t, mission_start_) : 0.0);
+  g.avoiding(stack_.avoiding());
   if (out == nullptr) {
     g.mode(fleet::MODE_WAITING);
     g.gamma(0.0);
@@ -442,124 +382,25 @@ void VehicleNode::FillGuidance(fleet::GuidanceRecord& g, std::uint64_t tick, dou
   }
 }
 
-void VehicleNode::StepAvoidance(const fleet::SimTick& tick, const fleet::MeasuredState* own, bool started) {
-  const double t = tick.t();
-  if (own != nullptr) {
-    for (const fleet::ObstacleTrack& o : own->obstacles()) {
-      if (!o.present()) continue;
-      if (auto why = TickGuard::CheckTrack(o.t(), t)) {
-        track_rejections_.Reject("obstacle " + std::to_string(o.obstacle_id()) + ": " + *why);
-        continue;
-      }
-      avoidance_.Track(ObstacleTrack{o.obstacle_id(), o.t(), dds_edge::ToEigen(o.p_W()), dds_edge::ToEigen(o.v_W()),
-                                     o.radius()});
-    }
-  }
-  ApplyDueReplan(tick);
-  if (started && core_.has_trajectory() && !replan_future_.valid()) {
-    std::optional<ReplanJob> job = avoidance_.Step(tick.tick(), t, core_.virtual_time().gamma, pace_);
-    if (job) {
-      replan_apply_tick_ = job->apply_tick;
-      replan_obstacle_ = job->obstacle;
-      replan_gamma_start_min_ = job->gamma_start_min;
-      replan_generation_ = plan_generation_;
-      replan_late_reported_ = false;
-      // Off the control path: the detour's certified checks take up to a millisecond.
-      try {
-        replan_future_ = std::async(std::launch::async, [job = std::move(*job)] { return job.Run(); });
-      } catch (const std::exception& e) {  // no thread to be had: nothing flies differently
-        avoidance_.ReplanDone(replan_obstacle_, t, false, std::string("cannot start the detour job: ") + e.what());
-      }
-    }
-  }
-  for (const AvoidanceNotice& n : avoidance_.TakeNotices()) {
-    spdlog::info("t = {:.2f} s: {}: {}", n.t, n.event, n.detail);
-    PublishEvent(n.t, n.event, n.detail);
+void VehicleNode::Log(LogLevel level, const std::string& message) {
+  switch (level) {
+    case LogLevel::kInfo: spdlog::info("{}", message); return;
+    case LogLevel::kWarn: spdlog::warn("{}", message); return;
+    case LogLevel::kError: spdlog::error("{}", message); return;
   }
 }
 
-void VehicleNode::ApplyDueReplan(const fleet::SimTick& tick) {
-  if (!replan_future_.valid() || tick.tick() < replan_apply_tick_) return;
-  const double t = tick.t();
-  if (!tick.lockstep() && replan_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
-    if (!replan_late_reported_) {
-      spdlog::warn("t = {:.2f} s: the detour due at tick {} is not computed yet; flying the current trajectory", t,
-                   replan_apply_tick_);
-      PublishEvent(t, "replan_late", "detour due at tick " + std::to_string(replan_apply_tick_) + " not ready");
-      replan_late_reported_ = true;
-    }
-    return;
-  }
-  // Lockstep waits here for the worker: the detour is applied at its stated tick in every run.
-  DetourPlan plan;
-  try {
-    plan = replan_future_.get();
-  } catch (const std::exception& e) {
-    avoidance_.ReplanDone(replan_obstacle_, t, false, std::string("the detour job failed: ") + e.what());
-    return;
-  }
-  if (replan_generation_ != plan_generation_) {
-    avoidance_.ReplanDone(replan_obstacle_, t, false, "a new plan arrived while the detour was computed on the old one");
-    return;
-  }
-  if (!plan.trajectory) {
-    spdlog::error("t = {:.2f} s: no detour around obstacle {}: {}", t, replan_obstacle_, plan.why);
-    avoidance_.ReplanDone(replan_obstacle_, t, false, plan.why);
-    return;
-  }
-  if (!(core_.virtual_time().gamma < plan.detour.start) || !(core_.virtual_time().gamma < replan_gamma_start_min_)) {
-    const std::string why = "the target passed the detour's start or the point it was planned from (gamma " +
-                            std::to_string(core_.virtual_time().gamma) + " s, detour from " +
-                            std::to_string(plan.detour.start) + " s, planned for gamma < " +
-                            std::to_string(replan_gamma_start_min_) + " s)";
-    avoidance_.ReplanDone(replan_obstacle_, t, false, why);
-    return;
-  }
-  const planner::Trajectory& replanned = *plan.trajectory;
-  mission::VehiclePlan record{id_, spec_.limits, replanned.segments(), replanned.detours()};
-  if (auto why = core_.SetTrajectory(*plan.trajectory)) {
-    avoidance_.ReplanDone(replan_obstacle_, t, false, "the detour was refused: " + *why);
-    return;
-  }
-  ++replans_;
-  avoidance_.SetTrajectory(core_.target().trajectory(), false);
-  std::ostringstream detail;
-  detail.precision(4);
-  detail << "obstacle " << replan_obstacle_ << ": detour " << replans_ << " applied at tick " << tick.tick()
-         << " over trajectory time [" << plan.detour.start << ", " << plan.detour.start + plan.detour.duration
-         << "] s; certified: clearance >= " << plan.clearance_lower << " m, |dp| <= " << plan.deviation_bound
-         << " m, |dv| <= " << plan.velocity_deviation_bound << " m/s, |da| <= " << plan.acceleration_deviation_bound
-         << " m/s^2, speed <= " << plan.speed_bound << " m/s, acceleration <= " << plan.acceleration_bound << " m/s^2";
-  spdlog::info("t = {:.2f} s: replan: {}", t, detail.str());
-  PublishEvent(t, "replan", detail.str());
-  avoidance_.ReplanDone(replan_obstacle_, t, true, detail.str(), &plan.detour);
-  // For the record (plan_<k>.json, k the tick it applies from: the same every lockstep run): the
-  // trajectory now flown.
-  fleet::Trajectory message = dds_edge::ToIdl(record, static_cast<std::uint32_t>(tick.tick()));
+void VehicleNode::Replanned(std::uint64_t tick, const planner::Trajectory& flown) {
+  // For the record (plan_<k>.json, k the tick it applies from: the same every lockstep run).
+  const mission::VehiclePlan record{id_, spec_.limits, flown.segments(), flown.detours()};
+  fleet::Trajectory message = dds_edge::ToIdl(record, static_cast<std::uint32_t>(tick));
   replan_writer_.Write(message);
-}
-
-void VehicleNode::ReportPace(double t, const PaceRequest& before) {
-  const PaceRequest& now = pace_.held();
-  if (SameRequest(now, before)) return;
-  if (!now.valid()) {
-    spdlog::info("t = {:.2f} s: speed adjustment of vehicle {} (epoch {}) ended", t, before.origin, before.epoch);
-    return;
-  }
-  const PaceProfile& p = now.profile;
-  spdlog::info("t = {:.2f} s: pace of vehicle {} (epoch {}): gamma_ddot_d = {:+.3f} 1/s from t = {:.2f} s, ramp {:.2f} s, "
-               "hold {:.2f} s", t, now.origin, now.epoch, p.accel, p.t0, p.ramp, p.hold);
-  if (now.origin != id_) {
-    PublishEvent(t, "pace_adopted",
-                 "speed adjustment of vehicle " + std::to_string(now.origin) + " epoch " + std::to_string(now.epoch) +
-                     ": gamma_dot_d to " + std::to_string(1.0 + p.accel * p.ramp) + " from t = " + std::to_string(p.t0));
-  }
 }
 
 void VehicleNode::PublishReadiness() {
   fleet::VehicleStatus status;
   status.vehicle_id(id_);
-  status.ready(core_.has_trajectory() && (!coordination_ || coordination_->Connected()));
+  status.ready(stack_.PrepareBeforeStart() && (!coordination_ || coordination_->Connected()));
   FillGuidance(status.guidance(), 0, -1.0, nullptr);
   status_writer_.Write(status);
 }

@@ -1,12 +1,12 @@
 #pragma once
-/// The vehicle's DDS edge: receives its trajectory and the simulator's ticks, runs the guidance
-/// core once per tick and answers with a thrust + body-rate command and a status.
+/// The vehicle's DDS adapter: receives its trajectory and the simulator's ticks, converts them for
+/// the onboard stack (vehicle/core/onboard_stack.hpp, which holds all the vehicle's logic), runs it
+/// once per tick and answers with its thrust + body-rate command and guidance record; publishes
+/// its events, readiness and detours.
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
-#include <future>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -24,14 +24,12 @@
 #include "idl/transport/rejection_log.hpp"
 #include "config/loader/mission.hpp"
 #include "vehicle/dds/coordination_link.hpp"
-#include "vehicle/core/avoidance_supervisor.hpp"
-#include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/input_guard.hpp"
-#include "vehicle/core/shared_pace.hpp"
+#include "vehicle/core/onboard_stack.hpp"
 
 namespace fleet::vehicle {
 
-class VehicleNode {
+class VehicleNode final : private OnboardSink {
  public:
   /// Throws mission::MissionError for an id the mission does not name, dds_edge::DdsError when
   /// DDS entities cannot be made.
@@ -62,14 +60,6 @@ class VehicleNode {
   std::uint64_t rejected_tracks() const { return track_rejections_.count(); }
 
  private:
-  struct PendingTrajectory {
-    planner::Trajectory trajectory;
-    std::uint32_t plan_id = 0;
-  };
-
-  void ApplyPendingTrajectory(double t);
-  /// Hands the others' plans of the plan flown to the avoidance (guidance_mutex_ held).
-  void UpdateFleetPlans();
   /// Handles one tick (guidance_mutex_ held); returns false when the run is over for this vehicle.
   bool Step(const fleet::SimTick& tick, int& exit_code);
   /// This vehicle's position in the tick's live list (and states), or nullopt when it is not live.
@@ -81,19 +71,15 @@ class VehicleNode {
   void FillGuidance(fleet::GuidanceRecord& guidance, std::uint64_t tick, double t, const GuidanceOutput* out) const;
   /// Realtime: the age of the tick being handled against the overrun budget (events on the edges).
   void CheckTickAge(const fleet::SimTick& tick);
-  /// Logs and events on the edges of the core's flags (once each, not every tick).
-  void ReportTransitions(double t, const GuidanceOutput& out);
   /// Before the clock runs: whether this vehicle holds a valid trajectory (start-up handshake).
   void PublishReadiness();
-  /// Collision avoidance at one tick: files the tracks this vehicle senses, applies a detour that
-  /// is due, runs the supervisor (which may start a detour job), publishes its notices.
-  void StepAvoidance(const fleet::SimTick& tick, const fleet::MeasuredState* own, bool started);
-  /// A detour due at this tick: waits for it in lockstep (the same tick every run), applies it if
-  /// the target has not reached its start, announces it (event, fleet/replan).
-  void ApplyDueReplan(const fleet::SimTick& tick);
-  /// Logs (and, for another vehicle's request, an event) when the pace request held changed.
-  void ReportPace(double t, const PaceRequest& before);
   void PublishEvent(double t, const std::string& event, const std::string& detail);
+
+  // OnboardSink: the stack's events, logs, refused tracks and detours.
+  void Event(double t, const std::string& event, const std::string& detail) override { PublishEvent(t, event, detail); }
+  void Log(LogLevel level, const std::string& message) override;
+  void TrackRejected(const std::string& why) override { track_rejections_.Reject(why); }
+  void Replanned(std::uint64_t tick, const planner::Trajectory& flown) override;
 
   const mission::Mission& mission_;
   const mission::VehicleSpec& spec_;
@@ -103,30 +89,17 @@ class VehicleNode {
   const bool own_radio_participant_;
   const std::set<std::string> fleet_names_;  // the fleet's participants (StuckHandshakes)
 
-  // Guidance state, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread).
+  // The onboard stack, guarded by guidance_mutex_ (ticks arrive on the DDS delivery thread;
+  // plans are filed into it from the listener thread, which it guards itself).
   std::mutex guidance_mutex_;
-  GuidanceCore core_;
-  SharedPace pace_;  // the fleet's desired pace (speed adjustment, Eq. 30), relayed by the link
-  AvoidanceSupervisor avoidance_;
-  // The detour being computed off the control path, applied at replan_apply_tick_.
-  std::future<DetourPlan> replan_future_;
-  std::uint64_t replan_apply_tick_ = 0;
-  std::uint16_t replan_obstacle_ = 0;
-  double replan_gamma_start_min_ = 0.0;   // the target must not have passed this when it is applied
-  std::uint32_t plan_generation_ = 0;     // counts the planner's plans applied
-  std::uint32_t replan_generation_ = 0;   // the plan the pending detour was computed on
-  bool replan_late_reported_ = false;
-  std::uint32_t replans_ = 0;
-  bool warned_no_trajectory_ = false;
-  bool warned_no_state_ = false;
+  OnboardStack stack_;
   bool overrun_ = false;              // realtime: the tick being handled is older than the budget
   bool realtime_priority_ = false;    // realtime: the tick thread's priority was set
   std::optional<double> stall_at_;    // test fault: sleep once at this simulation time
   double stall_for_ = 0.0;
-  std::uint32_t plan_id_ = 0;
   double mission_start_ = 0.0;        // of the current tick (γ_d in the record)
-  GuidanceMode last_mode_ = GuidanceMode::kWaiting;
   std::vector<std::uint16_t> live_;   // live vehicles of the current tick
+  std::vector<ObstacleTrack> tracks_;  // the current tick's tracks, converted (reserved)
   // The answer to the newest tick, reused every tick (no allocation) and written again when the
   // simulator repeats that tick (the lockstep topics are best effort: the first copy was lost).
   fleet::VehicleCommand command_;
@@ -140,13 +113,9 @@ class VehicleNode {
   dds_edge::RejectionLog tick_rejections_{"fleet/sim_tick (tick checks)"};
   dds_edge::RejectionLog track_rejections_{"fleet/sim_tick (obstacle tracks)"};
 
-  // The pending trajectory, filled by its listener (lock order: guidance_mutex_, then mutex_).
+  // Wakes Run when a plan arrives or the run ends.
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::optional<PendingTrajectory> pending_trajectory_;
-  // The other vehicles' plans (newest each), for sizing detours by the free space.
-  std::map<std::uint16_t, PendingTrajectory> fleet_plans_;
-  bool fleet_plans_changed_ = false;
   std::atomic<bool> ticking_{false};   // the first tick has arrived
   // Steady-clock time of the newest tick [ns]: the simulator owns the clock, so a silence longer
   // than simulation.clock_timeout means it is gone (killed, crashed, cut off).

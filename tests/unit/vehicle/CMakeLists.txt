@@ -46,3 +46,4 @@ fleet_unit_test(input_guard_test
 fleet_unit_test(fault_change_test SOURCES fault_change_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(stop_guard_test
   SOURCES stop_guard_test.cpp LIBS fleet_vehicle_core)
+fleet_unit_test(onboard_stack_test SOURCES onboard_stack_test.cpp LIBS fleet_vehicle_core)

@@ -1,6 +1,6 @@
 #pragma once
 /// Test helper: N vehicles' guidance cores coordinating through their coordination receivers in
-/// lockstep, wired the way fleet_vehicle wires them (docs/architecture.md, "Time"): at tick k every vehicle
+/// lockstep, in the order of a tick of fleet_vehicle (docs/architecture.md, "Time"): at tick k every vehicle
 /// offers its (γ_i, γ̇_i) of tick k to every other receiver (the fault model decides delivery,
 /// usable from UsableTick(k)); then each core steps with the neighbours usable at tick k.
 /// Each vehicle flies a straight line along +x at kLineSpeed (lane i at y = 5 i); its measured

@@ -1,0 +1,170 @@
+#pragma once
+/// The vehicle's onboard stack, DDS-free: one object that takes a tick in (the measured state, the
+/// obstacle tracks sensed, the neighbours' virtual times, the plans received) and gives a command,
+/// its guidance record and events out. It wires the guidance core, the fleet's shared pace,
+/// collision avoidance and the detour job; the DDS node (vehicle/dds/vehicle_node.hpp) only
+/// converts samples and talks to the coordination link. Tests drive this class as fleet_vehicle
+/// does.
+///
+/// A tick is two calls, because the coordination link sits between them:
+///   BeginTick(t, mission_start)   → whether the mission has started for this vehicle;
+///   (the link delivers the neighbours' messages: their γ_j, and pace requests into pace())
+///   Step(input)                   → the command (GuidanceOutput), events through the sink.
+///
+/// Detours are computed by a DetourExecutor (injected): synchronously in lockstep, so that a
+/// detour is applied at its stated tick in every run; on a worker thread in realtime, off the
+/// control path.
+
+#include <cstdint>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planner/trajectory/trajectory.hpp"
+#include "vehicle/core/avoidance_supervisor.hpp"
+#include "vehicle/core/guidance_core.hpp"
+#include "vehicle/core/obstacle_tracker.hpp"
+#include "vehicle/core/shared_pace.hpp"
+
+namespace fleet::vehicle {
+
+/// Runs detour jobs (ReplanJob::Run, a pure function of the job) and hands back their result.
+class DetourExecutor {
+ public:
+  virtual ~DetourExecutor() = default;
+  /// The job's result, or its exception, through the future. May throw when it cannot start the
+  /// job at all (no thread to be had): the detour is then refused, and nothing flies differently.
+  virtual std::future<DetourPlan> Submit(ReplanJob job) = 0;
+};
+
+/// Runs the job at once, on the calling thread (lockstep: the same tick in every run).
+class InlineDetourExecutor final : public DetourExecutor {
+ public:
+  std::future<DetourPlan> Submit(ReplanJob job) override;
+};
+
+/// Runs the job on a thread of its own (realtime: the certified checks take up to a millisecond).
+class AsyncDetourExecutor final : public DetourExecutor {
+ public:
+  std::future<DetourPlan> Submit(ReplanJob job) override;
+};
+
+enum class LogLevel { kInfo, kWarn, kError };
+
+/// Where the stack's events and log lines go (the DDS node publishes and logs them).
+class OnboardSink {
+ public:
+  virtual ~OnboardSink() = default;
+  /// An event for events.csv (fleet/event).
+  virtual void Event(double t, const std::string& event, const std::string& detail) = 0;
+  virtual void Log(LogLevel level, const std::string& message) = 0;
+  /// An obstacle track refused by the tick checks (input_guard.hpp), with the reason.
+  virtual void TrackRejected(const std::string& why) = 0;
+  /// A detour was applied at `tick`: the trajectory now flown (for the record, plan_<tick>.json).
+  virtual void Replanned(std::uint64_t tick, const planner::Trajectory& flown) = 0;
+};
+
+struct OnboardParams {
+  std::uint16_t id = 0;
+  GuidanceParams guidance;
+  AvoidanceParams avoidance;
+  /// Hovered until the mission starts (exact, unlike a noisy measurement): the spawn point.
+  Eigen::Vector3d hold_point = Eigen::Vector3d::Zero();
+  /// The mission has obstacles: collision avoidance runs (else it costs nothing).
+  bool avoid_obstacles = false;
+  /// Keep the other vehicles' plans (temporal deconfliction: a detour may use the free space).
+  bool keep_fleet_plans = false;
+};
+
+/// One tick's input besides the neighbours' messages.
+struct OnboardInput {
+  std::uint64_t tick = 0;
+  double t = 0.0;              ///< simulation time [s]
+  double mission_start = 0.0;  ///< [s]
+  bool lockstep = true;        ///< the detour due waits for its job in lockstep only
+  const VehicleState* state = nullptr;  ///< own measured state; null: none this tick
+  double state_age = 0.0;               ///< [s]
+  /// The obstacle tracks sensed with the state (present ones), checked here against t.
+  const std::vector<ObstacleTrack>* tracks = nullptr;
+  GammaSpan neighbours;  ///< the neighbours' γ_j usable at this tick (empty before the start)
+};
+
+class OnboardStack {
+ public:
+  /// Throws std::invalid_argument for invalid parameters (the cores' own checks).
+  OnboardStack(const OnboardParams& params, std::unique_ptr<DetourExecutor> executor, OnboardSink& sink);
+
+  // Plans arrive on another thread (the DDS listener): filed here, applied at the next tick.
+  /// This vehicle's plan; an older or equal plan id than the newest filed is ignored.
+  void ReceivePlan(planner::Trajectory trajectory, std::uint32_t plan_id);
+  /// Another vehicle's plan (kept only with keep_fleet_plans).
+  void ReceiveFleetPlan(std::uint16_t vehicle_id, planner::Trajectory trajectory, std::uint32_t plan_id);
+
+  /// Before the clock runs: applies a plan filed, says whether the vehicle holds a trajectory.
+  bool PrepareBeforeStart();
+
+  /// The first half of a tick: applies a plan filed, notes the pace in force, and says whether
+  /// the mission has started for this vehicle (the coordination link gathers only then).
+  bool BeginTick(double t, double mission_start);
+  /// The second half: avoidance (tracks, a due detour, the supervisor), the shared pace, the
+  /// guidance core. Events and logs through the sink.
+  GuidanceOutput Step(const OnboardInput& input);
+
+  /// The fleet's desired pace (the coordination link relays its requests into it).
+  SharedPace& pace() { return pace_; }
+  const SharedPace& pace() const { return pace_; }
+  std::uint32_t plan_id() const { return plan_id_; }
+  bool has_trajectory() const { return core_.has_trajectory(); }
+  std::uint16_t avoiding() const { return avoidance_.avoiding(); }
+  std::uint32_t replans() const { return replans_; }
+
+ private:
+  struct FiledPlan {
+    planner::Trajectory trajectory;
+    std::uint32_t plan_id = 0;
+  };
+
+  void ApplyFiledPlan(double t);
+  void UpdateFleetPlans();
+  void StepAvoidance(const OnboardInput& input, bool started);
+  void ApplyDueReplan(const OnboardInput& input);
+  void ReportPace(double t, const PaceRequest& before);
+  void ReportTransitions(double t, const GuidanceOutput& out);
+
+  const OnboardParams params_;
+  std::unique_ptr<DetourExecutor> executor_;
+  OnboardSink& sink_;
+  GuidanceCore core_;
+  SharedPace pace_;
+  AvoidanceSupervisor avoidance_;
+
+  // The detour being computed, applied at replan_apply_tick_.
+  std::future<DetourPlan> replan_future_;
+  std::uint64_t replan_apply_tick_ = 0;
+  std::uint16_t replan_obstacle_ = 0;
+  double replan_gamma_start_min_ = 0.0;  // the target must not have passed this when it is applied
+  std::uint32_t plan_generation_ = 0;    // counts the planner's plans applied
+  std::uint32_t replan_generation_ = 0;  // the plan the pending detour was computed on
+  bool replan_late_reported_ = false;
+  std::uint32_t replans_ = 0;
+  std::uint32_t plan_id_ = 0;
+  PaceRequest pace_before_;  // the pace in force at BeginTick (reported when it changed)
+  bool warned_no_trajectory_ = false;
+  bool warned_no_state_ = false;
+  GuidanceMode last_mode_ = GuidanceMode::kWaiting;
+
+  // Plans filed by the listener thread (guarded by inbox_mutex_).
+  std::mutex inbox_mutex_;
+  std::optional<FiledPlan> filed_plan_;
+  std::map<std::uint16_t, FiledPlan> fleet_plans_;  // newest each
+  bool fleet_plans_changed_ = false;
+};
+
+}  // namespace fleet::vehicle
