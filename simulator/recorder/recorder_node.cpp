@@ -173,6 +173,9 @@ RecorderNode::File RecorderNode::Open(const char* name, const char* header) {
 void RecorderNode::WriteEvent(double t, const std::string& source, const std::string& event, const std::string& detail) {
   std::fprintf(events_.handle, "%.3f,%s,%s,%s\n", t, CsvField(source).c_str(), CsvField(event).c_str(),
                CsvField(detail).c_str());
+  // Flushed on every event (a few dozen per run), not every kFlushPeriod as the other files: the
+  // launcher and the tests follow events.csv for readiness (run_start) and progress.
+  std::fflush(events_.handle);
 }
 
 void RecorderNode::WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& g) {

@@ -1,6 +1,8 @@
 # Multi-process tests: whole missions through scripts/run_mission.sh, each on its own DDS domain
-# id (100 + position in the list: 100-127; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
-# catches hangs.
+# id (100 + position in the list: 100-128; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
+# catches hangs. A case leases its domain for all its runs as scripts/launch.py does (a lock per
+# domain in /tmp/fleet-domains); when another run on this host holds it (another build's ctest),
+# the case flies on the highest free domain instead and says so.
 set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
   table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun

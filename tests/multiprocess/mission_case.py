@@ -800,13 +800,27 @@ def read_pids(out):
     return pids
 
 
-def wait_for_log(path, text, timeout):
+def wait_for_event(out, event, source, proc, timeout):
+    """Waits until RUNDIR/events.csv (written by the recorder, flushed on every event) has `event`
+    from `source`; False when the launcher `proc` ends first or after `timeout` seconds."""
+    path = os.path.join(out, "events.csv")
     deadline = time.time() + timeout
     while time.time() < deadline:
-        if os.path.exists(path) and text in open(path, errors="replace").read():
-            return True
+        try:
+            with open(path, newline="") as f:
+                if any(e.get("source") == source and e.get("event") == event for e in csv.DictReader(f)):
+                    return True
+        except OSError:
+            pass
+        if proc.poll() is not None:
+            return False
         time.sleep(0.05)
     return False
+
+
+def wait_for_run_start(out, proc, timeout=60):
+    """The simulator's run_start: the clock runs, every vehicle holds its plan."""
+    return wait_for_event(out, "run_start", "sim", proc, timeout)
 
 
 def fault_mission(args, name):
@@ -821,7 +835,7 @@ def case_planner_killed(args):
     mission = fault_mission(args, "planner_killed")
 
     def kill_planner(out, proc):
-        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        check(wait_for_run_start(out, proc), "the run did not start")
         time.sleep(1.0)
         os.kill(read_pids(out)["planner"], signal.SIGKILL)
         print("planner killed (SIGKILL) 1 s into the run", flush=True)
@@ -842,7 +856,7 @@ def case_sim_killed(args):
     killed = {}
 
     def kill_sim(out, proc):
-        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        check(wait_for_run_start(out, proc), "the run did not start")
         time.sleep(2.0)
         os.kill(read_pids(out)["sim"], signal.SIGKILL)
         killed["at"] = time.time()
@@ -877,7 +891,7 @@ def case_launcher_killed(args):
     print("+", " ".join(cmd), flush=True)
     proc = subprocess.Popen(cmd)
     try:
-        check(wait_for_log(os.path.join(out, "logs", "sim.log"), "run starts", 60), "the run did not start")
+        check(wait_for_run_start(out, proc), "the run did not start")
         time.sleep(1.0)
         pids = read_pids(out)
         proc.send_signal(signal.SIGKILL)
@@ -993,14 +1007,38 @@ def case_late_vehicle_proceed(args):
           f"point until then); arrivals {arrival} against {control_arrival} with vehicle 2 lost (wait)")
 
 
+DOMAIN_LEASE = None  # held for the case's life: its runs, fault tools and intruders share it
+
+
+def lease_case_domain(root, preferred):
+    """The case's DDS domain, leased as scripts/launch.py leases one (an exclusive lock per domain,
+    /tmp/fleet-domains): `preferred` (the one ctest gives) unless another run on this host holds
+    it, then the highest free one. Every run of the case passes it with --domain; the launcher sees
+    that its caller holds the lease."""
+    global DOMAIN_LEASE
+    sys.path.insert(0, os.path.join(root, "scripts"))
+    import launch  # noqa: E402  (scripts/launch.py)
+    directory = launch.lock_dir(os.environ)
+    DOMAIN_LEASE = launch.try_lease(preferred, directory)
+    if DOMAIN_LEASE is None:
+        holder = launch.lease_holder(preferred, directory)
+        DOMAIN_LEASE = launch.lease_free_domain(directory, range(launch.MAX_DOMAIN, 0, -1))
+        print(f"domain {preferred} is held by another run on this host (pid {holder or '?'}): this case flies on "
+              f"domain {DOMAIN_LEASE.domain}", flush=True)
+    return DOMAIN_LEASE.domain
+
+
 def case_arguments():
-    """CASE --root SRC --work DIR --domain N, the command line of every case script."""
+    """CASE --root SRC --work DIR --domain N, the command line of every case script; args.domain
+    is the domain leased for the case (N when free)."""
     parser = argparse.ArgumentParser()
     parser.add_argument("case")
     parser.add_argument("--root", required=True)
     parser.add_argument("--work", required=True)
     parser.add_argument("--domain", type=int, required=True)
-    return parser.parse_args()
+    args = parser.parse_args()
+    args.domain = lease_case_domain(args.root, args.domain)
+    return args
 
 
 def main():

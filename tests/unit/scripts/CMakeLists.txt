@@ -27,3 +27,10 @@ add_test(NAME architecture_dependencies
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.py
           --graph ${CMAKE_BINARY_DIR}/architecture/graph.json --root ${PROJECT_SOURCE_DIR} --print)
 set_tests_properties(architecture_dependencies PROPERTIES TIMEOUT 60 LABELS unit)
+
+# The launcher behind run_mission.sh (scripts/launch.py), its pure parts: the DDS domain lease, the
+# planner-death policy, the process table of a mission, events.csv followed as it grows, and the
+# command-line errors with their exit statuses. No DDS, no build products; about two seconds.
+add_test(NAME scripts_launcher
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/launcher_test.py --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts_launcher PROPERTIES TIMEOUT 60 LABELS unit)
