@@ -11,3 +11,7 @@ fleet_unit_test(sim_disturbance_test SOURCES disturbance_test.cpp LIBS fleet_sim
 # input samples against the mission (issue "Reliability and security": hostile and bad input)
 fleet_unit_test(sim_command_check_test SOURCES command_check_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_record_filter_test SOURCES record_filter_test.cpp LIBS fleet_analysis fleet_mission)
+# the world without DDS, its clocks, and the autopilot's failsafe position hold
+fleet_unit_test(sim_world_test SOURCES world_test.cpp LIBS fleet_sim_core)
+fleet_unit_test(sim_clock_test SOURCES sim_clock_test.cpp LIBS fleet_sim_core)
+fleet_unit_test(sim_position_hold_test SOURCES position_hold_test.cpp LIBS fleet_sim_core)
