@@ -451,6 +451,16 @@ void SimNode::RunRealtime(const std::atomic<bool>& stop) {
 void SimNode::BeginTick() {
   const auto now = WallClock::now();
   if (world_.late_count() > 0) JoinLateVehicles();
+  if (lockstep_ && world_.live_count() == 0 && world_.late_count() == 0) {
+    // Nobody is left to answer a tick: the lockstep clock would advance one vehicle_timeout per
+    // tick for the rest of the mission. The run ends here, said once, as lost vehicles do.
+    spdlog::error("t = {:.2f} s: every vehicle is lost; the run ends", clock_->t());
+    PublishEvent(clock_->t(), "fleet_lost", "no live vehicle is left to answer the clock");
+    fleet_lost_ = true;
+    clock_->Finish();
+    clock_done_.notify_one();
+    return;
+  }
   if (lockstep_) {
     lockstep_->Await(now, [this](std::size_t i) { return world_.live(i); });
   } else {
@@ -676,7 +686,8 @@ int SimNode::Shutdown(const std::atomic<bool>& stop) {
     AwaitFinalAcks(lock, stop);
   }
   const bool interrupted = stop.load();
-  PublishEvent(t_end, "run_end", interrupted ? "interrupted" : "completed");
+  // Only "completed" counts as a completed run (summary.json): a fleet lost ended it early.
+  PublishEvent(t_end, "run_end", interrupted ? "interrupted" : fleet_lost_ ? "fleet lost" : "completed");
   spdlog::info("run {}: t = {:.2f} s in {:.2f} s wall; steady real-time factor {:.1f}x; vehicles alive {}/{}",
                interrupted ? "interrupted" : "ends", t_end, rate.run_wall_seconds, rate.factor, world_.live_count(),
                world_.size());

@@ -148,6 +148,7 @@ class SimNode {
   std::vector<Link> links_;  ///< by vehicle index (made before the participant is enabled)
 
   bool rejoin_ = false;          ///< WaitUntilReady gave up on a hung handshake
+  bool fleet_lost_ = false;      ///< lockstep: the run ended because no vehicle was left
   bool recorder_ready_ = false;  ///< the recorder holds every vehicle's plan
   std::map<std::uint16_t, double> plan_durations_;
   std::uint64_t unknown_commands_ = 0;

@@ -7,7 +7,7 @@ set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
   table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun
   discovery_server shm_profile lockstep_loss fig9 fig10 fig9_loss fig10_hold road_search road_l5
-  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed send_period)
+  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed send_period all_lost)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})
@@ -21,7 +21,7 @@ foreach(case ${FLEET_MP_CASES})
 endforeach()
 # Process and network faults (the issue's label `fault`): `ctest -L fault`.
 foreach(case kill_vehicle lockstep_loss inject_faults planner_killed sim_killed launcher_killed late_vehicle
-    late_vehicle_proceed)
+    late_vehicle_proceed all_lost)
   set_tests_properties(mp_${case} PROPERTIES LABELS "multiprocess;fault")
 endforeach()
 

@@ -478,6 +478,38 @@ def case_kill_vehicle(args):
     check_coordinated(summary)
 
 
+def case_all_lost(args):
+    """Every vehicle's process killed mid-mission (lockstep): the simulator says the fleet is lost
+    and ends the run within a vehicle_timeout or two, instead of advancing one vehicle_timeout
+    per tick for the rest of the mission; the recorder still writes its summary (not completed);
+    run_mission.sh exits 3 and leaves no process."""
+    mission = os.path.join(args.root, "tests", "multiprocess", "missions", "kill_vehicle.yaml")
+    killed = {}
+
+    def kill_all(out, proc):
+        check(wait_for_run_start(out, proc), "the run did not start")
+        deadline = time.time() + WALL_TIMEOUT_S
+        while time.time() < deadline and proc.poll() is None and last_time(os.path.join(out, "states.csv")) < 3.0:
+            time.sleep(0.02)
+        pids = read_pids(out)
+        for name in ("vehicle1", "vehicle2", "vehicle3"):
+            os.kill(pids[name], signal.SIGKILL)
+        killed["at"] = time.time()
+        print("killed every vehicle", flush=True)
+
+    out, summary = fly(args, mission, "all_lost", expect_rc=(1, 3), on_running=kill_all)
+    ended_after = time.time() - killed["at"]
+    print(f"the run ended {ended_after:.1f} s after the kill")
+    # vehicle_timeout 1.5 s declares them lost, then the run ends; the rest is the shutdown.
+    check(ended_after < 20.0, f"the run took {ended_after:.1f} s to end after the fleet was lost")
+    with open(os.path.join(out, "events.csv")) as f:
+        events = list(csv.DictReader(f))
+    check(any(e["event"] == "fleet_lost" and e["source"] == "sim" for e in events), "no fleet_lost event")
+    check(sorted(x["id"] for x in summary["vehicles_lost"]) == [1, 2, 3], f"vehicles_lost: {summary['vehicles_lost']}")
+    check(summary["verdicts"]["completed"] is False, "the summary says the run completed")
+    check(not any(pid_alive(p) for p in read_pids(out).values()), "a process outlived run_mission.sh")
+
+
 def pid_alive(pid):
     """The process runs (a zombie — exited, not yet reaped by its parent — does not)."""
     try:
@@ -1064,6 +1096,8 @@ def main():
         case_lockstep_loss(args)
     elif args.case == "kill_vehicle":
         case_kill_vehicle(args)
+    elif args.case == "all_lost":
+        case_all_lost(args)
     elif args.case == "discovery_server":
         case_discovery_server(args)
     elif args.case == "shm_profile":
