@@ -45,13 +45,9 @@ VirtualTimeLimits VirtualTimeLimits::FromLimits(const planner::Limits& limits) {
 }
 
 CoordinationLaw::CoordinationLaw(const CoordinationParams& params) : params_(params) {
-  if (!FinitePositive(params_.a)) throw std::invalid_argument(Describe("a", params_.a, "must be finite and > 0"));
-  if (!FinitePositive(params_.b)) throw std::invalid_argument(Describe("b", params_.b, "must be finite and > 0"));
-  if (!FinitePositive(params_.epsilon)) {
-    throw std::invalid_argument(Describe("epsilon", params_.epsilon, "must be finite and > 0"));
-  }
-  if (!std::isfinite(params_.alpha_gain) || params_.alpha_gain < 0.0) {
-    throw std::invalid_argument(Describe("alpha_gain", params_.alpha_gain, "must be finite and >= 0"));
+  // The gains against the ranges CoordinationGains declares (the loader applies the same).
+  if (const std::optional<params::Violation> bad = params::Check(static_cast<const CoordinationGains&>(params_))) {
+    throw std::invalid_argument("CoordinationLaw: " + bad->key + bad->what);
   }
   const VirtualTimeLimits& l = params_.limits;
   if (!std::isfinite(l.gamma_dot_min) || l.gamma_dot_min < 0.0) {

@@ -48,37 +48,23 @@ bool AllFinite(const TargetCommand& target) {
 
 PathFollowingController::PathFollowingController(const PathFollowingParams& params)
     : params_(params) {
+  // The gains against the ranges PathFollowingGains declares (the loader applies the same):
+  // kp, kv, k_R, max_rate > 0; ki, integral_limit, integral_zone >= 0; ki < kp kv (Routh–Hurwitz);
+  // max_tilt_deg in (0, 90), below which the heading construction b3_c × b1_d never degenerates;
+  // a finite yaw_deg.
+  if (const std::optional<params::Violation> bad = params::Check(static_cast<const PathFollowingGains&>(params_))) {
+    throw std::invalid_argument("PathFollowingController: " + bad->key + bad->what);
+  }
   RequirePositive("mass", params_.mass);
-  RequirePositive("kp", params_.kp);
-  RequirePositive("kv", params_.kv);
-  RequirePositive("k_R", params_.k_R);
-  RequirePositive("max_rate", params_.max_rate);
   RequirePositive("v_max", params_.v_max);
-  RequireNonNegative("integral_limit", params_.integral_limit);
-  RequireNonNegative("integral_zone", params_.integral_zone);
   RequireNonNegative("linear_drag x", params_.linear_drag.x());
   RequireNonNegative("linear_drag y", params_.linear_drag.y());
   RequireNonNegative("linear_drag z", params_.linear_drag.z());
-  RequireNonNegative("ki", params_.ki);
-  if (!(params_.ki < params_.kp * params_.kv)) {
-    throw std::invalid_argument("PathFollowingController: ki = " + std::to_string(params_.ki) +
-                                " (must be < kp kv = " + std::to_string(params_.kp * params_.kv) +
-                                ", else the loop with integral action is unstable)");
-  }
   RequirePositive("min_vertical_fraction", params_.min_vertical_fraction);
   if (params_.min_vertical_fraction > 1.0) {
     throw std::invalid_argument("PathFollowingController: min_vertical_fraction = " +
                                 std::to_string(params_.min_vertical_fraction) +
                                 " (must be in (0, 1])");
-  }
-  // Below 90° the heading construction b3_c × b1_d never degenerates.
-  if (!std::isfinite(params_.max_tilt_deg) || params_.max_tilt_deg <= 0.0 ||
-      params_.max_tilt_deg >= 90.0) {
-    throw std::invalid_argument("PathFollowingController: max_tilt_deg = " +
-                                std::to_string(params_.max_tilt_deg) + " (must be in (0, 90))");
-  }
-  if (!std::isfinite(params_.yaw_deg)) {
-    throw std::invalid_argument("PathFollowingController: yaw_deg is not finite");
   }
   const double hover_thrust = params_.mass * kGravity;
   if (!std::isfinite(params_.thrust_max) || params_.thrust_max <= hover_thrust) {
