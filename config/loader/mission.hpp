@@ -86,7 +86,6 @@ struct ObstacleSpec {
 /// Collision avoidance ("Collision Avoidance Strategies", Eqs. 27–31): the vehicle's settings
 /// (`avoidance:` but the sensor's keys) and the simulated sensor (`avoidance.detection_range`,
 /// `avoidance.track_noise`), each its core's own type.
-using DeviationSpec = vehicle::DeviationLimits;
 using AvoidanceSpec = vehicle::AvoidanceSettings;
 using ObstacleSensingSpec = sim::ObstacleSensingSpec;
 
@@ -219,18 +218,17 @@ std::string ToString(Deconfliction deconfliction);
 std::string ToString(Cost cost);
 std::string ToString(ClockMode mode);
 
-/// The loader's bounds on sizes a process must hold in memory or count in: every time [s]; every
-/// position coordinate (and obstacle radius) [m]; network.delay_ticks, and simulation.delay in
-/// control periods; the control period dt_ctrl [s], and dt_ctrl / dt_phys physics steps per period.
-inline constexpr double kMaxMissionSeconds = params::kMaxMissionSeconds;
+/// The loader's bounds on sizes a process must hold in memory or count in: every position
+/// coordinate (and obstacle radius) [m]; network.delay_ticks, and simulation.delay in control
+/// periods; the control period dt_ctrl [s], and dt_ctrl / dt_phys physics steps per period. (Every
+/// time is at most params::kMaxMissionSeconds, the sensor's range at most sim::kMaxDetectionRange.)
 inline constexpr double kMaxMissionCoordinate = 1e7;
 inline constexpr std::uint64_t kMaxDelayTicks = 10000;
 inline constexpr double kMinControlPeriod = 1e-4;
 inline constexpr double kMaxControlPeriod = 1.0;
 inline constexpr double kMaxPhysicsSteps = 1e4;
-/// Obstacle velocity components [m/s], avoidance.detection_range [m], disturbance force components [N].
+/// Obstacle velocity components [m/s], disturbance force components [N].
 inline constexpr double kMaxObstacleSpeed = 1e3;
-inline constexpr double kMaxDetectionRange = sim::kMaxDetectionRange;
 inline constexpr double kMaxDisturbanceForce = 1e6;
 
 /// Loads and validates a mission file. Throws MissionError naming file, key, value and range.
