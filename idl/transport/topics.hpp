@@ -2,6 +2,7 @@
 /// Topic names and the kind of QoS each takes, in one place. The QoS of each kind is the
 /// data_writer / data_reader profile of that name in config/dds/fleet.xml (profiles.hpp).
 
+#include <cstddef>
 #include <string>
 
 namespace fleet::dds_edge {
@@ -31,5 +32,9 @@ inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kCommand};
 inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
 inline constexpr TopicInfo kReplanTopic{"fleet/replan", QosKind::kRecord};
 inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};
+
+/// The bound of MeasuredState.obstacles (lockstep.idl: sequence<ObstacleTrack, 16>): the tracks a
+/// tick carries per vehicle at most.
+inline constexpr std::size_t kMaxObstacleTracks = 16;
 
 }  // namespace fleet::dds_edge

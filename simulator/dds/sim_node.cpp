@@ -32,7 +32,7 @@ constexpr auto kReportEvery = std::chrono::seconds(2);  // start-up: "waiting: .
 constexpr double kSteadyAfter = 1.0;  // [s] of mission time: the real-time factor ignores start-up
 constexpr std::size_t kTruthBatchCapacity = 256;  // the IDL bound of SimTruth.states
 constexpr std::size_t kTruthObstacleCapacity = 1024;  // the IDL bound of SimTruth.obstacles
-constexpr std::size_t kMaxObstacleTracks = 16;        // the IDL bound of MeasuredState.obstacles
+using dds_edge::kMaxObstacleTracks;  // the IDL bound of MeasuredState.obstacles
 constexpr int kTruthBatchTicks = 10;              // at most 0.1 s of a default run per batch: stays live
 
 std::uint64_t RecordEvery(const mission::SimulationSpec& simulation) {

@@ -34,10 +34,6 @@ std::set<std::string> PeersNeeded(const mission::Mission& mission, std::uint16_t
   return names;
 }
 
-// The tracks a measured state carries at most (the IDL bound of MeasuredState.obstacles): the
-// tick path converts them into a vector reserved once.
-constexpr std::size_t kObstacleTrackBound = 16;
-
 constexpr auto kHandshakePeriod = std::chrono::milliseconds(100);  // status while waiting for ticks
 
 const mission::VehicleSpec& FindSpec(const mission::Mission& mission, std::uint16_t id) {
@@ -110,7 +106,7 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                    dds_edge::ValidateSample<fleet::SimTick>,
                    [this](const fleet::SimTick& t) { OnTick(t); }, dds_edge::Delivery::kNewest) {
   state_ids_.reserve(mission.vehicles.size());
-  tracks_.reserve(kObstacleTrackBound);
+  tracks_.reserve(dds_edge::kMaxObstacleTracks);  // the tick path converts into it without allocating
   participant_.Enable();  // joins the domain with its writers and readers
 }
 
