@@ -3,7 +3,7 @@
 
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(FLEET_IDL_NAMES common trajectory lockstep coordination world status)
+set(FLEET_IDL_NAMES common trajectory lockstep coordination world status task)
 # Only the coordination types carry TypeObjects (-typeobject): Fast DDS's SQL content filter (the
 # DDS radio's neighbour filter) needs them. fastddsgen makes every constructor of such a type call
 # its register function, which builds strings and looks up a global factory under a mutex — per

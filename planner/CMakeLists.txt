@@ -33,3 +33,9 @@ if(FLEET_BUILD_DDS)
   fleet_include_root(fleet_planner PRIVATE planner/dds)
   target_link_libraries(fleet_planner PRIVATE fleet_planner_solver fleet_transport CLI11::CLI11 fleet_warnings)
 endif()
+
+if(FLEET_BUILD_DDS)
+  # The ground station's tasking tool (scripts/task.sh): a task to a vehicle in flight.
+  add_executable(fleet_task ground/task_main.cpp)
+  target_link_libraries(fleet_task PRIVATE fleet_transport fleet_mission CLI11::CLI11 fleet_warnings)
+endif()

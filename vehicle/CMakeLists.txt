@@ -15,6 +15,8 @@ add_library(fleet_vehicle_core
   core/collision_detector.cpp
   core/speed_adjustment.cpp
   core/detour_planner.cpp
+  core/leg_certificate.cpp
+  core/task_leg.cpp
   core/motion_clearance.cpp
   core/stop_guard.cpp
   core/avoidance_supervisor.cpp

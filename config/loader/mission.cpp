@@ -690,8 +690,8 @@ void ApplyRoad(const Reader& r, Mission& mission, const std::vector<YAML::Node>&
 Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::path& origin) {
   const MapView top(r, root, "",
                     {"mission", "vehicles", "network", "road", "points_of_interest", "obstacles", "disturbances",
-                     "avoidance", "simulation", "airframe", "vehicle_model", "autopilot", "path_following",
-                     "coordination", "security"});
+                     "avoidance", "tasks", "simulation", "airframe", "vehicle_model", "autopilot",
+                     "path_following", "coordination", "security"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
 
@@ -785,6 +785,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   mission.autopilot = ParseAutopilot(r, top.Get("autopilot"));
   mission.path_following = ParseSettings<PathFollowingSpec>(r, top.Get("path_following"), "path_following");
   mission.coordination = ParseSettings<CoordinationSpec>(r, top.Get("coordination"), "coordination");
+  mission.tasks = ParseSettings<vehicle::TaskSettings>(r, top.Get("tasks"), "tasks");
   if (top.Has("security")) {
     const MapView security(r, top.Get("security"), "security", {"pki"});
     const std::string pki = r.String(security.Require("pki"), security.Path("pki"));

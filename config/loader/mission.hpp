@@ -19,6 +19,7 @@
 #include "simulator/core/sim_specs.hpp"
 #include "simulator/core/obstacle_field.hpp"
 #include "vehicle/core/avoidance_settings.hpp"
+#include "vehicle/core/task_settings.hpp"
 #include "vehicle/core/coordination_law.hpp"
 #include "vehicle/core/network_spec.hpp"
 #include "vehicle/core/path_following_controller.hpp"
@@ -185,6 +186,7 @@ struct Mission {
   std::vector<ObstacleSpec> obstacles;
   std::vector<DisturbanceSpec> disturbances;
   AvoidanceSpec avoidance;
+  vehicle::TaskSettings tasks;  ///< `tasks:`: how the vehicles plan the tasks given in flight
   ObstacleSensingSpec obstacle_sensing;  ///< the vehicles' obstacle sensor (`avoidance.detection_range`, `.track_noise`)
   SimulationSpec simulation;
   AirframeSpec airframe;

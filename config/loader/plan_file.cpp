@@ -109,6 +109,10 @@ class Reader {
     }
     return static_cast<std::uint16_t>(x);
   }
+  bool Bool(const Json& value, const std::string& path) const {
+    if (!value.is_boolean()) Fail(path, ": expected true or false, got " + Describe(value));
+    return value.get<bool>();
+  }
   std::string String(const Json& value, const std::string& path) const {
     if (!value.is_string()) Fail(path, ": expected a string, got " + Describe(value));
     return value.get<std::string>();
@@ -179,6 +183,7 @@ VehiclePlan ParseVehicle(const Reader& r, const Json& value, const std::string& 
         const auto q = r.Numbers<3>(offset[k], Index(offset_path, k));
         detour.offset.col(static_cast<Eigen::Index>(k)) = Eigen::Vector3d(q[0], q[1], q[2]);
       }
+      if (const Json* leg = r.Optional(detours[d], "leg")) detour.leg = r.Bool(*leg, Key(detour_path, "leg"));
       vehicle.detours.push_back(std::move(detour));
     }
   }
@@ -337,7 +342,7 @@ std::string PlanToJson(const FleetPlan& plan) {
           out += (k == 0 ? "[" : ", [") + Dump(detour.offset(0, k), q) + ", " + Dump(detour.offset(1, k), q) + ", " +
                  Dump(detour.offset(2, k), q) + "]";
         }
-        out += "]}";
+        out += detour.leg ? "], \"leg\": true}" : "]}";
       }
       out += "\n     ]";
     }

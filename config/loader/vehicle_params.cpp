@@ -99,6 +99,18 @@ OnboardParams OnboardParamsFor(const mission::Mission& mission, std::uint16_t id
   params.hold_point = mission.FindVehicle(id)->initial_position;
   params.avoid_obstacles = !mission.obstacles.empty();
   params.keep_fleet_plans = !mission.obstacles.empty() && mission.deconfliction == mission::Deconfliction::kTemporal;
+  params.fleet_size = mission.vehicles.size();
+  TaskLegParams& tasks = params.tasks;
+  tasks.settings = mission.tasks;
+  const DetourParams& detour = params.avoidance.detour;
+  tasks.v_limit = detour.v_limit;
+  tasks.a_limit = detour.a_limit;
+  tasks.E = detour.E;
+  tasks.fleet_margin = detour.fleet_margin;
+  tasks.d_safe = detour.d_safe;
+  tasks.obstacle_margin = detour.margin;
+  tasks.tolerance = detour.tolerance;
+  if (mission.road) tasks.footprint_width = mission.road->footprint_width;
   return params;
 }
 

@@ -40,6 +40,7 @@ fleet::Trajectory ToIdl(const mission::VehiclePlan& plan, std::uint32_t plan_id)
     fleet::TrajectoryDetour d;
     d.start(detour.start);
     d.duration(detour.duration);
+    d.leg(detour.leg);
     for (Eigen::Index k = 0; k < detour.offset.cols(); ++k) d.offset().push_back(ToIdl(Eigen::Vector3d(detour.offset.col(k))));
     message.detours().push_back(d);
   }
@@ -67,6 +68,7 @@ planner::Trajectory ToCore(const fleet::Trajectory& message) {
     planner::Detour detour;
     detour.start = d.start();
     detour.duration = d.duration();
+    detour.leg = d.leg();
     detour.offset.resize(3, static_cast<Eigen::Index>(d.offset().size()));
     for (std::size_t k = 0; k < d.offset().size(); ++k) detour.offset.col(static_cast<Eigen::Index>(k)) = ToEigen(d.offset()[k]);
     detours.push_back(std::move(detour));

@@ -1,6 +1,6 @@
 #pragma once
 /// Who writes what, and where. Every process's writers publish in a DDS partition named after its
-/// identity (planner, sim, recorder, fault_tool, vehicle_<id>), and readers subscribe only to the
+/// identity (planner, sim, recorder, fault_tool, ground, vehicle_<id>), and readers subscribe only to the
 /// partitions of the roles that write their topic (config/security/permissions/ lists them).
 /// With DDS-Security on, each identity's permissions allow it to write in its own partition only,
 /// so the partition a sample came on names the process that wrote it. DDS permissions restrict
@@ -24,6 +24,8 @@ inline constexpr const char* kPlannerIdentity = "planner";
 inline constexpr const char* kSimIdentity = "sim";
 inline constexpr const char* kRecorderIdentity = "recorder";
 inline constexpr const char* kFaultToolIdentity = "fault_tool";
+/// The ground station: the only role that may task a vehicle in flight (fleet/task).
+inline constexpr const char* kGroundIdentity = "ground";
 /// Reader partition of every vehicle's writers (a wildcard: readers may use them).
 inline constexpr const char* kAnyVehiclePartition = "vehicle_*";
 

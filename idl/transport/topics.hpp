@@ -13,7 +13,7 @@ enum class QosKind {
   kLockstep,      ///< RELIABLE + TRANSIENT_LOCAL (a lost tick stalls lockstep); data-sharing off but in the set "shm"
   kCoordination,  ///< BEST_EFFORT: the lossy vehicle-to-vehicle network
   kRecord,        ///< RELIABLE, KEEP_ALL, blocking writer: the recorder loses nothing
-  kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands and events (a late reader gets them all)
+  kCommand,       ///< RELIABLE + TRANSIENT_LOCAL, KEEP_ALL: fault commands, tasks and events (a late reader gets them all)
 };
 
 struct TopicInfo {
@@ -32,6 +32,8 @@ inline constexpr TopicInfo kEventTopic{"fleet/event", QosKind::kCommand};
 inline constexpr TopicInfo kCoordinationTopic{"fleet/coordination", QosKind::kCoordination};
 inline constexpr TopicInfo kReplanTopic{"fleet/replan", QosKind::kRecord};
 inline constexpr TopicInfo kFaultTopic{"fleet/fault", QosKind::kCommand};
+// Tasks from the ground station (task.idl): a late-joining vehicle still gets them.
+inline constexpr TopicInfo kTaskTopic{"fleet/task", QosKind::kCommand};
 
 /// The bound of MeasuredState.obstacles (lockstep.idl: sequence<ObstacleTrack, 16>): the tracks a
 /// tick carries per vehicle at most.

@@ -90,6 +90,8 @@ bool Within(const fleet::Vector3& v, double bound) {
 // this is no simulation's [s].
 constexpr long kMaxFaultDelayTicks = 100000;
 constexpr double kMaxFaultTime = 1e7;
+// Task geometry: no mission spans more [m] (the world is a few km).
+constexpr double kMaxCoordinate = 1e6;
 
 constexpr std::size_t kMaxNeighboursUsed = 256;  // the fleet's size bound (sequence<..., 256> elsewhere)
 
@@ -253,6 +255,37 @@ std::optional<std::string> Validate(const fleet::FaultCommand& sample) {
   for (const auto& link : sample.links()) {
     if (link.from() == 0 || link.to() == 0 || link.from() == link.to()) {
       return "link " + std::to_string(link.from()) + "->" + std::to_string(link.to()) + " is not a link between two vehicles";
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> Validate(const fleet::TaskCommand& sample) {
+  if (sample.task_id() == 0) return std::string("task_id = 0 (must be > 0)");
+  if (auto why = CheckId(sample.vehicle_id(), "vehicle_id")) return why;
+  if (!std::isfinite(sample.apply_at()) || sample.apply_at() > kMaxFaultTime) {
+    return "apply_at = " + std::to_string(sample.apply_at()) + " (must be finite and <= 1e7 s)";
+  }
+  const std::int64_t kind = RawEnum(const_cast<fleet::TaskCommand&>(sample).kind());
+  if (kind == fleet::TASK_INSPECT) {
+    for (const double c : {sample.point_x(), sample.point_y(), sample.point_z()}) {
+      if (!std::isfinite(c) || std::abs(c) > kMaxCoordinate) return std::string("point is not finite (or beyond 1e6 m)");
+    }
+    if (!std::isfinite(sample.radius()) || !(sample.radius() > 0.0)) {
+      return "radius = " + std::to_string(sample.radius()) + " (must be > 0)";
+    }
+    return std::nullopt;
+  }
+  if (kind != fleet::TASK_ROAD) return "kind = " + std::to_string(kind) + " (not a task kind)";
+  const auto& road = sample.polyline();
+  if (road.size() < 2) return "polyline has " + std::to_string(road.size()) + " points (a road needs 2 or more)";
+  for (std::size_t i = 0; i < road.size(); ++i) {
+    if (!std::isfinite(road[i].x()) || !std::isfinite(road[i].y()) || std::abs(road[i].x()) > kMaxCoordinate ||
+        std::abs(road[i].y()) > kMaxCoordinate) {
+      return "polyline point " + std::to_string(i) + " is not finite (or beyond 1e6 m)";
+    }
+    if (i > 0 && std::hypot(road[i].x() - road[i - 1].x(), road[i].y() - road[i - 1].y()) < 0.1) {
+      return "polyline points " + std::to_string(i - 1) + " and " + std::to_string(i) + " are within 0.1 m";
     }
   }
   return std::nullopt;

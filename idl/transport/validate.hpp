@@ -8,6 +8,7 @@
 #include "fleet/coordination.h"
 #include "fleet/lockstep.h"
 #include "fleet/status.h"
+#include "fleet/task.h"
 #include "fleet/trajectory.h"
 #include "fleet/world.h"
 
@@ -20,6 +21,9 @@ std::optional<std::string> Validate(const fleet::VehicleCommand& sample);
 std::optional<std::string> Validate(const fleet::CoordinationState& sample);
 std::optional<std::string> Validate(const fleet::ObstacleTrack& sample);
 std::optional<std::string> Validate(const fleet::FaultCommand& sample);
+/// Finite numbers, a known kind, a vehicle id; inspect: radius > 0; road: 2 to 64 points, no two
+/// consecutive ones within 0.1 m.
+std::optional<std::string> Validate(const fleet::TaskCommand& sample);
 std::optional<std::string> Validate(const fleet::VehicleStatus& sample);
 std::optional<std::string> Validate(const fleet::Event& sample);
 

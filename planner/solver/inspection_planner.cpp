@@ -74,6 +74,7 @@ InspectionPlan PlanInspection(const Trajectory& own, double sweep_start, const s
     Detour detour;
     detour.start = begin;
     detour.duration = window;
+    detour.leg = true;
     detour.offset = Eigen::Matrix3Xd::Zero(3, kDegree + 1);
     for (int k = 3; k <= kDegree - 3; ++k) detour.offset.col(k) = reach / bump;
     const Trajectory flown = own.WithDetour(detour);

@@ -47,6 +47,9 @@ struct Detour {
   double start = 0.0;       ///< [s], trajectory time
   double duration = 0.0;    ///< [s], > 0
   Eigen::Matrix3Xd offset;  ///< 3 × (n + 1) control points of Δ [m], n ≥ 5
+  /// A leg away from the lane on purpose (a point of interest, a task given in flight), not an
+  /// avoidance detour: the road sweep's footprint overlap excuses its window.
+  bool leg = false;
 };
 
 /// At most this many control points in a detour (the IDL's bound).

@@ -434,6 +434,16 @@ void RunSummary::TakeDue() {
 void RunSummary::SetTrajectory(std::uint16_t id, planner::Trajectory trajectory, PlanOrigin origin,
                                std::uint64_t from_tick) {
   if (origin == PlanOrigin::kPlanner) planned_detours_[id] = trajectory.detours();
+  if (origin == PlanOrigin::kReplan) {
+    // A task's leg flown from now on (task_leg.hpp) is excused like a planned point of interest.
+    std::vector<planner::Detour>& excused = planned_detours_[id];
+    for (const planner::Detour& d : trajectory.detours()) {
+      const bool known = std::any_of(excused.begin(), excused.end(), [&](const planner::Detour& e) {
+        return e.start == d.start && e.duration == d.duration;
+      });
+      if (d.leg && !known) excused.push_back(d);
+    }
+  }
   if (trajectory.empty()) {
     plans_.erase(id);
     planned_detours_.erase(id);

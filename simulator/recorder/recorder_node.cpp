@@ -70,7 +70,8 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                     }),
       event_reader_(participant_, dds_edge::kEventTopic,
                     dds_edge::EventsFrom({dds_edge::kPlannerIdentity, dds_edge::kSimIdentity, dds_edge::kRecorderIdentity,
-                                          dds_edge::kFaultToolIdentity, dds_edge::kAnyVehiclePartition}),
+                                          dds_edge::kFaultToolIdentity, dds_edge::kGroundIdentity,
+                                          dds_edge::kAnyVehiclePartition}),
                     dds_edge::ValidateSample<fleet::Event>,
                     [this](const fleet::Event& m) {
                       std::lock_guard<std::mutex> lock(mutex_);

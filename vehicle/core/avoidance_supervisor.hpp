@@ -131,6 +131,8 @@ class AvoidanceSupervisor {
   /// The obstacle this vehicle is avoiding now (the first episode's), 0 when none.
   std::uint16_t avoiding() const { return episodes_.empty() ? 0 : episodes_.front().obstacle; }
   const AvoidanceParams& params() const { return params_; }
+  /// The obstacles predicted at the last Step (every one tracked).
+  const std::vector<ObstaclePrediction>& predictions() const { return predictions_; }
 
  private:
   enum class Phase { kSpeedAdjusting, kReplanPending, kReplanned, kGaveUp };

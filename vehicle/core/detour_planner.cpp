@@ -15,6 +15,7 @@
 #include "planner/trajectory/bezier.hpp"
 #include "planner/trajectory/min_distance.hpp"
 #include "planner/trajectory/trajectory_curves.hpp"
+#include "vehicle/core/leg_certificate.hpp"
 #include "vehicle/core/motion_clearance.hpp"
 #include "vehicle/core/speed_adjustment.hpp"
 
@@ -60,108 +61,6 @@ BumpShape MakeShape(int degree) {
   }
   return shape;
 }
-
-struct Context {
-  const TrajectoryCurves& curves;
-  const ObstaclePrediction& obstacle;
-  double gamma_now;
-  double t_now;
-  double tolerance;
-  const PaceProfile* pace = nullptr;  // the pace flown from t_now; nullptr: γ̇ = 1
-
-  // When the vehicle is at γ: t_now + (γ − γ_now) at γ̇ = 1, else the pace's arrival time.
-  double TimeAt(double gamma) const {
-    if (pace == nullptr) return t_now + (gamma - gamma_now);
-    const double t = ArrivalTime(*pace, t_now, gamma_now, gamma);
-    return std::isfinite(t) ? t : t_now + 1e6;
-  }
-
-  Eigen::Vector3d ObstacleAtGamma(double gamma) const { return obstacle.At(TimeAt(gamma)); }
-
-  // Certified lower bound of min |p(γ) − p_o(t(γ))| over [a, b] (centre to centre), and where
-  // the best attained value lies.
-  double ClearanceLower(double a, double b, const planner::Detour* extra, double* gamma_best = nullptr,
-                        Eigen::Vector3d* d_best = nullptr) const {
-    std::vector<double> cuts;
-    curves.Breakpoints(a, b, extra, cuts);
-    double lower = kInfinity;
-    double upper = kInfinity;
-    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-      const double ta = cuts[i];
-      const double tb = cuts[i + 1];
-      Eigen::Matrix<double, 3, 2> line;
-      line.col(0) = ObstacleAtGamma(ta);
-      line.col(1) = ObstacleAtGamma(tb);
-      const Eigen::Matrix3Xd relative = planner::SubtractBezier(curves.Curve(0, ta, tb, extra), line);
-      const planner::PointDistance d = planner::MinDistanceToPoint(relative, Eigen::Vector3d::Zero(), tolerance);
-      lower = std::min(lower, d.distance_lower);
-      if (d.distance_upper < upper) {
-        upper = d.distance_upper;
-        if (gamma_best != nullptr) *gamma_best = ta + d.s * (tb - ta);
-        if (d_best != nullptr) *d_best = planner::EvaluateBezier(relative, d.s);
-      }
-    }
-    return lower;
-  }
-
-  // Certified upper bound of max |d^order p/dt_d^order| over [a, b] (p with `extra`).
-  double MaxNorm(int order, double a, double b, const planner::Detour* extra, double limit) const {
-    std::vector<double> cuts;
-    curves.Breakpoints(a, b, extra, cuts);
-    double upper = 0.0;
-    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-      const Eigen::Matrix3Xd c = curves.Curve(order, cuts[i], cuts[i + 1], extra);
-      const planner::BernsteinPolynomial squared = planner::DotBezier(c, c);
-      upper = std::max(upper, planner::MaxBernstein(squared, kBoundTolerance * limit * limit).upper);
-    }
-    return std::sqrt(std::max(upper, 0.0));
-  }
-};
-
-// The other vehicles' plans: a detour over [a, b] takes at most half the free space towards each.
-class FleetCheck {
- public:
-  FleetCheck(const TrajectoryCurves& own, const std::vector<planner::Trajectory>& others, const DetourParams& params)
-      : own_(own), params_(params) {
-    others_.reserve(others.size());
-    for (const planner::Trajectory& other : others) {
-      if (!other.empty()) others_.push_back(std::make_unique<TrajectoryCurves>(other));
-    }
-  }
-
-  bool Clear(double a, double b, const planner::Detour& detour) const {
-    std::vector<double> own_cuts, other_cuts, cuts;
-    own_.Breakpoints(a, b, &detour, own_cuts);
-    for (const auto& other : others_) {
-      other->Breakpoints(a, b, nullptr, other_cuts);
-      cuts.clear();
-      std::merge(own_cuts.begin(), own_cuts.end(), other_cuts.begin(), other_cuts.end(), std::back_inserter(cuts));
-      cuts.erase(std::unique(cuts.begin(), cuts.end(), [](double x, double y) { return y - x < 1e-12; }), cuts.end());
-      // d_j: the largest plan distance on the window, from the difference curves' control points.
-      double widest = 0.0;
-      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-        const Eigen::Matrix3Xd difference =
-            planner::SubtractBezier(own_.Curve(0, cuts[i], cuts[i + 1]), other->Curve(0, cuts[i], cuts[i + 1]));
-        widest = std::max(widest, difference.colwise().norm().maxCoeff());
-      }
-      const double required = 0.5 * (params_.E + params_.fleet_margin + widest);
-      for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-        const Eigen::Matrix3Xd difference = planner::SubtractBezier(own_.Curve(0, cuts[i], cuts[i + 1], &detour),
-                                                                    other->Curve(0, cuts[i], cuts[i + 1]));
-        if (planner::MinDistanceToPoint(difference, Eigen::Vector3d::Zero(), params_.tolerance).distance_lower <
-            required) {
-          return false;
-        }
-      }
-    }
-    return true;
-  }
-
- private:
-  const TrajectoryCurves& own_;
-  const DetourParams& params_;
-  std::vector<std::unique_ptr<TrajectoryCurves>> others_;
-};
 
 // Unit directions ⟂ the tangent to try, best first: away from the obstacle, the horizontal
 // perpendicular (signed away), the perpendicular to tangent and relative velocity, then the
@@ -233,12 +132,12 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     return plan;
   }
   TrajectoryCurves curves(original);
-  const Context context{curves, obstacle, gamma_0, t_now, params.tolerance, pace};
+  const ObstacleClearance context{curves, obstacle, gamma_0, t_now, params.tolerance, pace};
   // The clearance aimed for: `margin` beyond d_safe; a vehicle already closer than that (stopped
   // by its StopGuard just outside d_safe + its margin) aims for what it has, down to floor_margin.
   double margin = params.margin;
   {
-    const double here = context.ClearanceLower(gamma_0, std::max(gamma_low, std::min(duration, gamma_0 + 1e-3)), nullptr) -
+    const double here = context.Lower(gamma_0, std::max(gamma_low, std::min(duration, gamma_0 + 1e-3)), nullptr) -
                         obstacle.radius - params.d_safe - 2.0 * params.tolerance;
     if (here < margin) margin = std::max(params.floor_margin, here);
   }
@@ -246,7 +145,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
 
   // Nothing can be changed before gamma_low: it must already be clear there.
   if (gamma_low > gamma_0) {
-    const double before = context.ClearanceLower(gamma_0, gamma_low, nullptr);
+    const double before = context.Lower(gamma_0, gamma_low, nullptr);
     if (before < required) {
       why << "conflict before the detour can begin (gamma " << gamma_low << " s): clearance " << before - obstacle.radius
           << " m < " << params.d_safe + margin << " m";
@@ -258,7 +157,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
   // Time-aligned closest approach γ* of the original (Eq. 31 at γ̇ = 1).
   double gamma_star = std::clamp(collision.gamma_col, gamma_low, check_end);
   Eigen::Vector3d d_star = Eigen::Vector3d::Zero();
-  context.ClearanceLower(gamma_0, check_end, nullptr, &gamma_star, &d_star);
+  context.Lower(gamma_0, check_end, nullptr, &gamma_star, &d_star);
   plan.gamma_closest = gamma_star;
   const planner::TrajectoryPoint at_star = original.Evaluate(gamma_star);
   Eigen::Vector3d tangent = at_star.v_W;
@@ -287,7 +186,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
 
   int fail_deviation = 0, fail_overlap = 0, fail_clearance = 0, fail_speed = 0, fail_accel = 0, fail_check = 0;
   int fail_fleet = 0, fail_other_obstacles = 0;
-  const FleetCheck fleet(curves, others, params);
+  const FleetCheck fleet(curves, others, params.E + params.fleet_margin, params.tolerance);
   double best_clearance = -kInfinity;
   // The best candidate by clearance so far (where the continuous search starts).
   struct Candidate {
@@ -334,7 +233,7 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     detour.start = gamma_a;
     detour.duration = T;
     detour.offset = (h * n) * shape.b;  // 3 × (n+1): zero first/last three columns
-    const double clearance = context.ClearanceLower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
+    const double clearance = context.Lower(gamma_0, std::max(gamma_b, check_end), &detour) - obstacle.radius;
     c.clearance = clearance;
     best_clearance = std::max(best_clearance, clearance);
     if (clearance > best.clearance) best = c;
@@ -344,20 +243,20 @@ DetourPlan PlanDetour(const planner::Trajectory& original, double gamma_start_mi
     }
     for (const ObstaclePrediction& other : also_clear) {
       // On the window (the trajectory is unchanged outside it): clear of it, or no closer than before.
-      const Context beside{curves, other, gamma_0, t_now, params.tolerance, pace};
-      const double before = beside.ClearanceLower(gamma_a, gamma_b, nullptr) - other.radius;
-      const double after = beside.ClearanceLower(gamma_a, gamma_b, &detour) - other.radius;
+      const ObstacleClearance beside{curves, other, gamma_0, t_now, params.tolerance, pace};
+      const double before = beside.Lower(gamma_a, gamma_b, nullptr) - other.radius;
+      const double after = beside.Lower(gamma_a, gamma_b, &detour) - other.radius;
       if (after < std::min(params.d_safe + params.margin, before - params.tolerance)) {
         ++fail_other_obstacles;
         return false;
       }
     }
-    const double speed = context.MaxNorm(1, gamma_a, gamma_b, &detour, params.v_limit);
+    const double speed = MaxDerivativeNorm(curves, 1, gamma_a, gamma_b, &detour, params.v_limit);
     if (speed > params.v_limit) {
       ++fail_speed;
       return false;
     }
-    const double acceleration = context.MaxNorm(2, gamma_a, gamma_b, &detour, params.a_limit);
+    const double acceleration = MaxDerivativeNorm(curves, 2, gamma_a, gamma_b, &detour, params.a_limit);
     if (acceleration > params.a_limit) {
       ++fail_accel;
       return false;

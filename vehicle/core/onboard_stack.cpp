@@ -1,5 +1,6 @@
 #include "vehicle/core/onboard_stack.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <sstream>
@@ -50,6 +51,20 @@ std::future<DetourPlan> AsyncDetourExecutor::Submit(ReplanJob job) {
   return std::async(std::launch::async, [job = std::move(job)] { return job.Run(); });
 }
 
+std::future<TaskLeg> DetourExecutor::SubmitTask(std::function<TaskLeg()> job) {
+  std::promise<TaskLeg> promise;
+  try {
+    promise.set_value(job());
+  } catch (...) {
+    promise.set_exception(std::current_exception());
+  }
+  return promise.get_future();
+}
+
+std::future<TaskLeg> AsyncDetourExecutor::SubmitTask(std::function<TaskLeg()> job) {
+  return std::async(std::launch::async, std::move(job));
+}
+
 OnboardStack::OnboardStack(const OnboardParams& params, std::unique_ptr<DetourExecutor> executor, OnboardSink& sink)
     : params_(params),
       executor_(std::move(executor)),
@@ -67,7 +82,6 @@ void OnboardStack::ReceivePlan(planner::Trajectory trajectory, std::uint32_t pla
 }
 
 void OnboardStack::ReceiveFleetPlan(std::uint16_t vehicle_id, planner::Trajectory trajectory, std::uint32_t plan_id) {
-  if (!params_.keep_fleet_plans) return;
   std::lock_guard<std::mutex> lock(inbox_mutex_);
   FiledPlan& slot = fleet_plans_[vehicle_id];
   if (slot.plan_id >= plan_id && !slot.trajectory.empty()) return;
@@ -107,16 +121,26 @@ void OnboardStack::ApplyFiledPlan(double t) {
   sink_.Event(t, "trajectory_received", "plan " + std::to_string(plan_id_) + ", " + std::to_string(duration) + " s");
 }
 
-void OnboardStack::UpdateFleetPlans() {
+void OnboardStack::ReceiveTask(Task task, std::string refused) {
+  std::lock_guard<std::mutex> lock(inbox_mutex_);
+  tasks_filed_.push_back(FiledTask{std::move(task), std::move(refused)});
+}
+
+std::vector<planner::Trajectory> OnboardStack::FleetPlans(std::vector<std::uint16_t>* ids) const {
   // The others' plans of the plan this vehicle flies (one plan id: the same γ for all).
   std::vector<planner::Trajectory> others;
-  {
-    std::lock_guard<std::mutex> lock(inbox_mutex_);
-    for (const auto& [id, plan] : fleet_plans_) {
-      if (plan.plan_id == plan_id_) others.push_back(plan.trajectory);
-    }
+  std::lock_guard<std::mutex> lock(inbox_mutex_);
+  for (const auto& [id, plan] : fleet_plans_) {
+    if (plan.plan_id != plan_id_ || id == params_.id) continue;
+    others.push_back(plan.trajectory);
+    if (ids != nullptr) ids->push_back(id);
   }
-  avoidance_.SetFleetPlans(std::move(others));
+  return others;
+}
+
+void OnboardStack::UpdateFleetPlans() {
+  if (!params_.keep_fleet_plans) return;
+  avoidance_.SetFleetPlans(FleetPlans(nullptr));
 }
 
 bool OnboardStack::BeginTick(double t, double mission_start) {
@@ -135,6 +159,8 @@ GuidanceOutput OnboardStack::Step(const OnboardInput& in) {
   input.neighbours = in.neighbours;
   const bool started = core_.Started(t, in.mission_start);
   if (params_.avoid_obstacles) StepAvoidance(in, started);
+  StepTasks(in, started);
+  previous_t_ = t;
   pace_.Expire(t);
   ReportPace(t, pace_before_);
   input.gamma_dot_d = pace_.GammaDotD(t);
@@ -159,7 +185,8 @@ void OnboardStack::StepAvoidance(const OnboardInput& in, bool started) {
     }
   }
   ApplyDueReplan(in);
-  if (started && core_.has_trajectory() && !replan_future_.valid()) {
+  // Not while a task's leg is computed on the trajectory flown: one change at a time.
+  if (started && core_.has_trajectory() && !replan_future_.valid() && !task_future_.valid()) {
     std::optional<ReplanJob> job = avoidance_.Step(in.tick, t, core_.virtual_time().gamma, pace_);
     if (job) {
       replan_apply_tick_ = job->apply_tick;
@@ -235,6 +262,148 @@ void OnboardStack::ApplyDueReplan(const OnboardInput& in) {
   sink_.Event(t, "replan", detail.str());
   avoidance_.ReplanDone(replan_obstacle_, t, true, detail.str(), &plan.detour);
   sink_.Replanned(in.tick, *plan.trajectory);
+}
+
+void OnboardStack::StepTasks(const OnboardInput& in, bool started) {
+  ApplyDueTask(in);
+  if (task_ && !task_future_.valid() && core_.virtual_time().gamma >= task_end_) {
+    sink_.Event(in.t, "task_done", "task " + std::to_string(task_->id) + ": " + ToString(task_->kind) +
+                                       " leg flown, back on the lane at gamma = " + std::to_string(task_end_) + " s");
+    task_.reset();
+  }
+  std::vector<FiledTask> due;
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    if (tasks_filed_.empty()) return;
+    for (auto it = tasks_filed_.begin(); it != tasks_filed_.end();) {
+      if (!it->refused.empty() || it->task.apply_at < 0.0 || in.t >= it->task.apply_at - 1e-9) {
+        due.push_back(std::move(*it));
+        it = tasks_filed_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (FiledTask& filed : due) {
+    const Task& task = filed.task;
+    if (!filed.refused.empty()) {
+      RefuseTask(in.t, task.id, filed.refused);
+      continue;
+    }
+    if (auto why = TaskRefusal(task, in, started)) {
+      RefuseTask(in.t, task.id, *why);
+      continue;
+    }
+    // The target runs at most γ̇_max until the apply tick: the leg begins after that.
+    const double lead = params_.tasks.settings.lead;
+    const std::uint64_t lead_ticks =
+        static_cast<std::uint64_t>(std::ceil(lead / params_.avoidance.dt_ctrl - 1e-9));
+    const double gamma = core_.virtual_time().gamma;
+    const double gamma_low = gamma + params_.avoidance.own_gamma_dot_max * (lead_ticks + 1) * params_.avoidance.dt_ctrl;
+    std::vector<std::uint16_t> ids;
+    std::vector<planner::Trajectory> others = FleetPlans(&ids);
+    std::vector<ObstaclePrediction> obstacles;
+    if (params_.avoid_obstacles) obstacles = avoidance_.predictions();
+    std::optional<PaceProfile> pace;
+    if (pace_.Holds(in.t)) pace = pace_.held().profile;
+    auto job = [trajectory = core_.target().trajectory(), gamma_low, gamma, t = in.t, task, params = params_.tasks,
+                others = std::move(others), obstacles = std::move(obstacles), pace, ids = std::move(ids)] {
+      return PlanTaskLeg(trajectory, gamma_low, gamma, t, task, params, others, obstacles, pace ? &*pace : nullptr,
+                         ids);
+    };
+    task_ = task;
+    task_apply_tick_ = in.tick + lead_ticks;
+    task_generation_ = plan_generation_ + replans_;
+    try {
+      task_future_ = executor_->SubmitTask(std::move(job));
+    } catch (const std::exception& e) {  // no thread to be had: nothing flies differently
+      task_.reset();
+      RefuseTask(in.t, task.id, std::string("cannot start planning its leg: ") + e.what());
+      continue;
+    }
+    sink_.Log(LogLevel::kInfo, At(in.t) + ": task " + std::to_string(task.id) + " (" + ToString(task.kind) +
+                                   "): planning its leg at tick " + std::to_string(in.tick) + ", applied at tick " +
+                                   std::to_string(task_apply_tick_));
+  }
+}
+
+std::optional<std::string> OnboardStack::TaskRefusal(const Task& task, const OnboardInput& in, bool started) const {
+  if (task.vehicle != params_.id) return "it is for vehicle " + std::to_string(task.vehicle);
+  if (task.apply_at >= 0.0 && previous_t_ >= task.apply_at - 1e-9) {
+    return "it arrived after its tick (t = " + Fixed(task.apply_at, 2) + " s; now t = " + Fixed(in.t, 2) +
+           " s): send it with a later --at";
+  }
+  if (task_) {
+    return "task " + std::to_string(task_->id) + " is in progress" +
+           (task_future_.valid() ? std::string(" (its leg is being planned)")
+                                 : " until gamma = " + Fixed(task_end_, 2) + " s");
+  }
+  if (!started || !core_.has_trajectory()) return "the vehicle is not flying its mission yet";
+  if (replan_future_.valid()) return "an avoidance detour is being planned (obstacle " + std::to_string(replan_obstacle_) + ")";
+  std::vector<std::uint16_t> ids;
+  const std::size_t known = FleetPlans(&ids).size();
+  if (known + 1 < params_.fleet_size) {
+    return "the plans of " + std::to_string(params_.fleet_size - 1 - known) + " of the other " +
+           std::to_string(params_.fleet_size - 1) + " vehicles are not known: the leg cannot be certified against them";
+  }
+  return std::nullopt;
+}
+
+void OnboardStack::ApplyDueTask(const OnboardInput& in) {
+  if (!task_future_.valid() || in.tick < task_apply_tick_) return;
+  if (!in.lockstep && task_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  const std::uint32_t id = task_->id;
+  TaskLeg leg;
+  try {
+    leg = task_future_.get();
+  } catch (const std::exception& e) {
+    task_.reset();
+    RefuseTask(in.t, id, std::string("planning its leg failed: ") + e.what());
+    return;
+  }
+  const auto refuse = [&](const std::string& why) {
+    task_.reset();
+    RefuseTask(in.t, id, why);
+  };
+  if (task_generation_ != plan_generation_ + replans_) {
+    refuse("the trajectory changed while its leg was planned (a new plan or a detour)");
+    return;
+  }
+  if (!leg.trajectory) {
+    refuse(leg.why);
+    return;
+  }
+  if (!(core_.virtual_time().gamma < leg.detour.start)) {
+    refuse("the target passed the leg's start (gamma " + Fixed(core_.virtual_time().gamma, 3) + " s, leg from " +
+           Fixed(leg.detour.start, 3) + " s)");
+    return;
+  }
+  if (auto why = core_.SetTrajectory(*leg.trajectory)) {
+    refuse("its leg was refused by the guidance: " + *why);
+    return;
+  }
+  if (params_.avoid_obstacles) avoidance_.SetTrajectory(core_.target().trajectory(), false);
+  task_end_ = leg.detour.start + leg.detour.duration;
+  std::ostringstream detail;
+  detail.precision(4);
+  detail << "task " << id << ": " << ToString(task_->kind) << " leg applied at tick " << in.tick
+         << " over trajectory time [" << leg.detour.start << ", " << task_end_ << "] s; certified: ";
+  if (task_->kind == TaskKind::kInspect) {
+    detail << "passes " << leg.pass_distance << " m from the point at " << leg.closest_time << " s";
+  } else {
+    detail << "footprint covers " << 100.0 * leg.coverage << " % of the road";
+  }
+  detail << ", speed <= " << leg.speed_bound << " m/s, acceleration <= " << leg.acceleration_bound
+         << " m/s^2, off the lane <= " << leg.max_offset << " m";
+  if (std::isfinite(leg.obstacle_clearance)) detail << ", obstacles >= " << leg.obstacle_clearance << " m";
+  sink_.Log(LogLevel::kInfo, At(in.t) + ": " + detail.str());
+  sink_.Event(in.t, "task_accepted", detail.str());
+  sink_.Replanned(in.tick, *leg.trajectory);
+}
+
+void OnboardStack::RefuseTask(double t, std::uint32_t id, const std::string& why) {
+  sink_.Log(LogLevel::kWarn, At(t) + ": task " + std::to_string(id) + " refused: " + why);
+  sink_.Event(t, "task_refused", "task " + std::to_string(id) + ": " + why);
 }
 
 void OnboardStack::ReportPace(double t, const PaceRequest& before) {

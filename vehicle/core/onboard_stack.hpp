@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -32,6 +33,7 @@
 #include "vehicle/core/guidance_core.hpp"
 #include "vehicle/core/obstacle_tracker.hpp"
 #include "vehicle/core/shared_pace.hpp"
+#include "vehicle/core/task_leg.hpp"
 
 namespace fleet::vehicle {
 
@@ -42,6 +44,9 @@ class DetourExecutor {
   /// The job's result, or its exception, through the future. May throw when it cannot start the
   /// job at all (no thread to be had): the detour is then refused, and nothing flies differently.
   virtual std::future<DetourPlan> Submit(ReplanJob job) = 0;
+  /// A task's leg (PlanTaskLeg, a pure function of its inputs), the same way; by default on the
+  /// calling thread.
+  virtual std::future<TaskLeg> SubmitTask(std::function<TaskLeg()> job);
 };
 
 /// Runs the job at once, on the calling thread (lockstep: the same tick in every run).
@@ -54,6 +59,7 @@ class InlineDetourExecutor final : public DetourExecutor {
 class AsyncDetourExecutor final : public DetourExecutor {
  public:
   std::future<DetourPlan> Submit(ReplanJob job) override;
+  std::future<TaskLeg> SubmitTask(std::function<TaskLeg()> job) override;
 };
 
 enum class LogLevel { kInfo, kWarn, kError };
@@ -81,6 +87,11 @@ struct OnboardParams {
   bool avoid_obstacles = false;
   /// Keep the other vehicles' plans (temporal deconfliction: a detour may use the free space).
   bool keep_fleet_plans = false;
+  /// Tasks given in flight (task_leg.hpp): how their legs are planned and certified.
+  TaskLegParams tasks;
+  /// The vehicles of the mission, this one included: a task's leg is certified against all the
+  /// others' plans, so it is refused while some are unknown.
+  std::size_t fleet_size = 1;
 };
 
 /// One tick's input besides the neighbours' messages.
@@ -104,8 +115,12 @@ class OnboardStack {
   // Plans arrive on another thread (the DDS listener): filed here, applied at the next tick.
   /// This vehicle's plan; an older or equal plan id than the newest filed is ignored.
   void ReceivePlan(planner::Trajectory trajectory, std::uint32_t plan_id);
-  /// Another vehicle's plan (kept only with keep_fleet_plans).
+  /// Another vehicle's plan (kept for tasks; given to avoidance only with keep_fleet_plans).
   void ReceiveFleetPlan(std::uint16_t vehicle_id, planner::Trajectory trajectory, std::uint32_t plan_id);
+  /// A task for this vehicle from the ground station, planned at its tick (Task::apply_at) and
+  /// answered through the sink (task_accepted, task_refused with the reason). `refused`: the edge
+  /// refuses it already (not from the ground station): the answer says why, at the next tick.
+  void ReceiveTask(Task task, std::string refused = {});
 
   /// Before the clock runs: applies a plan filed, says whether the vehicle holds a trajectory.
   bool PrepareBeforeStart();
@@ -124,6 +139,8 @@ class OnboardStack {
   bool has_trajectory() const { return core_.has_trajectory(); }
   std::uint16_t avoiding() const { return avoidance_.avoiding(); }
   std::uint32_t replans() const { return replans_; }
+  /// The task whose leg is planned or flown now (0: none).
+  std::uint32_t task_in_progress() const { return task_ ? task_->id : 0; }
 
  private:
   struct FiledPlan {
@@ -135,6 +152,13 @@ class OnboardStack {
   void UpdateFleetPlans();
   void StepAvoidance(const OnboardInput& input, bool started);
   void ApplyDueReplan(const OnboardInput& input);
+  void StepTasks(const OnboardInput& input, bool started);
+  /// Why `task`, due now, cannot be planned (nullopt: it can).
+  std::optional<std::string> TaskRefusal(const Task& task, const OnboardInput& input, bool started) const;
+  void ApplyDueTask(const OnboardInput& input);
+  void RefuseTask(double t, std::uint32_t id, const std::string& why);
+  /// The others' plans of the plan this vehicle flies, and their ids.
+  std::vector<planner::Trajectory> FleetPlans(std::vector<std::uint16_t>* ids) const;
   void ReportPace(double t, const PaceRequest& before);
   void ReportTransitions(double t, const GuidanceOutput& out);
 
@@ -156,15 +180,27 @@ class OnboardStack {
   std::uint32_t replans_ = 0;
   std::uint32_t plan_id_ = 0;
   PaceRequest pace_before_;  // the pace in force at BeginTick (reported when it changed)
+  // The task being planned (task_future_ valid) or flown (its leg ends at task_end_ [s]).
+  std::optional<Task> task_;
+  std::future<TaskLeg> task_future_;
+  std::uint64_t task_apply_tick_ = 0;
+  double task_end_ = 0.0;
+  std::uint32_t task_generation_ = 0;  // plan_generation_ + replans_ when the leg was asked
+  double previous_t_ = -std::numeric_limits<double>::infinity();  // the last Step's time [s]
   bool warned_no_trajectory_ = false;
   bool warned_no_state_ = false;
   GuidanceMode last_mode_ = GuidanceMode::kWaiting;
 
   // Plans filed by the listener thread (guarded by inbox_mutex_).
-  std::mutex inbox_mutex_;
+  mutable std::mutex inbox_mutex_;
   std::optional<FiledPlan> filed_plan_;
   std::map<std::uint16_t, FiledPlan> fleet_plans_;  // newest each
   bool fleet_plans_changed_ = false;
+  struct FiledTask {
+    Task task;
+    std::string refused;
+  };
+  std::vector<FiledTask> tasks_filed_;
 };
 
 }  // namespace fleet::vehicle

@@ -96,6 +96,11 @@ VehicleNode::VehicleNode(const mission::Mission& mission, std::uint16_t id, int 
                          dds_edge::FromRole<fleet::Trajectory>(dds_edge::kPlannerIdentity),
                          [this](const fleet::Trajectory& m) { return CheckTrajectory(m); },
                          [this](const fleet::Trajectory& m) { OnTrajectory(m); }),
+      // From every partition, so that a task from anybody but the ground station gets an answer.
+      task_reader_(participant_, dds_edge::kTaskTopic,
+                   dds_edge::From<fleet::TaskCommand>{
+                       {"*"}, [this](const fleet::TaskCommand& c, const std::string& p) { return CheckTaskOrigin(c, p); }},
+                   dds_edge::ValidateSample<fleet::TaskCommand>, [this](const fleet::TaskCommand& c) { OnTask(c); }),
       // No radio link (and no fault commands) when coordination is off: γ̇ = γ̇_d = 1.
       coordination_(mission.coordination.enabled
                         ? std::make_unique<CoordinationLink>(
@@ -123,6 +128,38 @@ void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
   }
   stack_.ReceivePlan(dds_edge::ToCore(message), message.plan_id());
   wake_.notify_one();
+}
+
+namespace {
+
+Task ToTask(const fleet::TaskCommand& c) {
+  Task task;
+  task.id = c.task_id();
+  task.vehicle = c.vehicle_id();
+  task.apply_at = c.apply_at();
+  task.kind = c.kind() == fleet::TASK_ROAD ? TaskKind::kRoad : TaskKind::kInspect;
+  task.point = Eigen::Vector3d(c.point_x(), c.point_y(), c.point_z());
+  task.radius = c.radius();
+  for (const fleet::GroundPoint& q : c.polyline()) task.road.emplace_back(q.x(), q.y());
+  return task;
+}
+
+}  // namespace
+
+void VehicleNode::OnTask(const fleet::TaskCommand& command) {
+  if (command.vehicle_id() != id_) return;
+  spdlog::info("task {} received ({}, at t = {} s)", command.task_id(),
+               command.kind() == fleet::TASK_ROAD ? "road" : "inspect", command.apply_at());
+  stack_.ReceiveTask(ToTask(command));
+}
+
+std::optional<std::string> VehicleNode::CheckTaskOrigin(const fleet::TaskCommand& command, const std::string& partition) {
+  if (partition == dds_edge::kGroundIdentity) return std::nullopt;
+  if (command.vehicle_id() == id_) {
+    stack_.ReceiveTask(ToTask(command), "it came from '" + partition +
+                                            "', not from the ground station: only the ground role may task a vehicle");
+  }
+  return "a task from partition '" + partition + "', not from the ground station";
 }
 
 void VehicleNode::OnTick(const fleet::SimTick& tick) {

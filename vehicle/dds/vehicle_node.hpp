@@ -18,6 +18,8 @@
 #include "fleet/lockstepPubSubTypes.h"
 #include "fleet/status.h"
 #include "fleet/statusPubSubTypes.h"
+#include "fleet/task.h"
+#include "fleet/taskPubSubTypes.h"
 #include "fleet/trajectory.h"
 #include "fleet/trajectoryPubSubTypes.h"
 #include "idl/transport/participant.hpp"
@@ -49,6 +51,11 @@ class VehicleNode final : private OnboardSink {
   // changes nothing.
   void OnTrajectory(const fleet::Trajectory& message);
   void OnTick(const fleet::SimTick& tick);
+  /// A task from fleet/task: this vehicle's are filed into the stack (planned at their tick).
+  void OnTask(const fleet::TaskCommand& command);
+  /// The task reader's origin check: only the ground station may task a vehicle. A task for this
+  /// vehicle from any other partition is refused with the reason (answered at the next tick).
+  std::optional<std::string> CheckTaskOrigin(const fleet::TaskCommand& command, const std::string& partition);
 
   /// The trajectory reader's validator: the sample on its own (dds_edge::Validate), and this
   /// vehicle's against the mission (mission::CheckReceivedPlan). Another vehicle's plan passes
@@ -132,6 +139,7 @@ class VehicleNode final : private OnboardSink {
   dds_edge::Writer<fleet::Event, fleet::EventPubSubType> event_writer_;
   dds_edge::Writer<fleet::Trajectory, fleet::TrajectoryPubSubType> replan_writer_;
   dds_edge::Reader<fleet::Trajectory, fleet::TrajectoryPubSubType> trajectory_reader_;
+  dds_edge::Reader<fleet::TaskCommand, fleet::TaskCommandPubSubType> task_reader_;
   std::unique_ptr<CoordinationLink> coordination_;  // null when coordination is off
   dds_edge::Reader<fleet::SimTick, fleet::SimTickPubSubType> tick_reader_;
 };

@@ -47,3 +47,5 @@ fleet_unit_test(fault_change_test SOURCES fault_change_test.cpp LIBS fleet_vehic
 fleet_unit_test(stop_guard_test
   SOURCES stop_guard_test.cpp LIBS fleet_vehicle_core)
 fleet_unit_test(onboard_stack_test SOURCES onboard_stack_test.cpp LIBS fleet_vehicle_core)
+# tasks given in flight (issue 24): the onboard planning of a task's leg
+fleet_unit_test(task_leg_test SOURCES task_leg_test.cpp LIBS fleet_vehicle_core)

@@ -1,0 +1,116 @@
+// The onboard planning of a task's leg (vehicle/core/task_leg.hpp) on three straight sweep lanes
+// at 4 m/s, checked against an independent dense evaluation of the trajectory it returns.
+#include "vehicle/core/task_leg.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace fleet::vehicle {
+namespace {
+
+constexpr double kSweep = 35.0;  // [s]: x from 45 to 185 at 4 m/s
+
+// A straight lane at constant speed: a PH quintic whose control points are evenly spaced.
+planner::Trajectory Lane(double y) {
+  planner::Segment s;
+  s.duration = kSweep;
+  const Eigen::Vector3d a(45, y, 10), b(185, y, 10);
+  for (int k = 0; k <= 5; ++k) s.spatial[static_cast<std::size_t>(k)] = a + (b - a) * k / 5.0;
+  s.timing = {1.0 / kSweep, 1.0 / kSweep, 1.0 / kSweep};
+  return planner::Trajectory({s});
+}
+
+TaskLegParams Params() {
+  TaskLegParams p;
+  p.E = 1.0;
+  p.footprint_width = 6.0;
+  return p;
+}
+
+// Dense figures of a trajectory over [a, b] (the test's own evaluation, not the planner's bounds).
+struct Dense {
+  double max_speed = 0.0, max_acceleration = 0.0, min_separation = 1e9;
+};
+Dense Evaluate(const planner::Trajectory& t, double a, double b, const std::vector<planner::Trajectory>& others) {
+  Dense d;
+  for (double x = a; x <= b; x += 0.005) {
+    const planner::TrajectoryPoint p = t.Evaluate(x);
+    d.max_speed = std::max(d.max_speed, p.v_W.norm());
+    d.max_acceleration = std::max(d.max_acceleration, p.a_W.norm());
+    for (const auto& o : others) d.min_separation = std::min(d.min_separation, (p.p_W - o.Evaluate(x).p_W).norm());
+  }
+  return d;
+}
+
+// The fraction of the polyline within `within` of the trajectory's ground track (dense both ways).
+double Coverage(const planner::Trajectory& t, const std::vector<Eigen::Vector2d>& road, double within) {
+  std::vector<Eigen::Vector2d> track;
+  for (double x = 0.0; x <= t.duration(); x += 0.02) track.push_back(t.Evaluate(x).p_W.head<2>());
+  double total = 0.0, covered = 0.0;
+  for (std::size_t i = 1; i < road.size(); ++i) {
+    const double length = (road[i] - road[i - 1]).norm();
+    const int n = static_cast<int>(length / 0.05);
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector2d q = road[i - 1] + (road[i] - road[i - 1]) * (k + 0.5) / n;
+      double best = 1e9;
+      for (const auto& p : track) best = std::min(best, (p - q).norm());
+      total += length / n;
+      if (best <= within) covered += length / n;
+    }
+  }
+  return covered / total;
+}
+
+TEST(TaskLeg, InspectsAPointOffTheLaneAndRejoinsIt) {
+  const planner::Trajectory lane = Lane(60.0);
+  const std::vector<planner::Trajectory> others = {Lane(63.0), Lane(66.0)};
+  Task task;
+  task.kind = TaskKind::kInspect;
+  task.point = Eigen::Vector3d(110, 54, 8);
+  task.radius = 0.5;
+  const TaskLeg leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, task, Params(), others, {}, nullptr, {2, 3});
+  ASSERT_TRUE(leg.trajectory) << leg.why;
+  EXPECT_LE(leg.pass_distance, task.radius);
+  double closest = 1e9;
+  for (double x = 0.0; x <= kSweep; x += 0.005) closest = std::min(closest, (leg.trajectory->Evaluate(x).p_W - task.point).norm());
+  EXPECT_LE(closest, task.radius);
+  const double a = leg.detour.start, b = a + leg.detour.duration;
+  EXPECT_GE(a, 5.0);
+  const Dense d = Evaluate(*leg.trajectory, a, b, others);
+  EXPECT_LE(d.max_speed, leg.speed_bound + 1e-6);
+  EXPECT_LE(d.max_speed, 0.9 * 6.76);
+  EXPECT_LE(d.max_acceleration, leg.acceleration_bound + 1e-6);
+  EXPECT_GE(d.min_separation, 1.0 + 0.6);
+  // Outside its window the lane is untouched; at both ends C².
+  for (const double x : {a - 1.0, b + 1.0, a, b}) {
+    EXPECT_NEAR((leg.trajectory->Evaluate(x).p_W - lane.Evaluate(x).p_W).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((leg.trajectory->Evaluate(x).v_W - lane.Evaluate(x).v_W).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((leg.trajectory->Evaluate(x).a_W - lane.Evaluate(x).a_W).norm(), 0.0, 1e-9);
+  }
+}
+
+TEST(TaskLeg, SweepsASecondaryRoadAndRejoinsTheLane) {
+  const planner::Trajectory lane = Lane(66.0);
+  const std::vector<planner::Trajectory> others = {Lane(60.0), Lane(63.0)};
+  Task task;
+  task.kind = TaskKind::kRoad;
+  task.road = {{97, 68}, {117, 78}};
+  const TaskLeg leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, task, Params(), others, {}, nullptr, {1, 2});
+  ASSERT_TRUE(leg.trajectory) << leg.why;
+  EXPECT_GE(leg.coverage, 0.95);
+  EXPECT_GE(Coverage(*leg.trajectory, task.road, 3.0 - 0.5), 0.95);
+  const double a = leg.detour.start, b = a + leg.detour.duration;
+  const Dense d = Evaluate(*leg.trajectory, a, b, others);
+  EXPECT_LE(d.max_speed, leg.speed_bound + 1e-6);
+  EXPECT_LE(d.max_speed, 0.9 * 6.76);
+  EXPECT_LE(d.max_acceleration, leg.acceleration_bound + 1e-6);
+  EXPECT_LE(d.max_acceleration, 0.9 * 4.28);
+  EXPECT_GE(d.min_separation, 1.0 + 0.6);
+  std::printf("road leg [%.2f, %.2f] s, coverage %.3f, speed %.2f, accel %.2f, candidates %d\n", a, b, leg.coverage,
+              leg.speed_bound, leg.acceleration_bound, leg.candidates);
+}
+
+}  // namespace
+}  // namespace fleet::vehicle

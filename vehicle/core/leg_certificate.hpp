@@ -1,0 +1,78 @@
+#pragma once
+/// Certified figures of a trajectory with a candidate additive detour (planner::Detour) over a
+/// window of trajectory time, from its exact Bézier pieces (TrajectoryCurves): the clearance to a
+/// predicted obstacle, the largest speed or acceleration, and the separation from the other
+/// vehicles' plans. Bernstein bounds and subdivision to a stated tolerance, nothing sampled. What
+/// both a collision-avoidance detour (detour_planner.hpp) and a task's leg (task_leg.hpp) are
+/// certified with. Plain C++, no DDS.
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "planner/trajectory/trajectory.hpp"
+#include "planner/trajectory/trajectory_curves.hpp"
+#include "vehicle/core/obstacle_tracker.hpp"
+#include "vehicle/core/pace_profile.hpp"
+
+namespace fleet::vehicle {
+
+/// Relative tolerance of the Bernstein maxima of the speed and acceleration bounds.
+inline constexpr double kLegBoundTolerance = 1e-4;
+
+/// A trajectory's clearance to one predicted obstacle, the vehicle at γ_now at t_now.
+struct ObstacleClearance {
+  const planner::TrajectoryCurves& curves;
+  const ObstaclePrediction& obstacle;
+  double gamma_now;
+  double t_now;
+  double tolerance;
+  const PaceProfile* pace = nullptr;  ///< the pace flown from t_now; nullptr: γ̇ = 1
+
+  /// When the vehicle is at γ: t_now + (γ − γ_now) at γ̇ = 1, else the pace's arrival time.
+  double TimeAt(double gamma) const;
+  Eigen::Vector3d ObstacleAtGamma(double gamma) const { return obstacle.At(TimeAt(gamma)); }
+
+  /// Certified lower bound of min |p(γ) − p_o(t(γ))| over [a, b] (centre to centre; p with
+  /// `extra` when not null), and where the best attained value lies.
+  double Lower(double a, double b, const planner::Detour* extra, double* gamma_best = nullptr,
+               Eigen::Vector3d* d_best = nullptr) const;
+};
+
+/// Certified upper bound of max |d^order p/dt_d^order| over [a, b] (p with `extra` when not
+/// null); `limit` scales the Bernstein maximum's tolerance.
+double MaxDerivativeNorm(const planner::TrajectoryCurves& curves, int order, double a, double b,
+                         const planner::Detour* extra, double limit);
+
+/// The other vehicles' plans at common γ: a change over [a, b] takes at most half the free space
+/// towards each, |p_new(γ) − p_j(γ)| ≥ (E + fleet_margin + d_j)/2 with d_j the certified largest
+/// plan distance there (from the difference curves' control points), so that two vehicles that
+/// change their trajectories at once, each against the other's plan, keep E + fleet_margin.
+class FleetCheck {
+ public:
+  /// `own` must outlive this object; `kept` = E + fleet_margin [m].
+  FleetCheck(const planner::TrajectoryCurves& own, const std::vector<planner::Trajectory>& others, double kept,
+             double tolerance);
+
+  struct Result {
+    bool clear = true;
+    std::size_t other = 0;  ///< the first other plan that is not clear (its index in `others`)
+    double distance = std::numeric_limits<double>::infinity();  ///< its certified lower bound [m]
+    double required = 0.0;  ///< (E + fleet_margin + d_j)/2 [m]
+  };
+  /// Stops at the first plan that is not clear.
+  Result Check(double a, double b, const planner::Detour& detour) const;
+  bool Clear(double a, double b, const planner::Detour& detour) const { return Check(a, b, detour).clear; }
+
+ private:
+  const planner::TrajectoryCurves& own_;
+  double kept_;
+  double tolerance_;
+  std::vector<std::size_t> index_;  // of each kept curve in `others` (empty plans are skipped)
+  std::vector<std::unique_ptr<planner::TrajectoryCurves>> others_;
+};
+
+}  // namespace fleet::vehicle
