@@ -14,9 +14,10 @@
 # DIR afterwards:
 #   ca.pem  ca.key               the fleet's CA (identity and permissions CA); keep ca.key off the vehicles
 #   governance.xml governance.p7s
-#   NAME/key.pem NAME/cert.pem   for NAME in planner sim recorder fault_tool vehicle_<id>...
+#   NAME/key.pem NAME/cert.pem   for NAME in planner sim recorder fault_tool ground vehicle_<id>...
 #   NAME/permissions.xml NAME/permissions.p7s
-# A vehicle process's participants (main, and the DDS radio's) share its identity vehicle_<id>.
+# A vehicle process's participants (main, and the DDS radio's) share its identity vehicle_<id>;
+# ground is the ground station's (scripts/task.sh), the only identity that may task a vehicle.
 # Fly with it: scripts/run_mission.sh M.yaml --out RUN --secure DIR (docs/security.md).
 set -euo pipefail
 
@@ -55,7 +56,7 @@ for id in $ids; do
   [[ "$id" =~ ^[1-9][0-9]*$ ]] && ((id <= 65535)) || die "vehicle id '$id' is not in [1, 65535]"
 done
 for t in governance.xml permissions/planner.xml permissions/sim.xml permissions/recorder.xml \
-         permissions/fault_tool.xml permissions/vehicle.xml; do
+         permissions/fault_tool.xml permissions/ground.xml permissions/vehicle.xml; do
   [ -f "$TEMPLATES/$t" ] || die "template $TEMPLATES/$t is missing"
 done
 
@@ -125,4 +126,5 @@ identity planner planner.xml
 identity sim sim.xml
 identity recorder recorder.xml
 identity fault_tool fault_tool.xml
+identity ground ground.xml
 for id in $ids; do identity "vehicle_$id" vehicle.xml "$id"; done

@@ -9,7 +9,9 @@ Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
                        (RUNDIR/mission.yaml has road:): the centreline and its edges on the ground and
                        at sweep altitude, each vehicle's transition (thin) and sweep (thick), the
                        cameras' footprints as translucent strips on the ground along the flown sweep,
-                       the points of interest
+                       the points of interest. The ground station's tasks (events.csv task_sent ...
+                       task_done): each point to inspect with its radius, each secondary road with its
+                       footprint band, the tasked vehicle's track while the leg was active highlighted
   footprint_overlap.png  road search only: overlap w - |p_k - p_k+1|_xy of each pair of lane-adjacent
                        vehicles over the sweep (true states) against 0, the points-of-interest detour
                        windows shaded, the along-road station spread; --control adds the control run's
@@ -28,6 +30,9 @@ Usage: /usr/bin/python3 scripts/plot_run.py RUNDIR [--control CONTROL_RUNDIR]
                        obstacle's surface (|p - p_o| - r, at the same t) over time against d_safe;
                        --control adds the clearance of a control run (e.g. avoidance off) dashed
 
+On coordination.png, path_error.png, speeds.png and footprint_overlap.png each task's times: dotted
+where it was sent (when for a given time), solid where accepted, dashed where done, a red x where refused.
+
 The road, the points of interest and the vehicles' file order come from RUNDIR/mission.yaml (the copy
 scripts/run_mission.sh leaves there; needs python3-yaml); the limits from summary.json and plan.json.
 """
@@ -35,6 +40,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import sys
 from math import comb
 
@@ -46,6 +52,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.transforms import offset_copy  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 
@@ -272,6 +279,204 @@ def fleet_stops(run_dir):
             stops.append((open_at.pop(source), float(e["t"]), source))
     stops += [(t, None, source) for source, t in open_at.items()]
     return stops
+
+
+NUMBER = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+TASK_SENT = re.compile(r"^task (\d+) for vehicle (\d+): (inspect|road)\b(.*)$")
+TASK_POINT = re.compile(rf"point \(\s*({NUMBER}),\s*({NUMBER}),\s*({NUMBER})\s*\)(?:\s*radius\s+({NUMBER}))?")
+TASK_VERTEX = re.compile(rf"\(\s*({NUMBER}),\s*({NUMBER})\s*\)")
+TASK_ANSWER = re.compile(r"^task (\d+)(?::\s*(.*))?$")
+
+
+def read_tasks(run_dir):
+    """The ground station's tasks (events.csv) in the order they were sent, each a dict: id, short
+    (its last digits, unique in the run), vehicle, kind (inspect | road | None when the task_sent
+    row is missing), point (x, y, z) and radius (inspect), polyline (road, [[x, y], ...]), and the
+    simulation times sent (None for "the next tick"), accepted, refused (with reason), done (None
+    when it did not happen). Rows whose detail does not parse are skipped."""
+    path = os.path.join(run_dir, "events.csv")
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    tasks = {}
+
+    def task(tid):
+        return tasks.setdefault(tid, {"id": tid, "vehicle": None, "kind": None, "point": None, "radius": None,
+                                      "polyline": None, "sent": None, "accepted": None, "refused": None,
+                                      "reason": "", "done": None})
+
+    for e in rows:
+        event, detail = e.get("event") or "", (e.get("detail") or "").strip()
+        if not event.startswith("task_"):
+            continue
+        try:
+            t = float(e.get("t"))
+        except (TypeError, ValueError):
+            continue
+        if event == "task_sent":
+            m = TASK_SENT.match(detail)
+            if not m:
+                continue
+            what = re.sub(r"\s+at\s+(the next tick|t\s*=.*)$", "", m.group(4))
+            geometry = {}
+            if m.group(3) == "inspect":
+                p = TASK_POINT.search(what)
+                if not p:
+                    continue
+                geometry = {"point": tuple(float(p.group(k)) for k in (1, 2, 3)),
+                            "radius": float(p.group(4)) if p.group(4) else 1.0}
+            else:
+                vertices = [(float(x), float(y)) for x, y in TASK_VERTEX.findall(what)]
+                if len(vertices) < 2:
+                    continue
+                geometry = {"polyline": np.array(vertices)}
+            x = task(int(m.group(1)))
+            if x["kind"] is not None:  # sent again: the first one stands
+                continue
+            x.update(geometry, kind=m.group(3), vehicle=int(m.group(2)), sent=t if t >= 0 else None)
+        elif event in ("task_accepted", "task_refused", "task_done"):
+            m = TASK_ANSWER.match(detail)
+            source = re.match(r"^vehicle(\d+)$", e.get("source") or "")
+            if not m or not np.isfinite(t):
+                continue
+            x = task(int(m.group(1)))
+            key = event[len("task_"):]
+            if x[key] is None:
+                x[key] = t
+            if x["vehicle"] is None and source:
+                x["vehicle"] = int(source.group(1))
+            if event == "task_refused":
+                x["reason"] = m.group(2) or ""
+    out = sorted(tasks.values(), key=lambda x: min(v for v in (x["sent"], x["accepted"], x["refused"], x["done"], np.inf)
+                                                      if v is not None))
+    digits = 4
+    while len({str(x["id"])[-digits:] for x in out}) < len(out):
+        digits += 1
+    for x in out:
+        x["short"] = str(x["id"])[-digits:]
+    return out
+
+
+def task_leg_rows(s, x):
+    """The rows of a vehicle's states over which its task leg was active: from the task's
+    acceptance to its done (or the end of the states)."""
+    if x["accepted"] is None:
+        return np.zeros(len(s["t"]), dtype=bool)
+    end = x["done"] if x["done"] is not None else np.inf
+    return (s["t"] >= x["accepted"] - 1e-9) & (s["t"] <= end + 1e-9)
+
+
+def draw_tasks_top(ax3, ax2, tasks, states, colors, footprint):
+    """The ground station's tasks on the 3D and top views: each point to inspect (a marker and its
+    radius), each secondary road (a thick dashed grey polyline with its footprint band shaded on
+    the ground) and the tasked vehicle's true track while the leg was active (highlighted).
+    Returns the legend handles (none without tasks)."""
+    handles, drew = [], set()
+    for x in tasks:
+        vid, refused = x["vehicle"], x["refused"] is not None and x["accepted"] is None
+        who = f" (UAV {vid})" if vid is not None else ""
+        alpha = 0.45 if refused else 1.0
+        tag = ", refused" if refused else ""
+        if x["kind"] == "inspect":
+            px, py, pz = x["point"]
+            ax3.scatter([px], [py], [pz], marker="P", s=90, color="crimson", edgecolor="k", alpha=alpha,
+                        depthshade=False, zorder=6)
+            ax3.plot([px, px], [py, py], [0.0, pz], ":", color="crimson", lw=0.8, alpha=alpha)
+            ax2.plot(px, py, "P", ms=10, color="crimson", mec="k", alpha=alpha, zorder=6)
+            ax2.add_patch(plt.Circle((px, py), x["radius"], fill=False, color="crimson", lw=1.2, alpha=alpha, zorder=6))
+            ax2.annotate(f"task {x['short']}: inspect{who}{tag}", (px, py), xytext=(6, -12), textcoords="offset points",
+                         fontsize=8, color="crimson", alpha=alpha, zorder=7)
+            drew.add("inspect")
+        elif x["kind"] == "road":
+            c = x["polyline"]
+            if np.all(np.linalg.norm(np.diff(c, axis=0), axis=1) > 1e-9):
+                band = Road({"centreline": c, "footprint_width": footprint}, 1)
+                left, right = band.offset(0.5 * footprint), band.offset(-0.5 * footprint)
+                ax2.fill(np.r_[left[:, 0], right[::-1, 0]], np.r_[left[:, 1], right[::-1, 1]], color="0.5",
+                         alpha=0.15 * alpha, lw=0)
+                ax3.add_collection3d(Poly3DCollection(
+                    [[(*left[k], 0.0), (*left[k + 1], 0.0), (*right[k + 1], 0.0), (*right[k], 0.0)]
+                     for k in range(len(c) - 1)], facecolor="0.5", alpha=0.15 * alpha, edgecolor="none"))
+            ax2.plot(c[:, 0], c[:, 1], "--", color="0.35", lw=3, alpha=alpha, zorder=5)
+            ax3.plot(c[:, 0], c[:, 1], np.zeros(len(c)), "--", color="0.35", lw=2.5, alpha=alpha)
+            ax2.annotate(f"task {x['short']}: road{who}{tag}", (c[-1, 0], c[-1, 1]), xytext=(6, 4),
+                         textcoords="offset points", fontsize=8, color="0.2", alpha=alpha, zorder=7)
+            drew.add("road")
+        s = states.get(vid)
+        if s is None:
+            continue
+        rows = task_leg_rows(s, x)
+        if rows.sum() < 2:
+            continue
+        ax3.plot(s["px"][rows], s["py"][rows], s["pz"][rows], color="magenta", lw=3.6, alpha=0.85)
+        ax2.plot(s["px"][rows], s["py"][rows], color="magenta", lw=3.6, alpha=0.85, zorder=4)
+        k = np.flatnonzero(rows)[rows.sum() // 2]
+        ax2.annotate(f"UAV {vid} task leg", (s["px"][k], s["py"][k]), xytext=(0, 9 if x["kind"] == "road" else -14),
+                     textcoords="offset points", ha="center", fontsize=8, color="darkmagenta", zorder=7)
+        drew.add("leg")
+    if "inspect" in drew:
+        handles.append(Line2D([], [], marker="P", ls="", ms=9, color="crimson", mec="k",
+                              label="task: point to inspect (circle: its radius)"))
+    if "road" in drew:
+        handles.append(Line2D([], [], ls="--", lw=3, color="0.35",
+                              label=f"task: secondary road (shaded: {footprint:g} m footprint)"))
+    if "leg" in drew:
+        handles.append(Line2D([], [], lw=3.6, color="magenta", alpha=0.85, label="task leg flown (accepted to done)"))
+    return handles
+
+
+def task_corners(tasks):
+    """Points the view must hold to show the tasks' points and roads ([x, y, z] rows)."""
+    corners = []
+    for x in tasks:
+        if x["kind"] == "inspect":
+            corners.append(np.array([x["point"]], dtype=float))
+        elif x["kind"] == "road":
+            corners.append(np.column_stack([x["polyline"], np.zeros(len(x["polyline"]))]))
+    return corners
+
+
+def draw_task_times(ax, tasks, start, colors, vehicles=None, labels=True):
+    """Each task on a mission-time axis: a dotted line where it was sent (when at a given time),
+    solid where accepted, dashed where done (the tasked vehicle's colour), a red x where refused;
+    with small labels when `labels`. Only the tasks of `vehicles` (all when None) and only within
+    the axis's present x range (it is kept)."""
+    marks = []
+    for x in tasks:
+        if vehicles is not None and x["vehicle"] not in vehicles:
+            continue
+        color = colors.get(x["vehicle"], "k")
+        for key, style in (("sent", ":"), ("accepted", "-"), ("done", "--"), ("refused", None)):
+            if x[key] is not None:
+                marks.append((x[key] - start, key, style, color, x["short"]))
+    if not marks:
+        return
+    lo, hi = ax.get_xlim()
+    marks = [m for m in marks if lo <= m[0] <= hi]
+    near = 0.012 * (hi - lo)
+    groups = []  # labels of marks of one kind at about the same time are joined
+    for t, key, style, color, short in sorted(marks):
+        if style is None:
+            ax.plot([t], [0.95], "x", color="r", ms=8, mew=2, transform=ax.get_xaxis_transform(), zorder=6)
+        else:
+            ax.axvline(t, color=color, ls=style, lw=1.1, alpha=0.9, zorder=1)
+        if groups and groups[-1][1] == key and t - groups[-1][0] <= near:
+            groups[-1][2].append(short)
+            groups[-1][3].add(color)
+        else:
+            groups.append((t, key, [short], {color}))
+    if labels:
+        # Beside its line: a task's sent label before it (the acceptance follows closely), the others after.
+        before = offset_copy(ax.get_xaxis_transform(), fig=ax.figure, x=-2, units="points")
+        after = offset_copy(ax.get_xaxis_transform(), fig=ax.figure, x=2, units="points")
+        for t, key, shorts, cs in groups:
+            color = "r" if key == "refused" else (cs.pop() if len(cs) == 1 else "k")
+            y, va = {"sent": (0.98, "top"), "accepted": (0.02, "bottom"), "done": (0.98, "top"),
+                     "refused": (0.90, "top")}[key]
+            ax.text(t, y, f"task {', '.join(shorts)} {key}", transform=before if key == "sent" else after, rotation=90,
+                    ha="right" if key == "sent" else "left", va=va, fontsize=7, color=color, zorder=6)
+    ax.set_xlim(lo, hi)
 
 
 def plot_obstacle_distance(out_dir, states, obstacles, summary, start, colors, control=None, stops=()):
@@ -560,8 +765,9 @@ def closest_approaches(states, obstacles):
     return {oid: (t, j) for oid, (t, j, _) in out.items()}
 
 
-def plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road, sweep, start):
-    """Fig. 7a: 3D paths and the top view; for a road search the road, lanes, footprints, POIs."""
+def plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road, sweep, start, tasks=()):
+    """Fig. 7a: 3D paths and the top view; for a road search the road, lanes, footprints, POIs;
+    the ground station's tasks (points, secondary roads, the legs flown for them)."""
     fig = plt.figure(figsize=(15, 7.5) if road else (13, 6))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
@@ -611,6 +817,7 @@ def plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road,
         for e in (road.offset(half), road.offset(-half)):
             corners.append(np.column_stack([e, np.zeros(len(e))]))
     corners += [np.array([poi["position"]], dtype=float) for poi in mission.get("points_of_interest") or []]
+    corners += task_corners(tasks)
     box = np.vstack(corners)
     lo, hi = box.min(axis=0) - 5.0, box.max(axis=0) + 5.0
     lo[2] = 0.0
@@ -628,6 +835,7 @@ def plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road,
         if drew_closest:
             handles.append(Patch(facecolor="none", edgecolor="r", label="obstacle at its closest approach to a UAV"))
     handles += draw_points_of_interest(ax3, ax2, mission)
+    handles += draw_tasks_top(ax3, ax2, tasks, states, colors, road.footprint if road else 6.0)
     ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
     # A long, narrow, flat scene is unreadable to scale in 3D: the shorter axes are stretched to at
     # least 45 % (horizontal) and 35 % (height) of the longest (the top view is to scale).
@@ -656,9 +864,10 @@ def plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road,
     print(f"plot_run: wrote {path}")
 
 
-def plot_footprint_overlap(out_dir, states, taus, order, road, sweep, windows, start, colors, control=None):
+def plot_footprint_overlap(out_dir, states, taus, order, road, sweep, windows, start, colors, control=None, tasks=()):
     """Overlap of each lane-adjacent pair over the sweep (true states), the points-of-interest
-    windows shaded (when each vehicle flew them); the along-road station spread below."""
+    windows shaded (when each vehicle flew them), the pair's tasks' times; the along-road station
+    spread below."""
     overlaps = footprint_overlaps(states, taus, order, road, sweep, windows)
     if not overlaps:
         return
@@ -710,6 +919,7 @@ def plot_footprint_overlap(out_dir, states, taus, order, road, sweep, windows, s
         low = min(0.0, float(o.min()), min((float(x[1].min()) for x in control_overlaps.values()), default=0.0))
         high = max(nominal, float(o.max()), max((float(x[1].max()) for x in control_overlaps.values()), default=0.0))
         ax.set_ylim(low - 0.5, high + 0.8)
+        draw_task_times(ax, tasks, start, colors, vehicles=(a, b))
         ax.grid(True, alpha=0.3), ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     # Along-road station spread of the vehicles that sweep (alive, not excused) at common times.
     ax = axes[-1]
@@ -770,10 +980,12 @@ def main(run_dir, control=None):
     if road and sweep is None:
         print("plot_run: the plan has no sweep (only the transition): no footprint overlap", file=sys.stderr)
     taus = plan_times(states, guidance, start)
+    tasks = read_tasks(run_dir)
 
-    plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road, sweep, start)
+    plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road, sweep, start, tasks)
     if road and sweep:
-        plot_footprint_overlap(out_dir, states, taus, order, road, sweep, detour_windows(plan), start, colors, control)
+        plot_footprint_overlap(out_dir, states, taus, order, road, sweep, detour_windows(plan), start, colors, control,
+                               tasks)
 
     # Path-following error from the truth joined with the virtual target at the same time.
     fig, ax = plt.subplots(figsize=(10, 4.5))
@@ -792,6 +1004,7 @@ def main(run_dir, control=None):
         pc = np.column_stack([g["pcx"][following], g["pcy"][following], g["pcz"][following]])[keep]
         p = np.column_stack([s["px"][j], s["py"][j], s["pz"][j]])
         ax.plot(t - start, np.linalg.norm(pc - p, axis=1), color=colors[vid], label=f"UAV {vid}")
+    draw_task_times(ax, tasks, start, colors)
     ax.set_xlabel("mission time [s]"), ax.set_ylabel("|p_c - p| [m]")
     ax.set_title("path-following error: virtual target to true position, per vehicle (Fig. 7c)")
     ax.grid(True, alpha=0.3), ax.legend()
@@ -809,6 +1022,7 @@ def main(run_dir, control=None):
         value = limit_of(summary, mission, plan, name)
         if value is not None:
             ax.axhline(value, color="r", ls=style, label=f"{label} = {value:g} m/s")
+    draw_task_times(ax, tasks, start, colors)
     ax.set_xlabel("mission time [s]"), ax.set_ylabel("speed [m/s]")
     ax.set_title("speed of each vehicle (true) and of its virtual target, against the limits (Fig. 7d)")
     ax.grid(True, alpha=0.3), ax.legend(fontsize=8, ncol=2)
@@ -846,6 +1060,8 @@ def main(run_dir, control=None):
         err = [np.sqrt(sum((gammas[a][t] - gammas[b][t]) ** 2 for i, a in enumerate(ids) for b in ids[i + 1:]))
                for t in common]
         a2.plot(np.array(common) - start, err, "k")
+    draw_task_times(a2, tasks, start, colors)
+    draw_task_times(a1, tasks, start, colors, labels=False)
     a1.set_ylabel(r"$\dot\gamma$ [-]"), a1.grid(True, alpha=0.3), a1.legend(fontsize=8, ncol=2)
     a1.set_xlabel("mission time [s]")
     a1.set_title(r"rates of progression $\dot\gamma_i$ against the desired $\dot\gamma_d$ (Figs. 8b, 9c, 10d)")

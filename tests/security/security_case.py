@@ -10,6 +10,10 @@ Cases:
                       summary.json byte-identical to the run with security off
   fault_tool          inject_fault.sh --secure into a secured mission: every vehicle applies and
                       acknowledges the command (the tool exits 0)
+  ground_task         scripts/task.sh --secure into a secured mission (lockstep): the ground station's
+                      inspection task is accepted by vehicle 1; the same task written with the fault
+                      tool's identity (a fleet identity that may not publish fleet/task) is refused its
+                      writer by DDS-Security, and vehicle 1 takes no task from it
   road_search         config/road_search.yaml secured by its mission file (security: {pki: DIR}):
                       every verdict passes, UAV 3's replan reaches the recorder; byte-identical to
                       the run with security off
@@ -132,10 +136,11 @@ def report(reports, process, topic):
     return reports[process][topic]
 
 
-def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=()):
+def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(), replanned=()):
     """Every reader of the fleet took samples only from the fleet's own writers: the vehicles one
     plan each from the planner, the simulator the commands of the three vehicles from their own
-    partitions, the recorder no fault commands and no replan; `forged_expected` lists (process,
+    partitions, the recorder no fault commands and no replan but those of the vehicles `replanned`
+    (ids: a task's leg is a replan), from their own partitions; `forged_expected` lists (process,
     topic) whose receiver must have rejected samples as not from the partition of their id (and
     every other reader none). Returns the reports."""
     reports = reader_reports(out)
@@ -172,7 +177,9 @@ def check_fleet_accepted_only_itself(out, vehicles, dds_radio, forged_expected=(
           f"the simulator accepted commands {commands} (expected from every vehicle's own writer)")
     check_plan("the simulator", report(reports, "sim", "fleet/trajectory"))
     replan = report(reports, "recorder", "fleet/replan")
-    breach(replan["accepted"] == 0, f"the recorder accepted replans: {replan}")
+    replanners = {f"vehicle_{i}" for i in replanned}
+    breach(set(replan["partitions"]) <= replanners and (replanners or replan["accepted"] == 0),
+           f"the recorder accepted replans: {replan} (expected from {sorted(replanners) or 'nobody'})")
     check_plan("the recorder", report(reports, "recorder", "fleet/trajectory"))
     # Nothing lost: the recorder heard every vehicle's events (a reader left unmatched to one
     # vehicle by a slow handshake would miss them all; fleet/event is TRANSIENT_LOCAL).
@@ -232,7 +239,7 @@ def expect_refused(cmd, env, needles, what):
 
 def case_pki(args):
     pki = make_pki(args, "pki")
-    names = ["planner", "sim", "recorder", "fault_tool", "vehicle_1", "vehicle_2", "vehicle_3"]
+    names = ["planner", "sim", "recorder", "fault_tool", "ground", "vehicle_1", "vehicle_2", "vehicle_3"]
     for name in names:
         for f in ("cert.pem", "key.pem", "permissions.xml", "permissions.p7s"):
             check(os.path.isfile(os.path.join(pki, name, f)), f"{name}/{f} missing")
@@ -249,6 +256,7 @@ def case_pki(args):
     # The roles: who may publish what, where.
     import xml.etree.ElementTree as ET
     publishes = {}
+    subscribes = {}
     for name in names:
         grant = ET.parse(os.path.join(pki, name, "permissions.xml")).getroot().find("permissions/grant")
         topics = {}
@@ -256,6 +264,9 @@ def case_pki(args):
             for pub in rule.findall("publish"):
                 for t in pub.findall("topics/topic"):
                     topics[t.text] = [p.text for p in pub.findall("partitions/partition")]
+            for sub in rule.findall("subscribe"):
+                for t in sub.findall("topics/topic"):
+                    subscribes.setdefault(name, {})[t.text] = [p.text for p in sub.findall("partitions/partition")]
         publishes[name] = topics
         check(grant.find("default").text == "DENY", f"{name}: default is not DENY")
         check(grant.find("subject_name").text == f"CN={name},O=fleet", f"{name}: subject {grant.find('subject_name').text}")
@@ -263,11 +274,21 @@ def case_pki(args):
     check(set(publishes["sim"]) == {"fleet/sim_tick", "fleet/sim_truth", "fleet/event"}, f"sim publishes {publishes['sim']}")
     check(set(publishes["recorder"]) == {"fleet/event"}, f"recorder publishes {publishes['recorder']}")
     check(set(publishes["fault_tool"]) == {"fleet/fault", "fleet/event"}, f"fault_tool publishes {publishes['fault_tool']}")
+    check(set(publishes["ground"]) == {"fleet/task", "fleet/event"}, f"ground publishes {publishes['ground']}")
+    # Only the ground station may task a vehicle (and no identity may publish every topic).
+    for name, topics in publishes.items():
+        check("*" not in topics, f"{name} may publish every topic: {topics}")
+        check(name == "ground" or "fleet/task" not in topics, f"{name} may publish fleet/task: {topics}")
+    check(subscribes["ground"] == {"fleet/event": ["vehicle_*"]}, f"ground subscribes {subscribes['ground']}")
+    check("ground" in subscribes["recorder"]["fleet/event"], f"the recorder reads no ground events: {subscribes['recorder']}")
     for i in (1, 2, 3):
         p = publishes[f"vehicle_{i}"]
         check(set(p) == {"fleet/vehicle_command", "fleet/vehicle_status", "fleet/event", "fleet/replan",
                          "fleet/coordination"}, f"vehicle_{i} publishes {p}")
         check(all(parts == [f"vehicle_{i}"] for parts in p.values()), f"vehicle_{i} may publish outside its partition: {p}")
+        # The vehicle's task reader subscribes in partition "*": the rule names exactly that.
+        check(subscribes[f"vehicle_{i}"].get("fleet/task") == ["*"],
+              f"vehicle_{i} subscribes fleet/task in {subscribes[f'vehicle_{i}'].get('fleet/task')}, expected ['*']")
     for name, topics in publishes.items():
         if not name.startswith("vehicle_"):
             check(all(parts == [name] for parts in topics.values()), f"{name} may publish outside its partition")
@@ -352,6 +373,11 @@ def case_pki(args):
     env = dict(os.environ, FLEET_SECURITY_DIR=d)
     expect_refused([bin_path("fleet_fault"), "loss", "--loss", "0.5", "--domain", str(args.domain)], env,
                    os.path.join(d, "fault_tool", "cert.pem"), "the fault tool without its identity")
+    d, _ = broken("no_ground", lambda d: shutil.rmtree(os.path.join(d, "ground")))
+    env = dict(os.environ, FLEET_SECURITY_DIR=d)
+    expect_refused([bin_path("fleet_task"), "inspect", "--vehicle", "1", "--point", "10", "0", "3", "--timeout", "5",
+                    "--domain", str(args.domain)], env, os.path.join(d, "ground", "cert.pem"),
+                   "the ground station without its identity")
     # run_mission.sh names a missing identity before it starts anything.
     d, _ = broken("run_no_vehicle_3", lambda d: shutil.rmtree(os.path.join(d, "vehicle_3")))
     r = run([os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", os.path.join(args.work, "refused"),
@@ -405,6 +431,107 @@ def case_fault_tool(args):
     mc.check_flew_well(summary, vehicles=3)
     check_secure_logs(out, (1, 2, 3))
     print("secured: the fault tool's command reached and was acknowledged by every vehicle")
+
+
+# given_plan_three.yaml: vehicle 1 flies an S-curve from (0, 0, 2) to (30, 22, 6) in 15 s, heading
+# about (0.7, 0.7) in the middle; vehicles 2 and 3 fly the same curve 6 m and 12 m to its +y side.
+# Tasked at t = 4 s (vehicle 1 near (2.6, 0, 2.1)), it inspects a point 4 m to the right of where
+# it is due at about t = 8.5 s ((11.4, 5.3, 3.4)), on the side away from the others: a leg of about
+# 6 s, certified below 0.9 of v_d_max and a_d_max, back on its lane before the plan ends.
+GROUND_TASK_AT = 4.0
+GROUND_TASK_POINT = ("14.3", "2.5", "3.4")
+GROUND_TASK_RADIUS = "1.0"
+
+
+def case_ground_task(args):
+    """scripts/task.sh --secure while a secured mission flies (lockstep): the ground station's own
+    identity may publish fleet/task and read the vehicles' answers, and vehicle 1 accepts its
+    inspection task (the tool exits 0). The same task with --identity fault_tool (a valid fleet
+    identity whose permissions do not allow fleet/task) gets no writer from DDS-Security (exit 1,
+    the permissions named), and vehicle 1 takes no task from it: events.csv holds exactly one
+    task_accepted from vehicle 1, that of the ground station's task."""
+    pki = make_pki(args, "pki")
+    # At most 1x real time (no result changes in lockstep): the clock reaches the task's tick 4 s
+    # of wall time after the run starts, and the plan's 15 s leave time for the second attempt.
+    mission = mc.variant(args, os.path.join(args.root, "config", "given_plan_three.yaml"), "ground_task",
+                         replace=(("  mode: lockstep\n", "  mode: lockstep\n  max_real_time_factor: 1\n"),))
+    tools = {}
+
+    def task(identity=None):
+        cmd = [os.path.join(args.root, "scripts", "task.sh"), "inspect", "--vehicle", "1", "--point", *GROUND_TASK_POINT,
+               "--radius", GROUND_TASK_RADIUS, "--at", f"{GROUND_TASK_AT:g}", "--mission", mission, "--secure", pki,
+               "--domain", str(args.domain), "--timeout", "60"] + (["--identity", identity] if identity else [])
+        print("+", " ".join(cmd), flush=True)
+        env = dict(os.environ)
+        env.pop("FLEET_SECURITY_DIR", None)
+        r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=180)
+        print(r.stdout + r.stderr)
+        return r
+
+    def send(out, proc):
+        # Started with the fleet: it waits for vehicle 1's task reader, so the task (TRANSIENT_LOCAL)
+        # is filed before its tick.
+        tools["ground"] = task()
+        tools["ground_done_in_flight"] = proc.poll() is None
+        # Then, still in flight, the same task written as the fault tool.
+        tools["fault_tool"] = task("fault_tool")
+        tools["fault_tool_done_in_flight"] = proc.poll() is None
+
+    out, summary = mc.fly(args, mission, "ground_task", extra=["--secure", pki], on_running=send)
+    ground, intruder = tools["ground"], tools["fault_tool"]
+    said = ground.stdout + ground.stderr
+    heard("arrived after its tick" not in said,
+          f"the ground station's task reached vehicle 1 after its tick (t = {GROUND_TASK_AT} s): {said[-500:]}")
+    heard(ground.returncode != 2, f"task.sh as the ground station: unheard (exit 2): {said[-500:]}")
+    check(ground.returncode == 0, f"task.sh --secure as the ground station exited {ground.returncode}, expected 0 (accepted)")
+    m = re.search(r"^accepted: task (\d+):", ground.stdout, re.M)
+    check(m, f"task.sh printed no 'accepted: task N:': {ground.stdout}")
+    task_id = m.group(1)
+    check(tools["ground_done_in_flight"], "the ground station's task was answered only after the flight ended")
+
+    said = intruder.stdout + intruder.stderr
+    breach(intruder.returncode != 0, "the fault tool's identity got its task accepted (task.sh exited 0)")
+    check(intruder.returncode in (1, 2, 3), f"task.sh --identity fault_tool exited {intruder.returncode}, expected 1, 2 or 3")
+    if intruder.returncode == 1:
+        check("fleet/task" in said and "permissions" in said,
+              f"task.sh --identity fault_tool: exit 1 without naming the permissions of fleet/task: {said[-1000:]}")
+    breach("accepted:" not in intruder.stdout, f"the fault tool's identity says its task was accepted: {intruder.stdout}")
+    check(tools["fault_tool_done_in_flight"], "the attempt as the fault tool ended only after the flight")
+
+    with open(os.path.join(out, "events.csv")) as f:
+        events = list(csv.DictReader(f))
+    for e in events:
+        if e["event"].startswith("task_"):
+            print(f"  {e['t']:>7} {e['source']:<9} {e['event']:<14} {e['detail']}")
+    accepted = [e for e in events if e["event"] == "task_accepted"]
+    breach(len(accepted) == 1 and accepted[0]["source"] == "vehicle1" and
+           accepted[0]["detail"].startswith(f"task {task_id}:"),
+           f"expected exactly one task_accepted, vehicle 1's of the ground station's task {task_id}: {accepted}")
+    refused = [e for e in events if e["event"] == "task_refused"]
+    breach(not refused, f"task_refused events (no task from the fault tool may reach a vehicle): {refused}")
+    sent = [e for e in events if e["event"] == "task_sent"]
+    heard(len(sent) == 1 and sent[0]["source"] == "ground",
+          f"expected the ground station's task_sent alone in events.csv (the recorder reads partition ground): {sent}")
+    check(any(e["event"] == "task_done" and e["source"] == "vehicle1" and e["detail"].startswith(f"task {task_id}:")
+              for e in events), f"vehicle 1 did not fly its leg back to its lane (no task_done for task {task_id})")
+
+    mc.check_flew_well(summary, vehicles=3)
+    check(summary["verdicts"]["mission_ok"], f"mission_ok is false: {summary['verdicts']}")
+    check_secure_logs(out, (1, 2, 3))
+    # Vehicle 1's leg reaches the recorder as its replan (fleet/replan, from vehicle_1 alone).
+    reports = check_fleet_accepted_only_itself(out, (1, 2, 3), dds_radio=False, replanned=(1,))
+    replan = report(reports, "recorder", "fleet/replan")
+    heard(replan["partitions"].get("vehicle_1", 0) >= 1, f"the recorder got no replan of vehicle 1's leg: {replan}")
+    for i in (1, 2, 3):
+        tasks = report(reports, f"vehicle{i}", "fleet/task")
+        breach(set(tasks["partitions"]) <= {"ground"} and tasks["writers"] <= 1,
+               f"vehicle {i} took tasks from {tasks} (expected from the ground station alone)")
+    tasks = report(reports, "vehicle1", "fleet/task")
+    heard(tasks["partitions"].get("ground") == 1, f"vehicle 1's task reader: {tasks} (expected the ground's task)")
+    events_report = report(reports, "recorder", "fleet/event")
+    heard("ground" in events_report["partitions"], f"the recorder heard no ground events: {events_report}")
+    print(f"secured: the ground station's task {task_id} accepted by vehicle 1 in flight; written as the fault tool, "
+          f"refused its writer (exit {intruder.returncode}), and no vehicle took a task from it")
 
 
 def case_road_search(args):
@@ -602,6 +729,8 @@ def run_case(args):
         case_road_search(args)
     elif args.case == "fault_tool":
         case_fault_tool(args)
+    elif args.case == "ground_task":
+        case_ground_task(args)
     elif args.case.startswith("intruder_"):
         case_intruder(args, args.case[len("intruder_"):])
     else:

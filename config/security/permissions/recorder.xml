@@ -32,7 +32,7 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/event</topic></topics>
-          <partitions><partition>planner</partition><partition>sim</partition><partition>recorder</partition><partition>fault_tool</partition><partition>vehicle_*</partition></partitions>
+          <partitions><partition>planner</partition><partition>sim</partition><partition>recorder</partition><partition>fault_tool</partition><partition>ground</partition><partition>vehicle_*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>

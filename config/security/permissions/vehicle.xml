@@ -2,7 +2,13 @@
 <!--
   Vehicle @ID@ (both its participants, the main one and its radio): writes its own commands,
   status, events, replans and coordination state, in its own partition only; reads its trajectory,
-  the clock, fault commands and the other vehicles' coordination states.
+  the clock, fault commands, the other vehicles' coordination states and tasks (fleet/task).
+  The task reader subscribes in partition "*" (every partition, so that with security off it can
+  answer a task from another role with a refusal). Fast DDS 2.9 matches each partition of the
+  endpoint, as a string, against the rule's partitions as patterns (fnmatch(rule, endpoint)): a
+  rule naming "ground" does not match the reader's "*", so the rule names "*", what the reader
+  uses. Reading everywhere lets nobody write a task: a writer of fleet/task needs its own
+  permission to publish it, and only the ground identity's (ground.xml) grants it.
   Template: scripts/make_fleet_pki.sh replaces the at-sign placeholders (SUBJECT: the
   certificate's subject as openssl -nameopt RFC2253 prints it; NAME; ID; NOT_BEFORE, NOT_AFTER;
   PARTITION: the partition this identity writes in, its own name) and signs the result with
@@ -49,6 +55,13 @@
         <subscribe>
           <topics><topic>fleet/coordination</topic></topics>
           <partitions><partition>vehicle_*</partition></partitions>
+        </subscribe>
+      </allow_rule>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <subscribe>
+          <topics><topic>fleet/task</topic></topics>
+          <partitions><partition>*</partition></partitions>
         </subscribe>
       </allow_rule>
       <default>DENY</default>

@@ -210,6 +210,36 @@ class PlotRunTest(unittest.TestCase):
             path = os.path.join(plots, name)
             self.assertTrue(os.path.exists(path) and os.path.getsize(path) > 10000, f"{name}: {r.stdout}{r.stderr}")
 
+    def test_ground_station_tasks_are_drawn(self):
+        tasked = os.path.join(WORK, "tasked")
+        shutil.rmtree(tasked, ignore_errors=True)
+        shutil.copytree(self.run_dir, tasked, ignore=shutil.ignore_patterns("plots"))
+        with open(os.path.join(tasked, "events.csv"), "w") as f:
+            f.write('t,source,event,detail\n'
+                    '6.000,ground,task_sent,"task 2319075387 for vehicle 1: inspect point (20, -7, 8) radius 0.5'
+                    ' at t = 6.000000 s"\n'
+                    '-1.000,ground,task_sent,"task 3533876573 for vehicle 3: road road (10, 6) (20, 9.5) (30, 6)'
+                    ' at the next tick"\n'
+                    '-1.000,ground,task_sent,"task 17 for vehicle 2: inspect point (1, 2) at the next tick"\n'
+                    '6.200,vehicle1,task_accepted,"task 2319075387: inspect leg applied at tick 620 over trajectory'
+                    ' time [8, 11] s; certified: passes 0 m from the point at 9.5 s"\n'
+                    '6.300,vehicle3,task_accepted,"task 3533876573: road leg applied at tick 630 over trajectory'
+                    ' time [7, 12] s; certified: footprint covers 100 % of the road"\n'
+                    '7.000,vehicle2,task_refused,"task 4242: the target passed the leg\'s start"\n'
+                    '7.500,vehicle2,task_accepted,no task id\n'
+                    '12.000,vehicle1,task_done,"task 2319075387: inspect leg flown, back on the lane at gamma = 11 s"\n'
+                    '13.000,vehicle3,task_done,"task 3533876573: road leg flown, back on the lane at gamma = 12 s"\n')
+        tasks = {x["id"]: x for x in self.plot_run.read_tasks(tasked)}
+        self.assertEqual(sorted(tasks), [4242, 2319075387, 3533876573])  # task 17 has no valid point
+        self.assertEqual(tasks[2319075387]["point"], (20.0, -7.0, 8.0))
+        self.assertEqual((tasks[3533876573]["sent"], tasks[3533876573]["accepted"]), (None, 6.3))
+        self.assertEqual(tasks[3533876573]["polyline"].shape, (3, 2))
+        self.assertEqual((tasks[4242]["vehicle"], tasks[4242]["refused"]), (2, 7.0))
+        r = run(os.path.join(ROOT, "scripts", "plot_run.py"), tasked)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        for name in ("paths_3d.png", "coordination.png", "footprint_overlap.png"):
+            self.assertTrue(os.path.exists(os.path.join(tasked, "plots", name)), name)
+
     def test_without_a_mission_file_no_road_figure(self):
         bare = os.path.join(WORK, "bare")
         shutil.rmtree(bare, ignore_errors=True)
