@@ -4,7 +4,11 @@
 # coordinated so that their cameras' footprints overlap. During the sweep a moving obstacle
 # comes down on UAV 2's lane (avoided by a fleet-wide speed adjustment, Fig. 9) and a static
 # obstacle stands on UAV 3's lane (avoided by replanning a detour, Fig. 10). Noise, sensor delay,
-# 10 % coordination loss, the 6DOF models.
+# 10 % coordination loss, the 6DOF models. scripts/demo.sh tasks two vehicles while it flies
+# (scripts/task.sh, docs/tasks.md): UAV 1 inspects a new point of interest off the road's right
+# edge and UAV 3 sweeps a secondary road branching off to the left, each planned onboard and
+# rejoining its lane in time with the fleet (the article's Fig. 2). A point known before take-off
+# goes in the file instead (points_of_interest:, planned on the ground: road_search_l5.yaml).
 mission:
   name: road_search
   deconfliction: temporal
@@ -28,10 +32,6 @@ road:
   lateral_spacing: 3
   footprint_width: 6     # a nadir camera's ground footprint across the track at 10 m [m]
   width: 10
-points_of_interest:
-  # UAV 1 leaves its lane to inspect a point 6 m off the road's right edge, then re-converges to
-  # its lane in time with the fleet, which flies on.
-  - {id: 1, vehicle: 1, position: [110, 54, 8], radius: 0.5}
 obstacles:
   # Comes down onto UAV 2's lane where UAV 2 will be ~10 s into the sweep: the fleet slows.
   - {id: 1, radius: 0.5, position: [85, 63, 18.3], velocity: [0, 0, -1.0], appear_at: 27.3}
@@ -45,6 +45,9 @@ avoidance:
   max_deviation: {position: 1.8, velocity: 2.0, acceleration: 2.0}
 simulation:
   mode: lockstep
+  # At most 10x real time (about 7 s of wall time), so that the ground station's tasks reach the
+  # vehicles before the ticks they are planned at.
+  max_real_time_factor: 10
   seed: 1
   noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}
   delay: 0.02

@@ -1,7 +1,7 @@
 # A road the article never flew: an L-shaped road with a 90° left turn, swept by five UAVs side
 # by side. The outer lanes fly faster through the corner and the inner ones slower, so the
 # fleet stays abreast and the footprints keep overlapping. Noise, sensor delay and 10 %
-# coordination loss, as in the road search.
+# coordination loss, as in the road search; a point of interest planned ahead for UAV 1.
 mission:
   name: road_search_l5
   deconfliction: temporal
@@ -20,6 +20,10 @@ road:
   lateral_spacing: 3
   footprint_width: 6
   width: 16
+points_of_interest:
+  # Known before take-off, so planned on the ground: UAV 1 leaves its lane to pass over a point
+  # 6 m off the road's right edge and rejoins its lane in time with the fleet.
+  - {id: 1, vehicle: 1, position: [70, 28, 8], radius: 0.5}
 network: {topology: all_to_all, loss: 0.1, delay_ticks: 0, seed: 1}
 simulation:
   mode: lockstep

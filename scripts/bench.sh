@@ -51,6 +51,10 @@ if [[ "$what" == all || "$what" == avoidance ]]; then
   FLEET_FIG10_MISSION=config/fig10_static_obstacle.yaml FLEET_FIG10_PLAN="$out/plan.json" \
     build/bench/collision_avoidance_bench --benchmark_min_time=0.2
 fi
+if [[ "$what" == all || "$what" == tasks ]]; then
+  echo "== a task's leg planned onboard: inspect a point, sweep a secondary road (tests/bench/task_leg_bench.cpp; target median <= 5 ms)"
+  build/bench/task_leg_bench --benchmark_min_time=0.2
+fi
 if [[ "$what" == all || "$what" == road ]]; then
   echo "== road search: planner solve time, and the whole run's wall time (launch to summary, no plots)"
   out="$(mktemp -d)"

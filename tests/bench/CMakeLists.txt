@@ -10,3 +10,7 @@ set_target_properties(planner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_
 add_executable(collision_avoidance_bench collision_avoidance_bench.cpp)
 target_link_libraries(collision_avoidance_bench PRIVATE fleet_mission fleet_mission benchmark::benchmark fleet_warnings)
 set_target_properties(collision_avoidance_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+# a task's leg planned onboard (issue 24): median <= 5 ms
+add_executable(task_leg_bench task_leg_bench.cpp)
+target_link_libraries(task_leg_bench PRIVATE fleet_vehicle_core benchmark::benchmark fleet_warnings)
+set_target_properties(task_leg_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

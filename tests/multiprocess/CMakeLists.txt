@@ -1,5 +1,5 @@
 # Multi-process tests: whole missions through scripts/run_mission.sh, each on its own DDS domain
-# id (100 + position in the list: 100-128; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
+# id (100 + position in the list: 100-132; mp_netns_coordination 140; profiles_test 138) (so ctest -j runs do not see each other), lockstep clock, fixed seeds. The timeout only
 # catches hangs. A case leases its domain for all its runs as scripts/launch.py does (a lock per
 # domain in /tmp/fleet-domains); when another run on this host holds it (another build's ctest),
 # the case flies on the highest free domain instead and says so.
@@ -7,7 +7,8 @@ set(FLEET_MP_DOMAIN_BASE 100)
 set(FLEET_MP_CASES fly_one fly_three determinism kill_vehicle coord_offset coord_loss_delay coord_switching
   table1 fig5 infeasible inject_faults coord_delayed_start model_mismatch realtime_overrun
   discovery_server shm_profile lockstep_loss fig9 fig10 fig9_loss fig10_hold road_search road_l5
-  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed send_period all_lost)
+  planner_killed sim_killed launcher_killed late_vehicle late_vehicle_proceed send_period all_lost
+  task_refusals task_reproducible)
 
 set(index 0)
 foreach(case ${FLEET_MP_CASES})

@@ -716,6 +716,8 @@ def road_figures(out, footprint_width, lanes):
     sweep_end = sum(s["duration"] for s in plan["vehicles"][0]["segments"])
     detours = {v["id"]: [(d["start"], d["start"] + d["duration"]) for d in v.get("detours", [])]
                for v in plan["vehicles"]}
+    for vehicle, window in task_leg_windows(out).items():  # legs of tasks given in flight, as planned ones
+        detours.setdefault(vehicle, []).extend(window)
     gamma = {}
     for r in read_rows(os.path.join(out, "guidance.csv")):
         gamma[(round(float(r["t"]), 6), int(r["id"]))] = float(r["gamma"])
@@ -780,14 +782,119 @@ def check_road_verdicts(summary, figures, required=1.0, v_max=10.0, a_max=12.0):
     check(summary["verdicts"]["mission_ok"], "mission_ok is false")
 
 
+# The default mission's tasks given in flight (scripts/demo.sh sends the same): UAV 1 inspects a
+# point 6 m off the road's right edge, UAV 3 sweeps a secondary road branching off to the left.
+POI = (110.0, 54.0, 8.0)
+POI_RADIUS = 0.5
+SECONDARY_ROAD = [(88.0, 68.0), (106.0, 77.0)]
+TASK_AT = 30.0
+ROAD_TASKS = [
+    ["inspect", "--vehicle", "1", "--point", *map(str, POI), "--radius", str(POI_RADIUS)],
+    ["road", "--vehicle", "3", "--polyline", *[str(c) for q in SECONDARY_ROAD for c in q]],
+]
+FOOTPRINT_WIDTH_M = 6.0
+ROAD_COVERAGE_REQUIRED = 0.95   # issue 24: the centreline within the footprint for >= 95 % of its length
+REJOIN_TIME_S = 4.0             # after its leg ends a tasked vehicle is back on its lane within this
+REJOIN_LIMIT_M = 0.5            # ... within this of where it flies without the task
+UNDISTURBED_LIMIT_M = 0.5       # the vehicles not tasked fly within this of their no-task flight
+
+
+def task_leg_windows(out):
+    """Per vehicle, the trajectory-time windows of its accepted tasks' legs (events.csv)."""
+    windows = {}
+    for e in events(out, "task_accepted"):
+        m = re.search(r"over trajectory time \[([-\d.e+]+), ([-\d.e+]+)\] s", e["detail"])
+        if m and e["source"].startswith("vehicle"):
+            windows.setdefault(int(e["source"][7:]), []).append((float(m.group(1)), float(m.group(2))))
+    return windows
+
+
+def task_tools(args, mission, tasks, at=TASK_AT, extra=()):
+    """scripts/task.sh for each task, all at once (each waits for its vehicle's answer)."""
+    env = dict(os.environ, FLEET_DOMAIN=str(args.domain))
+    tools = []
+    for task in tasks:
+        cmd = [os.path.join(args.root, "scripts", "task.sh"), *task, *(["--at", str(at)] if at is not None else []),
+               "--mission", mission, *extra]
+        print("+", " ".join(cmd), flush=True)
+        tools.append(subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+    return tools
+
+
+def finish_tools(tools, expect):
+    """Waits for each tool; its exit status must be expect[i]; returns their outputs."""
+    outputs = []
+    for tool, rc in zip(tools, expect):
+        output, _ = tool.communicate(timeout=180)
+        print(output.strip())
+        check(tool.returncode == rc, f"task.sh exited {tool.returncode}, expected {rc}")
+        outputs.append(output)
+    return outputs
+
+
+def tracks(out):
+    """Per vehicle, its true positions by time (states.csv)."""
+    at = {}
+    for r in read_rows(os.path.join(out, "states.csv")):
+        at.setdefault(int(r["id"]), {})[round(float(r["t"]), 6)] = (float(r["px"]), float(r["py"]), float(r["pz"]))
+    return at
+
+
+def road_coverage(track, road, half_width):
+    """The fraction of the polyline's length within half_width (horizontally) of the track."""
+    xs = [q[0] for q in road]
+    ys = [q[1] for q in road]
+    near = [p for p in track.values()
+            if min(xs) - half_width <= p[0] <= max(xs) + half_width and min(ys) - half_width <= p[1] <= max(ys) + half_width]
+    total = covered = 0.0
+    for (x0, y0), (x1, y1) in zip(road, road[1:]):
+        length = math.hypot(x1 - x0, y1 - y0)
+        n = max(1, int(length / 0.05))
+        for k in range(n):
+            qx, qy = x0 + (x1 - x0) * (k + 0.5) / n, y0 + (y1 - y0) * (k + 0.5) / n
+            total += length / n
+            if any((p[0] - qx) ** 2 + (p[1] - qy) ** 2 <= half_width ** 2 for p in near):
+                covered += length / n
+    return covered / total
+
+
+def largest_gap(a, b, since=-math.inf):
+    """max |a(t) − b(t)| over the common times >= since."""
+    return max((math.dist(a[t], b[t]) for t in a if t in b and t >= since), default=0.0)
+
+
+def coordination_error_after(out, since):
+    """max over t >= since of max_ij |γ_i − γ_j| (guidance.csv)."""
+    gammas = {}
+    for r in read_rows(os.path.join(out, "guidance.csv")):
+        t = round(float(r["t"]), 6)
+        if t >= since:
+            gammas.setdefault(t, []).append(float(r["gamma"]))
+    return max((max(g) - min(g) for g in gammas.values() if len(g) > 1), default=0.0)
+
+
 def case_road_search(args):
     """The default mission: the road search end to end (transition, sweep, a moving obstacle for
-    UAV 2, a static one for UAV 3, a point of interest for UAV 1, 10 % loss), against its control
-    with avoidance off (where both collide)."""
+    UAV 2, a static one for UAV 3, 10 % loss), with two tasks given in flight by the ground
+    station (scripts/task.sh): UAV 1 inspects a new point of interest, UAV 3 sweeps a secondary
+    road; a second task for UAV 3 while its leg is flown is refused. Against two controls: the
+    same flight without the tasks (the point not inspected, the road not swept; the other vehicle
+    flies the same), and with avoidance off (where both obstacles are hit)."""
     mission = os.path.join(args.root, "config", "road_search.yaml")
-    out, summary = fly(args, mission, "road_search")
-    figures = road_figures(out, footprint_width=6.0, lanes=[1, 2, 3])
+
+    def send(out, proc):
+        # All at once (a tool takes a second or two to join the domain). The third reaches UAV 3
+        # while it flies its leg (planned at t = 40 s; the leg ends at about t = 48 s): refused.
+        tools = task_tools(args, mission, ROAD_TASKS)
+        tools += task_tools(args, mission, [["inspect", "--vehicle", "3", "--point", "130", "72", "10"]], at=40.0)
+        outputs = finish_tools(tools, [0, 0, 3])
+        check(all("accepted:" in o for o in outputs[:2]), "a task was not accepted")
+        check("in progress" in outputs[2], "the second task for UAV 3 was not refused as one in progress")
+
+    out, summary = fly(args, mission, "road_search", on_running=send)
+    figures = road_figures(out, footprint_width=FOOTPRINT_WIDTH_M, lanes=[1, 2, 3])
     check_road_verdicts(summary, figures)
+    plain_out, plain = fly(args, mission, "road_search_no_tasks")
     control_out, _ = fly_avoidance_control(args, mission, "road_search")
     for vehicle, obstacle in ((2, 1), (3, 2)):
         flown, control = obstacle_clearance(out, vehicle, obstacle), obstacle_clearance(control_out, vehicle, obstacle)
@@ -797,18 +904,94 @@ def case_road_search(args):
     started = events(out, "avoidance_started")
     check(any("speed_adjustment asked by vehicle 2" in e["detail"] for e in started), "UAV 2 did not adjust the speed")
     check([e["source"] for e in events(out, "replan")] == ["vehicle3"], "expected one replan, by UAV 3")
-    # The point of interest: UAV 1 went there (the others and its own lane are 6 m away) and the
-    # fleet still arrived together.
-    poi = (110.0, 54.0, 8.0)
-    nearest = {}
-    for r in read_rows(os.path.join(out, "states.csv")):
-        d = sum((float(r[k]) - poi[i]) ** 2 for i, k in enumerate(("px", "py", "pz"))) ** 0.5
-        nearest[int(r["id"])] = min(nearest.get(int(r["id"]), float("inf")), d)
-    print("closest approach to the point of interest:", {k: round(v, 2) for k, v in nearest.items()})
-    check(nearest[1] < 0.5 + PATH_ERROR_LIMIT_M, f"UAV 1 passed {nearest[1]:.2f} m from the point of interest")
+    # The tasks, from the true states, each against the flight without them.
+    flown, plain_tracks = tracks(out), tracks(plain_out)
+    nearest = {v: min(math.dist(p, POI) for p in t.values()) for v, t in flown.items()}
+    plain_nearest = min(math.dist(p, POI) for p in plain_tracks[1].values())
+    print(f"closest approach to the point of interest: {nearest} (UAV 1 without the task: {plain_nearest:.2f} m)")
+    check(nearest[1] <= POI_RADIUS, f"UAV 1 passed {nearest[1]:.2f} m from the point (radius {POI_RADIUS} m)")
+    check(plain_nearest > POI_RADIUS, "without the task UAV 1 passes the point anyway: the check proves nothing")
     check(min(nearest[2], nearest[3]) > 5.0, "another vehicle went to the point of interest")
+    coverage = road_coverage(flown[3], SECONDARY_ROAD, FOOTPRINT_WIDTH_M / 2)
+    plain_coverage = road_coverage(plain_tracks[3], SECONDARY_ROAD, FOOTPRINT_WIDTH_M / 2)
+    print(f"secondary road under UAV 3's footprint: {100 * coverage:.1f} % (without the task {100 * plain_coverage:.1f} %)")
+    check(coverage >= ROAD_COVERAGE_REQUIRED, f"UAV 3's footprint covered {100 * coverage:.1f} % of the secondary road")
+    check(plain_coverage < ROAD_COVERAGE_REQUIRED, "without the task the road is covered anyway: the check proves nothing")
+    done = {int(e["source"][7:]): float(e["t"]) for e in events(out, "task_done")}
+    check(sorted(done) == [1, 3], f"task_done from {sorted(done)}, expected vehicles 1 and 3")
+    for vehicle in (1, 3):
+        # Back on its lane: where it flies without the task (UAV 3's obstacle detour is the same in both).
+        gap = largest_gap(flown[vehicle], plain_tracks[vehicle], since=done[vehicle] + REJOIN_TIME_S)
+        print(f"UAV {vehicle}: leg done at t = {done[vehicle]:.2f} s; {REJOIN_TIME_S} s later within {gap:.3f} m "
+              f"of its flight without the task")
+        check(gap <= REJOIN_LIMIT_M, f"UAV {vehicle} did not rejoin its lane: {gap:.3f} m off its no-task flight")
+    undisturbed = largest_gap(flown[2], plain_tracks[2])
+    print(f"UAV 2 (not tasked): within {undisturbed:.3f} m of its flight without the tasks")
+    check(undisturbed <= UNDISTURBED_LIMIT_M, f"UAV 2 was disturbed by the others' tasks: {undisturbed:.3f} m")
+    after = coordination_error_after(out, max(done.values()) + REJOIN_TIME_S)
+    print(f"coordination error from {REJOIN_TIME_S} s after the legs: {after:.4f} s")
+    check(after < COORDINATION_ERROR_LIMIT, f"coordination error {after:.4f} s after the legs")
     check(summary["arrival_spread"] is not None and summary["arrival_spread"] < ARRIVAL_SPREAD_LIMIT_S,
-          f"arrival spread {summary['arrival_spread']} s after the inspection")
+          f"arrival spread {summary['arrival_spread']} s after the tasks")
+    check(plain["verdicts"]["mission_ok"], "the flight without the tasks failed")
+
+
+def case_task_refusals(args):
+    """Tasks the vehicles must refuse, each with its reason and exit status 3 (2: nobody heard it),
+    and nothing changes: the flight is byte-identical to the one without any task."""
+    mission = os.path.join(args.root, "config", "road_search.yaml")
+    refusals = [  # (task.sh arguments, extra options, exit status, words of the reason)
+        (["inspect", "--vehicle", "7", "--point", "110", "54", "8"], (), 3, "not in the mission"),
+        (["inspect", "--vehicle", "1", "--point", "110", "10", "8"], (), 3, "out of reach"),
+        (["inspect", "--vehicle", "2", "--point", "110", "60.2", "10", "--radius", "0.3"], (), 3, "break separation"),
+        (["road", "--vehicle", "3", "--polyline", "88", "68", "106", "77"], ("--identity", "fault_tool"), 3,
+         "not from the ground station"),
+    ]
+
+    def send(out, proc):
+        tools = []
+        for task, extra, _, _ in refusals:
+            tools += task_tools(args, mission, [task], extra=extra)
+        for tool, (task, _, rc, words) in zip(tools, refusals):
+            output, _ = tool.communicate(timeout=180)
+            print(output.strip())
+            check(tool.returncode == rc, f"task.sh {' '.join(task)} exited {tool.returncode}, expected {rc}")
+            check(words in output, f"task.sh {' '.join(task)}: the reason does not say '{words}'")
+        # Too late: its tick has passed by now (refused, so the run stays reproducible).
+        wait_for_event(out, "task_refused", "vehicle2", proc, timeout=120)
+        late = finish_tools(task_tools(args, mission, [["inspect", "--vehicle", "2", "--point", "110", "66", "12"]],
+                                       at=1.0), [3])[0]
+        check("after its tick" in late, "a late task was not refused as late")
+        # Nobody on the domain to hear it.
+        unheard = finish_tools(task_tools(args, mission, [["inspect", "--vehicle", "1", "--point", "110", "54", "8"]],
+                                          extra=("--domain", "229", "--timeout", "3")), [2])[0]
+        check("unheard" in unheard, "a task nobody heard did not say unheard")
+
+    out, _ = fly(args, mission, "task_refusals", on_running=send)
+    check(not events(out, "task_accepted"), "a task was accepted")
+    refused = events(out, "task_refused")
+    print("refused:", [(e["source"], e["detail"]) for e in refused])
+    check(len(refused) == 4, f"{len(refused)} task_refused events, expected 4 (the unknown vehicle is refused by the tool)")
+    plain_out, _ = fly(args, mission, "task_refusals_no_tasks")
+    same = filecmp.cmp(os.path.join(out, "states.csv"), os.path.join(plain_out, "states.csv"), shallow=False)
+    check(same, "refused tasks changed the flight (states.csv differs from the flight without them)")
+    print("states.csv byte-identical to the flight without tasks")
+
+
+def case_task_reproducible(args):
+    """A task applied at its stated tick: two lockstep flights with the same task at the same
+    tick are byte-identical, the leg included."""
+    mission = os.path.join(args.root, "config", "road_search.yaml")
+    outs = []
+    for name in ("task_repeat_a", "task_repeat_b"):
+        out, _ = fly(args, mission, name, on_running=lambda o, p: finish_tools(task_tools(args, mission, ROAD_TASKS[1:]), [0]))
+        outs.append(out)
+    legs = [sorted(f for f in os.listdir(o) if f.startswith("plan_")) for o in outs]
+    check(legs[0] and legs[0] == legs[1], f"the legs were applied at different ticks: {legs}")
+    for name in ["states.csv", *legs[0]]:
+        check(filecmp.cmp(os.path.join(outs[0], name), os.path.join(outs[1], name), shallow=False),
+              f"two lockstep flights with the same task gave different {name}")
+    print(f"states.csv and {legs[0]} byte-identical across two flights")
 
 
 def case_road_l5(args):
@@ -1126,6 +1309,10 @@ def main():
         case_road_search(args)
     elif args.case == "road_l5":
         case_road_l5(args)
+    elif args.case == "task_refusals":
+        case_task_refusals(args)
+    elif args.case == "task_reproducible":
+        case_task_reproducible(args)
     elif args.case == "inject_faults":
         case_inject_faults(args)
     elif args.case == "infeasible":

@@ -27,6 +27,7 @@ PROGRAMS = {
     "fleet_recorder": (1, ["--out", "OUT"], True),
     "fleet_vehicle": (1, ["--id", "1"], True),
     "fleet_fault": (2, ["loss"], False),
+    "fleet_task": (64, ["inspect", "--vehicle", "1", "--point", "1", "2", "3"], False),
     "fleet_intruder": (1, [], True),
 }
 HINT = "Run with --help"
