@@ -1001,6 +1001,12 @@ def case_road_l5(args):
     check_road_verdicts(summary, figures)
     turns = [s for s in figures["plan"]["vehicles"][0]["segments"]]
     print(f"sweep {figures['sweep'][0]:.2f}-{figures['sweep'][1]:.2f} s, {len(turns)} segments per vehicle")
+    # The point of interest planned ahead (points_of_interest:): UAV 1 went there, nobody else.
+    poi = (70.0, 28.0, 8.0)
+    nearest = {v: min(math.dist(p, poi) for p in t.values()) for v, t in tracks(out).items()}
+    print("closest approach to the planned point of interest:", {k: round(v, 2) for k, v in nearest.items()})
+    check(nearest[1] < 0.5 + PATH_ERROR_LIMIT_M, f"UAV 1 passed {nearest[1]:.2f} m from the planned point of interest")
+    check(min(v for k, v in nearest.items() if k != 1) > 3.0, "another vehicle went to the planned point of interest")
 
 
 CLOCK_LOSS_BOUND_S = 5.0 + 5.0  # simulation.clock_timeout (5 s) + the 0.1 s poll + shutdown on a loaded machine

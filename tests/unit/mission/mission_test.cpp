@@ -617,14 +617,27 @@ TEST(MissionTest, SecurityPkiIsResolvedBesideTheFile) {
   EXPECT_EQ(ErrorOf(kBase + "security: {pky: x}\n"), "m.yaml: security.pky: unknown key (expected one of: pki)");
 }
 
+TEST(MissionTest, TaskSettingsAreReadAndRangeChecked) {
+  const Mission defaults = Parse(kBase);
+  EXPECT_EQ(defaults.tasks.lead, vehicle::TaskSettings{}.lead);
+  EXPECT_EQ(defaults.tasks.coverage, vehicle::TaskSettings{}.coverage);
+  const Mission set = Parse(kBase + "tasks: {lead: 0.3, coverage: 0.9, track_margin: 0.4, speed_fraction: 0.8}\n");
+  EXPECT_EQ(set.tasks.lead, 0.3);
+  EXPECT_EQ(set.tasks.coverage, 0.9);
+  EXPECT_EQ(set.tasks.track_margin, 0.4);
+  EXPECT_EQ(set.tasks.speed_fraction, 0.8);
+  EXPECT_NE(ErrorOf(kBase + "tasks: {coverage: 1.5}\n").find("tasks.coverage"), std::string::npos);
+  EXPECT_NE(ErrorOf(kBase + "tasks: {lead: 0}\n").find("tasks.lead"), std::string::npos);
+}
+
 TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1]}", "{position: [1, 0, 0]}", "    limts: {v_d_max: 5}\n")),
             "m.yaml: vehicles[0].limts: unknown key (expected one of: id, start, goal, limits, initial_position, "
             "route, airframe, start_delay)");
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
             "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, road, points_of_interest, obstacles, "
-            "disturbances, avoidance, simulation, airframe, vehicle_model, autopilot, path_following, coordination, "
-            "security)");
+            "disturbances, avoidance, tasks, simulation, airframe, vehicle_model, autopilot, path_following, "
+            "coordination, security)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),

@@ -112,5 +112,54 @@ TEST(TaskLeg, SweepsASecondaryRoadAndRejoinsTheLane) {
               leg.speed_bound, leg.acceleration_bound, leg.candidates);
 }
 
+// Each refusal names its reason, and nothing is returned to fly.
+TEST(TaskLeg, RefusesWhatItCannotCertify) {
+  const planner::Trajectory lane = Lane(60.0);
+  const std::vector<planner::Trajectory> others = {Lane(63.0), Lane(66.0)};
+  Task far;
+  far.kind = TaskKind::kInspect;
+  far.point = Eigen::Vector3d(110, 10, 8);  // 50 m off the lane
+  far.radius = 0.5;
+  TaskLeg leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, far, Params(), others, {}, nullptr, {2, 3});
+  EXPECT_FALSE(leg.trajectory);
+  EXPECT_NE(leg.why.find("out of reach"), std::string::npos) << leg.why;
+  Task onto_neighbour = far;
+  onto_neighbour.point = Eigen::Vector3d(110, 62.8, 10);  // on vehicle 2's lane, where vehicle 2 is then
+  leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, onto_neighbour, Params(), others, {}, nullptr, {2, 3});
+  EXPECT_FALSE(leg.trajectory);
+  EXPECT_NE(leg.why.find("break separation"), std::string::npos) << leg.why;
+  EXPECT_NE(leg.why.find("vehicle 2"), std::string::npos) << leg.why;
+  // Without those plans the same leg is certified: the check is what refused it.
+  EXPECT_TRUE(PlanTaskLeg(lane, 5.0, 5.0, 5.0, onto_neighbour, Params(), {}, {}, nullptr, {}).trajectory);
+  Task behind = far;
+  behind.point = Eigen::Vector3d(50, 57, 10);  // the lane passed it before the leg can begin
+  leg = PlanTaskLeg(lane, 10.0, 10.0, 10.0, behind, Params(), others, {}, nullptr, {2, 3});
+  EXPECT_FALSE(leg.trajectory);
+  Task road;
+  road.kind = TaskKind::kRoad;
+  road.road = {{97, 58}, {117, 48}};
+  TaskLegParams no_road = Params();
+  no_road.footprint_width = 0.0;
+  leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, road, no_road, others, {}, nullptr, {2, 3});
+  EXPECT_FALSE(leg.trajectory);
+  EXPECT_NE(leg.why.find("no road"), std::string::npos) << leg.why;
+  // An obstacle standing on the road's far end: the leg keeps d_safe from it, or is refused.
+  ObstaclePrediction o;
+  o.id = 9;
+  o.t0 = 0.0;
+  o.t1 = 1.0;
+  o.is_static = true;
+  o.radius = 0.5;
+  o.curve.col(0) = o.curve.col(1) = Eigen::Vector3d(117, 48, 10);
+  leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, road, Params(), others, {o}, nullptr, {2, 3});
+  if (leg.trajectory) {
+    double closest = 1e9;
+    for (double x = 0.0; x <= kSweep; x += 0.005) closest = std::min(closest, (leg.trajectory->Evaluate(x).p_W - o.curve.col(0)).norm());
+    EXPECT_GE(closest - o.radius, 1.0);
+  } else {
+    EXPECT_NE(leg.why.find("obstacle 9"), std::string::npos) << leg.why;
+  }
+}
+
 }  // namespace
 }  // namespace fleet::vehicle
