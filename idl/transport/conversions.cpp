@@ -87,4 +87,16 @@ mission::VehiclePlan ToVehiclePlan(const fleet::Trajectory& message) {
   return plan;
 }
 
+vehicle::Task ToCore(const fleet::TaskCommand& message) {
+  vehicle::Task task;
+  task.id = message.task_id();
+  task.vehicle = message.vehicle_id();
+  task.apply_at = message.apply_at();
+  task.kind = message.kind() == fleet::TASK_ROAD ? vehicle::TaskKind::kRoad : vehicle::TaskKind::kInspect;
+  task.point = Eigen::Vector3d(message.point_x(), message.point_y(), message.point_z());
+  task.radius = message.radius();
+  for (const fleet::GroundPoint& q : message.polyline()) task.road.emplace_back(q.x(), q.y());
+  return task;
+}
+
 }  // namespace fleet::dds_edge

@@ -5,9 +5,11 @@
 #include <Eigen/Geometry>
 
 #include "fleet/common.h"
+#include "fleet/task.h"
 #include "fleet/trajectory.h"
 #include "planner/trajectory/trajectory.hpp"
 #include "config/loader/plan_file.hpp"
+#include "vehicle/core/task_leg.hpp"
 
 namespace fleet::dds_edge {
 
@@ -43,5 +45,7 @@ mission::VehiclePlan ToVehiclePlan(const fleet::Trajectory& message);
 
 /// The core trajectory of a message (no validation: see Validate).
 planner::Trajectory ToCore(const fleet::Trajectory& message);
+/// A task as the vehicle plans it (the sample validated first: Validate(TaskCommand)).
+vehicle::Task ToCore(const fleet::TaskCommand& message);
 
 }  // namespace fleet::dds_edge

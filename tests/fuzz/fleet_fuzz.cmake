@@ -67,7 +67,7 @@ set(fleet_fuzz_targets fuzz_mission fuzz_plan_file)
 set(fleet_fuzz_depends)
 if(FLEET_BUILD_DDS)
   list(APPEND fleet_fuzz_targets fuzz_sample_trajectory fuzz_sample_tick fuzz_sample_coordination
-       fuzz_sample_command fuzz_sample_record)
+       fuzz_sample_command fuzz_sample_record fuzz_sample_task)
   set(fleet_fuzz_depends fleet_idl)  # the generated types
   set(fleet_fuzz_dds ON)
 else()

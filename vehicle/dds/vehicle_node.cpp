@@ -130,33 +130,17 @@ void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
   wake_.notify_one();
 }
 
-namespace {
-
-Task ToTask(const fleet::TaskCommand& c) {
-  Task task;
-  task.id = c.task_id();
-  task.vehicle = c.vehicle_id();
-  task.apply_at = c.apply_at();
-  task.kind = c.kind() == fleet::TASK_ROAD ? TaskKind::kRoad : TaskKind::kInspect;
-  task.point = Eigen::Vector3d(c.point_x(), c.point_y(), c.point_z());
-  task.radius = c.radius();
-  for (const fleet::GroundPoint& q : c.polyline()) task.road.emplace_back(q.x(), q.y());
-  return task;
-}
-
-}  // namespace
-
 void VehicleNode::OnTask(const fleet::TaskCommand& command) {
   if (command.vehicle_id() != id_) return;
   spdlog::info("task {} received ({}, at t = {} s)", command.task_id(),
                command.kind() == fleet::TASK_ROAD ? "road" : "inspect", command.apply_at());
-  stack_.ReceiveTask(ToTask(command));
+  stack_.ReceiveTask(dds_edge::ToCore(command));
 }
 
 std::optional<std::string> VehicleNode::CheckTaskOrigin(const fleet::TaskCommand& command, const std::string& partition) {
   if (partition == dds_edge::kGroundIdentity) return std::nullopt;
   if (command.vehicle_id() == id_) {
-    stack_.ReceiveTask(ToTask(command), "it came from '" + partition +
+    stack_.ReceiveTask(dds_edge::ToCore(command), "it came from '" + partition +
                                             "', not from the ground station: only the ground role may task a vehicle");
   }
   return "a task from partition '" + partition + "', not from the ground station";

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "idl/transport/conversions.hpp"
@@ -115,6 +117,57 @@ TEST(ValidateTest, AFaultCommandIsOneTheVehiclesCanApply) {
   EXPECT_EQ(Validate(c), std::nullopt);
   c.apply_at(1e300);
   EXPECT_TRUE(Mentions(Validate(c), "apply_at"));
+}
+
+fleet::TaskCommand Inspect() {
+  fleet::TaskCommand c;
+  c.task_id(7);
+  c.vehicle_id(3);
+  c.apply_at(30.0);
+  c.kind(fleet::TASK_INSPECT);
+  c.point_x(110);
+  c.point_y(54);
+  c.point_z(8);
+  c.radius(0.5);
+  return c;
+}
+
+fleet::TaskCommand Road(std::initializer_list<std::pair<double, double>> points) {
+  fleet::TaskCommand c = Inspect();
+  c.kind(fleet::TASK_ROAD);
+  for (const auto& [x, y] : points) {
+    fleet::GroundPoint q;
+    q.x(x);
+    q.y(y);
+    c.polyline().push_back(q);
+  }
+  return c;
+}
+
+TEST(ValidateTest, ATaskIsOneAVehicleCanPlan) {
+  EXPECT_EQ(Validate(Inspect()), std::nullopt);
+  EXPECT_EQ(Validate(Road({{88, 68}, {106, 77}})), std::nullopt);
+  fleet::TaskCommand c = Inspect();
+  c.task_id(0);
+  EXPECT_TRUE(Mentions(Validate(c), "task_id = 0"));
+  c = Inspect();
+  c.vehicle_id(0);
+  EXPECT_TRUE(Mentions(Validate(c), "vehicle_id"));
+  c = Inspect();
+  c.point_y(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_TRUE(Mentions(Validate(c), "point is not finite"));
+  c = Inspect();
+  c.radius(0.0);
+  EXPECT_TRUE(Mentions(Validate(c), "radius"));
+  c = Inspect();
+  c.apply_at(std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(Mentions(Validate(c), "apply_at"));
+  c = Inspect();
+  c.kind(static_cast<fleet::TaskKind>(5));
+  EXPECT_TRUE(Mentions(Validate(c), "not a task kind"));
+  EXPECT_TRUE(Mentions(Validate(Road({{88, 68}})), "a road needs 2 or more"));
+  EXPECT_TRUE(Mentions(Validate(Road({{88, 68}, {88.05, 68}})), "within 0.1 m"));
+  EXPECT_TRUE(Mentions(Validate(Road({{88, 68}, {1e9, 68}})), "polyline point 1"));
 }
 
 }  // namespace

@@ -203,5 +203,121 @@ TEST(OnboardStackTest, TracksFromTheFutureAreRefusedWithTheReason) {
   EXPECT_EQ(f.stack.avoiding(), 0);
 }
 
+// Tasks from the ground station (task_leg.hpp): planned at the tick they name, applied
+// tasks.lead later, answered through the sink; refused with the reason, nothing changed.
+Task InspectTask(std::uint32_t id, double at, const Eigen::Vector3d& point) {
+  Task task;
+  task.id = id;
+  task.vehicle = kOwnId;
+  task.kind = TaskKind::kInspect;
+  task.apply_at = at;
+  task.point = point;
+  task.radius = 0.3;
+  return task;
+}
+
+const RecordingSink::Row* FindWith(const RecordingSink& sink, const std::string& event, const std::string& words) {
+  for (const auto& r : sink.events) {
+    if (r.event == event && r.detail.find(words) != std::string::npos) return &r;
+  }
+  return nullptr;
+}
+
+TEST(OnboardStackTest, ATaskIsPlannedAtItsTickAndItsLegFlown) {
+  const Eigen::Vector3d point(60, 3, 2);
+  Flight f(false, std::make_unique<InlineDetourExecutor>());
+  f.stack.ReceivePlan(test::StraightTrajectory(), 1);
+  f.stack.PrepareBeforeStart();
+  f.stack.ReceiveTask(InspectTask(5, 2.0, point));
+  double closest = 1e9;
+  f.Run(20.0, std::nullopt, [&](std::uint64_t) { closest = std::min(closest, (f.state.p_W - point).norm()); });
+  const RecordingSink::Row* accepted = f.sink.Find("task_accepted");
+  ASSERT_NE(accepted, nullptr) << (f.sink.Find("task_refused") ? f.sink.Find("task_refused")->detail : "");
+  // Planned at the tick of t = 2 s, applied tasks.lead = 0.2 s later.
+  EXPECT_NEAR(accepted->t, 2.2, 1e-9);
+  EXPECT_NE(accepted->detail.find("task 5: inspect leg applied at tick 220"), std::string::npos) << accepted->detail;
+  ASSERT_EQ(f.sink.replanned_at, std::vector<std::uint64_t>{220});
+  EXPECT_LE(closest, 0.3);
+  EXPECT_NE(f.sink.Find("task_done"), nullptr);
+  EXPECT_EQ(f.stack.task_in_progress(), 0u);
+  // Control: without the task the vehicle does not go there.
+  Flight control(false, std::make_unique<InlineDetourExecutor>());
+  control.stack.ReceivePlan(test::StraightTrajectory(), 1);
+  control.stack.PrepareBeforeStart();
+  double control_closest = 1e9;
+  control.Run(20.0, std::nullopt, [&](std::uint64_t) { control_closest = std::min(control_closest, (control.state.p_W - point).norm()); });
+  EXPECT_GT(control_closest, 2.5);
+}
+
+TEST(OnboardStackTest, TasksItCannotTakeAreRefusedWithTheReason) {
+  Flight f(false, std::make_unique<InlineDetourExecutor>());
+  f.stack.ReceivePlan(test::StraightTrajectory(), 1);
+  f.stack.PrepareBeforeStart();
+  f.stack.ReceiveTask(InspectTask(1, 1.0, Eigen::Vector3d(60, 3, 2)));
+  f.stack.ReceiveTask(InspectTask(2, 1.5, Eigen::Vector3d(80, -3, 2)));   // while 1 is in progress
+  f.stack.ReceiveTask(InspectTask(3, -1.0, Eigen::Vector3d(60, 400, 2)), "it came from 'planner', not from the ground station");
+  f.Run(3.0, std::nullopt);
+  f.stack.ReceiveTask(InspectTask(4, 2.0, Eigen::Vector3d(90, 3, 2)));     // its tick has passed
+  Task other = InspectTask(6, -1.0, Eigen::Vector3d(90, 3, 2));
+  other.vehicle = 9;
+  f.stack.ReceiveTask(other);
+  f.Run(0.1, std::nullopt);
+  EXPECT_NE(FindWith(f.sink, "task_accepted", "task 1:"), nullptr);
+  EXPECT_NE(FindWith(f.sink, "task_refused", "task 2: task 1 is in progress"), nullptr);
+  EXPECT_NE(FindWith(f.sink, "task_refused", "task 3: it came from 'planner'"), nullptr);
+  EXPECT_NE(FindWith(f.sink, "task_refused", "task 4: it arrived after its tick"), nullptr);
+  EXPECT_NE(FindWith(f.sink, "task_refused", "task 6: it is for vehicle 9"), nullptr);
+  EXPECT_EQ(f.sink.replanned_at.size(), 1u);  // task 1's leg only
+}
+
+TEST(OnboardStackTest, ATaskIsRefusedWhileTheOthersPlansAreUnknown) {
+  OnboardParams params = Params(false);
+  params.fleet_size = 2;
+  RecordingSink sink;
+  OnboardStack stack(params, std::make_unique<InlineDetourExecutor>(), sink);
+  stack.ReceivePlan(test::StraightTrajectory(), 1);
+  stack.PrepareBeforeStart();
+  stack.ReceiveTask(InspectTask(1, -1.0, Eigen::Vector3d(60, 3, 2)));
+  VehicleState state;
+  state.p_W = Eigen::Vector3d(0, 0, 2);
+  OnboardInput in;
+  in.tick = 10;
+  in.t = 0.1;
+  in.state = &state;
+  stack.BeginTick(0.1, 0.0);
+  stack.Step(in);
+  EXPECT_NE(FindWith(sink, "task_refused", "the plans of 1 of the other 1 vehicles are not known"), nullptr);
+  // Once the other's plan of the same plan id is there, the same task is accepted.
+  stack.ReceiveFleetPlan(2, test::StraightTrajectory(), 1);
+  // The other flies the same lane, so this one is refused too, but now by the certificate.
+  stack.ReceiveTask(InspectTask(2, -1.0, Eigen::Vector3d(60, 30, 2)));
+  for (std::uint64_t k = 11; k < 40; ++k) {
+    in.tick = k;
+    in.t = 0.01 * static_cast<double>(k);
+    stack.BeginTick(in.t, 0.0);
+    stack.Step(in);
+  }
+  EXPECT_NE(FindWith(sink, "task_refused", "task 2: "), nullptr);  // it would fly into the other's plan
+  EXPECT_EQ(FindWith(sink, "task_refused", "task 2: the plans"), nullptr);
+}
+
+/// Runs task jobs on the calling thread, or refuses to start them.
+class TaskRefusingExecutor final : public DetourExecutor {
+ public:
+  std::future<DetourPlan> Submit(ReplanJob job) override { return InlineDetourExecutor().Submit(std::move(job)); }
+  std::future<TaskLeg> SubmitTask(std::function<TaskLeg()>) override { throw std::runtime_error("no thread"); }
+};
+
+TEST(OnboardStackTest, ATaskWhoseJobCannotStartIsRefused) {
+  Flight f(false, std::make_unique<TaskRefusingExecutor>());
+  f.stack.ReceivePlan(test::StraightTrajectory(), 1);
+  f.stack.PrepareBeforeStart();
+  f.stack.ReceiveTask(InspectTask(1, 1.0, Eigen::Vector3d(60, 3, 2)));
+  f.Run(2.0, std::nullopt);
+  EXPECT_NE(FindWith(f.sink, "task_refused", "cannot start planning its leg: no thread"), nullptr);
+  EXPECT_EQ(f.stack.task_in_progress(), 0u);
+  EXPECT_TRUE(f.sink.replanned_at.empty());
+}
+
 }  // namespace
 }  // namespace fleet::vehicle
