@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Prints the benchmark figures (never part of ctest). Builds first when needed.
-# Usage: scripts/bench.sh [rtf|security|starts|latency|realtime|discovery|planner|min_distance|avoidance|road|campaign|all]   (default: all)
+# Usage: scripts/bench.sh [rtf|security|starts|latency|realtime|discovery|planner|min_distance|avoidance|tasks|road|campaign|all]   (default: all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-all}"

@@ -618,6 +618,25 @@ def detour_windows(plan):
             for v in plan.get("vehicles", [])}
 
 
+TASK_LEG = re.compile(r"over trajectory time \[([-+\d.eE]+), ([-+\d.eE]+)\] s")
+
+
+def excused_windows(run_dir, plan):
+    """detour_windows(plan) and the legs of the tasks accepted in flight (events.csv,
+    task_accepted), planning time: the windows the footprint overlap excuses, as run_summary does."""
+    out = detour_windows(plan)
+    path = os.path.join(run_dir, "events.csv")
+    if not os.path.exists(path):
+        return out
+    with open(path, newline="") as f:
+        for e in csv.DictReader(f):
+            source = re.match(r"^vehicle(\d+)$", e.get("source") or "")
+            leg = TASK_LEG.search(e.get("detail") or "")
+            if e.get("event") == "task_accepted" and source and leg:
+                out.setdefault(int(source.group(1)), []).append((float(leg.group(1)), float(leg.group(2))))
+    return out
+
+
 def plan_times(states, guidance, start):
     """{vehicle id: planning time at each of its states.csv rows}: its virtual time gamma from
     guidance.csv at the same t (a speed adjustment moves the plan in time), else t - start.
@@ -878,7 +897,7 @@ def plot_footprint_overlap(out_dir, states, taus, order, road, sweep, windows, s
         control_start = read_summary(control).get("mission_start", 0.0)
         control_plan = read_json(os.path.join(control, "plan.json"))
         control_taus = plan_times(control_states, control_guidance, control_start)
-        control_windows = detour_windows(control_plan)
+        control_windows = excused_windows(control, control_plan)
         control_overlaps = footprint_overlaps(control_states, control_taus, order, road, sweep_plan_time(control_plan),
                                               control_windows)
         control_flown = {vid: flown_windows(control_states, control_taus, control_windows, vid) for vid in order}
@@ -898,7 +917,7 @@ def plot_footprint_overlap(out_dir, states, taus, order, road, sweep, windows, s
         for vid in (a, b):
             for lo, hi in flown_windows(states, taus, windows, vid):
                 ax.axvspan(lo - start, hi - start, color="gold", alpha=0.35,
-                           label=None if shaded else f"excused: UAV {vid}'s point-of-interest detour")
+                           label=None if shaded else f"excused: UAV {vid}'s point-of-interest or task leg")
                 shaded = True
         hatched = False
         for vid in (a, b) if control_overlaps else ():
@@ -984,7 +1003,7 @@ def main(run_dir, control=None):
 
     plot_paths(out_dir, states, taus, planned, obstacles, colors, mission, road, sweep, start, tasks)
     if road and sweep:
-        plot_footprint_overlap(out_dir, states, taus, order, road, sweep, detour_windows(plan), start, colors, control,
+        plot_footprint_overlap(out_dir, states, taus, order, road, sweep, excused_windows(run_dir, plan), start, colors, control,
                                tasks)
 
     # Path-following error from the truth joined with the virtual target at the same time.
