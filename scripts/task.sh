@@ -13,11 +13,11 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 64; }
+usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-64}"; }
 (($#)) || usage
 case "$1" in
   inspect|road) ;;
-  -h|--help) usage ;;
+  -h|--help) usage 0 ;;
   *) echo "task: unknown task '$1' (inspect | road)" >&2; exit 64 ;;
 esac
 args=()

@@ -1,8 +1,8 @@
 // fleet_task: the ground station's tasking tool. Sends one task to one vehicle of a running
 // mission (fleet/task, task.idl) and waits for the vehicle's answer on fleet/event.
 // scripts/task.sh is its front end. Exit status: 0 the vehicle accepted the task (its leg is
-// applied), 1 an error (e.g. a malformed mission file), 2 unheard (the vehicle is not listening,
-// or did not answer in time), 3 refused (the reason is printed: an unknown vehicle, a point out
+// applied), 1 an error (e.g. a malformed mission file, or stopped by a signal), 2 unheard (the
+// vehicle is not listening, did not acknowledge the task in time, or left before answering), 3 refused (the reason is printed: an unknown vehicle, a point out
 // of reach, a leg that would break separation, a sender that is not the ground station, a task
 // in progress, ...), 64 bad arguments.
 #include <chrono>
@@ -66,14 +66,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--mission", mission_file, "the running mission: its vehicles and its PKI (security.pki)")
       ->check(CLI::ExistingFile);
-  app.add_option("--timeout", timeout, "wall seconds to wait for the vehicle, then for its answer (default 30)")
+  app.add_option("--timeout", timeout, "wall seconds to wait for the vehicle to listen, then to acknowledge the task (default 30); its answer comes at the task's tick")
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--identity", identity,
                  "write as this identity instead of the ground station's (tests: the vehicles refuse it)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.footer("Exit status: 0 accepted (or --help/--version); 1 error (e.g. a malformed mission file); 2 unheard (the "
-             "vehicle is not listening, or did not answer in time); 3 refused, with the reason; 64 bad arguments.");
+             "vehicle is not listening, did not acknowledge the task in time, or left before answering); 3 refused, with the "
+             "reason; 64 bad arguments.");
   if (const int rc = fleet::dds_edge::ParseCommandLine(app, argc, argv, kExitBadArguments); rc >= 0) return rc;
 
   try {
@@ -120,10 +121,12 @@ int main(int argc, char** argv) {
     std::mutex mutex;
     std::condition_variable answered;
     std::optional<Answer> answer;
+    bool received = false;
     const auto on_event = [&](const fleet::Event& e) {
       if (e.source().to_string() != source || e.detail().to_string().rfind(prefix, 0) != 0) return;
-      if (e.event() != "task_accepted" && e.event() != "task_refused") return;
       std::lock_guard<std::mutex> lock(mutex);
+      if (e.event() == "task_received") received = true;
+      if (e.event() != "task_accepted" && e.event() != "task_refused") return;
       answer = Answer{e.event().to_string(), e.detail().to_string()};
       answered.notify_all();
     };
@@ -170,14 +173,24 @@ int main(int argc, char** argv) {
     events.Write(sent);
     spdlog::info("sent {}", what.str());
 
+    // Heard (task_received) within --timeout; then the answer comes at the task's tick, however
+    // far ahead that is, unless the vehicle leaves the domain first.
     std::unique_lock<std::mutex> lock(mutex);
-    const auto answer_deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
-    while (!answer && !fleet::dds_edge::StopRequested().load() && std::chrono::steady_clock::now() < answer_deadline) {
+    const auto heard_deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    while (!answer) {
+      if (fleet::dds_edge::StopRequested().load()) return kExitError;
+      if (!received && std::chrono::steady_clock::now() > heard_deadline) {
+        spdlog::error("unheard: vehicle {} did not acknowledge task {} within {} s", vehicle, command.task_id(), timeout);
+        return kExitUnheard;
+      }
+      lock.unlock();
+      const bool gone = !answers.unmatched(who).empty();
+      lock.lock();
+      if (gone && !answer) {
+        spdlog::error("unheard: vehicle {} left the domain before answering task {}", vehicle, command.task_id());
+        return kExitUnheard;
+      }
       answered.wait_for(lock, std::chrono::milliseconds(100));
-    }
-    if (!answer) {
-      spdlog::error("unheard: vehicle {} did not answer task {} within {} s", vehicle, command.task_id(), timeout);
-      return kExitUnheard;
     }
     const Answer got = *answer;
     lock.unlock();

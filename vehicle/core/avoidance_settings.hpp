@@ -17,7 +17,7 @@ namespace fleet::vehicle {
 struct DeviationLimits {
   double position = 1.0;  ///< Δp [m]: the bound when the other vehicles' plans are unknown
   /// The bound with the others' plans known (temporal deconfliction) [m]: a detour then takes at
-  /// most half the free space towards each other vehicle (detour_planner.hpp).
+  /// most its own side of the free space towards each other vehicle (detour_planner.hpp).
   double position_with_plans = 3.5;
   double velocity = 2.0;      ///< Δv [m/s]
   double acceleration = 2.0;  ///< Δa [m/s²]

@@ -72,7 +72,8 @@ void AvoidanceSupervisor::SetTrajectory(const planner::Trajectory& trajectory, b
   curves_ = std::make_unique<TrajectoryCurves>(trajectory_);
 }
 
-std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma, SharedPace& pace) {
+std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, double gamma, SharedPace& pace,
+                                                   bool may_act) {
   const planner::Trajectory& trajectory = trajectory_;
   if (!params_.enabled || trajectory.empty() || !curves_) return std::nullopt;
   tracker_.Forget(t);
@@ -124,7 +125,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::Step(std::uint64_t k, double t, do
       }
       continue;
     }
-    if (job) continue;  // one replan job per tick; the next tick looks again
+    if (job || !may_act) continue;  // one replan job per tick; the next tick looks again
     if (episode == nullptr) {
       Episode fresh;
       fresh.obstacle = id;

@@ -118,7 +118,9 @@ class AvoidanceSupervisor {
   /// One control tick k at time t with the target at virtual time γ on the trajectory last set:
   /// detection and analysis for every tracked obstacle. A speed adjustment is offered to `pace`;
   /// a replan is returned as a job. Does nothing when disabled or without a trajectory.
-  std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, SharedPace& pace);
+  /// `may_act` false (a detour job or a task's leg is being computed on the trajectory flown):
+  /// tracking, prediction and the StopGuard run, but no episode acts (no job, no new pace).
+  std::optional<ReplanJob> Step(std::uint64_t k, double t, double gamma, SharedPace& pace, bool may_act = true);
 
   /// The outcome of a replan job at its tick: `applied` (the detour, now part of the trajectory
   /// set next), or why not.

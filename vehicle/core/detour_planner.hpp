@@ -24,10 +24,9 @@
 ///     MinDistanceSolver::ToPoint of the relative curve to the origin, per piece;
 ///   the other vehicles: with their planned trajectories known (temporal deconfliction: they
 ///     are where their plans put them at the same γ), every other vehicle j is certified on the
-///     window, |p_new(γ) − p_j(γ)| ≥ (E + fleet_margin + d_j)/2 with d_j the certified largest
-///     plan distance |p_i − p_j| there (the convex hull of the difference curve) — this vehicle
-///     takes at most half the free space towards j, so two detours planned at once, each against
-///     the other's plan, keep E + fleet_margin between them; the deviation may then reach
+///     window to stay on its side of the surface midway between the two plans by
+///     (E + fleet_margin)/2 (FleetCheck, leg_certificate.hpp), so two detours planned at once,
+///     each against the other's plan, keep E + fleet_margin between them; the deviation may then reach
 ///     max_position_with_plans. Without the plans, the fallback: |Δ| ≤ Δp with E_d ≥ E + Δp;
 ///   the other obstacles tracked: on the window, clear of each by d_safe + margin, or no closer
 ///     than the original was;

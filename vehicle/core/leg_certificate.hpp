@@ -47,21 +47,26 @@ struct ObstacleClearance {
 double MaxDerivativeNorm(const planner::TrajectoryCurves& curves, int order, double a, double b,
                          const planner::Detour* extra, double limit);
 
-/// The other vehicles' plans at common γ: a change over [a, b] takes at most half the free space
-/// towards each, |p_new(γ) − p_j(γ)| ≥ (E + fleet_margin + d_j)/2 with d_j the certified largest
-/// plan distance there (from the difference curves' control points), so that two vehicles that
-/// change their trajectories at once, each against the other's plan, keep E + fleet_margin.
+/// The other vehicles' plans at common γ: a change over [a, b] keeps to this vehicle's side of the
+/// surface midway between the two plans, by kept/2: (p_new(γ) − m(γ))·v̂(γ) ≥ kept/2 with
+/// v = p_i − p_j the plans' difference and m = (p_i + p_j)/2. Two vehicles that change their
+/// trajectories at once, each against the other's plan, then keep (p_i,new − p_j,new)·v̂ ≥ kept, so
+/// |p_i,new − p_j,new| ≥ kept = E + fleet_margin; a vehicle on its plan keeps its side by |v|/2 ≥
+/// kept/2 whenever the plans are kept apart. Certified as the Bernstein polynomial
+/// (p_new − m)·v ≥ (kept/2) max|v| on each piece, the piece halved where that fails (so that
+/// max|v| comes close to |v|), eight times at most.
 class FleetCheck {
  public:
-  /// `own` must outlive this object; `kept` = E + fleet_margin [m].
+  /// `own` must outlive this object (`others` are copied); `kept` = E + fleet_margin [m].
   FleetCheck(const planner::TrajectoryCurves& own, const std::vector<planner::Trajectory>& others, double kept,
              double tolerance);
 
   struct Result {
     bool clear = true;
     std::size_t other = 0;  ///< the first other plan that is not clear (its index in `others`)
-    double distance = std::numeric_limits<double>::infinity();  ///< its certified lower bound [m]
-    double required = 0.0;  ///< (E + fleet_margin + d_j)/2 [m]
+    /// Its certified least distance beyond the midway surface, (p_new − m)·v̂ [m], where it fails.
+    double distance = std::numeric_limits<double>::infinity();
+    double required = 0.0;  ///< kept/2 [m]
   };
   /// Stops at the first plan that is not clear.
   Result Check(double a, double b, const planner::Detour& detour) const;
@@ -72,6 +77,7 @@ class FleetCheck {
   double kept_;
   double tolerance_;
   std::vector<std::size_t> index_;  // of each kept curve in `others` (empty plans are skipped)
+  std::vector<planner::Trajectory> plans_;  // the copies others_ refer to
   std::vector<std::unique_ptr<planner::TrajectoryCurves>> others_;
 };
 

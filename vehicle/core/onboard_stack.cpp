@@ -113,6 +113,10 @@ void OnboardStack::ApplyFiledPlan(double t) {
   }
   plan_id_ = filed->plan_id;
   ++plan_generation_;  // a detour still being computed on the old plan is dropped when due
+  if (task_ && !task_future_.valid()) {  // a leg being planned is refused when due
+    sink_.Event(t, "task_dropped", "task " + std::to_string(task_->id) + ": a new plan replaced the trajectory; its leg is not flown");
+    task_.reset();
+  }
   if (params_.avoid_obstacles) {
     avoidance_.SetTrajectory(core_.target().trajectory(), true);
     UpdateFleetPlans();
@@ -185,9 +189,11 @@ void OnboardStack::StepAvoidance(const OnboardInput& in, bool started) {
     }
   }
   ApplyDueReplan(in);
-  // Not while a task's leg is computed on the trajectory flown: one change at a time.
-  if (started && core_.has_trajectory() && !replan_future_.valid() && !task_future_.valid()) {
-    std::optional<ReplanJob> job = avoidance_.Step(in.tick, t, core_.virtual_time().gamma, pace_);
+  // While a detour or a task's leg is computed on the trajectory flown, nothing else changes it
+  // (one change at a time), but tracking and the StopGuard run on.
+  if (started && core_.has_trajectory()) {
+    const bool may_act = !replan_future_.valid() && !task_future_.valid();
+    std::optional<ReplanJob> job = avoidance_.Step(in.tick, t, core_.virtual_time().gamma, pace_, may_act);
     if (job) {
       replan_apply_tick_ = job->apply_tick;
       replan_obstacle_ = job->obstacle;
@@ -290,7 +296,10 @@ void OnboardStack::StepTasks(const OnboardInput& in, bool started) {
       RefuseTask(in.t, task.id, filed.refused);
       continue;
     }
-    if (auto why = TaskRefusal(task, in, started)) {
+    // One snapshot of the others' plans: the one counted is the one certified against.
+    std::vector<std::uint16_t> ids;
+    std::vector<planner::Trajectory> others = FleetPlans(&ids);
+    if (auto why = TaskRefusal(task, in, started, others.size())) {
       RefuseTask(in.t, task.id, *why);
       continue;
     }
@@ -300,8 +309,6 @@ void OnboardStack::StepTasks(const OnboardInput& in, bool started) {
         static_cast<std::uint64_t>(std::ceil(lead / params_.avoidance.dt_ctrl - 1e-9));
     const double gamma = core_.virtual_time().gamma;
     const double gamma_low = gamma + params_.avoidance.own_gamma_dot_max * (lead_ticks + 1) * params_.avoidance.dt_ctrl;
-    std::vector<std::uint16_t> ids;
-    std::vector<planner::Trajectory> others = FleetPlans(&ids);
     std::vector<ObstaclePrediction> obstacles;
     if (params_.avoid_obstacles) obstacles = avoidance_.predictions();
     std::optional<PaceProfile> pace;
@@ -327,7 +334,8 @@ void OnboardStack::StepTasks(const OnboardInput& in, bool started) {
   }
 }
 
-std::optional<std::string> OnboardStack::TaskRefusal(const Task& task, const OnboardInput& in, bool started) const {
+std::optional<std::string> OnboardStack::TaskRefusal(const Task& task, const OnboardInput& in, bool started,
+                                                     std::size_t known) const {
   if (task.vehicle != params_.id) return "it is for vehicle " + std::to_string(task.vehicle);
   if (task.apply_at >= 0.0 && previous_t_ >= task.apply_at - 1e-9) {
     return "it arrived after its tick (t = " + Fixed(task.apply_at, 2) + " s; now t = " + Fixed(in.t, 2) +
@@ -340,8 +348,6 @@ std::optional<std::string> OnboardStack::TaskRefusal(const Task& task, const Onb
   }
   if (!started || !core_.has_trajectory()) return "the vehicle is not flying its mission yet";
   if (replan_future_.valid()) return "an avoidance detour is being planned (obstacle " + std::to_string(replan_obstacle_) + ")";
-  std::vector<std::uint16_t> ids;
-  const std::size_t known = FleetPlans(&ids).size();
   if (known + 1 < params_.fleet_size) {
     return "the plans of " + std::to_string(params_.fleet_size - 1 - known) + " of the other " +
            std::to_string(params_.fleet_size - 1) + " vehicles are not known: the leg cannot be certified against them";

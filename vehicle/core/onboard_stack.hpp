@@ -154,7 +154,9 @@ class OnboardStack {
   void ApplyDueReplan(const OnboardInput& input);
   void StepTasks(const OnboardInput& input, bool started);
   /// Why `task`, due now, cannot be planned (nullopt: it can).
-  std::optional<std::string> TaskRefusal(const Task& task, const OnboardInput& input, bool started) const;
+  /// `known`: the others' plans of this plan id at hand.
+  std::optional<std::string> TaskRefusal(const Task& task, const OnboardInput& input, bool started,
+                                         std::size_t known) const;
   void ApplyDueTask(const OnboardInput& input);
   void RefuseTask(double t, std::uint32_t id, const std::string& why);
   /// The others' plans of the plan this vehicle flies, and their ids.

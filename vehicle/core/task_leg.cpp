@@ -122,8 +122,8 @@ class Certifier {
     if (!fleet.clear) {
       const std::string who = fleet.other < other_ids_.size() ? "vehicle " + std::to_string(other_ids_[fleet.other])
                                                               : "another vehicle";
-      last = "it would break separation: within " + Num(fleet.distance) + " m of " + who + "'s plan (needs " +
-             Num(fleet.required) + " m, half the free space beyond E + margin)";
+      last = "it would break separation: it would come " + Num(fleet.distance) + " m from the surface midway to " +
+             who + "'s plan (it must stay " + Num(fleet.required) + " m on its side: (E + margin)/2)";
       return false;
     }
     leg.trajectory = std::move(with_leg);

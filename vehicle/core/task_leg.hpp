@@ -23,8 +23,8 @@
 /// Each candidate is certified before it is returned, nothing sampled to bound a maximum:
 ///   speed ≤ f v_d_max and acceleration ≤ f a_d_max on the window (MaxDerivativeNorm, Bernstein
 ///     bounds of the squared norms, per piece), f = speed_fraction;
-///   the other vehicles' plans: the half-free-space rule of FleetCheck (E + fleet_margin kept even
-///     if another vehicle changes its trajectory against this one's plan at the same time);
+///   the other vehicles' plans: FleetCheck's midway rule (E + fleet_margin kept even if another
+///     vehicle changes its trajectory against this one's plan at the same time);
 ///   every obstacle tracked: clear of it by d_safe + margin on the window, or no closer than the
 ///     lane was (ObstacleClearance);
 ///   no overlap with a detour the trajectory carries, and Trajectory::Check (C² when the lane is);

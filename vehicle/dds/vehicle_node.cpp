@@ -130,11 +130,19 @@ void VehicleNode::OnTrajectory(const fleet::Trajectory& message) {
   wake_.notify_one();
 }
 
+void VehicleNode::AcknowledgeTask(const fleet::TaskCommand& command) {
+  // The tool now knows it was heard; the answer comes at the task's tick.
+  PublishEvent(last_tick_t_.load(), "task_received",
+               "task " + std::to_string(command.task_id()) + ": filed, planned at " +
+                   (command.apply_at() < 0.0 ? std::string("the next tick") : "t = " + std::to_string(command.apply_at()) + " s"));
+}
+
 void VehicleNode::OnTask(const fleet::TaskCommand& command) {
   if (command.vehicle_id() != id_) return;
   spdlog::info("task {} received ({}, at t = {} s)", command.task_id(),
                command.kind() == fleet::TASK_ROAD ? "road" : "inspect", command.apply_at());
   stack_.ReceiveTask(dds_edge::ToCore(command));
+  AcknowledgeTask(command);
 }
 
 std::optional<std::string> VehicleNode::CheckTaskOrigin(const fleet::TaskCommand& command, const std::string& partition) {
@@ -142,6 +150,7 @@ std::optional<std::string> VehicleNode::CheckTaskOrigin(const fleet::TaskCommand
   if (command.vehicle_id() == id_) {
     stack_.ReceiveTask(dds_edge::ToCore(command), "it came from '" + partition +
                                             "', not from the ground station: only the ground role may task a vehicle");
+    AcknowledgeTask(command);
   }
   return "a task from partition '" + partition + "', not from the ground station";
 }

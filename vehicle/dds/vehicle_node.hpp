@@ -56,6 +56,8 @@ class VehicleNode final : private OnboardSink {
   /// The task reader's origin check: only the ground station may task a vehicle. A task for this
   /// vehicle from any other partition is refused with the reason (answered at the next tick).
   std::optional<std::string> CheckTaskOrigin(const fleet::TaskCommand& command, const std::string& partition);
+  /// task_received: the ground station's tool knows the vehicle heard it (the answer comes at its tick).
+  void AcknowledgeTask(const fleet::TaskCommand& command);
 
   /// The trajectory reader's validator: the sample on its own (dds_edge::Validate), and this
   /// vehicle's against the mission (mission::CheckReceivedPlan). Another vehicle's plan passes

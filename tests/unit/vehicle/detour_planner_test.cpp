@@ -9,6 +9,7 @@
 
 #include "avoidance_scenes.hpp"
 #include "curved_trajectory.hpp"
+#include "vehicle/core/leg_certificate.hpp"
 #include "vehicle/core/motion_clearance.hpp"
 
 namespace fleet::vehicle {
@@ -242,6 +243,11 @@ planner::Trajectory Lane(double offset) {
       test::StraightSegment(Eigen::Vector3d(50, offset, 2), Eigen::Vector3d(100, offset, 2), 10.0)});
 }
 
+// How far q lies on `own`'s side of the surface midway between two plans' points (dense checks).
+double MidwaySide(const Eigen::Vector3d& q, const Eigen::Vector3d& own, const Eigen::Vector3d& other) {
+  return (q - 0.5 * (own + other)).dot((own - other).normalized());
+}
+
 TEST(DetourPlannerTest, TheOthersPlansSizeTheDetourByTheFreeSpace) {
   // 1 m obstacle dead on the lane: d_safe + r + margin = 2.3 m sideways; the blanket dp = 1.8 m
   // (E_d = E + dp) cannot, the free space beside the lane can.
@@ -260,29 +266,69 @@ TEST(DetourPlannerTest, TheOthersPlansSizeTheDetourByTheFreeSpace) {
   const DetourPlan plan = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, others);
   ASSERT_TRUE(plan.trajectory) << plan.why;
   EXPECT_GT(plan.deviation_bound, p.max_position);
-  // Independently: at every γ the detour keeps (E + fleet_margin + gap)/2 from each plan.
+  // Independently: at every γ the detour keeps to its side of the surface midway to each plan.
   double least_left = 1e9, least_right = 1e9, clearance = 1e9;
   for (double g = gamma_now; g <= 20.0; g += kStep) {
     const Eigen::Vector3d q = plan.trajectory->Evaluate(g).p_W;
-    least_left = std::min(least_left, (q - others[0].Evaluate(g).p_W).norm());
-    least_right = std::min(least_right, (q - others[1].Evaluate(g).p_W).norm());
+    const Eigen::Vector3d own = original.Evaluate(g).p_W;
+    least_left = std::min(least_left, MidwaySide(q, own, others[0].Evaluate(g).p_W));
+    least_right = std::min(least_right, MidwaySide(q, own, others[1].Evaluate(g).p_W));
     clearance = std::min(clearance, (q - o.curve.col(0)).norm() - o.radius);
   }
-  EXPECT_GE(least_left, 0.5 * (p.E + p.fleet_margin + 5.0) - kRounding);
-  EXPECT_GE(least_right, 0.5 * (p.E + p.fleet_margin + 4.0) - kRounding);
+  EXPECT_GE(least_left, 0.5 * (p.E + p.fleet_margin) - kRounding);
+  EXPECT_GE(least_right, 0.5 * (p.E + p.fleet_margin) - kRounding);
   EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance);
-  // Neighbours 3 m either side: half of each gap is too little room for 2.3 m sideways; what is
-  // found goes over (or under) the obstacle and keeps half of each gap.
+  // Neighbours 3 m either side: their sides of the midway surfaces leave too little room for
+  // 2.3 m sideways; what is found goes over (or under) the obstacle and keeps to its side.
   const std::vector<planner::Trajectory> close = {Lane(3.0), Lane(-3.0)};
   const DetourPlan narrow = PlanDetour(original, start_min, gamma_now, t_now, o, c, p, close);
   if (narrow.trajectory) {
     for (double g = gamma_now; g <= 20.0; g += kStep) {
       const Eigen::Vector3d q = narrow.trajectory->Evaluate(g).p_W;
       for (const planner::Trajectory& lane : close) {
-        ASSERT_GE((q - lane.Evaluate(g).p_W).norm(), 0.5 * (p.E + p.fleet_margin + 3.0) - kRounding) << g;
+        ASSERT_GE(MidwaySide(q, original.Evaluate(g).p_W, lane.Evaluate(g).p_W), 0.5 * (p.E + p.fleet_margin) - kRounding)
+            << g;
       }
     }
   }
+}
+
+TEST(DetourPlannerTest, TwoVehiclesChangingTheirPathsAtOnceKeepTheirSeparation) {
+  // Two plans 3 m apart at the same γ; each vehicle certifies a bump (its plateau offset from a
+  // grid of directions and sizes) against the other's plan, the other the mirror image of it.
+  // Whatever pair both certify keeps E + fleet_margin between the vehicles (dense check). The
+  // rule FleetCheck replaced — |p_new − p_j| ≥ (E + fleet_margin + d)/2 from the other's plan —
+  // passes pairs that meet on the midway surface (the control).
+  const planner::Trajectory a = Lane(0.0), b = Lane(3.0);
+  const double kept = 1.0 + 0.6;
+  const planner::TrajectoryCurves a_curves(a), b_curves(b);
+  const FleetCheck a_check(a_curves, {b}, kept, 0.01), b_check(b_curves, {a}, kept, 0.01);
+  int certified = 0, old_rule_met = 0;
+  for (double dy = -1.0; dy <= 3.01; dy += 0.25) {
+    for (double dz = 0.0; dz <= 3.01; dz += 0.25) {
+      planner::Detour da;
+      da.start = 4.0;
+      da.duration = 8.0;
+      da.offset = Eigen::Matrix3Xd::Zero(3, 11);
+      for (int k = 3; k <= 7; ++k) da.offset.col(k) = Eigen::Vector3d(0, dy, dz);
+      planner::Detour db = da;  // the mirror image about y = 1.5
+      for (int k = 3; k <= 7; ++k) db.offset.col(k) = Eigen::Vector3d(0, -dy, dz);
+      const planner::Trajectory fa = a.WithDetour(da), fb = b.WithDetour(db);
+      double least = 1e9, old_a = 1e9;
+      for (double g = 4.0; g <= 12.0; g += 0.01) {
+        least = std::min(least, (fa.Evaluate(g).p_W - fb.Evaluate(g).p_W).norm());
+        old_a = std::min(old_a, (fa.Evaluate(g).p_W - b.Evaluate(g).p_W).norm());
+      }
+      if (old_a >= 0.5 * (kept + 3.0) && least < kept) ++old_rule_met;
+      if (!a_check.Clear(4.0, 12.0, da) || !b_check.Clear(4.0, 12.0, db)) continue;
+      ++certified;
+      EXPECT_GE(least, kept - 1e-6) << dy << " " << dz;
+    }
+  }
+  EXPECT_GT(certified, 50);
+  EXPECT_GT(old_rule_met, 0) << "the control: the old rule let two vehicles meet";
+  std::printf("pairs certified %d, pairs the old rule passed that came closer than E + margin %d\n", certified,
+              old_rule_met);
 }
 
 TEST(DetourPlannerTest, AtAPaceOtherThanOneTheDetourIsCertifiedAgainstThatMotion) {
@@ -306,11 +352,12 @@ TEST(DetourPlannerTest, AtAPaceOtherThanOneTheDetourIsCertifiedAgainstThatMotion
 }
 
 TEST(DetourPlannerTest, TheContinuousSearchFindsDetoursTheGridMisses) {
-  // Static obstacles of 0.4-1.6 m on and beside the straight path, neighbours' lanes 3.2 m either
-  // side (half the gap each way), deviations within 2.2 m, 1 m/s, 1 m/s^2: the grid alone against
-  // the grid and the continuous search (measured: 76 and 80 of 105).
+  // Static obstacles of 0.4-1.6 m on and beside the straight path, neighbours' lanes 4 m either
+  // side (each vehicle keeps to its side of the midway surface by (E + margin)/2), deviations
+  // within 1.6 m, 1 m/s, 1 m/s^2: the grid alone against the grid and the continuous search
+  // (measured: 40 and 46 of 105).
   const planner::Trajectory original = StraightTrajectory();
-  const double lane_gap = 3.2, dp = 2.2, dv = 1.0;
+  const double lane_gap = 4.0, dp = 1.6, dv = 1.0;
   const std::vector<planner::Trajectory> others = {Lane(lane_gap), Lane(-lane_gap)};
   int grid_found = 0, found = 0, scenes = 0;
   for (double radius = 0.4; radius <= 1.61; radius += 0.3) {
@@ -335,18 +382,23 @@ TEST(DetourPlannerTest, TheContinuousSearchFindsDetoursTheGridMisses) {
           EXPECT_TRUE(both.trajectory) << "the grid comes first: what it finds is found";
         }
         if (!both.trajectory) continue;
-        // Independently, by dense sampling: clearance, deviation, the half-gap to each lane.
-        double clearance = 1e9, deviation = 0.0, gap = 1e9;
+        // Independently, by dense sampling: clearance, deviation, this vehicle's side of the
+        // surface midway to each lane.
+        double clearance = 1e9, deviation = 0.0, side = 1e9;
         for (double g = gamma_now; g <= 20.0; g += kStep) {
           const Eigen::Vector3d q = both.trajectory->Evaluate(g).p_W;
+          const Eigen::Vector3d own = original.Evaluate(g).p_W;
           clearance = std::min(clearance, (q - o.curve.col(0)).norm() - radius);
-          deviation = std::max(deviation, (q - original.Evaluate(g).p_W).norm());
-          for (const planner::Trajectory& lane : others) gap = std::min(gap, (q - lane.Evaluate(g).p_W).norm());
+          deviation = std::max(deviation, (q - own).norm());
+          for (const planner::Trajectory& lane : others) {
+            const Eigen::Vector3d other = lane.Evaluate(g).p_W;
+            side = std::min(side, (q - 0.5 * (own + other)).dot((own - other).normalized()));
+          }
         }
         EXPECT_GE(clearance, p.d_safe + p.margin - p.tolerance) << radius << " " << lateral << " " << height;
         EXPECT_LE(deviation, both.deviation_bound + kRounding);
         EXPECT_LE(both.deviation_bound, p.max_position_with_plans);
-        EXPECT_GE(gap, 0.5 * (p.E + p.fleet_margin + lane_gap) - kRounding);
+        EXPECT_GE(side, 0.5 * (p.E + p.fleet_margin) - kRounding);
       }
     }
   }
