@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 namespace fleet::vehicle {
@@ -159,6 +160,68 @@ TEST(TaskLeg, RefusesWhatItCannotCertify) {
   } else {
     EXPECT_NE(leg.why.find("obstacle 9"), std::string::npos) << leg.why;
   }
+}
+
+// A seeded family, not the demo's two tasks: points and roads drawn around the outer lane of
+// three (most on its free side, some beyond its neighbours, which it may not reach), each leg planned and, when certified, checked by dense evaluation against what its
+// certificate claims (limits, the midway rule to both neighbours, the pass distance, the
+// coverage). Refusals must say why.
+TEST(TaskLeg, SeededTasksKeepTheirCertificates) {
+  const planner::Trajectory lane = Lane(66.0);
+  const std::vector<planner::Trajectory> others = {Lane(60.0), Lane(63.0)};
+  const TaskLegParams params = Params();
+  const double kept = params.E + params.fleet_margin;
+  std::mt19937 random(24);
+  std::uniform_real_distribution<double> x(70.0, 150.0), side(-8.0, 20.0), z(6.0, 14.0), length(5.0, 30.0),
+      heading(-1.6, 1.6);
+  int accepted[2] = {0, 0}, refused[2] = {0, 0};
+  for (int n = 0; n < 120; ++n) {
+    Task task;
+    task.kind = n % 2 == 0 ? TaskKind::kInspect : TaskKind::kRoad;
+    const double x0 = x(random), y0 = 66.0 + side(random);
+    if (task.kind == TaskKind::kInspect) {
+      task.point = Eigen::Vector3d(x0, y0, z(random));
+      task.radius = 0.5;
+    } else {
+      const double h = heading(random), l = length(random);
+      task.road = {{x0, y0}, {x0 + l * std::cos(h), y0 + l * std::sin(h)}};
+    }
+    const TaskLeg leg = PlanTaskLeg(lane, 5.0, 5.0, 5.0, task, params, others, {}, nullptr, {1, 2});
+    const int k = task.kind == TaskKind::kInspect ? 0 : 1;
+    if (!leg.trajectory) {
+      ++refused[k];
+      EXPECT_FALSE(leg.why.empty());
+      continue;
+    }
+    ++accepted[k];
+    const double a = leg.detour.start, b = a + leg.detour.duration;
+    EXPECT_GE(a, 5.0);
+    const Dense d = Evaluate(*leg.trajectory, a, b, others);
+    EXPECT_LE(d.max_speed, 0.9 * params.v_limit + 1e-6) << n;
+    EXPECT_LE(d.max_acceleration, 0.9 * params.a_limit + 1e-6) << n;
+    EXPECT_GE(d.min_separation, kept) << n;
+    for (double g = a; g <= b; g += 0.01) {
+      const Eigen::Vector3d q = leg.trajectory->Evaluate(g).p_W, own = lane.Evaluate(g).p_W;
+      for (const auto& o : others) {
+        const Eigen::Vector3d p = o.Evaluate(g).p_W;
+        ASSERT_GE((q - 0.5 * (own + p)).dot((own - p).normalized()), 0.5 * kept - 1e-6) << n << " at " << g;
+      }
+    }
+    if (task.kind == TaskKind::kInspect) {
+      double closest = 1e9;
+      for (double g = a; g <= b; g += 0.005) closest = std::min(closest, (leg.trajectory->Evaluate(g).p_W - task.point).norm());
+      EXPECT_LE(closest, task.radius) << n;
+    } else {
+      EXPECT_GE(Coverage(*leg.trajectory, task.road, 0.5 * params.footprint_width - params.settings.track_margin),
+                params.settings.coverage)
+          << n;
+    }
+  }
+  std::printf("inspect: %d certified, %d refused; road: %d certified, %d refused\n", accepted[0], refused[0],
+              accepted[1], refused[1]);
+  EXPECT_GT(accepted[0], 5);
+  EXPECT_GT(accepted[1], 5);
+  EXPECT_GT(refused[0] + refused[1], 5);  // the family reaches past what the limits allow
 }
 
 }  // namespace
