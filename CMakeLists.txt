@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(fleet LANGUAGES CXX VERSION 0.1.0)
+project(fleet LANGUAGES CXX VERSION 0.2.0)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -98,6 +98,56 @@ foreach(dir config planner simulator vehicle idl)
   endforeach()
 endforeach()
 file(WRITE ${CMAKE_BINARY_DIR}/architecture/graph.json "{\n  \"targets\": {\n${fleet_graph}\n  }\n}\n")
+
+# Install (cmake --install build --prefix /usr) and the Debian package (cd build && cpack -G DEB):
+#   PREFIX/bin                the programs, and fleet-run-mission, fleet-task, fleet-inject-fault
+#   PREFIX/share/fleet        scripts/, config/ (missions, plans, DDS profiles, security templates), idl/
+#   PREFIX/share/doc/fleet    README.md, LICENSE, CHANGELOG.md, docs/
+# The scripts find the programs in PREFIX/bin and the processes their DDS profiles in
+# PREFIX/share/fleet/config/dds, both relative to where they are: the tree may be moved whole.
+include(GNUInstallDirs)
+set(FLEET_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/fleet)
+if(FLEET_BUILD_DDS)
+  install(TARGETS fleet_planner fleet_sim fleet_recorder fleet_vehicle fleet_fault fleet_task
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(PROGRAMS scripts/run_mission.sh scripts/launch.py scripts/task.sh scripts/inject_fault.sh
+                 scripts/make_fleet_pki.sh scripts/plot_run.py scripts/plot_plan.py scripts/print_summary.py
+                 scripts/campaign.py scripts/compare_coordination.py
+        DESTINATION ${FLEET_SHARE_DIR}/scripts)
+install(DIRECTORY config/ DESTINATION ${FLEET_SHARE_DIR}/config
+        FILES_MATCHING PATTERN "*.yaml" PATTERN "*.json" PATTERN "*.xml"
+        PATTERN "loader" EXCLUDE PATTERN "parameters" EXCLUDE)
+install(DIRECTORY idl/fleet/ DESTINATION ${FLEET_SHARE_DIR}/idl FILES_MATCHING PATTERN "*.idl")
+install(FILES README.md LICENSE CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+# The entry points on PATH: each runs its script in PREFIX/share/fleet/scripts.
+foreach(entry "fleet-run-mission:run_mission.sh" "fleet-task:task.sh" "fleet-inject-fault:inject_fault.sh")
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 command)
+  list(GET entry 1 script)
+  file(WRITE ${CMAKE_BINARY_DIR}/entry_points/${command}
+       "#!/bin/sh\n# ${command}: ${script} of the installed fleet (PREFIX/share/fleet/scripts).\n"
+       "exec \"$(dirname \"$(readlink -f \"$0\")\")/../${FLEET_SHARE_DIR}/scripts/${script}\" \"$@\"\n")
+  install(PROGRAMS ${CMAKE_BINARY_DIR}/entry_points/${command} DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME fleet)
+set(CPACK_PACKAGE_VENDOR "fleet developers")
+set(CPACK_PACKAGE_CONTACT "fleet developers <fleet-dev@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "flight stack for cooperative, time-critical missions of multirotor teams over Fast DDS")
+set(CPACK_PACKAGE_DESCRIPTION "Cooperative trajectory generation (PH Bezier paths, Ipopt), time coordination \
+over a lossy network, collision avoidance, tasks in flight and a 6DOF multirotor simulator, each process \
+talking over DDS (Fast DDS 2.9).")
+set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # the shared libraries' packages (Fast DDS, Ipopt, ...), by dpkg-shlibdeps
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-yaml, python3-matplotlib, python3-numpy, openssl")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)
 
 option(FLEET_BUILD_TESTS "Build the unit tests, multi-process tests and benchmarks" ON)
 if(FLEET_BUILD_TESTS)

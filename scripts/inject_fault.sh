@@ -11,8 +11,10 @@
 # mission flown with DDS-Security: the fault tool's identity fault_tool in the PKI DIR; else
 # $FLEET_SECURITY_DIR)
 set -euo pipefail
-ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+ROOT="$(cd "$(dirname "$(readlink -f "$0")")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
+# Installed (ROOT is PREFIX/share/fleet): the programs are in PREFIX/bin.
+[ -n "${FLEET_BIN:-}" ] || [ -x "$BIN/fleet_fault" ] || ! [ -x "$ROOT/../../bin/fleet_fault" ] || BIN="$(cd "$ROOT/../../bin" && pwd)"
 usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 (($#)) || usage
 kind="$1"; shift

@@ -35,6 +35,16 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENTRY_POINT = os.path.join(ROOT, "scripts", "run_mission.sh")  # its header is the usage text
+
+
+def default_bin():
+    """Where the programs are: build/bin of a source tree, else (installed: ROOT is
+    PREFIX/share/fleet) PREFIX/bin."""
+    built = os.path.join(ROOT, "build", "bin")
+    installed = os.path.normpath(os.path.join(ROOT, "..", "..", "bin"))
+    if not os.path.exists(os.path.join(built, "fleet_sim")) and os.path.exists(os.path.join(installed, "fleet_sim")):
+        return installed
+    return built
 PYTHON = "/usr/bin/python3"
 EXECUTABLES = ("fleet_planner", "fleet_sim", "fleet_vehicle", "fleet_recorder")
 MAX_DOMAIN = 232                      # Fast DDS's UDP port mapping ends there (as the processes check)
@@ -617,7 +627,7 @@ class Launcher:
     def __init__(self, o: Options, environ: Dict[str, str]):
         self.o = o
         self.environ = environ
-        self.bin = environ.get("FLEET_BIN") or os.path.join(ROOT, "build", "bin")
+        self.bin = environ.get("FLEET_BIN") or default_bin()
         self.interrupted = False
         self.lease: Optional[DomainLease] = None
         self.supervisor: Optional[Supervisor] = None
@@ -765,6 +775,7 @@ class Launcher:
         print(f"run_mission: {o.mission} -> {o.out} ({chosen}, vehicles: {' '.join(ids)})"
               + (f", DDS profile set {o.dds_profile}" if o.dds_profile else "")
               + (f", DDS-Security on (PKI {secure})" if secure else ""))
+        print(f"  programs: {self.bin}")
 
         discovery = f"127.0.0.1:{port}" if o.discovery_server else ""
         table = process_table(o, ids, self.bin, o.out, fleet_environment(o, domain, secure, discovery, rt_off),

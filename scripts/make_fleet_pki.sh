@@ -21,9 +21,11 @@
 # Fly with it: scripts/run_mission.sh M.yaml --out RUN --secure DIR (docs/security.md).
 set -euo pipefail
 
-ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+ROOT="$(cd "$(dirname "$(readlink -f "$0")")/.." && pwd)"
 TEMPLATES="$ROOT/config/security"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
+# Installed (ROOT is PREFIX/share/fleet): the programs are in PREFIX/bin.
+[ -n "${FLEET_BIN:-}" ] || [ -x "$BIN/fleet_planner" ] || ! [ -x "$ROOT/../../bin/fleet_planner" ] || BIN="$(cd "$ROOT/../../bin" && pwd)"
 
 usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 die() { echo "make_fleet_pki: $*" >&2; exit 1; }

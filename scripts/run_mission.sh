@@ -33,4 +33,4 @@
 # Exit: 0 mission ok; 1 failed (a process failed, or a verdict in summary.json is false);
 #       3 completed, but a vehicle was lost; 130 interrupted.
 # Ctrl-C or SIGTERM stops every process the launcher started. RUNDIR/pids.txt lists them.
-exec /usr/bin/python3 "$(dirname "$0")/launch.py" "$@"
+exec /usr/bin/python3 "$(dirname "$(readlink -f "$0")")/launch.py" "$@"

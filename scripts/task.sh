@@ -11,8 +11,10 @@
 # $FLEET_SECURITY_DIR).
 # Exit status: 0 accepted, 2 unheard, 3 refused (with the reason), 1 error, 64 bad arguments.
 set -euo pipefail
-ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+ROOT="$(cd "$(dirname "$(readlink -f "$0")")/.." && pwd)"
 BIN="${FLEET_BIN:-$ROOT/build/bin}"
+# Installed (ROOT is PREFIX/share/fleet): the programs are in PREFIX/bin.
+[ -n "${FLEET_BIN:-}" ] || [ -x "$BIN/fleet_task" ] || ! [ -x "$ROOT/../../bin/fleet_task" ] || BIN="$(cd "$ROOT/../../bin" && pwd)"
 usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-64}"; }
 (($#)) || usage
 case "$1" in

@@ -76,7 +76,10 @@ ProfileSource ResolveProfileSource() {
   std::vector<fs::path> candidates;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "config" / "dds" / kFileName);
+  if (!ec) {
+    candidates.push_back(exe.parent_path().parent_path() / "config" / "dds" / kFileName);  // a build tree
+    candidates.push_back(exe.parent_path().parent_path() / "share" / "fleet" / "config" / "dds" / kFileName);  // installed
+  }
 #ifdef FLEET_SOURCE_DIR
   candidates.push_back(fs::path(FLEET_SOURCE_DIR) / "config" / "dds" / kFileName);
 #endif

@@ -26,6 +26,13 @@ foreach(case kill_vehicle lockstep_loss inject_faults planner_killed sim_killed 
   set_tests_properties(mp_${case} PROPERTIES LABELS "multiprocess;fault")
 endforeach()
 
+# The Debian package (cpack -G DEB): its contents, and the default mission flown from it unpacked
+# (domain 139).
+add_test(NAME mp_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_case.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/mp_runs/package
+          139 ${PROJECT_VERSION})
+set_tests_properties(mp_package PROPERTIES TIMEOUT 400 LABELS multiprocess)
+
 # Real network faults: vehicles in their own network namespaces, nftables dropping packets.
 # Skips (exit 77) where namespaces are unavailable.
 add_test(NAME mp_netns_coordination
