@@ -97,6 +97,11 @@ RecorderNode::RecorderNode(const mission::Mission& mission, const std::filesyste
                        std::lock_guard<std::mutex> lock(mutex_);
                        plan_queue_.push_back(std::move(plan));
                      }) {
+  try {
+    mcap_ = std::make_unique<RunMcap>(run_dir_ / "run.mcap", mission_);
+  } catch (const std::exception& e) {
+    spdlog::error("run.mcap: {}; the run is recorded without it", e.what());
+  }
   participant_.Enable();  // joins the domain with its writers and readers
 }
 
@@ -126,6 +131,7 @@ RecorderNode::ReceivedPlan RecorderNode::FromMessage(const fleet::Trajectory& m,
   plan.limits.v_d_max = m.v_d_max();
   plan.limits.a_d_max = m.a_d_max();
   plan.replan = replan;
+  plan.message = m;
   return plan;
 }
 
@@ -212,6 +218,7 @@ void RecorderNode::Drain() {
   }
   if (!truths.empty()) last_truth_ = Clock::now();
   for (ReceivedPlan& plan : plans) {
+    ToMcap([&](RunMcap& f) { f.Plan(plan.message, plan.replan, plan.trajectory); });
     mission::VehiclePlan flown{plan.id, plan.limits, plan.trajectory.segments(), plan.trajectory.detours()};
     if (plan.replan) {
       // A vehicle's detour: the trajectory it flies from now; the figures follow it.
@@ -228,6 +235,7 @@ void RecorderNode::Drain() {
     summary_.SetTrajectory(plan.id, std::move(plan.trajectory));
   }
   for (const fleet::SimTruth& m : truths) {
+    ToMcap([&](RunMcap& f) { f.Truth(m); });
     for (const fleet::TrueState& s : m.states()) {
       const auto& p = s.p_W(); const auto& v = s.v_W(); const auto& q = s.q_WB(); const auto& w = s.w_B(); const auto& a = s.a_W();
       WriteRow(states_.handle,
@@ -254,6 +262,7 @@ void RecorderNode::Drain() {
       ready_logged_ = true;
     }
     WriteEvent(e.t(), e.source().to_string(), e.event().to_string(), e.detail().to_string());
+    ToMcap([&](RunMcap& f) { f.Event(e); });
     if (e.event() == "vehicle_lost") {
       if (const auto id = LostVehicleId(e.detail().to_string())) summary_.AddLost(*id, e.t());
     }
@@ -340,6 +349,8 @@ int RecorderNode::Run(const std::atomic<bool>& stop) {
   }
   if (stop.load()) WriteEvent(-1.0, "recorder", "recorder_stopped", "stopped by a signal before the run ended");
   for (File* f : {&states_, &guidance_, &events_, &obstacles_}) std::fflush(f->handle);
+  ToMcap([](RunMcap& f) { f.Close(); });
+  mcap_.reset();
 
   const auto summary_path = run_dir_ / "summary.json";
   const auto temp_path = run_dir_ / "summary.json.tmp";

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "fleet/lockstep.h"
 #include "fleet/lockstepPubSubTypes.h"
@@ -28,6 +29,7 @@
 #include "config/loader/plan_file.hpp"
 #include "simulator/analysis/record_filter.hpp"
 #include "simulator/analysis/run_summary.hpp"
+#include "simulator/recorder/run_mcap.hpp"
 
 namespace fleet::sim {
 
@@ -77,7 +79,21 @@ class RecorderNode {
     planner::Trajectory trajectory;
     mission::Limits limits;  ///< v_d_max, a_d_max of the message
     bool replan = false;     ///< a vehicle's own detour (fleet/replan), not the planner's plan
+    fleet::Trajectory message;  ///< as it came (for run.mcap)
   };
+  /// run.mcap (null when it could not be written: the CSVs go on).
+  std::unique_ptr<RunMcap> mcap_;
+  /// Calls `write` on run.mcap; on an error, says so once and stops writing it.
+  template <class F>
+  void ToMcap(F&& write) {
+    if (!mcap_) return;
+    try {
+      write(*mcap_);
+    } catch (const std::exception& e) {
+      spdlog::error("run.mcap: {}; it is not written from here on", e.what());
+      mcap_.reset();
+    }
+  }
   /// A replan: the fleet's flown plans with this vehicle's replaced, as plan_<n>.json.
   void WriteReplan(const ReceivedPlan& plan);
   static ReceivedPlan FromMessage(const fleet::Trajectory& m, bool replan);

@@ -33,6 +33,12 @@ add_test(NAME mp_package
           139 ${PROJECT_VERSION})
 set_tests_properties(mp_package PROPERTIES TIMEOUT 400 LABELS multiprocess)
 
+# run.mcap read by Foxglove's npm packages (tests/mcap), domain 133; skipped without them.
+add_test(NAME mp_mcap
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/mcap/mcap_case.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} 133)
+set_tests_properties(mp_mcap PROPERTIES TIMEOUT 400 LABELS multiprocess SKIP_RETURN_CODE 77
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
 # Real network faults: vehicles in their own network namespaces, nftables dropping packets.
 # Skips (exit 77) where namespaces are unavailable.
 add_test(NAME mp_netns_coordination

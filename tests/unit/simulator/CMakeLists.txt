@@ -15,3 +15,6 @@ fleet_unit_test(sim_record_filter_test SOURCES record_filter_test.cpp LIBS fleet
 fleet_unit_test(sim_world_test SOURCES world_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_clock_test SOURCES sim_clock_test.cpp LIBS fleet_sim_core)
 fleet_unit_test(sim_position_hold_test SOURCES position_hold_test.cpp LIBS fleet_sim_core)
+find_package(ZLIB REQUIRED)
+# run.mcap's writer, read back from the specification (zstd, lz4, none)
+fleet_unit_test(mcap_writer_test SOURCES mcap_writer_test.cpp LIBS fleet_mcap PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
