@@ -56,6 +56,7 @@ for (const [id, channel] of reader.channelsById) {
 const counts = new Map();
 let truthStates = 0;
 let lastState = null;
+const decodedStates = [];
 const vehicles = new Set();
 const events = [];
 let scenes = 0;
@@ -70,6 +71,7 @@ for await (const message of reader.readMessages({ validateCrcs: true })) {
       truthStates += 1;
       vehicles.add(s.vehicle_id);
       lastState = s;
+      decodedStates.push([s.t, s.vehicle_id, s.p_W.x, s.p_W.y, s.p_W.z, s.v_W.x, s.alive]);
     }
   } else if (channel.topic === "fleet/event") {
     events.push(value);
@@ -91,6 +93,16 @@ if (statistics && Number(statistics.messageCount) !== [...counts.values()].reduc
   fail(`the statistics say ${statistics.messageCount} messages, the chunks hold another number`);
 }
 if (truthStates !== states.length) fail(`${truthStates} true states in the MCAP, ${states.length} rows in states.csv`);
+// Every state, value by value and in order (states.csv rounds t to 1 ms, positions and
+// velocities to 1e-6).
+states.forEach((row, i) => {
+  const [t, id, x, y, z, vx, alive] = decodedStates[i];
+  const off = Math.max(Math.abs(Number(row.px) - x), Math.abs(Number(row.py) - y), Math.abs(Number(row.pz) - z),
+                       Math.abs(Number(row.vx) - vx));
+  if (Number(row.id) !== id || Math.abs(Number(row.t) - t) > 5e-4 || off > 1e-5 || (row.alive === "1") !== alive) {
+    fail(`state ${i} differs: states.csv ${JSON.stringify(row)}, MCAP t ${t} id ${id} p (${x}, ${y}, ${z})`);
+  }
+});
 // The last state, value by value (states.csv rounds positions to 1e-6 m).
 const last = states[states.length - 1];
 if (Number(last.id) !== lastState.vehicle_id || Math.abs(Number(last.t) - lastState.t) > 5e-4 ||
@@ -112,5 +124,5 @@ for (const row of eventRows) {
 }
 if (trajectories < vehicles.size) fail(`${trajectories} trajectories for ${vehicles.size} vehicles`);
 if (scenes === 0 || sceneVehicles !== vehicles.size) fail(`${scenes} scene updates, with ${sceneVehicles} vehicles at most`);
-console.log(`check_mcap: OK: ${truthStates} true states of ${vehicles.size} vehicles = states.csv; ${events.length} events ` +
+console.log(`check_mcap: OK: ${truthStates} true states of ${vehicles.size} vehicles = states.csv, value by value; ${events.length} events ` +
             `cover events.csv; ${trajectories} trajectories; ${scenes} scene updates`);
