@@ -147,8 +147,7 @@ class Certifier {
   bool lane_c2_;
 };
 
-TaskLeg PlanInspect(const planner::Trajectory& flown, double gamma_low, const Task& task, Certifier& certifier,
-                    const TaskLegParams& params) {
+TaskLeg PlanInspect(const planner::Trajectory& flown, double gamma_low, const Task& task, Certifier& certifier) {
   TaskLeg leg;
   const double duration = flown.duration();
   const std::pair<double, double> approach = ClosestApproach(certifier.curves(), gamma_low, duration, task.point, 1e-4);
@@ -156,13 +155,12 @@ TaskLeg PlanInspect(const planner::Trajectory& flown, double gamma_low, const Ta
   const double lane_distance = approach.second;
   leg.closest_time = t_star;
   const Eigen::Vector3d reach = task.point - flown.Evaluate(t_star).p_W;
-  double bump_shape_sum = 0.0;
   std::string last = "no window of 4 s or more fits before the plan ends";
   for (const double window : kInspectWindows) {
     if (window > duration - gamma_low) break;
     const double begin = std::clamp(t_star - 0.5 * window, gamma_low, duration - window);
     const double s_star = (t_star - begin) / window;
-    bump_shape_sum = 0.0;
+    double bump_shape_sum = 0.0;  // Σ_{k=3}^{n−3} b^n_k(s*)
     for (int k = 3; k <= kInspectDegree - 3; ++k) bump_shape_sum += Bernstein(kInspectDegree, k, s_star);
     if (!(bump_shape_sum > 0.05)) {
       last = "the point's nearest place on the lane is too close to where the leg can begin (t = " + Num(t_star) + " s)";
@@ -186,7 +184,6 @@ TaskLeg PlanInspect(const planner::Trajectory& flown, double gamma_low, const Ta
   }
   leg.why = "point " + Num(reach.norm()) + " m off the lane at t = " + Num(t_star) + " s (lane " + Num(lane_distance) +
             " m from it) is out of reach within the limits before the plan ends: " + last;
-  (void)params;
   return leg;
 }
 
@@ -339,7 +336,7 @@ TaskLeg PlanTaskLeg(const planner::Trajectory& flown, double gamma_low, double g
   }
   try {
     Certifier certifier(flown, gamma_now, t_now, params, others, other_ids, obstacles, pace);
-    return task.kind == TaskKind::kInspect ? PlanInspect(flown, gamma_low, task, certifier, params)
+    return task.kind == TaskKind::kInspect ? PlanInspect(flown, gamma_low, task, certifier)
                                            : PlanRoad(flown, gamma_low, task, certifier, params);
   } catch (const std::exception& e) {
     leg = TaskLeg{};

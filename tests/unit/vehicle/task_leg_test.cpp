@@ -2,25 +2,22 @@
 // at 4 m/s, checked against an independent dense evaluation of the trajectory it returns.
 #include "vehicle/core/task_leg.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/vehicle/avoidance_scenes.hpp"
 
 namespace fleet::vehicle {
 namespace {
 
 constexpr double kSweep = 35.0;  // [s]: x from 45 to 185 at 4 m/s
 
-// A straight lane at constant speed: a PH quintic whose control points are evenly spaced.
+// A straight lane at 4 m/s (the road search's sweep): x from 45 to 185 at height 10.
 planner::Trajectory Lane(double y) {
-  planner::Segment s;
-  s.duration = kSweep;
-  const Eigen::Vector3d a(45, y, 10), b(185, y, 10);
-  for (int k = 0; k <= 5; ++k) s.spatial[static_cast<std::size_t>(k)] = a + (b - a) * k / 5.0;
-  s.timing = {1.0 / kSweep, 1.0 / kSweep, 1.0 / kSweep};
-  return planner::Trajectory({s});
+  return planner::Trajectory({test::StraightSegment(Eigen::Vector3d(45, y, 10), Eigen::Vector3d(185, y, 10), kSweep)});
 }
 
 TaskLegParams Params() {
