@@ -7,6 +7,7 @@ add_library(fleet_trajectory
   trajectory/timing_law.cpp
   trajectory/trajectory_curves.cpp
   trajectory/trajectory_limits.cpp
+  trajectory/inspection_leg.cpp
 )
 fleet_include_root(fleet_trajectory PUBLIC planner/trajectory)
 target_link_libraries(fleet_trajectory PUBLIC Eigen3::Eigen PRIVATE fleet_warnings)

@@ -7,6 +7,7 @@
 
 #include "planner/trajectory/bernstein_bounds.hpp"
 #include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/inspection_leg.hpp"
 #include "planner/trajectory/min_distance.hpp"
 #include "planner/trajectory/timing_law.hpp"
 #include "planner/solver/plan_check.hpp"
@@ -15,21 +16,12 @@ namespace fleet::planner {
 
 namespace {
 
-constexpr int kDegree = 10;  // the bump's degree: 5 equal interior control points
-constexpr double kWindows[] = {4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 18.0, 22.0, 27.0};  // W [s]
 constexpr double kDistanceTolerance = 1e-4;  // [m]
 
 std::string Num(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", value);
   return buffer;
-}
-
-// Σ_{k=3}^{n−3} b^n_k(s): the bump's shape.
-double Bump(double s) {
-  double sum = 0.0;
-  for (int k = 3; k <= kDegree - 3; ++k) sum += Binomial(kDegree, k) * std::pow(s, k) * std::pow(1.0 - s, kDegree - k);
-  return sum;
 }
 
 }  // namespace
@@ -64,19 +56,13 @@ InspectionPlan PlanInspection(const Trajectory& own, double sweep_start, const s
   const double t_star = plan.closest_time;
   const Eigen::Vector3d reach = point - own.Evaluate(t_star).p_W;
   std::string last = "no window fits inside the sweep";
-  for (const double window : kWindows) {
+  for (const double window : kInspectionWindows) {
     const double room = own.duration() - sweep_start;
     if (window > room) break;
     const double begin = std::clamp(t_star - 0.5 * window, sweep_start, own.duration() - window);
-    const double s_star = (t_star - begin) / window;
-    const double bump = Bump(s_star);
-    if (!(bump > 0.05)) continue;  // t* too near an end of the window
-    Detour detour;
-    detour.start = begin;
-    detour.duration = window;
-    detour.leg = true;
-    detour.offset = Eigen::Matrix3Xd::Zero(3, kDegree + 1);
-    for (int k = 3; k <= kDegree - 3; ++k) detour.offset.col(k) = reach / bump;
+    const std::optional<Detour> leg = InspectionLeg(own, begin, window, t_star, point);
+    if (!leg) continue;  // t* too near an end of the window
+    const Detour& detour = *leg;
     const Trajectory flown = own.WithDetour(detour);
     if (const auto why = flown.Check()) {
       last = "window " + Num(window) + " s: " + *why;

@@ -7,9 +7,6 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 #include <nlohmann/json.hpp>
 
-#include "fleet/lockstepPubSubTypes.h"
-#include "fleet/statusPubSubTypes.h"
-#include "fleet/trajectoryPubSubTypes.h"
 #include "recording/idl_text.hpp"
 
 namespace fleet::sim {
@@ -39,8 +36,7 @@ std::string IdlOf(std::initializer_list<const char*> files) {
 std::uint64_t Nanoseconds(double t) { return t > 0.0 ? static_cast<std::uint64_t>(std::llround(t * 1e9)) : 0; }
 
 template <class PubSub, class T>
-void Serialize(const T& sample, std::vector<unsigned char>& out) {
-  PubSub type;
+void Serialize(PubSub& type, const T& sample, std::vector<unsigned char>& out) {
   auto* data = const_cast<T*>(&sample);
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(data)());
   if (!type.serialize(data, &payload)) throw std::runtime_error("cannot serialize a sample for run.mcap");
@@ -118,7 +114,7 @@ RunMcap::RunMcap(const std::filesystem::path& file, const mission::Mission& miss
 void RunMcap::Truth(const fleet::SimTruth& m) {
   if (m.states().empty()) return;
   const double t = m.states().front().t();
-  Serialize<fleet::SimTruthPubSubType>(m, buffer_);
+  Serialize(truth_type_, m, buffer_);
   writer_.Write(truth_, Nanoseconds(t), Nanoseconds(t), buffer_.data(), buffer_.size());
   last_t_ = std::max(last_t_, m.states().back().t());
   if (last_t_ - last_scene_ >= kScenePeriod - 1e-9) Scene(last_t_, m);
@@ -126,7 +122,7 @@ void RunMcap::Truth(const fleet::SimTruth& m) {
 
 void RunMcap::Event(const fleet::Event& e) {
   const double t = e.t() >= 0.0 ? e.t() : last_t_;
-  Serialize<fleet::EventPubSubType>(e, buffer_);
+  Serialize(event_type_, e, buffer_);
   writer_.Write(event_, Nanoseconds(t), Nanoseconds(t), buffer_.data(), buffer_.size());
   const std::string json = nlohmann::json{{"t", e.t()},
                                           {"source", e.source().to_string()},
@@ -137,7 +133,7 @@ void RunMcap::Event(const fleet::Event& e) {
 }
 
 void RunMcap::Plan(const fleet::Trajectory& m, bool replan, const planner::Trajectory& trajectory) {
-  Serialize<fleet::TrajectoryPubSubType>(m, buffer_);
+  Serialize(trajectory_type_, m, buffer_);
   writer_.Write(replan ? replan_ : trajectory_, Nanoseconds(last_t_), Nanoseconds(last_t_), buffer_.data(),
                 buffer_.size());
   // The path drawn in the scene (a picture, sampled: the certified figures are elsewhere).

@@ -16,8 +16,11 @@
 
 #include "config/loader/mission.hpp"
 #include "fleet/lockstep.h"
+#include "fleet/lockstepPubSubTypes.h"
 #include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
 #include "fleet/trajectory.h"
+#include "fleet/trajectoryPubSubTypes.h"
 #include "planner/trajectory/trajectory.hpp"
 #include "simulator/mcap/mcap_writer.hpp"
 
@@ -44,7 +47,11 @@ class RunMcap {
   double last_scene_ = -1e9;  // [s]
   std::map<std::uint16_t, std::vector<Eigen::Vector3d>> paths_;  // per vehicle, the path it flies now
   bool paths_changed_ = false;  // not yet in a scene update
-  std::vector<unsigned char> buffer_;
+  std::vector<unsigned char> buffer_;  // a sample's CDR, reused
+  // The types' serializers, made once (not per sample).
+  fleet::SimTruthPubSubType truth_type_;
+  fleet::EventPubSubType event_type_;
+  fleet::TrajectoryPubSubType trajectory_type_;
 };
 
 }  // namespace fleet::sim

@@ -277,7 +277,7 @@ std::optional<ReplanJob> AvoidanceSupervisor::MakeReplanJob(Episode& episode, st
     return std::nullopt;
   }
   const double lead = guard_.Threatened(episode.obstacle) ? params_.urgent_replan_lead : params_.replan_lead;
-  const auto lead_ticks = static_cast<std::uint64_t>(std::max(1.0, std::ceil(lead / params_.dt_ctrl - 1e-9)));
+  const std::uint64_t lead_ticks = TicksAhead(lead, params_.dt_ctrl);
   ReplanJob job;
   job.apply_tick = k + lead_ticks;
   job.obstacle = episode.obstacle;

@@ -16,6 +16,8 @@
 /// detours are looked for again. Notices (events for events.csv) are collected for the edge to
 /// publish.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -65,6 +67,12 @@ struct AvoidanceParams {
 
 enum class AvoidanceMethod { kSpeedAdjustment, kReplanning };
 const char* ToString(AvoidanceMethod method);
+
+/// The ticks from the one a change is asked at to the one it is applied at: `lead` [s] rounded up
+/// to whole control periods, one at least.
+inline std::uint64_t TicksAhead(double lead, double dt_ctrl) {
+  return static_cast<std::uint64_t>(std::max(1.0, std::ceil(lead / dt_ctrl - 1e-9)));
+}
 
 /// A detour to compute off the control path; the edge applies its result at apply_tick.
 struct ReplanJob {

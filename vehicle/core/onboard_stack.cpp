@@ -37,22 +37,12 @@ std::string Signed(double value, int digits) {
 
 }  // namespace
 
-std::future<DetourPlan> InlineDetourExecutor::Submit(ReplanJob job) {
-  std::promise<DetourPlan> promise;
-  try {
-    promise.set_value(job.Run());
-  } catch (...) {
-    promise.set_exception(std::current_exception());
-  }
-  return promise.get_future();
-}
+namespace {
 
-std::future<DetourPlan> AsyncDetourExecutor::Submit(ReplanJob job) {
-  return std::async(std::launch::async, [job = std::move(job)] { return job.Run(); });
-}
-
-std::future<TaskLeg> DetourExecutor::SubmitTask(std::function<TaskLeg()> job) {
-  std::promise<TaskLeg> promise;
+// Runs `job` now; its result, or its exception, through the future.
+template <class Job>
+auto RunNow(Job&& job) {
+  std::promise<decltype(job())> promise;
   try {
     promise.set_value(job());
   } catch (...) {
@@ -60,6 +50,18 @@ std::future<TaskLeg> DetourExecutor::SubmitTask(std::function<TaskLeg()> job) {
   }
   return promise.get_future();
 }
+
+}  // namespace
+
+std::future<DetourPlan> InlineDetourExecutor::Submit(ReplanJob job) {
+  return RunNow([&job] { return job.Run(); });
+}
+
+std::future<DetourPlan> AsyncDetourExecutor::Submit(ReplanJob job) {
+  return std::async(std::launch::async, [job = std::move(job)] { return job.Run(); });
+}
+
+std::future<TaskLeg> DetourExecutor::SubmitTask(std::function<TaskLeg()> job) { return RunNow(job); }
 
 std::future<TaskLeg> AsyncDetourExecutor::SubmitTask(std::function<TaskLeg()> job) {
   return std::async(std::launch::async, std::move(job));
@@ -305,8 +307,7 @@ void OnboardStack::StepTasks(const OnboardInput& in, bool started) {
     }
     // The target runs at most γ̇_max until the apply tick: the leg begins after that.
     const double lead = params_.tasks.settings.lead;
-    const std::uint64_t lead_ticks =
-        static_cast<std::uint64_t>(std::ceil(lead / params_.avoidance.dt_ctrl - 1e-9));
+    const std::uint64_t lead_ticks = TicksAhead(lead, params_.avoidance.dt_ctrl);
     const double gamma = core_.virtual_time().gamma;
     const double gamma_low = gamma + params_.avoidance.own_gamma_dot_max * (lead_ticks + 1) * params_.avoidance.dt_ctrl;
     std::vector<ObstaclePrediction> obstacles;

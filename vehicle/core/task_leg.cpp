@@ -8,6 +8,7 @@
 #include <Eigen/QR>
 
 #include "planner/trajectory/bezier.hpp"
+#include "planner/trajectory/inspection_leg.hpp"
 #include "planner/trajectory/min_distance.hpp"
 #include "planner/trajectory/trajectory_curves.hpp"
 #include "vehicle/core/leg_certificate.hpp"
@@ -19,8 +20,6 @@ const char* ToString(TaskKind kind) { return kind == TaskKind::kInspect ? "inspe
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-constexpr int kInspectDegree = 10;  // the plateau bump of an inspection: 5 equal interior points
-constexpr std::array<double, 11> kInspectWindows = {4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 18.0, 22.0, 27.0};
 constexpr int kRoadDegree = planner::kMaxDetourPoints - 1;
 constexpr std::array<double, 4> kRoadEntries = {2.0, 3.0, 1.5, 4.0};    // [s] before the lane's closest approach
 constexpr std::array<double, 5> kRoadSpeeds = {0.8, 0.7, 0.6, 0.9, 0.5};  // u / (f v_d_max)
@@ -156,22 +155,15 @@ TaskLeg PlanInspect(const planner::Trajectory& flown, double gamma_low, const Ta
   leg.closest_time = t_star;
   const Eigen::Vector3d reach = task.point - flown.Evaluate(t_star).p_W;
   std::string last = "no window of 4 s or more fits before the plan ends";
-  for (const double window : kInspectWindows) {
+  for (const double window : planner::kInspectionWindows) {
     if (window > duration - gamma_low) break;
     const double begin = std::clamp(t_star - 0.5 * window, gamma_low, duration - window);
-    const double s_star = (t_star - begin) / window;
-    double bump_shape_sum = 0.0;  // Σ_{k=3}^{n−3} b^n_k(s*)
-    for (int k = 3; k <= kInspectDegree - 3; ++k) bump_shape_sum += Bernstein(kInspectDegree, k, s_star);
-    if (!(bump_shape_sum > 0.05)) {
+    const std::optional<planner::Detour> inspection = planner::InspectionLeg(flown, begin, window, t_star, task.point);
+    if (!inspection) {
       last = "the point's nearest place on the lane is too close to where the leg can begin (t = " + Num(t_star) + " s)";
       continue;
     }
-    planner::Detour detour;
-    detour.start = begin;
-    detour.duration = window;
-    detour.leg = true;
-    detour.offset = Eigen::Matrix3Xd::Zero(3, kInspectDegree + 1);
-    for (int k = 3; k <= kInspectDegree - 3; ++k) detour.offset.col(k) = reach / bump_shape_sum;
+    const planner::Detour& detour = *inspection;
     std::string why;
     const auto passes = [&](const planner::Trajectory& with_leg, std::string& out) {
       leg.pass_distance = (with_leg.Evaluate(t_star).p_W - task.point).norm();
