@@ -101,7 +101,8 @@ file(WRITE ${CMAKE_BINARY_DIR}/architecture/graph.json "{\n  \"targets\": {\n${f
 
 # Install (cmake --install build --prefix /usr) and the Debian package (cd build && cpack -G DEB):
 #   PREFIX/bin                the programs, and fleet-run-mission, fleet-task, fleet-inject-fault
-#   PREFIX/share/fleet        scripts/, config/ (missions, plans, DDS profiles, security templates), idl/
+#   PREFIX/share/fleet        scripts/, config/ (missions, plans, DDS profiles, security templates), idl/,
+#                             ros2/fleet_msgs (the ROS 2 package of the messages)
 #   PREFIX/share/doc/fleet    README.md, LICENSE, CHANGELOG.md, docs/
 # The scripts find the programs in PREFIX/bin and the processes their DDS profiles in
 # PREFIX/share/fleet/config/dds, both relative to where they are: the tree may be moved whole.
@@ -110,6 +111,8 @@ set(FLEET_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/fleet)
 if(FLEET_BUILD_DDS)
   install(TARGETS fleet_planner fleet_sim fleet_recorder fleet_vehicle fleet_fault fleet_task
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The ROS 2 package of the fleet's messages, generated from the IDL (idl/CMakeLists.txt).
+  install(DIRECTORY ${CMAKE_BINARY_DIR}/ros2/fleet_msgs DESTINATION ${FLEET_SHARE_DIR}/ros2)
 endif()
 install(PROGRAMS scripts/run_mission.sh scripts/launch.py scripts/task.sh scripts/inject_fault.sh
                  scripts/make_fleet_pki.sh scripts/plot_run.py scripts/plot_plan.py scripts/print_summary.py

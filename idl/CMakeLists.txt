@@ -63,6 +63,7 @@ add_library(fleet_transport
   transport/process.cpp
   transport/origin.cpp
   transport/security.cpp
+  transport/ros2_names.cpp
 )
 fleet_include_root(fleet_transport PUBLIC idl/transport)
 # CLI11: the processes' command line (process.hpp, ParseCommandLine) takes a CLI::App.
@@ -75,3 +76,20 @@ target_compile_definitions(fleet_transport PRIVATE FLEET_VERSION="${PROJECT_VERS
 target_compile_definitions(fleet_transport PRIVATE FLEET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/config)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config/dds ${CMAKE_BINARY_DIR}/config/dds SYMBOLIC)
+
+# fleet_msgs: the ROS 2 package of .msg files generated from the IDL (the CDR of the ros2 profile
+# set's ROS 2 writers; docs/ros2.md), and each message's full definition for recorders
+# (build/ros2/schemas). Built with the project; installed to share/fleet/ros2/fleet_msgs (top CMakeLists.txt).
+set(FLEET_ROS2_OUT ${CMAKE_BINARY_DIR}/ros2)
+set(FLEET_IDL_FILES)
+foreach(name ${FLEET_IDL_NAMES})
+  list(APPEND FLEET_IDL_FILES ${CMAKE_CURRENT_SOURCE_DIR}/fleet/${name}.idl)
+endforeach()
+add_custom_command(
+  OUTPUT ${FLEET_ROS2_OUT}/fleet_msgs/package.xml
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros2/idl_to_msg.py --out ${FLEET_ROS2_OUT}
+          --version ${PROJECT_VERSION} ${FLEET_IDL_FILES}
+  DEPENDS ${FLEET_IDL_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/idl_to_msg.py
+  COMMENT "idl_to_msg: the ROS 2 package fleet_msgs"
+  VERBATIM)
+add_custom_target(fleet_msgs ALL DEPENDS ${FLEET_ROS2_OUT}/fleet_msgs/package.xml)

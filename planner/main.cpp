@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   bool no_publish = false;
   bool list_vehicles = false;
   bool print_pki = false;
+  bool print_dds_profile = false;
   std::string log_level = "info";
   int threads = fleet::planner::SolverOptions{}.threads;
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
@@ -69,6 +70,8 @@ int main(int argc, char** argv) {
   app.add_flag("--list-vehicles", list_vehicles, "validate the mission, print its vehicle ids and exit");
   app.add_flag("--print-security-pki", print_pki,
                "validate the mission, print its security.pki directory (nothing without one) and exit");
+  app.add_flag("--print-dds-profile", print_dds_profile,
+               "validate the mission, print its dds.profile set (nothing without one) and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.add_option("--threads", threads, "threads that evaluate the solver's rows (the plan is the same for any count)")
@@ -86,6 +89,10 @@ int main(int argc, char** argv) {
     }
     if (print_pki) {
       if (mission.security_pki) std::cout << mission.security_pki->string() << "\n";
+      return 0;
+    }
+    if (print_dds_profile) {
+      if (mission.dds_profile) std::cout << *mission.dds_profile << "\n";
       return 0;
     }
     const fleet::mission::FleetPlan plan = ObtainPlan(mission, threads);

@@ -739,11 +739,17 @@ class Launcher:
         for exe in EXECUTABLES:
             if not os.access(os.path.join(self.bin, exe), os.X_OK):
                 raise Fatal(f"{self.bin}/{exe} is missing: build first (scripts/setup.sh)")
-        if o.dds_profile:
-            env["FLEET_DDS_PROFILE"] = o.dds_profile
         # Validate the mission before anything starts; the planner names the bad field.
         ids = self.planner_query("--list-vehicles").split()
+        # The profile set: --dds-profile, else $FLEET_DDS_PROFILE, else the mission's dds.profile.
+        if not o.dds_profile and not env.get("FLEET_DDS_PROFILE"):
+            o.dds_profile = self.planner_query("--print-dds-profile") or None
+        if o.dds_profile:
+            env["FLEET_DDS_PROFILE"] = o.dds_profile
         secure = self.check_security(ids)
+        if secure and (o.dds_profile or env.get("FLEET_DDS_PROFILE")) == "ros2":
+            raise Fatal("the ros2 profile set with DDS-Security is not supported: its ROS 2 writers sit in the "
+                        "default partition, which the fleet's permissions do not grant (fly ros2 without --secure)")
         discovery_exe, port = "", 0
         if o.discovery_server:
             discovery_exe = shutil.which("fast-discovery-server") or ""

@@ -220,5 +220,25 @@
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
+
+    <!-- ===== profile set "ros2" (FLEET_DDS_PROFILE=ros2, run_mission.sh dds-profile ros2, or a mission's
+         dds: {profile: ros2}): the fleet as it is, and every writer also publishes each sample under
+         ROS 2 names (rt/<topic>, fleet_msgs::msg::dds_::<Type>_, no key) in the default partition,
+         where stock ROS 2 tools read (docs/ros2.md). A set NAME publishes so when it has the profile
+         NAME.ros2_writer. RELIABLE, so readers of ROS 2's default QoS (RELIABLE) and of sensor-data QoS
+         (BEST_EFFORT) both match; KEEP_LAST 10 (ROS 2's default depth), so a slow ROS 2 reader never
+         blocks the fleet: it loses the oldest samples instead; TRANSIENT_LOCAL, so a late rosbag2 or
+         `ros2 topic echo` asking for it still gets the last plans and events ===== -->
+    <data_writer profile_name="ros2.ros2_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
   </profiles>
 </dds>

@@ -691,7 +691,7 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
   const MapView top(r, root, "",
                     {"mission", "vehicles", "network", "road", "points_of_interest", "obstacles", "disturbances",
                      "avoidance", "tasks", "simulation", "airframe", "vehicle_model", "autopilot",
-                     "path_following", "coordination", "security"});
+                     "path_following", "coordination", "security", "dds"});
   Mission mission;
   mission.file = std::filesystem::absolute(origin).lexically_normal();
 
@@ -793,6 +793,14 @@ Mission Parse(const Reader& r, const YAML::Node& root, const std::filesystem::pa
       r.Fail(security.Path("pki"), ": expected a directory (scripts/make_fleet_pki.sh makes one), got an empty string");
     }
     mission.security_pki = (mission.file.parent_path() / pki).lexically_normal();
+  }
+  if (top.Has("dds")) {
+    const MapView dds(r, top.Get("dds"), "dds", {"profile"});
+    const std::string profile = r.String(dds.Require("profile"), dds.Path("profile"));
+    if (profile.empty()) {
+      r.Fail(dds.Path("profile"), ": expected a profile set of config/dds/fleet.xml (e.g. ros2, shm), got an empty string");
+    }
+    mission.dds_profile = profile;
   }
   return mission;
 }

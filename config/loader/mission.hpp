@@ -197,6 +197,10 @@ struct Mission {
   /// `security: {pki: DIR}`: fly with DDS-Security, every process's credentials in this PKI
   /// (scripts/make_fleet_pki.sh), resolved relative to the file. $FLEET_SECURITY_DIR overrides it.
   std::optional<std::filesystem::path> security_pki;
+  /// `dds: {profile: NAME}`: the Fast DDS profile set every process of the run uses (config/dds/fleet.xml;
+  /// "ros2": the fleet also seen by ROS 2 tools, docs/ros2.md). The launcher applies it; --dds-profile and
+  /// $FLEET_DDS_PROFILE override it.
+  std::optional<std::string> dds_profile;
 
   /// The vehicle with this id, or nullptr.
   const VehicleSpec* FindVehicle(std::uint16_t id) const;

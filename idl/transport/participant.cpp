@@ -181,6 +181,11 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
       pki_text = " from " + pki->string();
     }
   }
+  if (credentials && profiles_.Ros2Writer()) {
+    throw DdsError("DDS-Security is on but the profile set " + profiles_.source().set +
+                   " also publishes under ROS 2 names, in the default partition, which the fleet's permissions do "
+                   "not grant: fly it without security");
+  }
   if (credentials) {
     subject_ = CheckCredentials(*credentials);  // throws naming the file
     AddSecurityProperties(*credentials, qos.properties());
@@ -295,6 +300,16 @@ eds::DataWriterQos Participant::WriterQos(QosKind kind) const {
   eds::DataWriterQos qos;
   if (publisher_->get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw DdsError(profiles_.source().file + ": cannot use data_writer profile " + profile);
+  }
+  return qos;
+}
+
+std::optional<eds::DataWriterQos> Participant::Ros2WriterQos() const {
+  const std::optional<std::string> profile = profiles_.Ros2Writer();
+  if (!profile) return std::nullopt;
+  eds::DataWriterQos qos;
+  if (publisher_->get_datawriter_qos_from_profile(*profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw DdsError(profiles_.source().file + ": cannot use data_writer profile " + *profile);
   }
   return qos;
 }

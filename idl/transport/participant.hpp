@@ -40,6 +40,7 @@
 #include "idl/transport/origin.hpp"
 #include "idl/transport/profiles.hpp"
 #include "idl/transport/rejection_log.hpp"
+#include "idl/transport/ros2_names.hpp"
 #include "idl/transport/security.hpp"
 #include "idl/transport/topics.hpp"
 
@@ -178,9 +179,27 @@ class Participant {
   /// The topic `name` for type PubSubT, registering the type and creating the topic once.
   template <class PubSubT>
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name) {
+    return GetTopicOfType<PubSubT>(name);
+  }
+  /// The ROS 2 twin of the topic `name` (ros2_names.hpp): rt/<name>, PubSubT under its ROS 2 type
+  /// name, without a key.
+  template <class PubSubT>
+  eprosima::fastdds::dds::Topic* GetRos2Topic(const std::string& name) {
+    return GetTopicOfType<Ros2TypeSupport<PubSubT>>(Ros2TopicName(name));
+  }
+
+  /// The QoS of the ROS 2 twins of the writers (Profiles::Ros2Writer), or nullopt when the profile
+  /// set publishes none. Throws DdsError.
+  std::optional<eprosima::fastdds::dds::DataWriterQos> Ros2WriterQos() const;
+  /// The publisher of the ROS 2 twins: the default partition, where ROS 2 readers are.
+  eprosima::fastdds::dds::Publisher* Ros2Publisher() { return PublisherFor(""); }
+
+ private:
+  template <class TypeSupportT>
+  eprosima::fastdds::dds::Topic* GetTopicOfType(const std::string& name) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto it = topics_.find(name); it != topics_.end()) return it->second;
-    eprosima::fastdds::dds::TypeSupport type(new PubSubT());
+    eprosima::fastdds::dds::TypeSupport type(new TypeSupportT());
     // The types' TypeObjects stay local (the SQL content filter reads them): announced in
     // discovery they crash Fast DDS 2.9.1's type discovery on sequence members
     // (TypeObjectFactory::get_sequence_identifier, seen here), and discovery stays as before.
@@ -195,6 +214,8 @@ class Participant {
     topics_[name] = topic;
     return topic;
   }
+
+ public:
 
   /// A content-filtered view `name` of the topic `topic` (DDS-SQL `expression` with %n
   /// `parameters`; an empty expression passes everything), created once; the participant deletes
@@ -303,11 +324,17 @@ class Writer {
   ~Writer() {
     writer_->set_listener(nullptr);
     publisher_->delete_datawriter(writer_);
+    if (ros2_writer_ != nullptr) ros2_publisher_->delete_datawriter(ros2_writer_);
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
   bool Write(const T& sample) {
+    // The ROS 2 twin first and never in the way: KEEP_LAST, it drops for a slow ROS 2 reader.
+    if (ros2_writer_ != nullptr && !ros2_writer_->write(const_cast<T*>(&sample)) && !ros2_failed_) {
+      ros2_failed_ = true;
+      spdlog::warn("{}: a write of its ROS 2 twin {} failed (said once)", name_, Ros2TopicName(name_));
+    }
     if (writer_->write(const_cast<T*>(&sample))) return true;
     spdlog::warn("{}: write failed", name_);
     return false;
@@ -361,6 +388,13 @@ class Writer {
     participant.Track(writer_, partition.empty() ? std::vector<std::string>{} : std::vector<std::string>{partition},
                       std::string("the writer on ") + topic.name +
                           (partition.empty() ? std::string() : " in partition " + partition));
+    if (const auto ros2_qos = participant.Ros2WriterQos()) {
+      ros2_publisher_ = participant.Ros2Publisher();
+      ros2_writer_ = ros2_publisher_->create_datawriter(participant.GetRos2Topic<PubSubT>(topic.name), *ros2_qos);
+      const std::string what = "the ROS 2 writer on " + Ros2TopicName(topic.name);
+      if (ros2_writer_ == nullptr) throw DdsError("cannot create " + what);
+      participant.Track(ros2_writer_, {}, what);
+    }
   }
 
   struct Listener : eprosima::fastdds::dds::DataWriterListener {
@@ -376,6 +410,10 @@ class Writer {
   const DiscoveryListener& discovery_;
   Listener listener_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  // The ROS 2 twin (Profiles::Ros2Writer), where the profile set asks for one.
+  eprosima::fastdds::dds::Publisher* ros2_publisher_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* ros2_writer_ = nullptr;
+  bool ros2_failed_ = false;
 };
 
 /// Why a received sample is unusable, or nullopt. One overload per message type (validate.hpp).

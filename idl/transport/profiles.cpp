@@ -132,6 +132,7 @@ Profiles::Profiles(ProfileSource source) : source_(std::move(source)) {
       const std::string name = source_.set + "." + ProfileRole(kind);
       any = any || HasProfile(name, false, true) || HasProfile(name, false, false);
     }
+    any = any || HasProfile(source_.set + ".ros2_writer", false, true);
     if (!any) {
       throw DdsError("DDS profile file " + file + " has no profile set '" + source_.set + "' (no profile named " +
                      source_.set + ".participant, " + source_.set + ".lockstep, ...)");
@@ -173,6 +174,13 @@ bool Profiles::RadioNeedsOwnParticipant() const {
 
 std::string Profiles::Writer(QosKind kind) const { return Resolve(Entity::kWriter, ProfileRole(kind)); }
 std::string Profiles::Reader(QosKind kind) const { return Resolve(Entity::kReader, ProfileRole(kind)); }
+
+std::optional<std::string> Profiles::Ros2Writer() const {
+  if (source_.set.empty()) return std::nullopt;
+  std::string name = source_.set + ".ros2_writer";
+  if (!HasProfile(name, false, true)) return std::nullopt;
+  return name;
+}
 
 std::string Profiles::Describe() const {
   return source_.set.empty() ? source_.file : source_.file + ", profile set " + source_.set;

@@ -8,6 +8,7 @@
 /// the set "shm" (the older switch), else the default set. A set NAME overrides a role's profile
 /// with one named NAME.<role>; the roles it leaves alone keep the default profile <role>.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ class Profiles {
   bool RadioNeedsOwnParticipant() const;
   std::string Writer(QosKind kind) const;
   std::string Reader(QosKind kind) const;
+  /// The data_writer profile NAME.ros2_writer of the set NAME, when it has one: then every writer
+  /// also publishes its samples under ROS 2 names in the default partition (ros2_names.hpp), with
+  /// this QoS. The default set has none (the set "ros2" of the shipped file does).
+  std::optional<std::string> Ros2Writer() const;
 
   const ProfileSource& source() const { return source_; }
   /// "FILE" or "FILE, set NAME", for logs.

@@ -13,6 +13,9 @@
 
 #include "idl/transport/participant.hpp"
 #include "idl/transport/profiles.hpp"
+#include "idl/transport/ros2_names.hpp"
+#include "fleet/status.h"
+#include "fleet/statusPubSubTypes.h"
 
 namespace fleet::dds_edge {
 namespace {
@@ -163,6 +166,38 @@ TEST(Profiles, ShmSetOverridesTheMainParticipantAndLockstepOnly) {
   ASSERT_EQ(eds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("shm.participant", qos),
             ReturnCode_t::RETCODE_OK);
   EXPECT_TRUE(qos.transport().use_builtin_transports);
+}
+
+TEST(Profiles, Ros2SetAddsRos2WritersAndChangesNothingElse) {
+  EXPECT_FALSE(Profiles::Process().Ros2Writer().has_value());  // the default set: no ROS 2 names
+  EXPECT_FALSE(Profiles(ProfileSource{Profiles::Process().source().file, "shm"}).Ros2Writer().has_value());
+  Profiles profiles(ProfileSource{Profiles::Process().source().file, "ros2"});
+  ASSERT_EQ(profiles.Ros2Writer(), std::optional<std::string>("ros2.ros2_writer"));
+  EXPECT_EQ(profiles.Participant(ParticipantRole::kMain), "participant");
+  for (const QosKind kind : kKinds) {
+    EXPECT_EQ(profiles.Writer(kind), ProfileRole(kind));
+    EXPECT_EQ(profiles.Reader(kind), ProfileRole(kind));
+  }
+  Participant participant(kTestDomain, "profiles_test");
+  eds::DataWriterQos writer;
+  ASSERT_EQ(participant.publisher()->get_datawriter_qos_from_profile("ros2.ros2_writer", writer),
+            ReturnCode_t::RETCODE_OK);
+  // Reliable (readers of either reliability match), KEEP_LAST (a slow ROS 2 reader never blocks the fleet).
+  EXPECT_EQ(writer.reliability().kind, eds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(writer.history().kind, eds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(writer.history().depth, 10);
+  EXPECT_EQ(writer.durability().kind, eds::TRANSIENT_LOCAL_DURABILITY_QOS);
+}
+
+TEST(Ros2Names, TopicsAndTypesAreNamedAsRmwFastrtpsNamesThem) {
+  EXPECT_EQ(Ros2TopicName("fleet/sim_truth"), "rt/fleet/sim_truth");
+  EXPECT_EQ(Ros2TypeName("fleet::VehicleStatus"), "fleet_msgs::msg::dds_::VehicleStatus_");
+  EXPECT_EQ(Ros2TypeName("Bare"), "fleet_msgs::msg::dds_::Bare_");
+  Ros2TypeSupport<fleet::EventPubSubType> event;
+  EXPECT_STREQ(event.getName(), "fleet_msgs::msg::dds_::Event_");
+  Ros2TypeSupport<fleet::VehicleStatusPubSubType> status;  // keyed in the IDL; ROS 2 messages have no key
+  EXPECT_TRUE(fleet::VehicleStatusPubSubType().m_isGetKeyDefined);
+  EXPECT_FALSE(status.m_isGetKeyDefined);
 }
 
 TEST(Profiles, MissingFileIsNamed) {

@@ -617,6 +617,15 @@ TEST(MissionTest, SecurityPkiIsResolvedBesideTheFile) {
   EXPECT_EQ(ErrorOf(kBase + "security: {pky: x}\n"), "m.yaml: security.pky: unknown key (expected one of: pki)");
 }
 
+TEST(MissionTest, DdsProfileIsRead) {
+  EXPECT_FALSE(ParseMission(kBase, "/data/m.yaml").dds_profile.has_value());
+  EXPECT_EQ(ParseMission(kBase + "dds: {profile: ros2}\n", "/data/m.yaml").dds_profile, std::optional<std::string>("ros2"));
+  EXPECT_EQ(ErrorOf(kBase + "dds: {profile: ''}\n"),
+            "m.yaml: dds.profile: expected a profile set of config/dds/fleet.xml (e.g. ros2, shm), got an empty string");
+  EXPECT_EQ(ErrorOf(kBase + "dds: {}\n"), "m.yaml: dds.profile: missing (required)");
+  EXPECT_EQ(ErrorOf(kBase + "dds: {naming: ros2}\n"), "m.yaml: dds.naming: unknown key (expected one of: profile)");
+}
+
 TEST(MissionTest, TaskSettingsAreReadAndRangeChecked) {
   const Mission defaults = Parse(kBase);
   EXPECT_EQ(defaults.tasks.lead, vehicle::TaskSettings{}.lead);
