@@ -23,7 +23,8 @@ for path in ./usr/bin/fleet_planner ./usr/bin/fleet_sim ./usr/bin/fleet_recorder
             ./usr/bin/fleet_fault ./usr/bin/fleet_task ./usr/bin/fleet-run-mission ./usr/bin/fleet-task \
             ./usr/share/fleet/scripts/launch.py ./usr/share/fleet/config/road_search.yaml \
             ./usr/share/fleet/config/dds/fleet.xml ./usr/share/fleet/config/security/permissions/ground.xml \
-            ./usr/share/fleet/idl/task.idl ./usr/share/doc/fleet/LICENSE ./usr/share/doc/fleet/CHANGELOG.md \
+            ./usr/share/fleet/idl/task.idl ./usr/share/fleet/ros2/fleet_msgs/package.xml \
+            ./usr/share/fleet/ros2/fleet_msgs/msg/SimTruth.msg ./usr/share/doc/fleet/LICENSE ./usr/share/doc/fleet/CHANGELOG.md \
             ./usr/share/doc/fleet/docs/tasks.md; do
   grep -qx "$path" "$work/contents.txt" || fail "the package lacks $path"
 done

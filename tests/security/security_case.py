@@ -400,6 +400,17 @@ def case_mission(args):
     reference, _ = mc.fly(args, mission, "insecure")
     same_run(out, reference, "between security on and off")
     print("secured: flew and passed; states.csv and summary.json byte-identical to the run with security off")
+    # The ros2 profile set's ROS 2 writers sit in the default partition, which no permission
+    # grants: refused by the launcher before anything starts, and by a process started by hand.
+    r = run([os.path.join(args.root, "scripts", "run_mission.sh"), mission, "--out", os.path.join(args.work, "ros2"),
+             "--no-plot", "--domain", str(args.domain), "--secure", pki, "--dds-profile", "ros2"], timeout=60)
+    check(r.returncode == 1 and "ros2 profile set with DDS-Security is not supported" in r.stdout,
+          f"the launcher flew --secure with the ros2 profile set (exit {r.returncode}):\n{r.stdout[-1500:]}")
+    expect_refused([bin_path("fleet_recorder"), "--mission", mission, "--out", os.path.join(args.work, "ros2_rec"),
+                    "--domain", str(args.domain)],
+                   dict(os.environ, FLEET_SECURITY_DIR=pki, FLEET_DDS_PROFILE="ros2"),
+                   "also publishes under ROS 2 names", "the recorder with security and the ros2 profile set")
+    print("secured: the ros2 profile set refused with security, by the launcher and by a process")
 
 
 def case_fault_tool(args):
