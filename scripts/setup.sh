@@ -14,6 +14,7 @@ PACKAGES=(
   clang libclang-rt-14-dev
   python3-matplotlib python3-numpy python3-yaml
   iproute2 nftables procps
+  libwebsockets-dev chromium
 )
 
 missing=()

@@ -53,3 +53,6 @@ if(FLEET_BUILD_DDS)
   target_link_libraries(fleet_recorder PRIVATE fleet_analysis fleet_mcap fleet_transport fleet_mission CLI11::CLI11
     nlohmann_json::nlohmann_json fleet_warnings)
 endif()
+
+# The browser view (fleet_view and its DDS-free model): simulator/viewer.
+add_subdirectory(viewer)
