@@ -18,8 +18,12 @@ if command -v npm >/dev/null; then
     (cd build/npm && npm ci --no-audit --no-fund --loglevel=error) >build/npm-install.log 2>&1 ||
       { cat build/npm-install.log >&2; echo "test: npm ci failed for tests/mcap (the npm registry?)" >&2; exit 1; }
   fi
+  # The browser view's page and its browser test (mp_view), pinned by simulator/viewer/web/package-lock.json:
+  # npm ci into build/npm_view, esbuild into build/view_page.
+  simulator/viewer/web/build_page.sh build >build/view-page.log 2>&1 ||
+    { cat build/view-page.log >&2; echo "test: the view's page did not build (npm ci or esbuild)" >&2; exit 1; }
 else
-  echo "test: no npm on this machine: mp_mcap is skipped" >&2
+  echo "test: no npm on this machine: mp_mcap and mp_view are skipped" >&2
 fi
 # Leftover shared-memory segments of killed Fast DDS processes only cause warnings; clear them.
 fastdds shm clean >/dev/null 2>&1 || true

@@ -56,3 +56,11 @@ add_test(NAME campaign_small
           --domain-base 150 --out ${CMAKE_BINARY_DIR}/campaign_small)
 set_tests_properties(campaign_small PROPERTIES TIMEOUT 1200 LABELS "multiprocess;campaign"
   ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
+# The browser view (tests/view): headless Chromium through puppeteer-core watches Fig. 10 fly in
+# realtime through fleet_view (live), then its replay; domain 134. Skipped (77) without Node.js,
+# Chromium or the npm packages (scripts/test.sh installs them into build/npm_view).
+add_test(NAME mp_view
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/view/view_case.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} 134)
+set_tests_properties(mp_view PROPERTIES TIMEOUT 400 LABELS multiprocess SKIP_RETURN_CODE 77
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
