@@ -100,23 +100,26 @@ endforeach()
 file(WRITE ${CMAKE_BINARY_DIR}/architecture/graph.json "{\n  \"targets\": {\n${fleet_graph}\n  }\n}\n")
 
 # Install (cmake --install build --prefix /usr) and the Debian package (cd build && cpack -G DEB):
-#   PREFIX/bin                the programs, and fleet-run-mission, fleet-task, fleet-inject-fault
+#   PREFIX/bin                the programs, and fleet-run-mission, fleet-task, fleet-inject-fault, fleet-view
 #   PREFIX/share/fleet        scripts/, config/ (missions, plans, DDS profiles, security templates), idl/,
-#                             ros2/fleet_msgs (the ROS 2 package of the messages)
+#                             ros2/fleet_msgs (the ROS 2 package of the messages), view/ (fleet_view's page,
+#                             when it was built: build_page.sh, scripts/test.sh or scripts/view.sh --build)
 #   PREFIX/share/doc/fleet    README.md, LICENSE, CHANGELOG.md, docs/
 # The scripts find the programs in PREFIX/bin and the processes their DDS profiles in
 # PREFIX/share/fleet/config/dds, both relative to where they are: the tree may be moved whole.
 include(GNUInstallDirs)
 set(FLEET_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/fleet)
 if(FLEET_BUILD_DDS)
-  install(TARGETS fleet_planner fleet_sim fleet_recorder fleet_vehicle fleet_fault fleet_task
+  install(TARGETS fleet_planner fleet_sim fleet_recorder fleet_vehicle fleet_fault fleet_task fleet_view
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # fleet_view's page as built into the build tree (npm and esbuild are not needed to install it).
+  install(DIRECTORY ${CMAKE_BINARY_DIR}/view_page/ DESTINATION ${FLEET_SHARE_DIR}/view OPTIONAL)
   # The ROS 2 package of the fleet's messages, generated from the IDL (idl/CMakeLists.txt).
   install(DIRECTORY ${CMAKE_BINARY_DIR}/ros2/fleet_msgs DESTINATION ${FLEET_SHARE_DIR}/ros2)
 endif()
 install(PROGRAMS scripts/run_mission.sh scripts/launch.py scripts/task.sh scripts/inject_fault.sh
                  scripts/make_fleet_pki.sh scripts/plot_run.py scripts/plot_plan.py scripts/print_summary.py
-                 scripts/campaign.py scripts/compare_coordination.py
+                 scripts/campaign.py scripts/compare_coordination.py scripts/view.sh
         DESTINATION ${FLEET_SHARE_DIR}/scripts)
 install(DIRECTORY config/ DESTINATION ${FLEET_SHARE_DIR}/config
         FILES_MATCHING PATTERN "*.yaml" PATTERN "*.json" PATTERN "*.xml"
@@ -125,7 +128,8 @@ install(DIRECTORY idl/fleet/ DESTINATION ${FLEET_SHARE_DIR}/idl FILES_MATCHING P
 install(FILES README.md LICENSE CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 # The entry points on PATH: each runs its script in PREFIX/share/fleet/scripts.
-foreach(entry "fleet-run-mission:run_mission.sh" "fleet-task:task.sh" "fleet-inject-fault:inject_fault.sh")
+foreach(entry "fleet-run-mission:run_mission.sh" "fleet-task:task.sh" "fleet-inject-fault:inject_fault.sh"
+              "fleet-view:view.sh")
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 command)
   list(GET entry 1 script)

@@ -132,7 +132,7 @@ function fitView() {
   const span = Math.max(size.x, size.y, 20);
   // Far enough that the whole span fits across the view, with a margin.
   const halfFov = THREE.MathUtils.degToRad(camera.fov / 2);
-  const distance = (0.45 * span) / Math.tan(halfFov) / Math.min(camera.aspect, 1);
+  const distance = (0.5 * span) / Math.tan(halfFov) / Math.min(camera.aspect, 1);
   if (!ground) {
     const extent = Math.ceil((span * 1.4) / 10) * 10;
     ground = new THREE.GridHelper(extent, extent / 5, 0xb0b8c0, 0xdde2e8);
