@@ -646,7 +646,7 @@ TEST(MissionTest, UnknownKeysAreErrorsAtEveryLevel) {
   EXPECT_EQ(ErrorOf(kBase + "simulaton: {dt_ctrl: 0.01}\n"),
             "m.yaml: simulaton: unknown key (expected one of: mission, vehicles, network, road, points_of_interest, obstacles, "
             "disturbances, avoidance, tasks, simulation, airframe, vehicle_model, autopilot, path_following, "
-            "coordination, security)");
+            "coordination, security, dds)");
   EXPECT_EQ(ErrorOf(kBase + "simulation: {noise: {positon: 0.1}}\n"),
             "m.yaml: simulation.noise.positon: unknown key (expected one of: position, velocity, attitude_deg, rate)");
   EXPECT_EQ(ErrorOf(OneVehicle("{position: [0, 0, 1], sped: 2}")),
