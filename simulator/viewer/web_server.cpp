@@ -18,8 +18,14 @@ namespace fleet::view {
 
 namespace {
 
+// Frames sent and not yet acknowledged that a browser may have: it acknowledges each frame once it
+// has drawn it, so a busy page gets fewer frames, and none wait in the socket buffers for it
+// (which the kernel would let grow to megabytes: seconds of stale frames).
+constexpr int kMaxInFlight = 2;
+
 struct Session {
   ClientCursor cursor;  // lws zeroes the session: a new client has seen nothing
+  int in_flight = 0;
 };
 
 WebServer* ServerOf(lws* wsi) { return static_cast<WebServer*>(lws_context_user(lws_get_context(wsi))); }
@@ -177,18 +183,22 @@ int WebServer::OnWebSocket(lws* wsi, int reason, void* user) {
       spdlog::info("browser gone after {} frames ({} now)", session->cursor.frames, clients_);
       return 0;
     case LWS_CALLBACK_SERVER_WRITEABLE: {
-      // The previous frame has left (lws holds back WRITEABLE until a partial send is out).
-      if (lws_send_pipe_choked(wsi)) return 0;
+      // The previous frame has left (lws holds back WRITEABLE until a partial send is out), and
+      // the browser has drawn enough of them; else this period's frame is dropped for it.
+      if (session->in_flight >= kMaxInFlight || lws_send_pipe_choked(wsi)) return 0;
       const std::string frame = frame_(session->cursor);
       buffer_.assign(LWS_PRE, '\0');
       buffer_ += frame;
       const int n = lws_write(wsi, reinterpret_cast<unsigned char*>(buffer_.data()) + LWS_PRE, frame.size(), LWS_WRITE_TEXT);
       if (n < 0) return -1;  // closes this connection
+      ++session->in_flight;
       ++frames_sent_;
       return 0;
     }
     case LWS_CALLBACK_RECEIVE:
-      return 0;  // the page sends nothing the server needs
+      // The page's acknowledgement of a frame it has drawn (whatever it says).
+      if (lws_is_final_fragment(wsi) && session->in_flight > 0) --session->in_flight;
+      return 0;
     default:
       return 0;
   }

@@ -1,8 +1,9 @@
 #pragma once
 /// The view's HTTP and WebSocket server (libwebsockets): the page's files from a folder, and a
 /// stream of JSON frames on the WebSocket protocol "fleet-view". A frame is made only when a
-/// client's socket can take it (LWS_CALLBACK_SERVER_WRITEABLE after the previous one left), at
-/// most `rate` times a second: a slow browser gets fewer frames and nothing queues for it.
+/// client can take it, at most `rate` times a second: its socket took the previous one
+/// (LWS_CALLBACK_SERVER_WRITEABLE) and it acknowledged all but one of those sent (the page sends a
+/// message once it has drawn a frame). A slow browser gets fewer frames and nothing queues for it.
 /// Everything runs on the thread that calls Run().
 
 #include <atomic>

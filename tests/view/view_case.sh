@@ -67,16 +67,30 @@ wait_line "$out/check_live.log" "page ready" "$node_pid" "the browser (live)"
   --domain "$domain" >"$out/run.console.log" 2>&1 &
 run_pid=$!
 pids+=("$run_pid")
+# The page's checks end it; a flight that fails first ends the case at once (not at the page's timeout).
+run_rc=""
+while kill -0 "$node_pid" 2>/dev/null; do
+  if [ -z "$run_rc" ] && ! kill -0 "$run_pid" 2>/dev/null; then
+    run_rc=0
+    wait "$run_pid" || run_rc=$?
+    [ "$run_rc" = 0 ] || { tail -20 "$out/run.console.log" >&2; fail "the realtime flight watched live failed (exit $run_rc)"; }
+  fi
+  sleep 0.1
+done
 rc=0
 wait "$node_pid" || rc=$?
 cat "$out/check_live.log"
 [ "$rc" = 0 ] || fail "the live page failed its checks"
-rc=0
-wait "$run_pid" || rc=$?
+rc="${run_rc:-0}"
+[ -n "$run_rc" ] || wait "$run_pid" || rc=$?
 [ "$rc" = 0 ] || { tail -20 "$out/run.console.log" >&2; fail "the realtime flight watched live failed (exit $rc)"; }
 grep -q '"mission_ok": true' "$out/run/summary.json" || fail "the flight watched live: mission_ok is not true"
 stop_view live
-echo "mp_view: live: the page saw Fig. 10 fly in realtime (mission ok), $(( SECONDS - begin )) s"
+# How the watched realtime flight kept its clock (reported; the verdicts above are the test).
+clock="$(/usr/bin/python3 -c 'import json, sys
+print("real-time factor {real_time_factor:.4f}, {overruns} overruns, {late_ticks} late ticks".format(**json.load(open(sys.argv[1]))))' \
+  "$out/run/sim_stats.json")"
+echo "mp_view: live: the page saw Fig. 10 fly in realtime (mission ok; $clock), $(( SECONDS - begin )) s"
 
 # 2. Replay of that run directory, at 2x.
 begin=$SECONDS

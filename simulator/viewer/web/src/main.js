@@ -330,7 +330,10 @@ function connect() {
   };
   socket.onmessage = (message) => {
     const frame = JSON.parse(message.data);
-    if (frame.type === "frame") onFrame(frame);
+    if (frame.type !== "frame") return;
+    onFrame(frame);
+    // Drawn: the server sends the next frame only after this (a busy page gets fewer frames).
+    requestAnimationFrame(() => { if (socket.readyState === WebSocket.OPEN) socket.send(`ack ${frame.seq}`); });
   };
   socket.onclose = () => {
     state.connected = false;
