@@ -34,7 +34,7 @@ while [ $# -gt 0 ]; do
       if [ ${#args[@]} -gt 0 ] && [[ "${args[-1]}" == --* ]] && [[ "${args[-1]}" != --*=* ]]; then
         args+=("$1")
       else
-        args+=(--run "$1")
+        args+=(--replay "$1")
       fi ;;
   esac
   shift

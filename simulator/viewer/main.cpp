@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   double speed = 1.0;
   std::string log_level = "info";
   auto* source = app.add_option_group("source", "what to show (one of them)");
-  auto* run_option = source->add_option("--run", run_dir, "replay this run directory (run_mission.sh --out)")
+  auto* replay_option = source->add_option("--replay", run_dir, "replay this run directory (run_mission.sh --out)")
                          ->check(CLI::ExistingDirectory);
   auto* mission_option = source->add_option("--mission", mission_file, "live: the mission flying (YAML)")
                              ->check(CLI::ExistingFile);
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "live: the run's DDS domain id (default: $FLEET_DOMAIN, else 0)")
       ->needs(mission_option);
   app.add_option("--speed", speed, "replay: simulation seconds per wall second")
-      ->capture_default_str()->check(CLI::Range(0.01, 1000.0))->needs(run_option);
+      ->capture_default_str()->check(CLI::Range(0.01, 1000.0))->needs(replay_option);
   app.add_option("--port", server.port, "HTTP and WebSocket port (0: any free one)")
       ->capture_default_str()->check(CLI::Range(0, 65535));
   app.add_option("--host", server.host, "address to listen on (IPv4)")->capture_default_str();

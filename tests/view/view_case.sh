@@ -94,7 +94,7 @@ echo "mp_view: live: the page saw Fig. 10 fly in realtime (mission ok; $clock), 
 
 # 2. Replay of that run directory, at 2x.
 begin=$SECONDS
-start_view replay --run "$out/run" --speed 2
+start_view replay --replay "$out/run" --speed 2
 replay_port="${url##*:}"
 replay_port="${replay_port%/}"
 node "$npm_dir/check_view.mjs" "$url" "$out/replay.png" replay 12 >"$out/check_replay.log" 2>&1 || rc=$?
@@ -111,11 +111,11 @@ expect_error() {
   grep -q "$message" "$out/error.log" || { cat "$out/error.log" >&2; fail "$what: no '$message' in its message"; }
   echo "mp_view: $what: exit 1, '$(grep -o "$message.*" "$out/error.log" | head -1)'"
 }
-expect_error "port in use" "is in use" --run "$out/run" --port "$replay_port"
+expect_error "port in use" "is in use" --replay "$out/run" --port "$replay_port"
 stop_view replay
 echo "mp_view: replay: $(( SECONDS - begin )) s"
-expect_error "not a run directory" "is not a run directory" --run "$out"
+expect_error "not a run directory" "is not a run directory" --replay "$out"
 mkdir -p "$out/no_page"
-expect_error "page not built" "the page is not built" --run "$out/run" --www "$out/no_page"
+expect_error "page not built" "the page is not built" --replay "$out/run" --www "$out/no_page"
 expect_error "unknown mission" "File does not exist" --mission "$out/nowhere.yaml"
 echo "mp_view: OK: screenshots $out/live.png and $out/replay.png"
