@@ -130,16 +130,25 @@ function fitView() {
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3());
   const span = Math.max(size.x, size.y, 20);
-  // Far enough that the whole span fits across the view, with a margin.
-  const halfFov = THREE.MathUtils.degToRad(camera.fov / 2);
-  const distance = (0.5 * span) / Math.tan(halfFov) / Math.min(camera.aspect, 1);
-  if (!ground) {
-    const extent = Math.ceil((span * 1.4) / 10) * 10;
+  // Far enough that the paths' bounding sphere fits the narrower field of view, with a margin.
+  const radius = Math.max(box.getBoundingSphere(new THREE.Sphere()).radius, 10);
+  const halfV = THREE.MathUtils.degToRad(camera.fov / 2);
+  const halfMin = Math.min(halfV, Math.atan(Math.tan(halfV) * camera.aspect));
+  const distance = (1.05 * radius) / Math.sin(halfMin);
+  // The ground grid (5 m squares), laid again when the scene outgrows it (the paths came after the vehicles).
+  const extent = Math.ceil((span * 1.4) / 10) * 10;
+  if (!ground || extent > ground.extent) {
+    if (ground) {
+      scene.remove(ground);
+      ground.geometry.dispose();
+    } else {
+      scene.add(new THREE.AxesHelper(5));
+    }
     ground = new THREE.GridHelper(extent, extent / 5, 0xb0b8c0, 0xdde2e8);
+    ground.extent = extent;
     ground.rotation.x = Math.PI / 2;  // the xy plane
     ground.position.set(Math.round(centre.x / 5) * 5, Math.round(centre.y / 5) * 5, 0);
     scene.add(ground);
-    scene.add(new THREE.AxesHelper(5));
   }
   if (userMoved || !controls) return;
   controls.target.copy(centre);
