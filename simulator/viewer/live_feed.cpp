@@ -1,10 +1,21 @@
 #include "simulator/viewer/live_feed.hpp"
 
+#include <chrono>
+
 #include <spdlog/spdlog.h>
 
 #include "config/loader/plan_file.hpp"
 #include "idl/transport/conversions.hpp"
 #include "idl/transport/validate.hpp"
+// Run identities (runs sharing a domain kept apart) come with this header; without it, partitions
+// are the bare role names and the viewer joins the domain as it is.
+#if __has_include("idl/transport/run_identity.hpp")
+#include <CLI/CLI.hpp>
+
+#include "idl/transport/process.hpp"
+#include "idl/transport/run_identity.hpp"
+#define FLEET_VIEW_RUN_IDENTITY 1
+#endif
 
 namespace fleet::view {
 
@@ -28,6 +39,50 @@ const char* ModeName(fleet::VehicleMode mode) {
 }
 
 }  // namespace
+
+#ifdef FLEET_VIEW_RUN_IDENTITY
+// How long each look for the mission's run listens to discovery (a stop waits for it at most).
+constexpr std::chrono::milliseconds kRunSearch{2000};
+
+void AddRunOption(CLI::App& app, std::optional<std::string>& run) { dds_edge::AddRunOption(app, run); }
+
+std::optional<std::string> WaitForRun(int domain_id, const std::string& mission_file,
+                                      const std::optional<std::string>& run, const std::atomic<bool>& stop) {
+  if (run || !dds_edge::ProcessRun().empty()) {
+    return dds_edge::JoinRun(domain_id, dds_edge::Identity{}, mission_file, run, std::chrono::milliseconds(0));
+  }
+  const std::string hash = dds_edge::MissionHash(mission_file);
+  bool said = false;
+  while (!stop.load()) {
+    std::vector<std::string> runs;
+    for (const std::string& r : dds_edge::FindRuns(domain_id, dds_edge::Identity{}, hash, kRunSearch)) {
+      if (dds_edge::MissionHashOfRun(r) == hash) runs.push_back(r);
+    }
+    if (runs.size() == 1) {
+      dds_edge::SetProcessRun(runs.front());
+      return runs.front();
+    }
+    if (runs.size() > 1) {
+      std::string seen;
+      for (const std::string& r : runs) seen += (seen.empty() ? "" : ", ") + r;
+      throw dds_edge::DdsError("several runs of mission " + mission_file + " on DDS domain " + std::to_string(domain_id) +
+                               ": " + seen + "; choose one with --run ID (run_mission.sh prints it)");
+    }
+    if (!said) {
+      spdlog::info("waiting for a run of mission {} (hash {}) on DDS domain {}", mission_file, hash, domain_id);
+      said = true;
+    }
+  }
+  return std::nullopt;
+}
+#else
+void AddRunOption(CLI::App&, std::optional<std::string>&) {}
+
+std::optional<std::string> WaitForRun(int, const std::string&, const std::optional<std::string>&,
+                                      const std::atomic<bool>&) {
+  return std::string();
+}
+#endif
 
 LiveFeed::LiveFeed(const mission::Mission& mission, int domain_id, ViewModel& model, std::mutex& mutex)
     : mission_(mission),

@@ -8,8 +8,11 @@
 /// started mid-flight still draws them. Samples are checked as the recorder checks them
 /// (dds_edge::Validate, the partition of their writer, the mission's vehicles).
 
+#include <atomic>
 #include <mutex>
+#include <optional>
 #include <set>
+#include <string>
 
 #include "config/loader/mission.hpp"
 #include "fleet/lockstep.h"
@@ -21,7 +24,23 @@
 #include "idl/transport/participant.hpp"
 #include "simulator/viewer/view_model.hpp"
 
+namespace CLI {
+class App;  // CLI11 (<CLI/CLI.hpp>)
+}  // namespace CLI
+
 namespace fleet::view {
+
+/// Adds `--run ID`, the run to watch, as the other tools that join a running mission have it
+/// (dds_edge::AddRunOption), where the transport gives runs identities (run_identity.hpp).
+void AddRunOption(CLI::App& app, std::optional<std::string>& run);
+
+/// The run to watch, made the process's (run_identity.hpp): `run` (--run ID) when given, else
+/// $FLEET_RUN_ID, else the one run of the mission (the hash of `mission_file`) on the domain,
+/// waited for until `stop`, since the viewer may be started before the flight. Empty without run
+/// identities in the transport; nullopt when stopped first. Throws dds_edge::DdsError: a bad
+/// --run, or several runs of the mission (named).
+std::optional<std::string> WaitForRun(int domain_id, const std::string& mission_file,
+                                      const std::optional<std::string>& run, const std::atomic<bool>& stop);
 
 class LiveFeed {
  public:

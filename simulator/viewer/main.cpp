@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
   source->require_option(1);
   app.add_option("--domain", domain, "live: the run's DDS domain id (default: $FLEET_DOMAIN, else 0)")
       ->needs(mission_option);
+  std::optional<std::string> run_id;
+  fleet::view::AddRunOption(app, run_id);
   app.add_option("--speed", speed, "replay: simulation seconds per wall second")
       ->capture_default_str()->check(CLI::Range(0.01, 1000.0))->needs(replay_option);
   app.add_option("--port", server.port, "HTTP and WebSocket port (0: any free one)")
@@ -116,18 +119,51 @@ int main(int argc, char** argv) {
           std::lock_guard<std::mutex> lock(mutex);
           return model->Frame(cursor);
         });
-    // Joins the domain only once the port is ours: a port in use fails before any DDS traffic.
+    // Joins the domain only once the port is ours: a port in use fails before any DDS traffic. The
+    // run is waited for on a thread of its own while the page is served (it may not fly yet).
     std::unique_ptr<fleet::view::LiveFeed> feed;
+    std::string failure;  // the joiner's error: main() exits 1 with it
+    std::thread joiner;
+    struct JoinOnExit {  // also when an exception leaves main's try block first
+      std::thread& thread;
+      ~JoinOnExit() {
+        if (!thread.joinable()) return;
+        fleet::dds_edge::StopRequested() = true;
+        thread.join();
+      }
+    } join_on_exit{joiner};
     if (mission) {
       const int domain_id = fleet::dds_edge::ResolveDomainId(domain);
-      feed = std::make_unique<fleet::view::LiveFeed>(*mission, domain_id, *model, mutex);
-      spdlog::info("live: mission {} on DDS domain {} (readers only)", mission->name, domain_id);
+      joiner = std::thread([&, domain_id] {
+        try {
+          const std::optional<std::string> run =
+              fleet::view::WaitForRun(domain_id, mission_file, run_id, fleet::dds_edge::StopRequested());
+          if (!run) return;  // stopped first
+          auto made = std::make_unique<fleet::view::LiveFeed>(*mission, domain_id, *model, mutex);
+          {
+            std::lock_guard<std::mutex> lock(mutex);
+            feed = std::move(made);
+            if (!run->empty()) model->SetTitle(mission->name + " · run " + *run);
+          }
+          spdlog::info("live: {}mission {} on DDS domain {} (readers only)", run->empty() ? "" : "run " + *run + " of ",
+                       mission->name, domain_id);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          failure = e.what();
+          fleet::dds_edge::StopRequested() = true;
+        }
+      });
     }
     std::printf("serving http://%s:%d/\n", server.host.c_str(), web.port());
     std::fflush(stdout);
     spdlog::info("serving http://{}:{}/ (the page from {})", server.host, web.port(), server.www.string());
     web.Run(fleet::dds_edge::StopRequested());
+    if (joiner.joinable()) joiner.join();  // the run's search ends within its listening time
     spdlog::info("stopped: {} frames to {} browser connection(s)", web.frames_sent(), web.clients_seen());
+    if (!failure.empty()) {
+      spdlog::error("{}", failure);
+      return 1;
+    }
     if (feed && feed->rejected() > 0) spdlog::warn("{} samples refused", feed->rejected());
     return 0;
   } catch (const std::exception& e) {

@@ -79,6 +79,7 @@ class ViewModel {
   void AddEvent(EventSample e);
   /// The run is over (the simulator's run_end, or the replay's last row).
   void SetFinished(bool finished) { finished_ = finished; }
+  void SetTitle(std::string title) { title_ = std::move(title); }
   /// Replay speed shown by the page (1 live).
   void SetSpeed(double speed) { speed_ = speed; }
 
