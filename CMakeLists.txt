@@ -117,7 +117,8 @@ if(FLEET_BUILD_DDS)
   # The ROS 2 package of the fleet's messages, generated from the IDL (idl/CMakeLists.txt).
   install(DIRECTORY ${CMAKE_BINARY_DIR}/ros2/fleet_msgs DESTINATION ${FLEET_SHARE_DIR}/ros2)
 endif()
-install(PROGRAMS scripts/run_mission.sh scripts/launch.py scripts/task.sh scripts/inject_fault.sh
+install(PROGRAMS scripts/run_mission.sh scripts/launch.py scripts/netns_hosts.py scripts/link_fault.py
+                 scripts/task.sh scripts/inject_fault.sh
                  scripts/make_fleet_pki.sh scripts/plot_run.py scripts/plot_plan.py scripts/print_summary.py
                  scripts/campaign.py scripts/compare_coordination.py scripts/view.sh
         DESTINATION ${FLEET_SHARE_DIR}/scripts)

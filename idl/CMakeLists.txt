@@ -64,6 +64,7 @@ add_library(fleet_transport
   transport/origin.cpp
   transport/security.cpp
   transport/ros2_names.cpp
+  transport/run_identity.cpp
 )
 fleet_include_root(fleet_transport PUBLIC idl/transport)
 # CLI11: the processes' command line (process.hpp, ParseCommandLine) takes a CLI::App.

@@ -7,6 +7,7 @@
 #include "idl/transport/domain.hpp"
 #include "idl/transport/participant.hpp"
 #include "idl/transport/process.hpp"
+#include "idl/transport/run_identity.hpp"
 #include "config/loader/mission.hpp"
 #include "config/loader/plan_file.hpp"
 #include "planner/dds/plan_publisher.hpp"
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
   bool list_vehicles = false;
   bool print_pki = false;
   bool print_dds_profile = false;
+  bool print_mission_hash = false;
   std::string log_level = "info";
   int threads = fleet::planner::SolverOptions{}.threads;
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
@@ -72,6 +74,8 @@ int main(int argc, char** argv) {
                "validate the mission, print its security.pki directory (nothing without one) and exit");
   app.add_flag("--print-dds-profile", print_dds_profile,
                "validate the mission, print its dds.profile set (nothing without one) and exit");
+  app.add_flag("--print-mission-hash", print_mission_hash,
+               "validate the mission, print its hash (the first part of a run identity) and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.add_option("--threads", threads, "threads that evaluate the solver's rows (the plan is the same for any count)")
@@ -89,6 +93,10 @@ int main(int argc, char** argv) {
     }
     if (print_pki) {
       if (mission.security_pki) std::cout << mission.security_pki->string() << "\n";
+      return 0;
+    }
+    if (print_mission_hash) {
+      std::cout << fleet::dds_edge::MissionHash(mission_file) << "\n";
       return 0;
     }
     if (print_dds_profile) {

@@ -24,14 +24,19 @@ import enum
 import errno
 import fcntl
 import glob
+import json
 import os
 import re
+import secrets
 import shutil
 import signal
 import subprocess
 import sys
 import time
 from typing import Dict, List, Optional, Sequence, Tuple
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import netns_hosts  # noqa: E402  (scripts/netns_hosts.py)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENTRY_POINT = os.path.join(ROOT, "scripts", "run_mission.sh")  # its header is the usage text
@@ -95,6 +100,9 @@ class Options:
     domain_source: str = ""             # "--domain" or "FLEET_DOMAIN" when given
     ground_ns: str = ""
     vehicle_ns: str = ""
+    sim_ns: str = ""                    # --hosts netns: the simulator's own (else ground_ns)
+    hosts: str = ""                     # "netns": every process on a host of its own (netns_hosts.py)
+    link_loss: float = 0.0              # --hosts netns: the loss of every vehicle-to-vehicle link
     dds_profile: Optional[str] = None
     discovery_server: bool = False
     secure: str = ""
@@ -156,6 +164,19 @@ def parse_args(argv: Sequence[str], environ: Dict[str, str]) -> Options:
             o.ground_ns = values(a, 1, "a network namespace")[0]
         elif a == "--vehicle-netns":
             o.vehicle_ns = values(a, 1, "a namespace prefix")[0]
+        elif a == "--hosts":
+            o.hosts = values(a, 1, "netns")[0]
+            if o.hosts not in ("netns", "local"):
+                raise UsageError(f"--hosts {o.hosts}: must be netns (or local, the default)", 1, False)
+            o.hosts = "" if o.hosts == "local" else o.hosts
+        elif a == "--link-loss":
+            text = values(a, 1, "a probability")[0]
+            try:
+                o.link_loss = float(text)
+                if not 0.0 <= o.link_loss <= 1.0:
+                    raise ValueError
+            except ValueError:
+                raise UsageError(f"--link-loss {text}: must be a probability in [0, 1]", 1, False)
         elif a == "--dds-profile":
             o.dds_profile = args.pop(0) if args else ""
             if not o.dds_profile:
@@ -356,7 +377,7 @@ def process_table(o: Options, ids: Sequence[str], bin_dir: str, out: str, env: D
                              "planner", OnExit.PLANNER_POLICY, dict(env), o.ground_ns))
     table.append(ProcessSpec("sim", [exe("fleet_sim"), "--mission", o.mission, "--wait-for-recorder", "--stats",
                                      os.path.join(out, "sim_stats.json"), *o.mode_args, *o.sim_fault_args, *level],
-                             "simulator", OnExit.ENDS_RUN, dict(env), o.ground_ns))
+                             "simulator", OnExit.ENDS_RUN, dict(env), o.sim_ns or o.ground_ns))
     return table
 
 
@@ -631,6 +652,7 @@ class Launcher:
         self.interrupted = False
         self.lease: Optional[DomainLease] = None
         self.supervisor: Optional[Supervisor] = None
+        self.hosts: Optional[netns_hosts.NetnsHosts] = None
 
     # Signals only set a flag; the launcher looks at it between steps.
     def on_signal(self, signum, frame) -> None:
@@ -671,6 +693,51 @@ class Launcher:
             raise Fatal("--discovery-server with DDS-Security is not supported (the server has no identity)")
         return secure
 
+    def make_hosts(self, domain: int, ids: Sequence[str]) -> None:
+        """--hosts netns: a namespace per vehicle, the simulator and the ground, on one bridge
+        (netns_hosts.py); described in RUNDIR/hosts.json, removed when the run ends."""
+        o = self.o
+        self.hosts = netns_hosts.NetnsHosts(f"fl{os.getpid()}", domain, ids, o.link_loss)
+        try:
+            self.hosts.make()
+        except netns_hosts.HostsError as e:
+            raise Fatal(f"--hosts netns: {e}")
+        o.ground_ns, o.sim_ns = self.hosts.netns("ground"), self.hosts.netns("sim")
+        o.vehicle_ns = self.hosts.tag + "v"
+        with open(os.path.join(o.out, "hosts.json"), "w") as f:
+            json.dump(self.hosts.describe(), f, indent=2)
+        print(f"run_mission: hosts: {len(ids) + 2} network namespaces on the bridge of {self.hosts.hub} "
+              f"({self.hosts.describe()['subnet']}), vehicle-to-vehicle link loss {o.link_loss:g} (nftables); "
+              f"RUNDIR/hosts.json")
+
+    def remove_hosts(self) -> None:
+        """The namespaces, once every process stopped; the links' counters into RUNDIR/links.json."""
+        if self.hosts is None:
+            return
+        try:
+            counters = self.hosts.counters()
+            with open(os.path.join(self.o.out, "links.json"), "w") as f:
+                json.dump(counters, f, indent=2, sort_keys=True)
+            dropped = sum(c.get("drop", 0) for c in counters.values())
+            passed = sum(c.get("pass", 0) for c in counters.values())
+            print(f"run_mission: hosts: vehicle-to-vehicle links passed {passed} and dropped {dropped} UDP packets "
+                  "(RUNDIR/links.json)")
+        except (OSError, ValueError) as e:
+            say(f"cannot read the links' counters: {e}")
+        self.hosts.remove()
+        self.hosts = None
+
+    def choose_run_id(self) -> str:
+        """The run's identity (idl/transport/run_identity.hpp): $FLEET_RUN_ID, else the mission's
+        hash and a nonce. Every process's partitions are scoped to it, so that runs sharing a
+        domain cannot cross-talk; the tools that join the run find it by the mission's hash."""
+        given = self.environ.get("FLEET_RUN_ID", "")
+        if given:
+            if not re.fullmatch(r"[0-9a-z-]{1,40}", given):
+                raise Fatal(f"FLEET_RUN_ID = '{given}' (a run identity is 1 to 40 of 0-9, a-z and '-')")
+            return given
+        return f"{self.planner_query('--print-mission-hash')}-{secrets.token_hex(4)}"
+
     def choose_domain(self) -> int:
         """--domain / FLEET_DOMAIN win (held too when free, so that leases skip it); else the
         lowest domain no other run on this host holds."""
@@ -681,8 +748,9 @@ class Launcher:
                 holder = lease_holder(self.o.domain, directory) if self.lease is None else ""
                 # Held by whoever launched this run (a test case leases its domain for all its runs): fine.
                 if self.lease is None and not (holder.isdigit() and is_ancestor(int(holder))):
-                    say(f"warning: domain {self.o.domain} ({self.o.domain_source}) is also in use by another run on "
-                        f"this host{' (pid ' + holder + ')' if holder else ''}; {self.o.domain_source} wins")
+                    raise Fatal(f"domain {self.o.domain} ({self.o.domain_source}) is in use by another run on this "
+                                f"host{' (pid ' + holder + ')' if holder else ''}: choose another, or give none and "
+                                "the launcher leases a free one")
                 return self.o.domain
             self.lease = lease_free_domain(directory)
             return self.lease.domain
@@ -755,16 +823,32 @@ class Launcher:
             discovery_exe = shutil.which("fast-discovery-server") or ""
             if not discovery_exe:
                 raise Fatal("--discovery-server: fast-discovery-server (Debian fastdds-tools) is not installed")
-            if o.ground_ns or o.vehicle_ns:
+            if o.ground_ns or o.vehicle_ns or o.hosts:
                 raise Fatal("--discovery-server with network namespaces is not supported (it listens on 127.0.0.1)")
+        if o.hosts:
+            if o.ground_ns or o.vehicle_ns:
+                raise Fatal("--hosts netns makes the namespaces itself: give it without --ground-netns/--vehicle-netns")
+            try:
+                netns_hosts.check_available()
+            except netns_hosts.HostsError as e:
+                raise Fatal(str(e))
+        elif o.link_loss:
+            raise Fatal("--link-loss needs --hosts netns (the links are the veths between the namespaces)")
         domain = self.choose_domain()
         env["FLEET_DOMAIN"] = str(domain)
+        run_id = self.choose_run_id()
+        env["FLEET_RUN_ID"] = run_id
         if o.discovery_server:
             port_text = env.get("FLEET_DISCOVERY_PORT") or str(5100 + domain)
             if not re.fullmatch(r"[0-9]+", port_text) or not 0 < int(port_text) < 65536:
                 raise Fatal(f"FLEET_DISCOVERY_PORT = '{port_text}' (must be a UDP port)")
             port = int(port_text)
         self.prepare_out()
+        if o.hosts:
+            self.make_hosts(domain, ids)
+        # For the tools that join the run (inject_fault.sh, task.sh --run "$(cat RUNDIR/run_id)").
+        with open(os.path.join(o.out, "run_id"), "w") as f:
+            f.write(run_id + "\n")
 
         # Realtime priorities (SCHED_FIFO, realtime mode only) help the latency of a few vehicles
         # per core and starve everything once there are many: FIFO threads do not share a core by
@@ -778,7 +862,7 @@ class Launcher:
             print(f"run_mission: {len(ids)} vehicles on {cores} cores: realtime priorities off (more than 5 per core "
                   "starve each other; FLEET_RT_PRIORITY=1 keeps them)")
         chosen = f"domain {domain}" + ("" if o.domain is not None else ", leased: the lowest free on this host")
-        print(f"run_mission: {o.mission} -> {o.out} ({chosen}, vehicles: {' '.join(ids)})"
+        print(f"run_mission: {o.mission} -> {o.out} ({chosen}, run {run_id}, vehicles: {' '.join(ids)})"
               + (f", DDS profile set {o.dds_profile}" if o.dds_profile else "")
               + (f", DDS-Security on (PKI {secure})" if secure else ""))
         print(f"  programs: {self.bin}")
@@ -927,6 +1011,7 @@ def main(argv: Sequence[str]) -> int:
         if launcher.supervisor is not None:
             # Signals from here on only set the flag again: the stop is not cut short.
             launcher.supervisor.stop_all()
+        launcher.remove_hosts()
         if launcher.lease is not None:
             launcher.lease.release()
 

@@ -45,8 +45,45 @@ void DiscoveryListener::on_publisher_discovery(eds::DomainParticipant*, eprosima
     return;
   }
   // Before the writer is matched with any local reader (EDP: the proxy is stored and reported,
-  // then paired), so its samples always find it here.
-  Add(info.info.guid(), info.info.m_qos.m_partition.getNames());
+  // then paired), so its samples always find it here. Filed by role partition, without the run.
+  std::vector<std::string> partitions;
+  std::string other;  // the other run's identity, "" when it has none
+  bool other_run = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& wire : info.info.m_qos.m_partition.getNames()) {
+      PartitionScope scope = SplitPartition(wire);
+      if (!scope.run.empty()) runs_seen_.insert(scope.run);
+      if (scope.run == run_) {
+        partitions.push_back(std::move(scope.partition));
+      } else {
+        other_run = true;
+        other = scope.run;
+      }
+    }
+  }
+  if (!other_run) {
+    Add(info.info.guid(), std::move(partitions));
+    return;
+  }
+  // Never matched with this run's readers (the partitions differ): nothing of it is delivered.
+  ++other_run_writers_;
+  bool first = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    first = other_runs_.insert(other).second;
+  }
+  if (first && report_other_runs_) {
+    spdlog::warn("{}: another run is on this DDS domain ({}, seen writing {}): none of its samples reaches this run "
+                 "({}), whose partitions are its own", owner_,
+                 other.empty() ? std::string("a process without a run identity") : "run " + other,
+                 info.info.topicName().to_string(), run_.empty() ? std::string("no run identity") : "run " + run_);
+  }
+}
+
+std::vector<std::string> DiscoveryListener::RunsSeen() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return {runs_seen_.begin(), runs_seen_.end()};
 }
 
 void DiscoveryListener::on_participant_discovery(eds::DomainParticipant*,
@@ -191,6 +228,8 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
     AddSecurityProperties(*credentials, qos.properties());
   }
   discovery_.set_owner(name);
+  run_ = ProcessRun();
+  discovery_.set_run(run_);
   // Disabled until Enable(): the participant joins the domain with all its endpoints (see the class).
   {
     static std::mutex factory_mutex;
@@ -274,7 +313,7 @@ eds::Publisher* Participant::PublisherFor(const std::string& partition) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (auto it = publishers_.find(partition); it != publishers_.end()) return it->second;
   eds::PublisherQos qos = eds::PUBLISHER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  if (!partition.empty()) qos.partition().push_back(ScopedPartition(partition, run_).c_str());
   eds::Publisher* publisher = participant_->create_publisher(qos);
   if (publisher == nullptr) throw DdsError("cannot create a publisher in partition " + partition);
   publishers_[partition] = publisher;
@@ -286,7 +325,7 @@ eds::Subscriber* Participant::SubscriberFor(const Partitions& partitions) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (auto it = subscribers_.find(partitions); it != subscribers_.end()) return it->second;
   eds::SubscriberQos qos = eds::SUBSCRIBER_QOS_DEFAULT;
-  for (const std::string& p : partitions) qos.partition().push_back(p.c_str());
+  for (const std::string& p : partitions) qos.partition().push_back(ScopedPartition(p, run_).c_str());
   eds::Subscriber* subscriber = participant_->create_subscriber(qos);
   if (subscriber == nullptr) throw DdsError("cannot create a subscriber in partitions " + partitions.front() + "...");
   subscribers_[partitions] = subscriber;
@@ -328,6 +367,10 @@ eds::DataReaderQos Participant::ReaderQos(QosKind kind) const {
 
 void Participant::Destroy() {
   if (participant_ == nullptr) return;
+  if (const std::uint64_t others = discovery_.other_run_writers(); others > 0 && !run_.empty()) {
+    spdlog::info("{} writer(s) of other runs were on DDS domain {}; none of their samples reached run {}", others,
+                 domain_id_, run_);
+  }
   participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   eds::DomainParticipantFactory::get_instance()->delete_participant(participant_);

@@ -41,6 +41,7 @@
 #include "idl/transport/profiles.hpp"
 #include "idl/transport/rejection_log.hpp"
 #include "idl/transport/ros2_names.hpp"
+#include "idl/transport/run_identity.hpp"
 #include "idl/transport/security.hpp"
 #include "idl/transport/topics.hpp"
 
@@ -92,6 +93,14 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
 
   /// The name of the participant this listener belongs to (for its logs).
   void set_owner(std::string name) { owner_ = std::move(name); }
+  /// The participant's run (run_identity.hpp): remote partitions are filed without it, and a writer
+  /// of another run is counted and, the first time, logged (unless `set_report_other_runs(false)`).
+  void set_run(std::string run) { run_ = std::move(run); }
+  void set_report_other_runs(bool report) { report_other_runs_ = report; }
+  /// The run identities of the writers discovered so far (their partitions' scopes), in order.
+  std::vector<std::string> RunsSeen() const;
+  /// Writers discovered that belong to another run (or to none, when this participant has one).
+  std::uint64_t other_run_writers() const { return other_run_writers_; }
 
   /// DDS-Security: the remote participants named in `names` (empty: any) discovered at least
   /// `after` ago whose authentication has neither succeeded nor failed (Participant::StuckHandshakes).
@@ -109,6 +118,11 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Peer> peers_;
   std::string owner_;
   std::atomic<std::uint64_t> refused_{0};
+  std::string run_;
+  bool report_other_runs_ = true;
+  std::set<std::string> runs_seen_;  // under mutex_
+  std::set<std::string> other_runs_;  // under mutex_
+  std::atomic<std::uint64_t> other_run_writers_{0};
 };
 
 /// The remote endpoints a writer or reader is matched with, from its listener's matched-status
@@ -292,6 +306,7 @@ class Participant {
   const Profiles& profiles_;
   std::string identity_;
   std::string subject_;
+  std::string run_;  // the process's run (run_identity.hpp): its partitions are scoped to it
   DiscoveryListener discovery_;  // the participant's listener: outlives the participant
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

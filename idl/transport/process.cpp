@@ -46,6 +46,12 @@ int ParseCommandLine(CLI::App& app, int argc, char** argv, int bad_input_exit) {
   }
 }
 
+void AddRunOption(CLI::App& app, std::optional<std::string>& run) {
+  app.add_option("--run", run,
+                 "the run to join (run_mission.sh prints its identity and writes it to RUNDIR/run_id; default: "
+                 "$FLEET_RUN_ID, else the one run of --mission on the domain)");
+}
+
 void InstallStopHandlers() {
   struct sigaction action {};
   action.sa_handler = OnStopSignal;

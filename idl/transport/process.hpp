@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace CLI {
@@ -25,6 +26,10 @@ const char* Version();
 ///   a value that does not convert or fails its check, such as a file that does not exist):
 ///   CLI11's message naming the problem, and "Run with --help for more information.", on stderr.
 int ParseCommandLine(CLI::App& app, int argc, char** argv, int bad_input_exit);
+
+/// Adds the option `--run ID` of the tools that join a running mission (fault, task, view): the
+/// run to join (run_identity.hpp, JoinRun), else the mission's one run on the domain.
+void AddRunOption(CLI::App& app, std::optional<std::string>& run);
 
 /// Set by SIGINT/SIGTERM (the handler only stores to this atomic).
 std::atomic<bool>& StopRequested();

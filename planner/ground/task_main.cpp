@@ -69,6 +69,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", timeout, "wall seconds to wait for the vehicle to listen, then to acknowledge the task (default 30); its answer comes at the task's tick")
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  std::optional<std::string> run;
+  fleet::dds_edge::AddRunOption(app, run);
   app.add_option("--identity", identity,
                  "write as this identity instead of the ground station's (tests: the vehicles refuse it)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
@@ -134,6 +136,16 @@ int main(int argc, char** argv) {
     using EventWriter = fleet::dds_edge::Writer<fleet::Event, fleet::EventPubSubType>;
     using TaskWriter = fleet::dds_edge::Writer<fleet::TaskCommand, fleet::TaskCommandPubSubType>;
     const int domain_id = fleet::dds_edge::ResolveDomainId(domain);
+    try {
+      const std::string joined = fleet::dds_edge::JoinRun(
+          domain_id, fleet::dds_edge::Identity(identity, pki),
+          mission_file.empty() ? std::nullopt : std::optional<std::filesystem::path>(mission_file), run,
+          std::chrono::milliseconds(static_cast<long>(timeout * 1000)));
+      spdlog::debug("joining run {} on domain {}", joined, domain_id);
+    } catch (const fleet::dds_edge::DdsError& e) {
+      spdlog::error("task unheard: {}", e.what());  // no run to join: nobody listens
+      return kExitUnheard;
+    }
     fleet::dds_edge::Participant participant(domain_id, identity, fleet::dds_edge::ParticipantRole::kMain,
                                              fleet::dds_edge::Identity(identity, pki));
     EventReader answers(participant, fleet::dds_edge::kEventTopic,

@@ -66,6 +66,22 @@ def fly(args, mission, name, expect_rc=(0,), on_running=None, extra=()):
         return out, json.load(f)
 
 
+def wait_for_run_id(out, proc, timeout=60):
+    """The run identity the launcher of `out` chose (RUNDIR/run_id, written before any process
+    starts), once it is there."""
+    path = os.path.join(out, "run_id")
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if os.path.exists(path):
+            with open(path) as f:
+                text = f.read().strip()
+            if text:
+                return text
+        check(proc.poll() is None, f"the launcher of {out} ended before it wrote run_id")
+        time.sleep(0.02)
+    check(False, f"no {path} within {timeout} s")
+
+
 def check(condition, message, code=1):
     """Exit `code` (printing why, then the newest flights' console tails) unless `condition`."""
     if not condition:
@@ -348,8 +364,9 @@ def case_inject_faults(args):
         ghost = variant(args, mission, "inject_faults_ghost",
                         replace=(("start_delay: 1.5}\n", "start_delay: 1.5}\n"
                                   "  - {id: 4, start: {position: [0, 18, 2]}, goal: {position: [30, 40, 6], speed: 2}}\n"),))
+        run_id = wait_for_run_id(out, proc)  # another mission file: its run by identity
         cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.0", "--at", "70", "--mission", ghost,
-               "--ack-timeout", "3"]
+               "--ack-timeout", "3", "--run", run_id]
         print("+", " ".join(cmd), flush=True)
         tool = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
         print(tool.stdout + tool.stderr)
@@ -1228,6 +1245,74 @@ def case_late_vehicle_proceed(args):
           f"point until then); arrivals {arrival} against {control_arrival} with vehicle 2 lost (wait)")
 
 
+def case_two_runs(args):
+    """Two missions on one DDS domain at once (as from two hosts): each run's partitions are its
+    own (idl/transport/run_identity.hpp), so both complete byte-identical to flying alone, each says
+    that another run is there, and the fault tool finds its run by the mission's hash. And the
+    launcher refuses a domain given explicitly that another run on this host holds."""
+    config = os.path.join(args.root, "config")
+    # A: Fig. 10 paced at 2x (about 9 s), long enough for B and the fault tool to fly alongside.
+    a_mission = variant(args, os.path.join(config, "fig10_static_obstacle.yaml"), "two_runs_a",
+                        replace=(("simulation:\n", "simulation:\n  max_real_time_factor: 2\n"),))
+    b_mission = os.path.join(config, "given_plan_three.yaml")
+    a_alone, _ = fly(args, a_mission, "two_runs_a_alone")
+    b_alone, _ = fly(args, b_mission, "two_runs_b_alone")
+    for out in (a_alone, b_alone):
+        check(not re.search("another run is on this DDS domain", open(os.path.join(out, "logs", "sim.log")).read()),
+              f"{out}: another run was reported with none there")
+    env = dict(os.environ, FLEET_DOMAIN=str(args.domain))
+    env.pop("FLEET_RUN_ID", None)
+
+    def alongside(out, proc):
+        # B flies while A does, then a fault meant for A (loss 0: the flight is unchanged) that the
+        # tool sends to A's run, found by A's mission file.
+        b_out, b_summary = fly(args, b_mission, "two_runs_b")
+        check(b_summary["verdicts"]["mission_ok"], "B failed alongside A")
+        result["b"] = b_out
+        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.0", "--mission", a_mission]
+        print("+", " ".join(cmd), flush=True)
+        tool = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+        print(tool.stdout + tool.stderr)
+        check(tool.returncode == 0, f"inject_fault.sh --mission A exited {tool.returncode}")
+        check(proc.poll() is None, "A ended before B and the fault tool were done: pace it slower")
+
+    result = {}
+    a_out, a_summary = fly(args, a_mission, "two_runs_a", on_running=alongside)
+    check(a_summary["verdicts"]["mission_ok"], "A failed alongside B")
+    b_out = result["b"]
+    for alone, together, name in ((a_alone, a_out, "A"), (b_alone, b_out, "B")):
+        for f in ("states.csv", "guidance.csv"):
+            check(filecmp.cmp(os.path.join(alone, f), os.path.join(together, f), shallow=False),
+                  f"{name}'s {f} alongside the other run differs from its flight alone")
+    check(re.search("another run is on this DDS domain", open(os.path.join(b_out, "logs", "sim.log")).read()),
+          "B's simulator did not say that another run was on the domain")
+    applied = {e["source"] for e in events(a_out, "fault_applied")}
+    check(applied == {"vehicle1", "vehicle2", "vehicle3"}, f"A's vehicles that applied the fault: {applied}")
+    check(not events(b_out, "fault_applied"), "B's vehicles applied the fault meant for A")
+    # A domain given explicitly that another run on this host holds (here: a process that leases
+    # it in a lock folder of its own) is refused, naming the holder.
+    locks = os.path.join(args.work, "two_runs_locks")
+    os.makedirs(locks, exist_ok=True)
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time; sys.path.insert(0, sys.argv[1]); "
+                               "import launch; lease = launch.try_lease(int(sys.argv[2]), sys.argv[3]); "
+                               "print('held' if lease else 'busy', flush=True); time.sleep(60)",
+                               os.path.join(args.root, "scripts"), str(args.domain), locks],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        check(holder.stdout.readline().strip() == "held", "the helper could not lease the domain")
+        r = subprocess.run([os.path.join(args.root, "scripts", "run_mission.sh"), b_mission, "--out",
+                            os.path.join(args.work, "two_runs_refused"), "--no-plot", "--domain", str(args.domain)],
+                           env=dict(os.environ, FLEET_DOMAIN_LOCK_DIR=locks), capture_output=True, text=True, timeout=60)
+        print(r.stdout + r.stderr)
+        check(r.returncode == 1 and "is in use by another run on this host" in r.stdout + r.stderr,
+              f"a busy domain given explicitly was not refused (exit {r.returncode})")
+    finally:
+        holder.kill()
+        holder.wait()
+    print("two_runs: A and B flew at once on one domain, each byte-identical to alone; the fault tool found A by its "
+          "mission; a busy domain given explicitly is refused")
+
+
 DOMAIN_LEASE = None  # held for the case's life: its runs, fault tools and intruders share it
 
 
@@ -1279,6 +1364,8 @@ def main():
         same = filecmp.cmp(os.path.join(a, "states.csv"), os.path.join(b, "states.csv"), shallow=False)
         check(same, "two lockstep runs of the same seed gave different states.csv")
         print("states.csv byte-identical across two runs")
+    elif args.case == "two_runs":
+        case_two_runs(args)
     elif args.case == "late_vehicle_proceed":
         case_late_vehicle_proceed(args)
     elif args.case == "lockstep_loss":

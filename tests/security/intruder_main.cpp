@@ -126,6 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "seconds to keep trying (or until SIGTERM)");
   app.add_option("--report", report_file, "write what it could do here (JSON)");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  std::optional<std::string> run;
+  app.add_option("--run", run, "the run it attacks (its partitions are scoped to it: RUNDIR/run_id)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.footer("Exit status: 0 whatever the fleet did (the report written), or --help/--version; 1 bad input (a "
              "command-line error, a missing or malformed file) or error.");
@@ -168,6 +170,10 @@ int main(int argc, char** argv) {
       spdlog::warn("no plan of vehicle {} to fake (give --plan): no fake trajectory", victim);
     }
 
+    if (run) {
+      if (auto why = edge::CheckRunId(*run)) throw std::invalid_argument("--run: " + *why);
+      edge::SetProcessRun(*run);
+    }
     edge::Identity identity(own_partition);
     identity.from_environment = false;
     if (!pki.empty()) {

@@ -279,19 +279,22 @@ def case_pki(args):
     for name, topics in publishes.items():
         check("*" not in topics, f"{name} may publish every topic: {topics}")
         check(name == "ground" or "fleet/task" not in topics, f"{name} may publish fleet/task: {topics}")
-    check(subscribes["ground"] == {"fleet/event": ["vehicle_*"]}, f"ground subscribes {subscribes['ground']}")
+    # Each partition bare and with any run (a run identity scopes the partitions on the wire).
+    check(subscribes["ground"] == {"fleet/event": ["vehicle_*", "vehicle_*@*"]}, f"ground subscribes {subscribes['ground']}")
     check("ground" in subscribes["recorder"]["fleet/event"], f"the recorder reads no ground events: {subscribes['recorder']}")
     for i in (1, 2, 3):
         p = publishes[f"vehicle_{i}"]
         check(set(p) == {"fleet/vehicle_command", "fleet/vehicle_status", "fleet/event", "fleet/replan",
                          "fleet/coordination"}, f"vehicle_{i} publishes {p}")
-        check(all(parts == [f"vehicle_{i}"] for parts in p.values()), f"vehicle_{i} may publish outside its partition: {p}")
+        check(all(parts == [f"vehicle_{i}", f"vehicle_{i}@*"] for parts in p.values()),
+              f"vehicle_{i} may publish outside its partition: {p}")
         # The vehicle's task reader subscribes in partition "*": the rule names exactly that.
         check(subscribes[f"vehicle_{i}"].get("fleet/task") == ["*"],
               f"vehicle_{i} subscribes fleet/task in {subscribes[f'vehicle_{i}'].get('fleet/task')}, expected ['*']")
     for name, topics in publishes.items():
         if not name.startswith("vehicle_"):
-            check(all(parts == [name] for parts in topics.values()), f"{name} may publish outside its partition")
+            check(all(parts == [name, f"{name}@*"] for parts in topics.values()),
+                  f"{name} may publish outside its partition")
     print("PKI: every certificate and document verifies; the roles' permissions as designed")
 
     # --mission reads the ids from a mission file; a second run keeps the CA.
@@ -651,6 +654,8 @@ def case_intruder(args, mode):
         log = open(os.path.join(args.work, f"intruder_{mode}.log"), "w")
         cmd = [bin_path("fleet_intruder"), "--mission", mission, "--victim", str(VICTIM), "--domain", str(args.domain),
                "--duration", "300", "--report", report_file, *credentials] + (["--own-partition", own] if own else [])
+        # The worst case: it knows the run it attacks (its partitions are on the wire anyway).
+        cmd += ["--run", mc.wait_for_run_id(out, proc)]
         print("+", " ".join(cmd), flush=True)
         env = dict(os.environ)
         env.pop("FLEET_SECURITY_DIR", None)

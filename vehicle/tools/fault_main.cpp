@@ -134,6 +134,8 @@ int main(int argc, char** argv) {
   app.add_option("--ack-timeout", ack_timeout, "wall seconds to wait for the vehicles' acknowledgements (default 10)")
       ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
+  std::optional<std::string> run;
+  fleet::dds_edge::AddRunOption(app, run);
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.footer("Exit status: 0 every vehicle acknowledged the command, or --help/--version; 1 error (e.g. a "
              "malformed mission file, no vehicle listening); 2 bad arguments (a command-line error, e.g. a "
@@ -196,6 +198,11 @@ int main(int argc, char** argv) {
     // With the fleet's list, one listener is enough to send: the acknowledgements name the rest.
     const int listeners = fleet_ids.empty() ? expect : 1;
     const int domain_id = fleet::dds_edge::ResolveDomainId(domain);
+    const std::string joined = fleet::dds_edge::JoinRun(
+        domain_id, fleet::dds_edge::Identity(fleet::dds_edge::kFaultToolIdentity, security_pki),
+        mission_file.empty() ? std::nullopt : std::optional<std::filesystem::path>(mission_file), run,
+        std::chrono::seconds(10));
+    spdlog::debug("joining run {} on domain {}", joined, domain_id);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     std::unique_ptr<fleet::dds_edge::Participant> participant;
     std::unique_ptr<EventReader> acks;

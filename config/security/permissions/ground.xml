@@ -20,14 +20,14 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <publish>
           <topics><topic>fleet/task</topic><topic>fleet/event</topic></topics>
-          <partitions><partition>@PARTITION@</partition></partitions>
+          <partitions><partition>@PARTITION@</partition><partition>@PARTITION@@*</partition></partitions>
         </publish>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/event</topic></topics>
-          <partitions><partition>vehicle_*</partition></partitions>
+          <partitions><partition>vehicle_*</partition><partition>vehicle_*@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <default>DENY</default>

@@ -18,7 +18,7 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <publish>
           <topics><topic>fleet/trajectory</topic><topic>fleet/event</topic></topics>
-          <partitions><partition>@PARTITION@</partition></partitions>
+          <partitions><partition>@PARTITION@</partition><partition>@PARTITION@@*</partition></partitions>
         </publish>
       </allow_rule>
       <default>DENY</default>

@@ -18,35 +18,35 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <publish>
           <topics><topic>fleet/event</topic></topics>
-          <partitions><partition>@PARTITION@</partition></partitions>
+          <partitions><partition>@PARTITION@</partition><partition>@PARTITION@@*</partition></partitions>
         </publish>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/sim_truth</topic></topics>
-          <partitions><partition>sim</partition></partitions>
+          <partitions><partition>sim</partition><partition>sim@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/event</topic></topics>
-          <partitions><partition>planner</partition><partition>sim</partition><partition>recorder</partition><partition>fault_tool</partition><partition>ground</partition><partition>vehicle_*</partition></partitions>
+          <partitions><partition>planner</partition><partition>planner@*</partition><partition>sim</partition><partition>sim@*</partition><partition>recorder</partition><partition>recorder@*</partition><partition>fault_tool</partition><partition>fault_tool@*</partition><partition>ground</partition><partition>ground@*</partition><partition>vehicle_*</partition><partition>vehicle_*@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/trajectory</topic></topics>
-          <partitions><partition>planner</partition></partitions>
+          <partitions><partition>planner</partition><partition>planner@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/replan</topic></topics>
-          <partitions><partition>vehicle_*</partition></partitions>
+          <partitions><partition>vehicle_*</partition><partition>vehicle_*@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <default>DENY</default>

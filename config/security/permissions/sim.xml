@@ -21,28 +21,28 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <publish>
           <topics><topic>fleet/sim_tick</topic><topic>fleet/sim_truth</topic><topic>fleet/event</topic></topics>
-          <partitions><partition>@PARTITION@</partition></partitions>
+          <partitions><partition>@PARTITION@</partition><partition>@PARTITION@@*</partition></partitions>
         </publish>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/vehicle_command</topic><topic>fleet/vehicle_status</topic></topics>
-          <partitions><partition>vehicle_*</partition></partitions>
+          <partitions><partition>vehicle_*</partition><partition>vehicle_*@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/event</topic></topics>
-          <partitions><partition>recorder</partition></partitions>
+          <partitions><partition>recorder</partition><partition>recorder@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/trajectory</topic></topics>
-          <partitions><partition>planner</partition></partitions>
+          <partitions><partition>planner</partition><partition>planner@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <default>DENY</default>

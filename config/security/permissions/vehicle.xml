@@ -26,35 +26,35 @@
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <publish>
           <topics><topic>fleet/vehicle_command</topic><topic>fleet/vehicle_status</topic><topic>fleet/event</topic><topic>fleet/replan</topic><topic>fleet/coordination</topic></topics>
-          <partitions><partition>@PARTITION@</partition></partitions>
+          <partitions><partition>@PARTITION@</partition><partition>@PARTITION@@*</partition></partitions>
         </publish>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/trajectory</topic></topics>
-          <partitions><partition>planner</partition></partitions>
+          <partitions><partition>planner</partition><partition>planner@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/sim_tick</topic></topics>
-          <partitions><partition>sim</partition></partitions>
+          <partitions><partition>sim</partition><partition>sim@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/fault</topic></topics>
-          <partitions><partition>fault_tool</partition></partitions>
+          <partitions><partition>fault_tool</partition><partition>fault_tool@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
         <domains><id_range><min>0</min><max>232</max></id_range></domains>
         <subscribe>
           <topics><topic>fleet/coordination</topic></topics>
-          <partitions><partition>vehicle_*</partition></partitions>
+          <partitions><partition>vehicle_*</partition><partition>vehicle_*@*</partition></partitions>
         </subscribe>
       </allow_rule>
       <allow_rule>
