@@ -7,15 +7,7 @@
 #include "config/loader/plan_file.hpp"
 #include "idl/transport/conversions.hpp"
 #include "idl/transport/validate.hpp"
-// Run identities (runs sharing a domain kept apart) come with this header; without it, partitions
-// are the bare role names and the viewer joins the domain as it is.
-#if __has_include("idl/transport/run_identity.hpp")
-#include <CLI/CLI.hpp>
-
-#include "idl/transport/process.hpp"
 #include "idl/transport/run_identity.hpp"
-#define FLEET_VIEW_RUN_IDENTITY 1
-#endif
 
 namespace fleet::view {
 
@@ -40,11 +32,8 @@ const char* ModeName(fleet::VehicleMode mode) {
 
 }  // namespace
 
-#ifdef FLEET_VIEW_RUN_IDENTITY
 // How long each look for the mission's run listens to discovery (a stop waits for it at most).
 constexpr std::chrono::milliseconds kRunSearch{2000};
-
-void AddRunOption(CLI::App& app, std::optional<std::string>& run) { dds_edge::AddRunOption(app, run); }
 
 std::optional<std::string> WaitForRun(int domain_id, const std::string& mission_file,
                                       const std::optional<std::string>& run, const std::atomic<bool>& stop) {
@@ -75,14 +64,6 @@ std::optional<std::string> WaitForRun(int domain_id, const std::string& mission_
   }
   return std::nullopt;
 }
-#else
-void AddRunOption(CLI::App&, std::optional<std::string>&) {}
-
-std::optional<std::string> WaitForRun(int, const std::string&, const std::optional<std::string>&,
-                                      const std::atomic<bool>&) {
-  return std::string();
-}
-#endif
 
 LiveFeed::LiveFeed(const mission::Mission& mission, int domain_id, ViewModel& model, std::mutex& mutex)
     : mission_(mission),

@@ -24,20 +24,12 @@
 #include "idl/transport/participant.hpp"
 #include "simulator/viewer/view_model.hpp"
 
-namespace CLI {
-class App;  // CLI11 (<CLI/CLI.hpp>)
-}  // namespace CLI
-
 namespace fleet::view {
-
-/// Adds `--run ID`, the run to watch, as the other tools that join a running mission have it
-/// (dds_edge::AddRunOption), where the transport gives runs identities (run_identity.hpp).
-void AddRunOption(CLI::App& app, std::optional<std::string>& run);
 
 /// The run to watch, made the process's (run_identity.hpp): `run` (--run ID) when given, else
 /// $FLEET_RUN_ID, else the one run of the mission (the hash of `mission_file`) on the domain,
-/// waited for until `stop`, since the viewer may be started before the flight. Empty without run
-/// identities in the transport; nullopt when stopped first. Throws dds_edge::DdsError: a bad
+/// waited for until `stop`, since the viewer may be started before the flight; nullopt when stopped
+/// first. Throws dds_edge::DdsError: a bad
 /// --run, or several runs of the mission (named).
 std::optional<std::string> WaitForRun(int domain_id, const std::string& mission_file,
                                       const std::optional<std::string>& run, const std::atomic<bool>& stop);

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "live: the run's DDS domain id (default: $FLEET_DOMAIN, else 0)")
       ->needs(mission_option);
   std::optional<std::string> run_id;
-  fleet::view::AddRunOption(app, run_id);
+  fleet::dds_edge::AddRunOption(app, run_id);
   app.add_option("--speed", speed, "replay: simulation seconds per wall second")
       ->capture_default_str()->check(CLI::Range(0.01, 1000.0))->needs(replay_option);
   app.add_option("--port", server.port, "HTTP and WebSocket port (0: any free one)")
