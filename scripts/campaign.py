@@ -3,7 +3,7 @@
 
 Usage:
   scripts/campaign.py --seeds N [--first-seed S] [--families F,...] [--jobs J] [--out DIR]
-                      [--domain-base D] [--min-encounters K]
+                      [--domain-base D] [--one-domain] [--min-encounters K]
   scripts/campaign.py --mission M.yaml --seeds N ...    (one mission file, seeded noise/network)
 
 Every encounter is three vehicles sweeping straight parallel lanes 4-8 m apart at 2-6 m/s
@@ -25,7 +25,9 @@ to half the gap to a neighbouring lane less E and the fleet margin (3.5 m outwar
 d_safe (a kinematic check of the generator, point masses).
 
 Each encounter flies twice through scripts/run_mission.sh in lockstep (avoidance on, and the same
-file with avoidance off as its control), J runs at a time, each on a DDS domain of its own. The
+file with avoidance off as its control), J runs at a time, each on a DDS domain of its own (or, with
+--one-domain, all on domain D, kept apart by their run identities). The results do not depend on J
+(ctest campaign_jobs). The
 figures come from the true states (states.csv) and the obstacles' own motion (the mission file):
   collision      a vehicle's centre inside an obstacle (clearance to the surface < 0)
   inside d_safe  clearance to an obstacle's surface < d_safe
@@ -437,7 +439,7 @@ def mission_file_runs(args, seed):
 
 
 def one_encounter(args, seed, family, slot):
-    domain = args.domain_base + slot
+    domain = args.domain_base + (0 if args.one_domain else slot)
     name = f"{family}_{seed}"
     work = os.path.join(args.out, "runs", name)
     os.makedirs(work, exist_ok=True)
@@ -573,6 +575,8 @@ def main():
     parser.add_argument("--out", default=os.path.join(ROOT, "runs", "campaign"))
     parser.add_argument("--domain-base", type=int, default=180, help="run j uses domain D + j (slot)")
     parser.add_argument("--keep-runs", action="store_true", help="keep every run's states.csv")
+    parser.add_argument("--one-domain", action="store_true",
+                        help="every job on domain D, kept apart by the runs' identities (leased for the campaign)")
     args = parser.parse_args()
     families = ["mission"] if args.mission else [f for f in args.families.split(",") if f]
     unknown = [f for f in families if f not in FAMILIES and f != "mission"]
@@ -584,6 +588,15 @@ def main():
         print(f"campaign: mission file {args.mission} does not exist", file=sys.stderr)
         return 2
     os.makedirs(args.out, exist_ok=True)
+    if args.one_domain:
+        # Held for the campaign, whose launchers then share it (a launcher refuses a domain that
+        # another run on this host holds, unless its own caller does).
+        sys.path.insert(0, os.path.join(ROOT, "scripts"))
+        import launch  # noqa: E402
+        lease = launch.try_lease(args.domain_base, launch.lock_dir(os.environ))  # noqa: F841 (held until exit)
+        if lease is None:
+            print(f"campaign: domain {args.domain_base} is held by another run on this host", file=sys.stderr)
+            return 2
     work = [(s, f) for s in range(args.first_seed, args.first_seed + args.seeds) for f in families]
     rows = []
     free_slots = list(range(args.jobs))

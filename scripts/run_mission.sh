@@ -7,9 +7,16 @@
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
 #                               [--dds-profile NAME] [--discovery-server] [--secure PKI_DIR]
+#                               [--hosts netns [--link-loss P]]
 # --domain N (else FLEET_DOMAIN): the DDS domain id; without either, the lowest domain no other
 # run on this host holds is leased for the run (a lock file per domain in /tmp/fleet-domains,
-# or FLEET_DOMAIN_LOCK_DIR) and printed.
+# or FLEET_DOMAIN_LOCK_DIR) and printed. A domain given that another run on this host holds is
+# refused. Every run has an identity (printed, RUNDIR/run_id; FLEET_RUN_ID): its partitions are
+# its own, so runs sharing a domain never cross-talk; the tools that join it find it by it.
+# --hosts netns (root): every vehicle, the simulator and the ground (planner, recorder) in a
+# network namespace of its own on a bridge, DDS over real UDP between them; --link-loss P drops
+# that share of every vehicle-to-vehicle link's packets (nftables); scripts/link_fault.py RUNDIR
+# changes a link while flying. RUNDIR/hosts.json and links.json say what was made and dropped.
 # --radio: how coordination messages travel (default: world in lockstep, with the simulator's
 # ticks; dds in realtime, peer to peer). --stall ID AT SECONDS (a test fault): vehicle ID's tick
 # handler sleeps SECONDS at simulation time AT, as on an overloaded machine. --drop-tick K and

@@ -64,3 +64,22 @@ add_test(NAME mp_view
   COMMAND bash ${PROJECT_SOURCE_DIR}/tests/view/view_case.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} 134)
 set_tests_properties(mp_view PROPERTIES TIMEOUT 400 LABELS multiprocess SKIP_RETURN_CODE 77
   ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
+# Two missions on one DDS domain at once, each byte-identical to alone (run identities), domain 141.
+add_test(NAME mp_two_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_case.py two_runs
+          --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_BINARY_DIR}/mp_runs --domain 141)
+set_tests_properties(mp_two_runs PROPERTIES TIMEOUT 400 LABELS multiprocess ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
+# The campaign's results do not depend on --jobs, nor on sharing one domain (domains 152-153).
+add_test(NAME campaign_jobs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_jobs.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/campaign_jobs 152)
+set_tests_properties(campaign_jobs PROPERTIES TIMEOUT 600 LABELS "multiprocess;campaign"
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
+# The road search on hosts of their own (run_mission.sh --hosts netns), domain 142; skipped (77)
+# without root or network namespaces.
+add_test(NAME mp_hosts_netns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hosts_netns.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/mp_runs 142)
+set_tests_properties(mp_hosts_netns PROPERTIES TIMEOUT 400 LABELS "multiprocess;fault" SKIP_RETURN_CODE 77
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
