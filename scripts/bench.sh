@@ -19,6 +19,11 @@ fi
 if [[ "$what" == all || "$what" == starts ]]; then
   echo "== 20 starts of a 25-vehicle lockstep mission, coordination on (each must reach run_start and end)"
   /usr/bin/python3 tests/bench/lockstep_rtf.py --vehicles 25 --repeat 20 --duration 2 --coordination on
+  echo "== 10 realtime starts of 50 vehicles (launch to run_start within 20 s; tests/bench/fleet_starts.py)"
+  /usr/bin/python3 tests/bench/fleet_starts.py --vehicles 50 --repeat 10 --realtime --deadline 20
+  echo "== DDS-Security starts: 10 of a 10-vehicle mission, 3 of a 25-vehicle one"
+  /usr/bin/python3 tests/bench/fleet_starts.py --vehicles 10 --repeat 10 --secure --deadline 60
+  /usr/bin/python3 tests/bench/fleet_starts.py --vehicles 25 --repeat 3 --secure --deadline 120
 fi
 if [[ "$what" == all || "$what" == realtime ]]; then
   echo "== realtime, 25 and 50 vehicles on the DDS radio: every tick (defaults, and with realtime priorities forced), network.send_period 0.05, the world radio (tests/bench/realtime_fleet.py)"

@@ -46,9 +46,11 @@ def run_start_stamp(log_path, launched):
     return None
 
 
-def fly_until_start(mission, out, domain, discovery_server):
+def fly_until_start(mission, out, domain, discovery_server, extra=()):
+    """Launch to the simulator's run_start [s] and None, or None and why not; `extra`: more
+    run_mission.sh options (--realtime, --secure PKI)."""
     cmd = [os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot", "--domain", str(domain),
-           "--log-level", "info"]
+           "--log-level", "info", *extra]
     if discovery_server:
         cmd.append("--discovery-server")
     launched = datetime.datetime.now()
