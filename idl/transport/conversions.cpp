@@ -99,4 +99,15 @@ vehicle::Task ToCore(const fleet::TaskCommand& message) {
   return task;
 }
 
+const char* ModeName(fleet::VehicleMode mode) {
+  switch (mode) {
+    case fleet::MODE_WAITING: return "waiting";
+    case fleet::MODE_FOLLOWING: return "following";
+    case fleet::MODE_BRAKING: return "braking";
+    case fleet::MODE_HOLDING: return "holding";
+    case fleet::MODE_FAILSAFE: return "failsafe";
+  }
+  return "unknown";
+}
+
 }  // namespace fleet::dds_edge

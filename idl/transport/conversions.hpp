@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "fleet/common.h"
+#include "fleet/status.h"
 #include "fleet/task.h"
 #include "fleet/trajectory.h"
 #include "planner/trajectory/trajectory.hpp"
@@ -47,5 +48,8 @@ mission::VehiclePlan ToVehiclePlan(const fleet::Trajectory& message);
 planner::Trajectory ToCore(const fleet::Trajectory& message);
 /// A task as the vehicle plans it (the sample validated first: Validate(TaskCommand)).
 vehicle::Task ToCore(const fleet::TaskCommand& message);
+
+/// The guidance mode's name in the records and the view ("waiting", "following", ...).
+const char* ModeName(fleet::VehicleMode mode);
 
 }  // namespace fleet::dds_edge

@@ -21,17 +21,6 @@ constexpr auto kDrainPeriod = std::chrono::milliseconds(20);
 constexpr auto kFlushPeriod = std::chrono::milliseconds(500);   // "flushed at least once a second"
 constexpr auto kGraceAfterEnd = std::chrono::milliseconds(1500);  // late rows from other writers
 
-const char* ModeName(fleet::VehicleMode mode) {
-  switch (mode) {
-    case fleet::MODE_WAITING: return "waiting";
-    case fleet::MODE_FOLLOWING: return "following";
-    case fleet::MODE_BRAKING: return "braking";
-    case fleet::MODE_HOLDING: return "holding";
-    case fleet::MODE_FAILSAFE: return "failsafe";
-  }
-  return "unknown";
-}
-
 /// A CSV field, quoted when it holds a comma, quote or newline.
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n") == std::string::npos) return text;
@@ -191,7 +180,7 @@ void RecorderNode::WriteGuidance(std::uint16_t id, const fleet::GuidanceRecord& 
   // neighbours: the ids whose γ_j entered this tick's law, joined by ';' (a CSV field).
   WriteRow(guidance_.handle, "{:.3f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.6f},{},{:.6f},{}\n",
            g.t(), id, g.gamma(), g.gamma_dot(), g.gamma_dot_d(), pc.x(), pc.y(), pc.z(), vc.x(), vc.y(), vc.z(),
-           ModeName(g.mode()), g.path_error(), g.plan_id(), g.gamma_ddot(), fmt::join(g.neighbours_used(), ";"));
+           dds_edge::ModeName(g.mode()), g.path_error(), g.plan_id(), g.gamma_ddot(), fmt::join(g.neighbours_used(), ";"));
   GuidanceRow row;
   row.tick = g.tick();
   row.t = g.t();

@@ -19,17 +19,6 @@ constexpr dds_edge::TopicInfo kTruthView{dds_edge::kSimTruthTopic.name, dds_edge
 constexpr dds_edge::TopicInfo kReplanView{dds_edge::kReplanTopic.name, dds_edge::QosKind::kLockstep};
 constexpr dds_edge::TopicInfo kEventView{dds_edge::kEventTopic.name, dds_edge::QosKind::kLockstep};
 
-const char* ModeName(fleet::VehicleMode mode) {
-  switch (mode) {
-    case fleet::MODE_WAITING: return "waiting";
-    case fleet::MODE_FOLLOWING: return "following";
-    case fleet::MODE_BRAKING: return "braking";
-    case fleet::MODE_HOLDING: return "holding";
-    case fleet::MODE_FAILSAFE: return "failsafe";
-  }
-  return "unknown";
-}
-
 }  // namespace
 
 // How long each look for the mission's run listens to discovery (a stop waits for it at most).
@@ -120,7 +109,7 @@ void LiveFeed::OnTruth(const fleet::SimTruth& m) {
     model_.AddState({s.t(), s.vehicle_id(), dds_edge::ToEigen(s.p_W()), dds_edge::ToEigen(s.v_W()), s.alive()});
     if (s.has_guidance()) {
       const fleet::GuidanceRecord& g = s.guidance();
-      model_.AddGuidance({g.t(), s.vehicle_id(), g.gamma(), g.gamma_dot(), g.plan_id(), ModeName(g.mode())});
+      model_.AddGuidance({g.t(), s.vehicle_id(), g.gamma(), g.gamma_dot(), g.plan_id(), dds_edge::ModeName(g.mode())});
     }
   }
   if (!m.obstacles().empty()) {
