@@ -29,6 +29,7 @@ PROGRAMS = {
     "fleet_fault": (2, ["loss"], False),
     "fleet_task": (64, ["inspect", "--vehicle", "1", "--point", "1", "2", "3"], False),
     "fleet_intruder": (1, [], True),
+    "fleet_view": (1, [], True),
 }
 HINT = "Run with --help"
 # The processes' log lines (InitLogging's pattern): a run that prints one went past its command line.
