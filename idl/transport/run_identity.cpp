@@ -101,7 +101,7 @@ std::vector<std::string> FindRuns(int domain, const Identity& identity, const st
   std::optional<std::chrono::steady_clock::time_point> first_match;
   // Once the mission's first run is seen, a little longer: a second one of the same mission would
   // make the choice ambiguous, and its writers come at about the same time.
-  constexpr std::chrono::milliseconds kSettle{500};
+  constexpr std::chrono::milliseconds kSettle{250};
   while (true) {
     const std::vector<std::string> runs = finder.discovery().RunsSeen();
     const auto now = std::chrono::steady_clock::now();

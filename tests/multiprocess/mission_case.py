@@ -365,7 +365,8 @@ def case_inject_faults(args):
                         replace=(("start_delay: 1.5}\n", "start_delay: 1.5}\n"
                                   "  - {id: 4, start: {position: [0, 18, 2]}, goal: {position: [30, 40, 6], speed: 2}}\n"),))
         run_id = wait_for_run_id(out, proc)  # another mission file: its run by identity
-        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.0", "--at", "70", "--mission", ghost,
+        # At the next tick: vehicles 1-3 acknowledge at once, and vehicle 4 never.
+        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.0", "--mission", ghost,
                "--ack-timeout", "3", "--run", run_id]
         print("+", " ".join(cmd), flush=True)
         tool = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)

@@ -11,5 +11,5 @@ vehicles:
 simulation:
   seed: 21
   duration: 80
-  max_real_time_factor: 8   # the fault tools connect while it flies (80 s in about 10 s of wall time)
+  max_real_time_factor: 4   # the fault tools join the run while it flies (80 s in about 20 s of wall time)
   noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}
