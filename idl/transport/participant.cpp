@@ -47,8 +47,8 @@ void DiscoveryListener::on_publisher_discovery(eds::DomainParticipant*, eprosima
   // Before the writer is matched with any local reader (EDP: the proxy is stored and reported,
   // then paired), so its samples always find it here. Filed by role partition, without the run.
   std::vector<std::string> partitions;
-  std::string other;  // the other run's identity, "" when it has none
-  bool other_run = false;
+  std::optional<std::string> other;  // another run's identity ("" when it has none)
+  bool first = false;                // the first writer of that run seen
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const std::string& wire : info.info.m_qos.m_partition.getNames()) {
@@ -57,26 +57,21 @@ void DiscoveryListener::on_publisher_discovery(eds::DomainParticipant*, eprosima
       if (scope.run == run_) {
         partitions.push_back(std::move(scope.partition));
       } else {
-        other_run = true;
-        other = scope.run;
+        other = std::move(scope.run);
       }
     }
+    if (other) first = other_runs_.insert(*other).second;
   }
-  if (!other_run) {
+  if (!other) {
     Add(info.info.guid(), std::move(partitions));
     return;
   }
   // Never matched with this run's readers (the partitions differ): nothing of it is delivered.
   ++other_run_writers_;
-  bool first = false;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    first = other_runs_.insert(other).second;
-  }
   if (first && report_other_runs_) {
     spdlog::warn("{}: another run is on this DDS domain ({}, seen writing {}): none of its samples reaches this run "
                  "({}), whose partitions are its own", owner_,
-                 other.empty() ? std::string("a process without a run identity") : "run " + other,
+                 other->empty() ? std::string("a process without a run identity") : "run " + *other,
                  info.info.topicName().to_string(), run_.empty() ? std::string("no run identity") : "run " + run_);
   }
 }
