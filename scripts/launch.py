@@ -60,6 +60,14 @@ SIM_STOP_DEADLINE_S = 10.0            # the simulator told to stop (wall timeout
 RECORDER_END_S = 20.0                 # the recorder ends by itself after the simulator's run_end
 RECORDER_STOP_DEADLINE_S = 30.0       # then told to stop: it still writes summary.json
 DISCOVERY_READY_S = 5.0               # the discovery server's socket bound, at most this long
+# The Discovery Server's port without FLEET_DISCOVERY_PORT: this + domain (the tools that join a
+# run look there too: idl/transport/run_identity.hpp, JoinDiscoveryServer).
+DISCOVERY_PORT_BASE = 5100
+# From this many vehicles on a run discovers through a Discovery Server unless told otherwise:
+# with simple discovery every participant meets every other (N^2 endpoint announcements), and on
+# this 2-core host a lockstep start took 0.9 s at 10 vehicles, 5.0 s at 25 and 13 s at 50; with the
+# server 1.6, 2.3 and 3.6 s (tests/bench/fleet_starts.py, 2026-12-24).
+DISCOVERY_SERVER_FROM = 16
 
 
 class UsageError(Exception):
@@ -104,7 +112,7 @@ class Options:
     hosts: str = ""                     # "netns": every process on a host of its own (netns_hosts.py)
     link_loss: float = 0.0              # --hosts netns: the loss of every vehicle-to-vehicle link
     dds_profile: Optional[str] = None
-    discovery_server: bool = False
+    discovery: str = "auto"                      # auto | server (--discovery-server) | simple (--simple-discovery)
     secure: str = ""
 
 
@@ -182,7 +190,9 @@ def parse_args(argv: Sequence[str], environ: Dict[str, str]) -> Options:
             if not o.dds_profile:
                 raise UsageError("--dds-profile needs a profile set name", 1, False)
         elif a == "--discovery-server":
-            o.discovery_server = True
+            o.discovery = "server"
+        elif a == "--simple-discovery":
+            o.discovery = "simple"
         elif a == "--secure":
             o.secure = args.pop(0) if args else ""
             if not o.secure:
@@ -340,6 +350,20 @@ class ProcessSpec:
         return (["ip", "netns", "exec", self.netns] if self.netns else []) + self.argv
 
 
+def choose_discovery(o: Options, vehicles: int, secure: str, have_server: bool) -> Tuple[bool, str]:
+    """Whether the run discovers through a Discovery Server, and why when the launcher chose it."""
+    if o.discovery != "auto":
+        return o.discovery == "server", ""
+    if vehicles < DISCOVERY_SERVER_FROM or secure or o.ground_ns or o.vehicle_ns or o.hosts:
+        return False, ""
+    if not have_server:
+        say(f"warning: {vehicles} vehicles start faster with a Discovery Server, but fast-discovery-server "
+            "(Debian fastdds-tools) is not installed: simple discovery")
+        return False, ""
+    return True, (f"{vehicles} vehicles: discovery through a Discovery Server (from {DISCOVERY_SERVER_FROM} "
+                  "vehicles on; --simple-discovery keeps multicast discovery)")
+
+
 def fleet_environment(o: Options, domain: int, secure: str, discovery: str, rt_off: bool) -> Dict[str, Optional[str]]:
     """What every fleet process reads from its environment."""
     env: Dict[str, Optional[str]] = {"FLEET_DOMAIN": str(domain), "FLEET_SECURITY_DIR": secure or None}
@@ -352,11 +376,34 @@ def fleet_environment(o: Options, domain: int, secure: str, discovery: str, rt_o
     return env
 
 
+# Each fleet process's main participant gets an id of its own (FLEET_PARTICIPANT_ID), so that it
+# opens its ports at the first try. Without one every participant starts at id 0 and tries the next
+# port while its try is taken: on one host the 102nd participant of a domain got no unicast port and
+# matched nobody (100 vehicles in lockstep never started). A domain's ports hold ids 0-119
+# (idl/transport/domain.hpp). Id 0 is left to the participants made without one (the Discovery
+# Server, the tools that join a run), which climb from there past the run's ids.
+GROUND_PARTICIPANT_IDS = {"sim": 1, "planner": 2, "recorder": 3}
+FIRST_VEHICLE_PARTICIPANT_ID = 4
+MAX_PARTICIPANT_ID = 119
+
+
+def participant_id(name: str, vehicle_index: int = -1) -> str:
+    """The participant id of a ground process by name, or of the vehicle_index-th vehicle."""
+    if vehicle_index >= 0:
+        return str(FIRST_VEHICLE_PARTICIPANT_ID + vehicle_index)
+    return str(GROUND_PARTICIPANT_IDS[name])
+
+
+def max_vehicles_per_host() -> int:
+    return MAX_PARTICIPANT_ID + 1 - FIRST_VEHICLE_PARTICIPANT_ID
+
+
 def process_table(o: Options, ids: Sequence[str], bin_dir: str, out: str, env: Dict[str, Optional[str]],
                   discovery_exe: str = "", discovery_port: int = 0) -> List[ProcessSpec]:
     """The run's processes in start order: [the discovery server], the recorder, one vehicle per
     id, the planner, the simulator."""
     level = ["--log-level", o.log_level]
+    with_id = lambda name, index=-1: {**env, "FLEET_PARTICIPANT_ID": participant_id(name, index)}  # noqa: E731
     table = []
     if discovery_exe:
         # setpriv --pdeathsig: it also stops when the launcher dies, even by SIGKILL.
@@ -365,19 +412,19 @@ def process_table(o: Options, ids: Sequence[str], bin_dir: str, out: str, env: D
                                  "discovery", OnExit.SERVICE, new_session=True))
     exe = lambda name: os.path.join(bin_dir, name)  # noqa: E731
     table.append(ProcessSpec("recorder", [exe("fleet_recorder"), "--mission", o.mission, "--out", out, *level],
-                             "recorder", OnExit.ENDS_AFTER_RUN, dict(env), o.ground_ns))
-    for i in ids:
+                             "recorder", OnExit.ENDS_AFTER_RUN, with_id("recorder"), o.ground_ns))
+    for index, i in enumerate(ids):
         table.append(ProcessSpec(
             f"vehicle{i}", [exe("fleet_vehicle"), "--mission", o.mission, "--id", i, *o.vehicle_args, *o.radio_args,
                             *(o.stall_args if i == o.stall_id else []), *level],
-            "vehicle", OnExit.NOTED, dict(env), o.vehicle_ns + i if o.vehicle_ns else "",
+            "vehicle", OnExit.NOTED, with_id("vehicle", index), o.vehicle_ns + i if o.vehicle_ns else "",
             start_delay=o.late_s if i == o.late_id else 0.0))
     table.append(ProcessSpec("planner", [exe("fleet_planner"), "--mission", o.mission, "--export",
                                          os.path.join(out, "plan.json"), *level],
-                             "planner", OnExit.PLANNER_POLICY, dict(env), o.ground_ns))
+                             "planner", OnExit.PLANNER_POLICY, with_id("planner"), o.ground_ns))
     table.append(ProcessSpec("sim", [exe("fleet_sim"), "--mission", o.mission, "--wait-for-recorder", "--stats",
                                      os.path.join(out, "sim_stats.json"), *o.mode_args, *o.sim_fault_args, *level],
-                             "simulator", OnExit.ENDS_RUN, dict(env), o.sim_ns or o.ground_ns))
+                             "simulator", OnExit.ENDS_RUN, with_id("sim"), o.sim_ns or o.ground_ns))
     return table
 
 
@@ -689,7 +736,7 @@ class Launcher:
                 if not os.path.isfile(os.path.join(secure, name, f)):
                     raise Fatal(f"DDS-Security: {secure}/{name}/{f} is missing (identity {name}; "
                                 f"scripts/make_fleet_pki.sh {secure} --mission {o.mission} adds it)")
-        if o.discovery_server:
+        if o.discovery == "server":
             raise Fatal("--discovery-server with DDS-Security is not supported (the server has no identity)")
         return secure
 
@@ -814,12 +861,17 @@ class Launcher:
             o.dds_profile = self.planner_query("--print-dds-profile") or None
         if o.dds_profile:
             env["FLEET_DDS_PROFILE"] = o.dds_profile
+        if len(ids) > max_vehicles_per_host() and not o.hosts and not o.vehicle_ns:
+            raise Fatal(f"{len(ids)} vehicles on one host: a DDS domain's ports hold {MAX_PARTICIPANT_ID + 1} "
+                        f"participants per host, {max_vehicles_per_host()} vehicles besides the ground and the tools; "
+                        "give the vehicles hosts of their own (--hosts netns) or split the fleet")
         secure = self.check_security(ids)
         if secure and (o.dds_profile or env.get("FLEET_DDS_PROFILE")) == "ros2":
             raise Fatal("the ros2 profile set with DDS-Security is not supported: its ROS 2 writers sit in the "
                         "default partition, which the fleet's permissions do not grant (fly ros2 without --secure)")
         discovery_exe, port = "", 0
-        if o.discovery_server:
+        use_server, why_server = choose_discovery(o, len(ids), secure, bool(shutil.which("fast-discovery-server")))
+        if use_server:
             discovery_exe = shutil.which("fast-discovery-server") or ""
             if not discovery_exe:
                 raise Fatal("--discovery-server: fast-discovery-server (Debian fastdds-tools) is not installed")
@@ -838,8 +890,8 @@ class Launcher:
         env["FLEET_DOMAIN"] = str(domain)
         run_id = self.choose_run_id()
         env["FLEET_RUN_ID"] = run_id
-        if o.discovery_server:
-            port_text = env.get("FLEET_DISCOVERY_PORT") or str(5100 + domain)
+        if use_server:
+            port_text = env.get("FLEET_DISCOVERY_PORT") or str(DISCOVERY_PORT_BASE + domain)
             if not re.fullmatch(r"[0-9]+", port_text) or not 0 < int(port_text) < 65536:
                 raise Fatal(f"FLEET_DISCOVERY_PORT = '{port_text}' (must be a UDP port)")
             port = int(port_text)
@@ -867,7 +919,9 @@ class Launcher:
               + (f", DDS-Security on (PKI {secure})" if secure else ""))
         print(f"  programs: {self.bin}")
 
-        discovery = f"127.0.0.1:{port}" if o.discovery_server else ""
+        if why_server:
+            print(f"run_mission: {why_server}")
+        discovery = f"127.0.0.1:{port}" if use_server else ""
         table = process_table(o, ids, self.bin, o.out, fleet_environment(o, domain, secure, discovery, rt_off),
                               discovery_exe, port)
         self.supervisor = Supervisor(o.out, env)

@@ -6,7 +6,8 @@
 # Usage: scripts/run_mission.sh MISSION.yaml --out RUNDIR [--realtime] [--no-plot]
 #                               [--domain N] [--log-level LEVEL] [--wall-timeout SECONDS]
 #                               [--ground-netns NAME] [--vehicle-netns PREFIX] [--radio world|dds]
-#                               [--dds-profile NAME] [--discovery-server] [--secure PKI_DIR]
+#                               [--dds-profile NAME] [--discovery-server | --simple-discovery]
+#                               [--secure PKI_DIR]
 #                               [--hosts netns [--link-loss P]]
 # --domain N (else FLEET_DOMAIN): the DDS domain id; without either, the lowest domain no other
 # run on this host holds is leased for the run (a lock file per domain in /tmp/fleet-domains,
@@ -31,7 +32,9 @@
 # FLEET_DDS_PROFILE; e.g. shm); FLEET_DDS_PROFILES_FILE names another profile file.
 # --discovery-server: discovery through a Fast DDS Discovery Server (fast-discovery-server, the
 # program behind `fastdds discovery`) on 127.0.0.1, UDP port $FLEET_DISCOVERY_PORT or
-# 5100 + domain; every process is its client (ROS_DISCOVERY_SERVER). Stopped with the rest.
+# 5100 + domain; every process is its client (ROS_DISCOVERY_SERVER), and so are the tools that
+# join the run. Stopped with the rest. A fleet of 16 vehicles or more gets one by itself (they
+# start several times faster), unless --simple-discovery, DDS-Security or network namespaces.
 # --secure PKI_DIR: DDS-Security (authentication, access control, encryption), every process with
 # its own identity from PKI_DIR (scripts/make_fleet_pki.sh; sets FLEET_SECURITY_DIR); a mission
 # file's security: {pki: DIR} does the same; an identity's missing file stops the run, named.

@@ -30,4 +30,23 @@ int ResolveDomainId(std::optional<int> from_command_line) {
   return id;
 }
 
+std::optional<int> ResolveParticipantId() {
+  const char* env = std::getenv("FLEET_PARTICIPANT_ID");
+  if (env == nullptr || *env == '\0') return std::nullopt;
+  const std::string text(env);
+  const std::string range = "[0, " + std::to_string(kMaxParticipantId) + "]";
+  int id = -1;
+  try {
+    std::size_t used = 0;
+    id = std::stoi(text, &used);
+    if (used != text.size()) id = -1;
+  } catch (const std::exception&) {
+    id = -1;
+  }
+  if (id < 0 || id > kMaxParticipantId) {
+    throw std::invalid_argument("FLEET_PARTICIPANT_ID = '" + text + "' (must be an integer in " + range + ")");
+  }
+  return id;
+}
+
 }  // namespace fleet::dds_edge

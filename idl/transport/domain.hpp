@@ -2,6 +2,7 @@
 /// The DDS domain id: from the command line, else the FLEET_DOMAIN environment variable, else 0.
 /// (Fast DDS reads no environment variable for it.)
 
+#include <cstdint>
 #include <optional>
 
 namespace fleet::dds_edge {
@@ -10,5 +11,19 @@ inline constexpr int kMaxDomainId = 232;  // highest id the default port mapping
 
 /// Throws std::invalid_argument naming the source (flag or FLEET_DOMAIN) and the allowed range.
 int ResolveDomainId(std::optional<int> from_command_line);
+
+/// The default port mapping gives a domain 250 UDP ports on a host: participant p listens on
+/// 7410 + 250 domain + 2p and the next port, so ids above this one are the next domain's ports.
+inline constexpr int kMaxParticipantId = 119;
+
+/// How many ports up a participant looks when its own are taken (Fast DDS's default is 100): one
+/// made without an id starts at 0 and must climb past every participant of a run of 116 vehicles.
+inline constexpr std::uint32_t kPortMutationTries = 2 * (kMaxParticipantId + 1);
+
+/// The participant id the launcher gave this process's main participant ($FLEET_PARTICIPANT_ID),
+/// or none: Fast DDS then starts at 0 and tries the next port while its try is taken, and with
+/// its default tries the 102nd participant on a host got no unicast port and silently matched
+/// nobody. Throws std::invalid_argument naming the value and the range.
+std::optional<int> ResolveParticipantId();
 
 }  // namespace fleet::dds_edge

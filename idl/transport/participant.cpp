@@ -1,5 +1,7 @@
 #include "idl/transport/participant.hpp"
 
+#include "idl/transport/domain.hpp"
+
 #include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -202,6 +204,14 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
     throw DdsError(profiles_.source().file + ": cannot use participant profile " + profile);
   }
   qos.name(name);
+  qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
+  if (role == ParticipantRole::kMain) {
+    try {
+      if (const std::optional<int> id = ResolveParticipantId()) qos.wire_protocol().participant_id = *id;
+    } catch (const std::invalid_argument& e) {
+      throw DdsError(e.what());
+    }
+  }
   std::optional<Credentials> credentials = identity.credentials;
   std::string pki_text;
   if (!credentials && identity.from_environment) {

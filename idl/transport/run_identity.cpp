@@ -1,5 +1,11 @@
 #include "idl/transport/run_identity.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -7,9 +13,16 @@
 #include <thread>
 
 #include <openssl/sha.h>
+#include <spdlog/spdlog.h>
 
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include "fleet/statusPubSubTypes.h"
 #include "idl/transport/dds_error.hpp"
 #include "idl/transport/participant.hpp"
+#include "idl/transport/topics.hpp"
 
 namespace fleet::dds_edge {
 
@@ -96,6 +109,17 @@ std::vector<std::string> FindRuns(int domain, const Identity& identity, const st
                                   std::chrono::milliseconds listen) {
   Participant finder(domain, "run_finder", ParticipantRole::kMain, identity);
   finder.discovery().set_report_other_runs(false);
+  // A Discovery Server tells a client only of the writers on the topics it has endpoints on: a
+  // reader on the events topic, which every run writes, in a partition nobody writes in (it
+  // receives nothing). Not with simple discovery, where it is not needed and where DDS-Security
+  // permissions might not grant it.
+  if (const char* server = std::getenv("ROS_DISCOVERY_SERVER"); server != nullptr && *server != '\0') {
+    auto* subscriber = finder.SubscriberFor({"run_finder"});
+    if (subscriber->create_datareader(finder.GetTopic<fleet::EventPubSubType>(kEventTopic.name),
+                                      eprosima::fastdds::dds::DATAREADER_QOS_DEFAULT) == nullptr) {
+      throw DdsError("cannot create the run finder's reader on " + std::string(kEventTopic.name));
+    }
+  }
   finder.Enable();
   const auto start = std::chrono::steady_clock::now();
   std::optional<std::chrono::steady_clock::time_point> first_match;
@@ -115,8 +139,36 @@ std::vector<std::string> FindRuns(int domain, const Identity& identity, const st
   }
 }
 
+std::optional<std::string> JoinDiscoveryServer(int domain) {
+  if (const char* set = std::getenv("ROS_DISCOVERY_SERVER"); set != nullptr && *set != '\0') return std::string(set);
+  int port = kDiscoveryPortBase + domain;
+  if (const char* text = std::getenv("FLEET_DISCOVERY_PORT"); text != nullptr && *text != '\0') {
+    char* end = nullptr;
+    const long value = std::strtol(text, &end, 10);
+    if (*end != '\0' || value <= 0 || value > 65535) {
+      throw DdsError(std::string("FLEET_DISCOVERY_PORT = '") + text + "' (must be a UDP port)");
+    }
+    port = static_cast<int>(value);
+  }
+  // Bound already: the server listens there (Fast DDS binds a unicast port without SO_REUSEADDR).
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return std::nullopt;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const bool taken = ::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0 && errno == EADDRINUSE;
+  ::close(fd);
+  if (!taken) return std::nullopt;
+  const std::string server = "127.0.0.1:" + std::to_string(port);
+  ::setenv("ROS_DISCOVERY_SERVER", server.c_str(), 1);
+  spdlog::info("a Discovery Server listens on {} (the run's on domain {}): discovering through it", server, domain);
+  return server;
+}
+
 std::string JoinRun(int domain, const Identity& identity, const std::optional<std::filesystem::path>& mission_file,
                     const std::optional<std::string>& run, std::chrono::milliseconds listen) {
+  JoinDiscoveryServer(domain);
   const std::string chosen = [&] {
     if (run) {
       if (auto why = CheckRunId(*run)) throw DdsError("--run: " + *why);

@@ -56,10 +56,22 @@ struct Identity;  // participant.hpp
 std::vector<std::string> FindRuns(int domain, const Identity& identity, const std::string& mission_hash,
                                   std::chrono::milliseconds listen);
 
+/// The Discovery Server's UDP port on 127.0.0.1 without $FLEET_DISCOVERY_PORT: this + domain
+/// (scripts/launch.py starts the server there, DISCOVERY_PORT_BASE).
+inline constexpr int kDiscoveryPortBase = 5100;
+
+/// A run that discovers through a Discovery Server (run_mission.sh starts one for a large fleet)
+/// is invisible to a participant with simple discovery. When $ROS_DISCOVERY_SERVER is unset and a
+/// socket is bound on 127.0.0.1 at the run's server port ($FLEET_DISCOVERY_PORT, else
+/// kDiscoveryPortBase + domain), sets $ROS_DISCOVERY_SERVER to it, so that the participants this
+/// process makes afterwards are the server's clients. The server's address, or none. Throws
+/// DdsError on a bad $FLEET_DISCOVERY_PORT.
+std::optional<std::string> JoinDiscoveryServer(int domain);
+
 /// The run a tool joins on `domain` and makes the process's (SetProcessRun): `run` when given
 /// (checked), else $FLEET_RUN_ID, else the one run of the mission (its hash) on the domain, or
 /// without a mission the one run on the domain (FindRuns). Throws DdsError naming the runs it saw
-/// when there is none or more than one.
+/// when there is none or more than one. Joins the run's Discovery Server first (JoinDiscoveryServer).
 std::string JoinRun(int domain, const Identity& identity, const std::optional<std::filesystem::path>& mission_file,
                     const std::optional<std::string>& run, std::chrono::milliseconds listen);
 

@@ -23,7 +23,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SPACING_M = 6.0
 
 
-def make_mission(directory, n, duration, coordination):
+def make_mission(directory, n, duration, coordination, pace=None):
+    """Writes mission.yaml and plan.json into `directory` and returns the mission's path; `pace`
+    is its max_real_time_factor (none: as fast as it goes)."""
     with open(os.path.join(ROOT, "config", "plans", "given_plan_three.json")) as f:
         template = json.load(f)
     base = template["vehicles"][0]
@@ -40,7 +42,7 @@ def make_mission(directory, n, duration, coordination):
         goal = vehicle["segments"][-1]["spatial"][-1]
         lines.append(f"  - {{id: {i + 1}, start: {{position: {start}}}, goal: {{position: {goal}, speed: 2}}}}")
     lines += [f"coordination: {{enabled: {'true' if coordination else 'false'}}}", "simulation:", "  mode: lockstep", "  dt_ctrl: 0.01", "  dt_phys: 0.001", f"  duration: {duration}",
-              "  startup_timeout: 60", "  vehicle_timeout: 10",
+              "  startup_timeout: 60", "  vehicle_timeout: 10"] + ([f"  max_real_time_factor: {pace}"] if pace else []) + [
               "  noise: {position: 0.02, velocity: 0.05, attitude_deg: 0.5, rate: 0.01}"]
     with open(os.path.join(directory, "plan.json"), "w") as f:
         json.dump(plan, f)

@@ -26,6 +26,13 @@ foreach(case kill_vehicle lockstep_loss inject_faults planner_killed sim_killed 
   set_tests_properties(mp_${case} PROPERTIES LABELS "multiprocess;fault")
 endforeach()
 
+# 20 vehicles: the Discovery Server chosen by fleet size, a tool joining through it (domain 143).
+add_test(NAME mp_large_fleet
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_case.py large_fleet
+          --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_BINARY_DIR}/mp_runs --domain 143)
+set_tests_properties(mp_large_fleet PROPERTIES TIMEOUT 400 LABELS multiprocess
+  ENVIRONMENT "FLEET_BIN=${CMAKE_BINARY_DIR}/bin")
+
 # The Debian package (cpack -G DEB): its contents, and the default mission flown from it unpacked
 # (domain 139).
 add_test(NAME mp_package

@@ -562,6 +562,53 @@ def case_discovery_server(args):
     print("flew through the discovery server, which stopped with the run; states.csv as with simple discovery")
 
 
+LARGE_FLEET = 20   # vehicles: from launch.DISCOVERY_SERVER_FROM on the launcher picks the Discovery Server
+
+
+def case_large_fleet(args):
+    """A fleet large enough that the launcher discovers through a Discovery Server by itself, with a
+    participant id per process: it starts, and a tool that joins it while it flies (inject_fault.sh,
+    given only the domain and the mission) finds it through the server, and every vehicle applies
+    the fault. The control, with --simple-discovery and the same fault: states.csv byte-identical."""
+    sys.path.insert(0, os.path.join(args.root, "tests", "bench"))
+    from lockstep_rtf import make_mission  # noqa: E402  (N copies of the given plan, 6 m apart)
+    directory = os.path.join(args.work, "large_fleet_mission")
+    os.makedirs(directory, exist_ok=True)
+    mission = make_mission(directory, LARGE_FLEET, 20, True, pace=2)
+    env = dict(os.environ, FLEET_DOMAIN=str(args.domain))
+    env.pop("ROS_DISCOVERY_SERVER", None)
+    fault_at = 10.0
+
+    def inject(out, proc):
+        wait_for_run_id(out, proc)
+        cmd = [os.path.join(args.root, "scripts", "inject_fault.sh"), "loss", "0.2", "--at", str(fault_at),
+               "--mission", mission]
+        print("+", " ".join(cmd), flush=True)
+        tool = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+        print(tool.stdout + tool.stderr)
+        check(tool.returncode == 0, f"inject_fault.sh exited {tool.returncode}: not every vehicle acknowledged")
+
+    runs = {}
+    for name, extra in (("large_fleet", []), ("large_fleet_simple", ["--simple-discovery"])):
+        out, summary = fly(args, mission, name, on_running=inject, extra=extra)
+        check_flew_well(summary, vehicles=LARGE_FLEET)
+        with open(out + ".console.log") as f:
+            chose = "discovery through a Discovery Server" in f.read()
+        with open(os.path.join(out, "pids.txt")) as f:
+            served = "discovery_server" in dict(line.split() for line in f if line.strip())
+        check(chose == served == (not extra), f"{name}: the launcher chose the Discovery Server: {chose}, "
+              f"started it: {served}")
+        with open(os.path.join(out, "events.csv")) as f:
+            applied = {e["source"] for e in csv.DictReader(f) if e["event"] == "fault_applied"}
+        check(len(applied) == LARGE_FLEET, f"{name}: {len(applied)} vehicles applied the fault, expected {LARGE_FLEET}")
+        runs[name] = out
+    check(filecmp.cmp(os.path.join(runs["large_fleet"], "states.csv"),
+                      os.path.join(runs["large_fleet_simple"], "states.csv"), shallow=False),
+          "states.csv differs between the Discovery Server and simple discovery")
+    print(f"{LARGE_FLEET} vehicles: the launcher chose the Discovery Server, the fault tool found the run through it, "
+          "every vehicle applied the fault; states.csv as with simple discovery")
+
+
 def case_shm_profile(args):
     """run_mission.sh --dds-profile shm (shared memory and data-sharing on the lockstep topics):
     the mission flies, byte-identical to the default UDP profile (lockstep)."""
@@ -1377,6 +1424,8 @@ def main():
         case_all_lost(args)
     elif args.case == "discovery_server":
         case_discovery_server(args)
+    elif args.case == "large_fleet":
+        case_large_fleet(args)
     elif args.case == "shm_profile":
         case_shm_profile(args)
     elif args.case == "table1":

@@ -135,6 +135,10 @@ class ProcessTableTest(unittest.TestCase):
         self.assertEqual(by["sim"].on_exit, launch.OnExit.ENDS_RUN)
         self.assertEqual(by["planner"].on_exit, launch.OnExit.PLANNER_POLICY)
         self.assertEqual(by["recorder"].on_exit, launch.OnExit.ENDS_AFTER_RUN)
+        # A participant id per process, fixed per role: the ports are opened at the first try.
+        self.assertEqual({s.name: s.env["FLEET_PARTICIPANT_ID"] for s in t},
+                         {"sim": "1", "planner": "2", "recorder": "3", "vehicle1": "4", "vehicle2": "5", "vehicle3": "6"})
+        self.assertEqual(launch.max_vehicles_per_host(), 116)
         for s in t:
             self.assertEqual(s.env["FLEET_DOMAIN"], "7")
             self.assertIsNone(s.env["FLEET_SECURITY_DIR"])  # unset: security off
@@ -168,8 +172,29 @@ class ProcessTableTest(unittest.TestCase):
         self.assertTrue(ds.new_session)
         self.assertEqual(ds.role, "discovery")
         for s in t[1:]:
-            self.assertEqual(s.env, {"FLEET_DOMAIN": "12", "FLEET_SECURITY_DIR": "/pki", "FLEET_DDS_PROFILE": "shm",
-                                     "ROS_DISCOVERY_SERVER": "127.0.0.1:5112", "FLEET_RT_PRIORITY": "0"})
+            self.assertEqual({k: v for k, v in s.env.items() if k != "FLEET_PARTICIPANT_ID"},
+                             {"FLEET_DOMAIN": "12", "FLEET_SECURITY_DIR": "/pki", "FLEET_DDS_PROFILE": "shm",
+                              "ROS_DISCOVERY_SERVER": "127.0.0.1:5112", "FLEET_RT_PRIORITY": "0"})
+
+
+class DiscoveryChoiceTest(unittest.TestCase):
+    def choose(self, extra=(), vehicles=3, secure="", have_server=True):
+        o = launch.parse_args(["m.yaml", "--out", "RUN", *extra], {})
+        return launch.choose_discovery(o, vehicles, secure, have_server)
+
+    def test_by_fleet_size(self):
+        n = launch.DISCOVERY_SERVER_FROM
+        self.assertEqual(self.choose(vehicles=n - 1), (False, ""))
+        use, why = self.choose(vehicles=n)
+        self.assertTrue(use)
+        self.assertIn(f"{n} vehicles: discovery through a Discovery Server", why)
+        self.assertEqual(self.choose(["--simple-discovery"], vehicles=100), (False, ""))
+        self.assertEqual(self.choose(["--discovery-server"], vehicles=1), (True, ""))
+
+    def test_not_where_it_cannot_serve(self):
+        self.assertEqual(self.choose(vehicles=50, secure="/pki"), (False, ""))       # the server has no identity
+        self.assertEqual(self.choose(["--hosts", "netns"], vehicles=50), (False, ""))  # it listens on 127.0.0.1
+        self.assertEqual(self.choose(vehicles=50, have_server=False), (False, ""))    # warned, simple discovery
 
 
 class ArgumentsTest(unittest.TestCase):
