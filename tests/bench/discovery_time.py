@@ -46,13 +46,15 @@ def run_start_stamp(log_path, launched):
     return None
 
 
-def fly_until_start(mission, out, domain, discovery_server, extra=()):
-    """Launch to the simulator's run_start [s] and None, or None and why not; `extra`: more
-    run_mission.sh options (--realtime, --secure PKI)."""
+DISCOVERY_OPTIONS = {"auto": [], "simple": ["--simple-discovery"], "server": ["--discovery-server"]}
+
+
+def fly_until_start(mission, out, domain, discovery, extra=()):
+    """Launch to the simulator's run_start [s] and None, or None and why not; `discovery`: auto
+    (the launcher's choice by fleet size), simple or server; `extra`: more run_mission.sh options
+    (--realtime, --secure PKI)."""
     cmd = [os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot", "--domain", str(domain),
-           "--log-level", "info", *extra]
-    if discovery_server:
-        cmd.append("--discovery-server")
+           "--log-level", "info", *DISCOVERY_OPTIONS[discovery], *extra]
     launched = datetime.datetime.now()
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     stamp = None
@@ -98,7 +100,7 @@ def main():
             times = []
             for r in range(args.repeat):
                 out = os.path.join(directory, f"{'ds' if ds else 'simple'}_run{r}")
-                t, why = fly_until_start(mission, out, args.domain, ds)
+                t, why = fly_until_start(mission, out, args.domain, "server" if ds else "simple")
                 if t is None:
                     print(f"{n:>8}  {'ds' if ds else 'simple'} run {r} failed: {why}", file=sys.stderr)
                 else:

@@ -5,8 +5,9 @@ simulator's run_start (discovery_time.py) and then stopped; a start counts when 
 within --deadline seconds. Prints per N: the starts within the deadline, the median and max
 times, and why any failed.
 
-Usage: fleet_starts.py [--vehicles 50] [--repeat 10] [--realtime] [--secure] [--discovery-server]
+Usage: fleet_starts.py [--vehicles 50] [--repeat 10] [--realtime] [--secure] [--discovery auto|simple|server]
                        [--deadline 20] [--work DIR] [--domain N]
+--discovery: auto (default) leaves it to the launcher, which picks the Discovery Server by fleet size.
 --secure makes a PKI for the mission (scripts/make_fleet_pki.sh) and launches with it.
 """
 import argparse
@@ -27,7 +28,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=10)
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--secure", action="store_true")
-    parser.add_argument("--discovery-server", action="store_true")
+    parser.add_argument("--discovery", choices=["auto", "simple", "server"], default="auto")
     parser.add_argument("--deadline", type=float, default=20.0)
     parser.add_argument("--work", default=None)
     parser.add_argument("--domain", type=int, default=206)
@@ -35,7 +36,7 @@ def main():
     work = args.work or tempfile.mkdtemp(prefix="fleet_starts_")
     mode = "realtime" if args.realtime else "lockstep"
     print(f"starts: launch to run_start [s], {mode}, {'DDS-Security on' if args.secure else 'security off'}, "
-          f"{'Discovery Server' if args.discovery_server else 'simple discovery'}, {args.repeat} starts each, "
+          f"discovery {args.discovery}, {args.repeat} starts each, "
           f"deadline {args.deadline:g} s")
     print(f"{'vehicles':>8}  {'within':>8}  {'median':>7}  {'max':>7}")
     for n in [int(x) for x in args.vehicles.split(",")]:
@@ -55,7 +56,7 @@ def main():
             extra += ["--secure", pki]
         times, failures = [], []
         for r in range(args.repeat):
-            t, why = fly_until_start(mission, os.path.join(directory, f"run{r}"), args.domain, args.discovery_server,
+            t, why = fly_until_start(mission, os.path.join(directory, f"run{r}"), args.domain, args.discovery,
                                      extra)
             if t is None or t > args.deadline:
                 failures.append(why or f"run {r}: run_start after {t:.1f} s")

@@ -11,7 +11,7 @@ Variants: every   every vehicle sends its coordination state every control tick 
           send50  network.send_period 0.05 s;
           world   the world radio (the simulator relays the states), every tick.
 
-Usage: realtime_fleet.py [--vehicles 25] [--variants every,every_rt,send50,world] [--discovery-server] [--work DIR] [--domain N]
+Usage: realtime_fleet.py [--vehicles 25] [--variants every,every_rt,send50,world] [--discovery auto|simple|server] [--work DIR] [--domain N]
 """
 import argparse
 import json
@@ -22,6 +22,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import lockstep_rtf  # noqa: E402  (the benchmark mission)
+from discovery_time import DISCOVERY_OPTIONS  # noqa: E402
 
 ROOT = lockstep_rtf.ROOT
 VARIANTS = {
@@ -38,7 +39,8 @@ def main():
     parser.add_argument("--variants", default="every,every_rt,send50,world")
     parser.add_argument("--work", default=None)
     parser.add_argument("--domain", type=int, default=77)
-    parser.add_argument("--discovery-server", action="store_true", help="run_mission.sh --discovery-server")
+    parser.add_argument("--discovery", choices=list(DISCOVERY_OPTIONS), default="auto",
+                        help="auto: the launcher's choice by fleet size")
     args = parser.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="fleet_realtime_")
     os.makedirs(work, exist_ok=True)
@@ -46,7 +48,7 @@ def main():
     with open(base) as f:
         text = f.read().replace("mode: lockstep", "mode: realtime")
     print(f"realtime, {args.vehicles} vehicles, coordination on (all-to-all), 20 s missions, one run each"
-          + (", Discovery Server" if args.discovery_server else ", simple discovery"))
+          + f", discovery {args.discovery}")
     print(f"{'variant':>12}  {'RTF':>5}  {'overruns':>8}  {'held ticks':>10}  {'command age p50/p99/max [s]':>28}"
           f"  {'path error [m]':>14}  mission_ok")
     for name in args.variants.split(","):
@@ -57,7 +59,7 @@ def main():
         out = os.path.join(work, name)
         subprocess.run([os.path.join(ROOT, "scripts", "run_mission.sh"), mission, "--out", out, "--no-plot",
                         "--domain", str(args.domain), "--radio", radio, "--log-level", "warn"]
-                       + (["--discovery-server"] if args.discovery_server else []),
+                       + DISCOVERY_OPTIONS[args.discovery],
                        env={**os.environ, **env}, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             with open(os.path.join(out, "sim_stats.json")) as f:
