@@ -404,6 +404,13 @@ def process_table(o: Options, ids: Sequence[str], bin_dir: str, out: str, env: D
     id, the planner, the simulator."""
     level = ["--log-level", o.log_level]
     with_id = lambda name, index=-1: {**env, "FLEET_PARTICIPANT_ID": participant_id(name, index)}  # noqa: E731
+    # Secured and on this host: a vehicle announces itself to the ground's participants only (a
+    # vehicle with a DDS radio to all: fleet_vehicle drops it), so that it makes 3 authentication
+    # handshakes, not one with every participant; Fast DDS 2.9.1 leaves some hanging for good
+    # when hundreds run at once (docs/security.md).
+    star = bool(env.get("FLEET_SECURITY_DIR")) and not (o.vehicle_ns or o.ground_ns)
+    vehicle_env = lambda index: {**with_id("vehicle", index), **(  # noqa: E731
+        {"FLEET_DISCOVERY_PEERS": ",".join(str(i) for i in GROUND_PARTICIPANT_IDS.values())} if star else {})}
     table = []
     if discovery_exe:
         # setpriv --pdeathsig: it also stops when the launcher dies, even by SIGKILL.
@@ -417,7 +424,7 @@ def process_table(o: Options, ids: Sequence[str], bin_dir: str, out: str, env: D
         table.append(ProcessSpec(
             f"vehicle{i}", [exe("fleet_vehicle"), "--mission", o.mission, "--id", i, *o.vehicle_args, *o.radio_args,
                             *(o.stall_args if i == o.stall_id else []), *level],
-            "vehicle", OnExit.NOTED, with_id("vehicle", index), o.vehicle_ns + i if o.vehicle_ns else "",
+            "vehicle", OnExit.NOTED, vehicle_env(index), o.vehicle_ns + i if o.vehicle_ns else "",
             start_delay=o.late_s if i == o.late_id else 0.0))
     table.append(ProcessSpec("planner", [exe("fleet_planner"), "--mission", o.mission, "--export",
                                          os.path.join(out, "plan.json"), *level],

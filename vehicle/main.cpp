@@ -1,6 +1,8 @@
 // fleet_vehicle: one vehicle's onboard guidance process.
 // Exit status: 0 the simulator's final tick or SIGINT/SIGTERM, 1 bad input or error, 2 the
 // simulator declared this vehicle lost.
+#include <cstdlib>
+
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
     const bool lockstep = mission.simulation.mode == fleet::mission::ClockMode::kLockstep;
     const std::string radio = radio_name.empty() ? (lockstep ? "world" : "dds") : radio_name;
     spdlog::info("coordination radio: {}", radio);
+    // A DDS radio meets the other vehicles: it announces itself to all, not to the ground only.
+    if (radio != "world") ::unsetenv("FLEET_DISCOVERY_PEERS");
     for (int attempt = 1;; ++attempt) {
       fleet::vehicle::VehicleNode node(mission, static_cast<std::uint16_t>(id),
                                        fleet::dds_edge::ResolveDomainId(domain),

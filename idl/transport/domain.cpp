@@ -1,5 +1,6 @@
 #include "idl/transport/domain.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -30,23 +31,50 @@ int ResolveDomainId(std::optional<int> from_command_line) {
   return id;
 }
 
+namespace {
+
+// A participant id in [0, kMaxParticipantId], or -1.
+int ParseParticipantId(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const int id = std::stoi(text, &used);
+    return used == text.size() && id >= 0 && id <= kMaxParticipantId ? id : -1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+const std::string kIdRange = "[0, " + std::to_string(kMaxParticipantId) + "]";
+
+}  // namespace
+
 std::optional<int> ResolveParticipantId() {
   const char* env = std::getenv("FLEET_PARTICIPANT_ID");
   if (env == nullptr || *env == '\0') return std::nullopt;
-  const std::string text(env);
-  const std::string range = "[0, " + std::to_string(kMaxParticipantId) + "]";
-  int id = -1;
-  try {
-    std::size_t used = 0;
-    id = std::stoi(text, &used);
-    if (used != text.size()) id = -1;
-  } catch (const std::exception&) {
-    id = -1;
-  }
-  if (id < 0 || id > kMaxParticipantId) {
-    throw std::invalid_argument("FLEET_PARTICIPANT_ID = '" + text + "' (must be an integer in " + range + ")");
+  const int id = ParseParticipantId(env);
+  if (id < 0) {
+    throw std::invalid_argument(std::string("FLEET_PARTICIPANT_ID = '") + env + "' (must be an integer in " +
+                                kIdRange + ")");
   }
   return id;
+}
+
+std::vector<int> ResolveDiscoveryPeers() {
+  const char* env = std::getenv("FLEET_DISCOVERY_PEERS");
+  std::vector<int> ids;
+  if (env == nullptr || *env == '\0') return ids;
+  const std::string text(env);
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const int id = ParseParticipantId(text.substr(start, comma - start));
+    if (id < 0) {
+      throw std::invalid_argument("FLEET_DISCOVERY_PEERS = '" + text + "' (must be participant ids in " + kIdRange +
+                                  ", comma-separated)");
+    }
+    ids.push_back(id);
+    start = comma + 1;
+  }
+  return ids;
 }
 
 }  // namespace fleet::dds_edge

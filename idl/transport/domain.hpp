@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace fleet::dds_edge {
 
@@ -25,5 +26,13 @@ inline constexpr std::uint32_t kPortMutationTries = 2 * (kMaxParticipantId + 1);
 /// its default tries the 102nd participant on a host got no unicast port and silently matched
 /// nobody. Throws std::invalid_argument naming the value and the range.
 std::optional<int> ResolveParticipantId();
+
+/// The participant ids on this host this process's main participant announces itself to
+/// ($FLEET_DISCOVERY_PEERS, comma-separated), instead of to the domain's multicast group; empty:
+/// to the group, Fast DDS's default. It still hears the group, and answers whoever announces
+/// there. The launcher gives a secured fleet's vehicles the ground's ids: a vehicle whose radio
+/// travels with the simulator's ticks needs only the ground, and its participant then makes 3
+/// authentication handshakes instead of one with every participant. Throws std::invalid_argument.
+std::vector<int> ResolveDiscoveryPeers();
 
 }  // namespace fleet::dds_edge

@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/common/Locator.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/qos/DomainParticipantFactoryQos.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
@@ -208,6 +210,14 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
   if (role == ParticipantRole::kMain) {
     try {
       if (const std::optional<int> id = ResolveParticipantId()) qos.wire_protocol().participant_id = *id;
+      auto& builtin = qos.wire_protocol().builtin;
+      for (const int peer : ResolveDiscoveryPeers()) {
+        eprosima::fastrtps::rtps::Locator_t locator;
+        eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, 127, 0, 0, 1);
+        locator.port = qos.wire_protocol().port.getUnicastPort(static_cast<std::uint32_t>(domain_id),
+                                                              static_cast<std::uint32_t>(peer));
+        builtin.initialPeersList.push_back(locator);
+      }
     } catch (const std::invalid_argument& e) {
       throw DdsError(e.what());
     }

@@ -172,9 +172,20 @@ class ProcessTableTest(unittest.TestCase):
         self.assertTrue(ds.new_session)
         self.assertEqual(ds.role, "discovery")
         for s in t[1:]:
-            self.assertEqual({k: v for k, v in s.env.items() if k != "FLEET_PARTICIPANT_ID"},
+            self.assertEqual({k: v for k, v in s.env.items() if k not in ("FLEET_PARTICIPANT_ID", "FLEET_DISCOVERY_PEERS")},
                              {"FLEET_DOMAIN": "12", "FLEET_SECURITY_DIR": "/pki", "FLEET_DDS_PROFILE": "shm",
                               "ROS_DISCOVERY_SERVER": "127.0.0.1:5112", "FLEET_RT_PRIORITY": "0"})
+
+
+    def test_secured_vehicles_announce_to_the_ground(self):
+        def peers(extra, secure):
+            o = launch.parse_args(["m.yaml", "--out", "RUN", *extra], {})
+            env = launch.fleet_environment(o, 12, secure, "", False)
+            return {s.name: s.env.get("FLEET_DISCOVERY_PEERS") for s in launch.process_table(o, ["1", "2"], "/bin", "RUN", env)}
+        self.assertEqual(peers([], "/pki"), {"recorder": None, "vehicle1": "1,2,3", "vehicle2": "1,2,3", "planner": None,
+                                             "sim": None})
+        self.assertEqual(set(peers([], "").values()), {None})                                   # security off
+        self.assertEqual(set(peers(["--vehicle-netns", "v", "--ground-netns", "g"], "/pki").values()), {None})
 
 
 class DiscoveryChoiceTest(unittest.TestCase):
