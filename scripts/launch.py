@@ -364,6 +364,26 @@ def choose_discovery(o: Options, vehicles: int, secure: str, have_server: bool) 
                   "vehicles on; --simple-discovery keeps multicast discovery)")
 
 
+SOCKET_BUFFER_BYTES = 4194304   # config/dds/fleet.xml's sendBufferSize and receiveBufferSize
+
+
+def warn_small_socket_buffers(vehicles: int, limits=("/proc/sys/net/core/rmem_max", "/proc/sys/net/core/wmem_max")) -> bool:
+    """Warns (and returns True) when the kernel caps the fleet's socket buffers below the profile's."""
+    low = []
+    for path in limits:
+        try:
+            with open(path) as f:
+                if int(f.read().split()[0]) < SOCKET_BUFFER_BYTES:
+                    low.append(os.path.basename(path))
+        except (OSError, ValueError, IndexError):
+            pass
+    if low:
+        say(f"warning: {vehicles} vehicles, and net.core.{'/'.join(low)} caps the DDS socket buffers below "
+            f"{SOCKET_BUFFER_BYTES} bytes: discovery may lose packets (sysctl -w "
+            + " ".join(f"net.core.{n}={SOCKET_BUFFER_BYTES}" for n in low) + ")")
+    return bool(low)
+
+
 def fleet_environment(o: Options, domain: int, secure: str, discovery: str, rt_off: bool) -> Dict[str, Optional[str]]:
     """What every fleet process reads from its environment."""
     env: Dict[str, Optional[str]] = {"FLEET_DOMAIN": str(domain), "FLEET_SECURITY_DIR": secure or None}
@@ -928,6 +948,8 @@ class Launcher:
 
         if why_server:
             print(f"run_mission: {why_server}")
+        if len(ids) >= DISCOVERY_SERVER_FROM:
+            warn_small_socket_buffers(len(ids))
         discovery = f"127.0.0.1:{port}" if use_server else ""
         table = process_table(o, ids, self.bin, o.out, fleet_environment(o, domain, secure, discovery, rt_off),
                               discovery_exe, port)

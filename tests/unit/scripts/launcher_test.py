@@ -188,6 +188,19 @@ class ProcessTableTest(unittest.TestCase):
         self.assertEqual(set(peers(["--vehicle-netns", "v", "--ground-netns", "g"], "/pki").values()), {None})
 
 
+class SocketBufferTest(unittest.TestCase):
+    def test_warns_when_the_kernel_caps_the_buffers(self):
+        with tempfile.TemporaryDirectory() as d:
+            low, high = os.path.join(d, "rmem_max"), os.path.join(d, "wmem_max")
+            with open(low, "w") as f:
+                f.write("212992\n")
+            with open(high, "w") as f:
+                f.write(f"{launch.SOCKET_BUFFER_BYTES}\n")
+            self.assertTrue(launch.warn_small_socket_buffers(50, (low, high)))
+            self.assertFalse(launch.warn_small_socket_buffers(50, (high, high)))
+            self.assertFalse(launch.warn_small_socket_buffers(50, (os.path.join(d, "missing"),)))
+
+
 class DiscoveryChoiceTest(unittest.TestCase):
     def choose(self, extra=(), vehicles=3, secure="", have_server=True):
         o = launch.parse_args(["m.yaml", "--out", "RUN", *extra], {})
