@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   bool print_pki = false;
   bool print_dds_profile = false;
   bool print_mission_hash = false;
+  bool print_clock_mode = false;
   std::string log_level = "info";
   int threads = fleet::planner::SolverOptions{}.threads;
   app.add_option("--mission", mission_file, "mission file (YAML)")->required()->check(CLI::ExistingFile);
@@ -76,6 +77,8 @@ int main(int argc, char** argv) {
                "validate the mission, print its dds.profile set (nothing without one) and exit");
   app.add_flag("--print-mission-hash", print_mission_hash,
                "validate the mission, print its hash (the first part of a run identity) and exit");
+  app.add_flag("--print-clock-mode", print_clock_mode,
+               "validate the mission, print its simulation.mode (lockstep or realtime) and exit");
   app.add_option("--domain", domain, "DDS domain id (default: $FLEET_DOMAIN, else 0)");
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off");
   app.add_option("--threads", threads, "threads that evaluate the solver's rows (the plan is the same for any count)")
@@ -97,6 +100,10 @@ int main(int argc, char** argv) {
     }
     if (print_mission_hash) {
       std::cout << fleet::dds_edge::MissionHash(mission_file) << "\n";
+      return 0;
+    }
+    if (print_clock_mode) {
+      std::cout << fleet::mission::ToString(mission.simulation.mode) << "\n";
       return 0;
     }
     if (print_dds_profile) {

@@ -364,7 +364,7 @@ def choose_discovery(o: Options, vehicles: int, secure: str, have_server: bool) 
                   "vehicles on; --simple-discovery keeps multicast discovery)")
 
 
-SOCKET_BUFFER_BYTES = 4194304   # config/dds/fleet.xml's sendBufferSize and receiveBufferSize
+SOCKET_BUFFER_BYTES = 4194304   # a lockstep run's UDP socket buffers (FLEET_SOCKET_BUFFER_BYTES)
 
 
 def warn_small_socket_buffers(vehicles: int, limits=("/proc/sys/net/core/rmem_max", "/proc/sys/net/core/wmem_max")) -> bool:
@@ -384,9 +384,14 @@ def warn_small_socket_buffers(vehicles: int, limits=("/proc/sys/net/core/rmem_ma
     return bool(low)
 
 
-def fleet_environment(o: Options, domain: int, secure: str, discovery: str, rt_off: bool) -> Dict[str, Optional[str]]:
+def fleet_environment(o: Options, domain: int, secure: str, discovery: str, rt_off: bool,
+                      lockstep: bool = False) -> Dict[str, Optional[str]]:
     """What every fleet process reads from its environment."""
     env: Dict[str, Optional[str]] = {"FLEET_DOMAIN": str(domain), "FLEET_SECURITY_DIR": secure or None}
+    if lockstep:
+        # Everything must arrive in lockstep, so large buffers; in realtime a fresh sample is worth
+        # more than a queued one (idl/transport/domain.hpp, ResolveSocketBufferBytes).
+        env["FLEET_SOCKET_BUFFER_BYTES"] = str(SOCKET_BUFFER_BYTES)
     if o.dds_profile:
         env["FLEET_DDS_PROFILE"] = o.dds_profile
     if discovery:
@@ -948,10 +953,12 @@ class Launcher:
 
         if why_server:
             print(f"run_mission: {why_server}")
-        if len(ids) >= DISCOVERY_SERVER_FROM:
-            warn_small_socket_buffers(len(ids))
+
         discovery = f"127.0.0.1:{port}" if use_server else ""
-        table = process_table(o, ids, self.bin, o.out, fleet_environment(o, domain, secure, discovery, rt_off),
+        lockstep = (o.mode_args[1] if o.mode_args else self.planner_query("--print-clock-mode")) == "lockstep"
+        if lockstep and len(ids) >= DISCOVERY_SERVER_FROM:
+            warn_small_socket_buffers(len(ids))
+        table = process_table(o, ids, self.bin, o.out, fleet_environment(o, domain, secure, discovery, rt_off, lockstep),
                               discovery_exe, port)
         self.supervisor = Supervisor(o.out, env)
         if discovery_exe:

@@ -32,11 +32,8 @@
       <transport_descriptor>
         <transport_id>fleet_udp</transport_id>
         <type>UDPv4</type>
-        <!-- 4 MiB socket buffers (the kernel caps them at net.core.rmem_max / wmem_max): a large
-             fleet's discovery comes in bursts, and with the 208 KiB default some of 100 vehicles
-             missed the simulator's writers for over a minute (docs/running.md, "Large fleets") -->
-        <sendBufferSize>4194304</sendBufferSize>
-        <receiveBufferSize>4194304</receiveBufferSize>
+        <!-- The kernel's default socket buffers; a lockstep run gets 4 MiB from the launcher
+             (FLEET_SOCKET_BUFFER_BYTES, idl/transport/domain.hpp says why) -->
       </transport_descriptor>
     </transport_descriptors>
 

@@ -77,4 +77,24 @@ std::vector<int> ResolveDiscoveryPeers() {
   return ids;
 }
 
+std::optional<std::uint32_t> ResolveSocketBufferBytes() {
+  const char* env = std::getenv("FLEET_SOCKET_BUFFER_BYTES");
+  if (env == nullptr || *env == '\0') return std::nullopt;
+  constexpr long long kMin = 65536;
+  constexpr long long kMax = 1LL << 30;
+  long long bytes = -1;
+  try {
+    std::size_t used = 0;
+    bytes = std::stoll(env, &used);
+    if (used != std::string(env).size()) bytes = -1;
+  } catch (const std::exception&) {
+    bytes = -1;
+  }
+  if (bytes < kMin || bytes > kMax) {
+    throw std::invalid_argument(std::string("FLEET_SOCKET_BUFFER_BYTES = '") + env + "' (must be bytes in [" +
+                                std::to_string(kMin) + ", " + std::to_string(kMax) + "])");
+  }
+  return static_cast<std::uint32_t>(bytes);
+}
+
 }  // namespace fleet::dds_edge

@@ -35,4 +35,13 @@ std::optional<int> ResolveParticipantId();
 /// authentication handshakes instead of one with every participant. Throws std::invalid_argument.
 std::vector<int> ResolveDiscoveryPeers();
 
+/// The send and receive buffer size of the process's UDP sockets ($FLEET_SOCKET_BUFFER_BYTES, in
+/// [65536, 2^30]; the kernel caps it at net.core.rmem_max / wmem_max), over the profile's; none:
+/// the profile's (the kernel's default, 208 KiB, in config/dds/fleet.xml). The launcher gives a
+/// lockstep run 4 MiB: a large fleet's discovery comes in bursts, and with 208 KiB some of 100
+/// vehicles missed the simulator's writers for over a minute. Not in realtime, where what a socket
+/// queues under overload arrives late: at 50 vehicles commands aged 1.8 s instead of 0.13 s and
+/// vehicles left their paths by 7 m instead of being held. Throws std::invalid_argument.
+std::optional<std::uint32_t> ResolveSocketBufferBytes();
+
 }  // namespace fleet::dds_edge

@@ -6,6 +6,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/common/Locator.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/qos/DomainParticipantFactoryQos.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -207,6 +208,21 @@ Participant::Participant(int domain_id, const std::string& name, ParticipantRole
   }
   qos.name(name);
   qos.wire_protocol().builtin.mutation_tries = kPortMutationTries;
+  try {
+    if (const std::optional<std::uint32_t> bytes = ResolveSocketBufferBytes()) {
+      // A copy: the profile's descriptor is shared by every participant made from it.
+      for (auto& transport : qos.transport().user_transports) {
+        if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(transport)) {
+          auto sized = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+          sized->sendBufferSize = *bytes;
+          sized->receiveBufferSize = *bytes;
+          transport = sized;
+        }
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    throw DdsError(e.what());
+  }
   if (role == ParticipantRole::kMain) {
     try {
       if (const std::optional<int> id = ResolveParticipantId()) qos.wire_protocol().participant_id = *id;

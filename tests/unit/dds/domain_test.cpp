@@ -1,6 +1,7 @@
-// The process-level DDS settings the launcher hands each process: the participant id and the
-// discovery peers ($FLEET_PARTICIPANT_ID, $FLEET_DISCOVERY_PEERS), and the Discovery Server a tool
-// finds by its bound port. Ports are checked by binding them, independently of Fast DDS.
+// The process-level DDS settings the launcher hands each process: the participant id, the
+// discovery peers and the socket buffers ($FLEET_PARTICIPANT_ID, $FLEET_DISCOVERY_PEERS,
+// $FLEET_SOCKET_BUFFER_BYTES), and the Discovery Server a tool finds by its bound port. Ports are
+// checked by binding them, independently of Fast DDS.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -96,6 +97,21 @@ TEST(DiscoveryPeers, ACommaSeparatedListOfIds) {
   for (const char* bad : {"1,,3", "1,200", "1;2", "1,"}) {
     ScopedEnv env("FLEET_DISCOVERY_PEERS", bad);
     EXPECT_THROW(ResolveDiscoveryPeers(), std::invalid_argument) << bad;
+  }
+}
+
+TEST(SocketBuffers, BytesInRange) {
+  {
+    ScopedEnv env("FLEET_SOCKET_BUFFER_BYTES", nullptr);
+    EXPECT_FALSE(ResolveSocketBufferBytes().has_value());
+  }
+  {
+    ScopedEnv env("FLEET_SOCKET_BUFFER_BYTES", "4194304");
+    EXPECT_EQ(ResolveSocketBufferBytes(), 4194304u);
+  }
+  for (const char* bad : {"1000", "4MiB", "-4194304", "99999999999"}) {
+    ScopedEnv env("FLEET_SOCKET_BUFFER_BYTES", bad);
+    EXPECT_THROW(ResolveSocketBufferBytes(), std::invalid_argument) << bad;
   }
 }
 

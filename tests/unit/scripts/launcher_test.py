@@ -189,6 +189,12 @@ class ProcessTableTest(unittest.TestCase):
 
 
 class SocketBufferTest(unittest.TestCase):
+    def test_large_buffers_in_lockstep_only(self):
+        o = launch.parse_args(["m.yaml", "--out", "RUN"], {})
+        self.assertEqual(launch.fleet_environment(o, 7, "", "", False, lockstep=True)["FLEET_SOCKET_BUFFER_BYTES"],
+                         str(launch.SOCKET_BUFFER_BYTES))
+        self.assertNotIn("FLEET_SOCKET_BUFFER_BYTES", launch.fleet_environment(o, 7, "", "", False, lockstep=False))
+
     def test_warns_when_the_kernel_caps_the_buffers(self):
         with tempfile.TemporaryDirectory() as d:
             low, high = os.path.join(d, "rmem_max"), os.path.join(d, "wmem_max")
