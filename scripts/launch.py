@@ -930,9 +930,6 @@ class Launcher:
         self.prepare_out()
         if o.hosts:
             self.make_hosts(domain, ids)
-        # For the tools that join the run (inject_fault.sh, task.sh --run "$(cat RUNDIR/run_id)").
-        with open(os.path.join(o.out, "run_id"), "w") as f:
-            f.write(run_id + "\n")
 
         # Realtime priorities (SCHED_FIFO, realtime mode only) help the latency of a few vehicles
         # per core and starve everything once there are many: FIFO threads do not share a core by
@@ -964,6 +961,10 @@ class Launcher:
         if discovery_exe:
             self.start_discovery_server(table[0], port)
             table = table[1:]
+        # For the tools that join the run (inject_fault.sh, task.sh --run "$(cat RUNDIR/run_id)"):
+        # written once the Discovery Server listens, where a tool looks for it when it starts.
+        with open(os.path.join(o.out, "run_id"), "w") as f:
+            f.write(run_id + "\n")
         return self.supervise(table)
 
     def supervise(self, table: List[ProcessSpec]) -> int:
