@@ -2,10 +2,21 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace fleet::dds_edge {
+
+std::optional<long long> ParseInteger(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const long long value = std::stoll(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
 
 int ResolveDomainId(std::optional<int> from_command_line) {
   int id = 0;
@@ -15,14 +26,12 @@ int ResolveDomainId(std::optional<int> from_command_line) {
     source = "--domain";
   } else if (const char* env = std::getenv("FLEET_DOMAIN"); env != nullptr && *env != '\0') {
     source = "FLEET_DOMAIN";
-    try {
-      std::size_t used = 0;
-      id = std::stoi(env, &used);
-      if (used != std::string(env).size()) throw std::invalid_argument("trailing characters");
-    } catch (const std::exception&) {
+    const std::optional<long long> value = ParseInteger(env);
+    if (!value || *value < std::numeric_limits<int>::min() || *value > std::numeric_limits<int>::max()) {
       throw std::invalid_argument(std::string("FLEET_DOMAIN = '") + env +
                                   "' (must be an integer in [0, " + std::to_string(kMaxDomainId) + "])");
     }
+    id = static_cast<int>(*value);
   }
   if (id < 0 || id > kMaxDomainId) {
     throw std::invalid_argument(source + " = " + std::to_string(id) + " (must be in [0, " +
@@ -35,13 +44,8 @@ namespace {
 
 // A participant id in [0, kMaxParticipantId], or -1.
 int ParseParticipantId(const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const int id = std::stoi(text, &used);
-    return used == text.size() && id >= 0 && id <= kMaxParticipantId ? id : -1;
-  } catch (const std::exception&) {
-    return -1;
-  }
+  const std::optional<long long> id = ParseInteger(text);
+  return id && *id >= 0 && *id <= kMaxParticipantId ? static_cast<int>(*id) : -1;
 }
 
 const std::string kIdRange = "[0, " + std::to_string(kMaxParticipantId) + "]";
@@ -82,19 +86,12 @@ std::optional<std::uint32_t> ResolveSocketBufferBytes() {
   if (env == nullptr || *env == '\0') return std::nullopt;
   constexpr long long kMin = 65536;
   constexpr long long kMax = 1LL << 30;
-  long long bytes = -1;
-  try {
-    std::size_t used = 0;
-    bytes = std::stoll(env, &used);
-    if (used != std::string(env).size()) bytes = -1;
-  } catch (const std::exception&) {
-    bytes = -1;
-  }
-  if (bytes < kMin || bytes > kMax) {
+  const std::optional<long long> bytes = ParseInteger(env);
+  if (!bytes || *bytes < kMin || *bytes > kMax) {
     throw std::invalid_argument(std::string("FLEET_SOCKET_BUFFER_BYTES = '") + env + "' (must be bytes in [" +
                                 std::to_string(kMin) + ", " + std::to_string(kMax) + "])");
   }
-  return static_cast<std::uint32_t>(bytes);
+  return static_cast<std::uint32_t>(*bytes);
 }
 
 }  // namespace fleet::dds_edge

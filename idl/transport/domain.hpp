@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace fleet::dds_edge {
@@ -12,6 +13,9 @@ inline constexpr int kMaxDomainId = 232;  // highest id the default port mapping
 
 /// Throws std::invalid_argument naming the source (flag or FLEET_DOMAIN) and the allowed range.
 int ResolveDomainId(std::optional<int> from_command_line);
+
+/// `text` as a whole as a decimal integer (the environment variables here), or none.
+std::optional<long long> ParseInteger(const std::string& text);
 
 /// The default port mapping gives a domain 250 UDP ports on a host: participant p listens on
 /// 7410 + 250 domain + 2p and the next port, so ids above this one are the next domain's ports.

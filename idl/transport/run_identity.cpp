@@ -21,6 +21,7 @@
 
 #include "fleet/statusPubSubTypes.h"
 #include "idl/transport/dds_error.hpp"
+#include "idl/transport/domain.hpp"
 #include "idl/transport/participant.hpp"
 #include "idl/transport/topics.hpp"
 
@@ -143,12 +144,11 @@ std::optional<std::string> JoinDiscoveryServer(int domain) {
   if (const char* set = std::getenv("ROS_DISCOVERY_SERVER"); set != nullptr && *set != '\0') return std::string(set);
   int port = kDiscoveryPortBase + domain;
   if (const char* text = std::getenv("FLEET_DISCOVERY_PORT"); text != nullptr && *text != '\0') {
-    char* end = nullptr;
-    const long value = std::strtol(text, &end, 10);
-    if (*end != '\0' || value <= 0 || value > 65535) {
+    const std::optional<long long> value = ParseInteger(text);
+    if (!value || *value <= 0 || *value > 65535) {
       throw DdsError(std::string("FLEET_DISCOVERY_PORT = '") + text + "' (must be a UDP port)");
     }
-    port = static_cast<int>(value);
+    port = static_cast<int>(*value);
   }
   // Bound already: the server listens there (Fast DDS binds a unicast port without SO_REUSEADDR).
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
