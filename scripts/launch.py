@@ -367,8 +367,10 @@ def choose_discovery(o: Options, vehicles: int, secure: str, have_server: bool) 
 SOCKET_BUFFER_BYTES = 4194304   # a lockstep run's UDP socket buffers (FLEET_SOCKET_BUFFER_BYTES)
 
 
-def warn_small_socket_buffers(vehicles: int, limits=("/proc/sys/net/core/rmem_max", "/proc/sys/net/core/wmem_max")) -> bool:
-    """Warns (and returns True) when the kernel caps the fleet's socket buffers below the profile's."""
+def warn_small_socket_buffers(vehicles: int,
+                              limits=("/proc/sys/net/core/rmem_max", "/proc/sys/net/core/wmem_max")) -> bool:
+    """Warns (and returns True) when the kernel caps a lockstep fleet's socket buffers below
+    SOCKET_BUFFER_BYTES."""
     low = []
     for path in limits:
         try:
@@ -902,9 +904,10 @@ class Launcher:
             raise Fatal("the ros2 profile set with DDS-Security is not supported: its ROS 2 writers sit in the "
                         "default partition, which the fleet's permissions do not grant (fly ros2 without --secure)")
         discovery_exe, port = "", 0
-        use_server, why_server = choose_discovery(o, len(ids), secure, bool(shutil.which("fast-discovery-server")))
+        server_exe = shutil.which("fast-discovery-server") or ""
+        use_server, why_server = choose_discovery(o, len(ids), secure, bool(server_exe))
         if use_server:
-            discovery_exe = shutil.which("fast-discovery-server") or ""
+            discovery_exe = server_exe
             if not discovery_exe:
                 raise Fatal("--discovery-server: fast-discovery-server (Debian fastdds-tools) is not installed")
             if o.ground_ns or o.vehicle_ns or o.hosts:
@@ -950,7 +953,6 @@ class Launcher:
 
         if why_server:
             print(f"run_mission: {why_server}")
-
         discovery = f"127.0.0.1:{port}" if use_server else ""
         lockstep = (o.mode_args[1] if o.mode_args else self.planner_query("--print-clock-mode")) == "lockstep"
         if lockstep and len(ids) >= DISCOVERY_SERVER_FROM:
