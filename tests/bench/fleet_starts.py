@@ -18,7 +18,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from discovery_time import fly_until_start  # noqa: E402
+from discovery_time import DISCOVERY_OPTIONS, fly_until_start  # noqa: E402
 from lockstep_rtf import ROOT, make_mission  # noqa: E402
 
 
@@ -28,7 +28,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=10)
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--secure", action="store_true")
-    parser.add_argument("--discovery", choices=["auto", "simple", "server"], default="auto")
+    parser.add_argument("--discovery", choices=list(DISCOVERY_OPTIONS), default="auto")
     parser.add_argument("--deadline", type=float, default=20.0)
     parser.add_argument("--work", default=None)
     parser.add_argument("--domain", type=int, default=206)
